@@ -1,0 +1,7 @@
+//! Feedback-linearizing controllers and CLF-CBF-QP singularity avoidance (thesis Chapters 3–4).
+//!
+//! Not yet implemented: this crate reserves its place in the layering of `DESIGN.md`
+//! (`dq` → `smm-dynamics` → `smm-control` → `smm`).
+
+/// This crate's version, as Cargo knows it.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
