@@ -1,7 +1,44 @@
-//! Dual-quaternion Newton–Euler dynamics of spacecraft-mounted manipulators (thesis Secs. 2.3–2.4).
+//! Dual-quaternion Newton–Euler dynamics of spacecraft-mounted manipulators: any tree of rigid
+//! bodies rooted at a free-floating base, joined by R, P, S, C and U joints (thesis Secs.
+//! 2.3–2.4; equation numbers are the thesis's).
 //!
-//! Not yet implemented: this crate reserves its place in the layering of `DESIGN.md`
-//! (`dq` → `smm-dynamics` → `smm-control` → `smm`).
+//! - [`Model`] (built and validated by [`ModelBuilder`]) is what the robot is; [`Workspace`]
+//!   holds every buffer one evaluation needs, so evaluations never allocate (Pinocchio's
+//!   Model/Data split).
+//! - [`State`] is `x = [q_{o_1/I}, Γ, 𝒴]` of (2.97); [`Input`] holds the actuation (2.98) and
+//!   the exogenous wrenches (2.99).
+//! - Algorithms are free functions: [`forward_kinematics`], [`joint_rates`],
+//!   [`set_body_velocities`], [`body_jacobian`], [`manipulability`], [`forward_dynamics`]
+//!   (linear in the number of bodies) and [`dense::forward_dynamics_dense`] (the thesis's
+//!   Algorithm 1), [`state_derivative`], the integrators [`Rk4`] and [`DormandPrince`], and the
+//!   diagnostics of [`diagnostics`].
+//!
+//! Conventions (`DESIGN.md`): a body frame sits at its center of mass; its dual velocity is
+//! `ω + ε v` in its own axes, `v` the velocity of its origin.
+
+pub mod dense;
+pub mod diagnostics;
+mod dynamics;
+mod error;
+mod integrate;
+mod joint;
+mod kinematics;
+mod model;
+pub mod reference;
+mod state;
+mod workspace;
+
+pub use dynamics::forward_dynamics;
+pub use error::{DynamicsError, ModelError};
+pub use integrate::{DormandPrince, IntegrationError, Rk4, StepStats, state_derivative};
+pub use joint::{JointType, UnknownJointType, euler_rate_inverse, euler_rate_matrix};
+pub use kinematics::{
+    body_jacobian, forward_kinematics, joint_rates, manipulability, project_velocities,
+    set_body_velocities,
+};
+pub use model::{Body, Joint, JointSpec, Model, ModelBuilder, UNIT_TOLERANCE};
+pub use state::{Input, State};
+pub use workspace::Workspace;
 
 /// This crate's version, as Cargo knows it.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

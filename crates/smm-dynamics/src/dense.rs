@@ -1,0 +1,160 @@
+//! The thesis's Algorithm 1 (Sec. 2.4.3), kept as the reference solver: assemble 𝒮₁₁⁻¹
+//! (2.69), (2.80), 𝒮₁₂ (2.81)–(2.82), 𝒮₂₁ (2.83)–(2.84), ℬ₁ and ℬ₂ as dense matrices, then solve
+//! (2.95) `𝒯 = (𝒮₂₁ 𝒮₁₁⁻¹ 𝒮₁₂)⁻¹ (𝒮₂₁ 𝒮₁₁⁻¹ ℬ₁ − ℬ₂)`, `𝒴̇ = 𝒮₁₁⁻¹ (ℬ₁ − 𝒮₁₂ 𝒯)`.
+//!
+//! Its cost grows with the cube of the number of bodies; [`crate::forward_dynamics`] solves the
+//! same system in linear time and the two are tested against each other.
+
+use dq::{DualQuaternion, Matrix8, dual_inertia};
+use nalgebra::{DMatrix, DVector, Matrix3};
+
+use crate::dynamics::{assemble, check_inputs, joint_accelerations};
+use crate::error::DynamicsError;
+use crate::{Input, Model, State, Workspace};
+
+/// Dense matrices of (2.79)–(2.95), allocated once per model.
+#[derive(Clone, Debug)]
+pub struct DenseWorkspace {
+    s11_inv: DMatrix<f64>,
+    s12: DMatrix<f64>,
+    s21: DMatrix<f64>,
+    /// `𝒮₁₁⁻¹ 𝒮₁₂`.
+    s11_inv_s12: DMatrix<f64>,
+    /// `𝒮₂₁ 𝒮₁₁⁻¹ 𝒮₁₂`, then its LU factors.
+    k: DMatrix<f64>,
+    pivots: Vec<usize>,
+    b1: DVector<f64>,
+    b2: DVector<f64>,
+    s11_inv_b1: DVector<f64>,
+}
+
+impl DenseWorkspace {
+    /// Buffers sized for `model`.
+    pub fn new(model: &Model) -> Self {
+        let (n8, r) = (8 * model.n_bodies(), model.n_reactions());
+        Self {
+            s11_inv: DMatrix::zeros(n8, n8),
+            s12: DMatrix::zeros(n8, r),
+            s21: DMatrix::zeros(r, n8),
+            s11_inv_s12: DMatrix::zeros(n8, r),
+            k: DMatrix::zeros(r, r),
+            pivots: vec![0; r],
+            b1: DVector::zeros(n8),
+            b2: DVector::zeros(r),
+            s11_inv_b1: DVector::zeros(n8),
+        }
+    }
+}
+
+/// Forward dynamics by Algorithm 1: the same results as [`crate::forward_dynamics`], written to
+/// the same places of `ws`, from dense matrices. Allocates nothing.
+pub fn forward_dynamics_dense(
+    model: &Model,
+    ws: &mut Workspace,
+    dense: &mut DenseWorkspace,
+    state: &State,
+    input: &Input,
+) -> Result<(), DynamicsError> {
+    check_inputs(model, state, input)?;
+    assemble(model, ws, state, input);
+    dense.s11_inv.fill(0.0);
+    dense.s12.fill(0.0);
+    dense.s21.fill(0.0);
+    for (i, body) in model.bodies().iter().enumerate() {
+        let inv = h_inverse(body.mass, &body.inertia).ok_or(DynamicsError::Singular)?;
+        dense
+            .s11_inv
+            .fixed_view_mut::<8, 8>(8 * i, 8 * i)
+            .copy_from(&inv);
+        dense
+            .b1
+            .fixed_rows_mut::<8>(8 * i)
+            .copy_from(&ws.rhs_body[i]);
+    }
+    for (j, joint) in model.joints().iter().enumerate() {
+        let (r, o) = (joint.kind.reactions(), joint.reaction_offset);
+        for k in 0..r {
+            for row in 0..8 {
+                dense.s12[(8 * joint.child + row, o + k)] = ws.s12_child[j][(row, k)];
+                dense.s12[(8 * joint.parent + row, o + k)] = ws.s12_parent[j][(row, k)];
+                dense.s21[(o + k, 8 * joint.child + row)] = ws.s21_child[j][(k, row)];
+                dense.s21[(o + k, 8 * joint.parent + row)] = ws.s21_parent[j][(k, row)];
+            }
+            dense.b2[o + k] = ws.rhs_joint[j][k];
+        }
+    }
+    dense.s11_inv_s12.gemm(1.0, &dense.s11_inv, &dense.s12, 0.0);
+    dense.k.gemm(1.0, &dense.s21, &dense.s11_inv_s12, 0.0);
+    dense.s11_inv_b1.gemv(1.0, &dense.s11_inv, &dense.b1, 0.0);
+    // 𝒯 = K⁻¹ (𝒮₂₁ 𝒮₁₁⁻¹ ℬ₁ − ℬ₂)
+    ws.reactions.gemv(1.0, &dense.s21, &dense.s11_inv_b1, 0.0);
+    ws.reactions -= &dense.b2;
+    lu_factor(&mut dense.k, &mut dense.pivots)?;
+    lu_solve(&dense.k, &dense.pivots, &mut ws.reactions);
+    // 𝒴̇ = 𝒮₁₁⁻¹ ℬ₁ − 𝒮₁₁⁻¹ 𝒮₁₂ 𝒯
+    dense
+        .s11_inv_b1
+        .gemv(-1.0, &dense.s11_inv_s12, &ws.reactions, 1.0);
+    for i in 0..model.n_bodies() {
+        ws.y_dot[i] =
+            DualQuaternion::from_vec8(&dense.s11_inv_b1.fixed_rows::<8>(8 * i).into_owned());
+    }
+    joint_accelerations(model, ws, state);
+    Ok(())
+}
+
+/// `H(M)⁻¹` of (2.69): since `H(M) a = M a^S`, `H(M)⁻¹ b = (M⁻¹ b)^S`, the inverse dual
+/// inertia `diag(1, I₃/m, 1, Ī⁻¹)` with its two row blocks swapped.
+fn h_inverse(mass: f64, inertia: &Matrix3<f64>) -> Option<Matrix8> {
+    let m_inv = dual_inertia(1.0 / mass, &inertia.try_inverse()?);
+    let mut out = Matrix8::zeros();
+    out.fixed_rows_mut::<4>(0)
+        .copy_from(&m_inv.fixed_rows::<4>(4));
+    out.fixed_rows_mut::<4>(4)
+        .copy_from(&m_inv.fixed_rows::<4>(0));
+    Some(out)
+}
+
+/// In-place LU factorization with partial pivoting, `P A = L U` (unit lower L below the
+/// diagonal, U on and above it); `pivots[k]` is the row swapped with row k.
+fn lu_factor(a: &mut DMatrix<f64>, pivots: &mut [usize]) -> Result<(), DynamicsError> {
+    let n = a.nrows();
+    for k in 0..n {
+        let (mut p, mut best) = (k, a[(k, k)].abs());
+        for i in k + 1..n {
+            if a[(i, k)].abs() > best {
+                (p, best) = (i, a[(i, k)].abs());
+            }
+        }
+        if best == 0.0 || !best.is_finite() {
+            return Err(DynamicsError::Singular);
+        }
+        pivots[k] = p;
+        a.swap_rows(k, p);
+        let pivot = a[(k, k)];
+        for i in k + 1..n {
+            let l = a[(i, k)] / pivot;
+            a[(i, k)] = l;
+            for c in k + 1..n {
+                a[(i, c)] -= l * a[(k, c)];
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Solves `A x = b` in place from the factors of [`lu_factor`].
+fn lu_solve(lu: &DMatrix<f64>, pivots: &[usize], b: &mut DVector<f64>) {
+    let n = lu.nrows();
+    for (k, &p) in pivots.iter().enumerate() {
+        b.swap_rows(k, p);
+    }
+    for i in 0..n {
+        let s: f64 = (0..i).map(|c| lu[(i, c)] * b[c]).sum();
+        b[i] -= s;
+    }
+    for i in (0..n).rev() {
+        let s: f64 = (i + 1..n).map(|c| lu[(i, c)] * b[c]).sum();
+        b[i] = (b[i] - s) / lu[(i, i)];
+    }
+}

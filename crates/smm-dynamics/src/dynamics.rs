@@ -1,0 +1,192 @@
+//! Dual-quaternion Newton–Euler dynamics (Sec. 2.4.2): the blocks of (2.79)–(2.88), solved by
+//! eliminating the body–joint tree from its leaves (linear in the number of bodies), and the
+//! joint accelerations that follow.
+//!
+//! The system (2.79) `[[𝒮₁₁, 𝒮₁₂], [𝒮₂₁, 0]] [𝒴̇; 𝒯] = [ℬ₁; ℬ₂]` couples each body only with
+//! the joints that touch it. Seen as a graph of body and joint nodes it is the model's tree
+//! itself, so Gaussian elimination ordered leaves first creates no fill-in (Baraff 1996,
+//! "Linear-time dynamics using Lagrange multipliers"): each body's block, once its child joints
+//! are eliminated, is folded into its parent joint, and each joint's into its parent body.
+//! [`crate::dense`] solves the same system as the thesis's Algorithm 1 does, for reference.
+
+use dq::{DualQuaternion, Matrix8, dual_inertia, h_operator};
+
+use crate::error::DynamicsError;
+use crate::workspace::{Matrix6, Matrix6x8, Matrix8x6, Vector6};
+use crate::{Input, Model, State, Workspace, forward_kinematics, joint_rates};
+
+/// `Ad(q) = [[q]]_L [[q*]]_R`, the 8×8 matrix of `x ↦ q x q*` (see (2.23)).
+pub(crate) fn adjoint(q: &DualQuaternion) -> Matrix8 {
+    q.left_matrix() * q.conj().right_matrix()
+}
+
+/// Checks the lengths and finiteness of the state and inputs against the model.
+pub(crate) fn check_inputs(
+    model: &Model,
+    state: &State,
+    input: &Input,
+) -> Result<(), DynamicsError> {
+    let lengths = [
+        ("state", state.x.len(), model.state_len()),
+        ("joint actuation", input.joint_actuation.len(), model.dof()),
+        ("body wrenches", input.body_wrenches.len(), model.n_bodies()),
+    ];
+    for (what, got, expected) in lengths {
+        if got != expected {
+            return Err(DynamicsError::Length {
+                what,
+                got,
+                expected,
+            });
+        }
+    }
+    if !state.x.iter().all(|x| x.is_finite()) {
+        return Err(DynamicsError::NonFinite { what: "state" });
+    }
+    let wrenches_finite = input
+        .body_wrenches
+        .iter()
+        .chain(std::iter::once(&input.base_wrench))
+        .all(|w| w.to_vec8().iter().all(|x| x.is_finite()));
+    if !(wrenches_finite && input.joint_actuation.iter().all(|x| x.is_finite())) {
+        return Err(DynamicsError::NonFinite { what: "input" });
+    }
+    Ok(())
+}
+
+/// Kinematics, velocities and every block of (2.79): per joint the blocks of 𝒮₁₂ (2.82) and
+/// 𝒮₂₁ (2.83), padded to 6 reaction components, and ℬ₂ (2.87); per body `H(M)` (2.80) and ℬ₁
+/// (2.86).
+pub(crate) fn assemble(model: &Model, ws: &mut Workspace, state: &State, input: &Input) {
+    forward_kinematics(model, ws, state);
+    joint_rates(model, ws, state);
+    for (i, body) in model.bodies().iter().enumerate() {
+        let w = state.y(i);
+        let m = dual_inertia(body.mass, &body.inertia);
+        ws.d_body[i] = h_operator(&m);
+        // (2.86): −ω × (M ⋆ ω^S) + W_body, with M ⋆ ω^S = m v + ε Ī ω.
+        let h = DualQuaternion::pure(w.d.vector() * body.mass, body.inertia * w.r.vector());
+        let mut b1 = input.body_wrenches[i] - w.cross(&h);
+        if i == 0 {
+            b1 += input.base_wrench;
+        }
+        ws.rhs_body[i] = b1.to_vec8();
+    }
+    let actuation = input.joint_actuation.as_slice();
+    for (j, joint) in model.joints().iter().enumerate() {
+        let kind = joint.kind;
+        let q_j = ws.pose_joint[j];
+        let q_c = joint.pose_child_joint;
+        let (ad_j, ad_j_conj) = (adjoint(&q_j), adjoint(&q_j.conj()));
+        let (ad_c, ad_c_conj) = (adjoint(&q_c), adjoint(&q_c.conj()));
+        let (mut s12_c, mut s12_p) = (Matrix8x6::zeros(), Matrix8x6::zeros());
+        for (k, &row) in kind.reaction_rows().iter().enumerate() {
+            s12_c.set_column(k, &(-ad_c_conj.column(row)));
+            s12_p.set_column(k, &ad_j.column(row));
+        }
+        let (mut s21_c, mut s21_p) = (Matrix6x8::zeros(), Matrix6x8::zeros());
+        let accel_term = ws.w_parent[j].cross(&ws.w_joint[j]).to_vec8();
+        let mut b2 = Vector6::zeros();
+        for (k, &row) in kind.constrained_rows().iter().enumerate() {
+            s21_c.set_row(k, &ad_c.row(row));
+            s21_p.set_row(k, &(-ad_j_conj.row(row)));
+            b2[k] = accel_term[row];
+        }
+        ws.s12_child[j] = s12_c;
+        ws.s12_parent[j] = s12_p;
+        ws.s21_child[j] = s21_c;
+        ws.s21_parent[j] = s21_p;
+        ws.rhs_joint[j] = b2;
+        // (2.86): the actuation acts on the child and, reversed, on the parent.
+        let mut w_act = dq::Vector8::zeros();
+        for (k, &row) in kind.actuation_rows().iter().enumerate() {
+            w_act[row] = actuation[joint.gamma_offset + k];
+        }
+        let w_act = DualQuaternion::from_vec8(&w_act);
+        ws.rhs_body[joint.parent] -= q_j.to_reference(w_act).to_vec8();
+        ws.rhs_body[joint.child] += q_c.to_local(w_act).to_vec8();
+    }
+}
+
+/// Forward dynamics: solves (2.79) for the body dual accelerations `𝒴̇` and the reactions `𝒯`
+/// by eliminating the body–joint tree leaves first (see the module docs), then computes `Γ̇`
+/// (2.58) and `Γ̈`. Cost is linear in the number of bodies; nothing is allocated. Results in
+/// [`Workspace::y_dot`], [`Workspace::reactions`], [`Workspace::gamma_dot`],
+/// [`Workspace::gamma_ddot`].
+pub fn forward_dynamics(
+    model: &Model,
+    ws: &mut Workspace,
+    state: &State,
+    input: &Input,
+) -> Result<(), DynamicsError> {
+    check_inputs(model, state, input)?;
+    assemble(model, ws, state, input);
+    // Eliminate leaves first: bodies are in depth-first order, so every descendant of body b
+    // has a larger index and is folded into b before b is folded into its parent joint.
+    for b in (1..model.n_bodies()).rev() {
+        let j = b - 1;
+        let p = model.joints()[j].parent;
+        let d_inv = ws.d_body[b].try_inverse().ok_or(DynamicsError::Singular)?;
+        ws.d_body[b] = d_inv;
+        let mut d_j = Matrix6::identity();
+        for k in 0..model.joints()[j].kind.reactions() {
+            d_j[(k, k)] = 0.0;
+        }
+        let g = ws.s21_child[j] * d_inv;
+        d_j -= g * ws.s12_child[j];
+        ws.rhs_joint[j] -= g * ws.rhs_body[b];
+        let d_j_inv = d_j.try_inverse().ok_or(DynamicsError::Singular)?;
+        ws.d_joint[j] = d_j_inv;
+        let g = ws.s12_parent[j] * d_j_inv;
+        ws.d_body[p] -= g * ws.s21_parent[j];
+        let update = g * ws.rhs_joint[j];
+        ws.rhs_body[p] -= update;
+    }
+    let d_root = ws.d_body[0].try_inverse().ok_or(DynamicsError::Singular)?;
+    ws.rhs_body[0] = d_root * ws.rhs_body[0];
+    // Back-substitute from the root outward.
+    for b in 1..model.n_bodies() {
+        let j = b - 1;
+        let joint = &model.joints()[j];
+        let t = ws.d_joint[j] * (ws.rhs_joint[j] - ws.s21_parent[j] * ws.rhs_body[joint.parent]);
+        ws.rhs_joint[j] = t;
+        ws.rhs_body[b] = ws.d_body[b] * (ws.rhs_body[b] - ws.s12_child[j] * t);
+    }
+    for b in 0..model.n_bodies() {
+        ws.y_dot[b] = DualQuaternion::from_vec8(&ws.rhs_body[b]);
+    }
+    for (j, joint) in model.joints().iter().enumerate() {
+        let r = joint.kind.reactions();
+        ws.reactions.as_mut_slice()[joint.reaction_offset..joint.reaction_offset + r]
+            .copy_from_slice(&ws.rhs_joint[j].as_slice()[..r]);
+    }
+    joint_accelerations(model, ws, state);
+    Ok(())
+}
+
+/// `Γ̈` from `𝒴̇`: the joint dual acceleration of (2.77),
+/// `ω̇^i_{i/o_k} = q_{o_{i+1}/i} ω̇^{o_{i+1}} q* − q*_{i/o_k} ω̇^{o_k} q_{i/o_k} − ω^i_{o_k} × ω^i_{i/o_k}`,
+/// through the rate map of (2.58), `Γ̈ = L ω̇^i + L̇ ω^i`.
+pub(crate) fn joint_accelerations(model: &Model, ws: &mut Workspace, state: &State) {
+    let gamma = state.gamma();
+    for (j, joint) in model.joints().iter().enumerate() {
+        let range = joint.gamma_offset..joint.gamma_offset + joint.dof();
+        let w_dot = joint.pose_child_joint.to_reference(ws.y_dot[joint.child])
+            - ws.pose_joint[j].to_local(ws.y_dot[joint.parent])
+            - ws.w_parent[j].cross(&ws.w_joint[j]);
+        let g = &gamma[range.clone()];
+        let mut l_dot_w = [0.0; 3];
+        let d = joint.dof();
+        joint.kind.rates_derivative(
+            g,
+            &ws.gamma_dot.as_slice()[range.clone()],
+            &ws.w_joint[j],
+            &mut l_dot_w[..d],
+        );
+        let out = &mut ws.gamma_ddot.as_mut_slice()[range];
+        joint.kind.rates(g, &w_dot, out);
+        for (o, extra) in out.iter_mut().zip(l_dot_w) {
+            *o += extra;
+        }
+    }
+}

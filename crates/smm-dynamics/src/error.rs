@@ -1,0 +1,125 @@
+//! Errors of model validation and of dynamics evaluation.
+
+use thiserror::Error;
+
+/// Why a model was refused; each names the body or joint at fault.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum ModelError {
+    /// The model has no bodies.
+    #[error("the model has no bodies")]
+    NoBodies,
+    /// Two bodies share a name.
+    #[error("two bodies are called `{0}`")]
+    DuplicateBody(String),
+    /// Two joints share a name.
+    #[error("two joints are called `{0}`")]
+    DuplicateJoint(String),
+    /// A mass that is not a positive finite number.
+    #[error("body `{body}`: mass must be positive and finite, got {mass}")]
+    NonPositiveMass {
+        /// The body.
+        body: String,
+        /// The mass given.
+        mass: f64,
+    },
+    /// An inertia matrix that is not symmetric.
+    #[error("body `{body}`: inertia is not symmetric (largest |I − Iᵀ| entry {asymmetry:e})")]
+    InertiaNotSymmetric {
+        /// The body.
+        body: String,
+        /// Largest entry of `|I − Iᵀ|`.
+        asymmetry: f64,
+    },
+    /// An inertia matrix that is not positive definite.
+    #[error("body `{body}`: inertia is not positive definite")]
+    InertiaNotPositiveDefinite {
+        /// The body.
+        body: String,
+    },
+    /// A joint orientation that is not a unit quaternion.
+    #[error("joint `{joint}`: {what} is not a unit quaternion (norm {norm})")]
+    NonUnitQuaternion {
+        /// The joint.
+        joint: String,
+        /// Which of its orientations.
+        what: &'static str,
+        /// Its norm.
+        norm: f64,
+    },
+    /// A non-finite number where a finite one is needed.
+    #[error("{item}: {what} has a non-finite entry")]
+    NonFinite {
+        /// The body or joint, e.g. "joint `elbow`".
+        item: String,
+        /// Which of its values.
+        what: &'static str,
+    },
+    /// A joint names a body the model does not have.
+    #[error("joint `{joint}`: no body called `{body}`")]
+    UnknownBody {
+        /// The joint.
+        joint: String,
+        /// The missing body.
+        body: String,
+    },
+    /// A body is the child of two joints.
+    #[error(
+        "body `{body}` is the child of two joints, `{first}` and `{second}`: a tree has one parent per body"
+    )]
+    TwoParents {
+        /// The body.
+        body: String,
+        /// The first joint.
+        first: String,
+        /// The second joint.
+        second: String,
+    },
+    /// Every body has a parent joint, so the joints close a loop and there is no base.
+    #[error(
+        "no body is free of a parent joint (a cycle through `{body}`): the base must have none"
+    )]
+    NoRoot {
+        /// A body on the loop.
+        body: String,
+    },
+    /// Two bodies have no parent joint: the model is not connected.
+    #[error(
+        "bodies `{first}` and `{second}` both lack a parent joint: the model is not connected (one base only)"
+    )]
+    TwoRoots {
+        /// The first parentless body (the base).
+        first: String,
+        /// The second.
+        second: String,
+    },
+    /// Bodies that are not reachable from the base: their joints form a cycle.
+    #[error("body `{body}` lies on a cycle of joints, not reachable from the base")]
+    Cycle {
+        /// A body on the cycle.
+        body: String,
+    },
+}
+
+/// Why an evaluation of the dynamics failed.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum DynamicsError {
+    /// An input of the wrong length.
+    #[error("{what} has length {got}, expected {expected}")]
+    Length {
+        /// Which input.
+        what: &'static str,
+        /// Its length.
+        got: usize,
+        /// The length the model needs.
+        expected: usize,
+    },
+    /// The constraint system (2.95) could not be solved: the reaction matrix is singular.
+    #[error("the reaction system S21 S11⁻¹ S12 of (2.95) is singular")]
+    Singular,
+    /// The state or an input holds NaN or ±∞.
+    #[error("{what} has a non-finite entry")]
+    NonFinite {
+        /// Which input.
+        what: &'static str,
+    },
+}

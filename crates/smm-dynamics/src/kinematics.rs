@@ -1,0 +1,111 @@
+//! Forward kinematics (2.40), (2.44), joint rates (2.58), body velocities from joint rates
+//! (5.6), the body Jacobian (2.54) and the manipulability index (5.4).
+
+use dq::DualQuaternion;
+use nalgebra::{DMatrix, SMatrix};
+
+use crate::{Model, State, Workspace};
+
+/// Poses of every joint frame and body from the base pose and `Γ`: `q_{i/o_k}(Γ)` (2.40),
+/// `q_{i/I} = q_{o_k/I} q_{i/o_k}` and `q_{o_{i+1}/I} = q_{i/I} q_{o_{i+1}/i}` (2.44), for any
+/// tree. Results in [`Workspace::body_pose`], [`Workspace::joint_frame_pose`].
+pub fn forward_kinematics(model: &Model, ws: &mut Workspace, state: &State) {
+    let gamma = state.gamma();
+    ws.pose_body[0] = state.q_base();
+    for (j, joint) in model.joints().iter().enumerate() {
+        let g = &gamma[joint.gamma_offset..joint.gamma_offset + joint.dof()];
+        ws.pose_joint[j] = joint.pose(g);
+        ws.pose_joint_frame[j] = ws.pose_body[joint.parent] * ws.pose_joint[j];
+        ws.pose_body[joint.child] = ws.pose_joint_frame[j] * joint.pose_child_joint;
+    }
+}
+
+/// Joint dual velocities (2.76), `ω^i_{i/o_k} = q_{o_{i+1}/i} ω^{o_{i+1}} q*_{o_{i+1}/i} −
+/// q*_{i/o_k} ω^{o_k} q_{i/o_k}`, and the joint rates `Γ̇ = L_{J_i} ω^i_{i/o_k}` (2.58).
+/// Needs [`forward_kinematics`] first. Result in [`Workspace::gamma_dot`].
+pub fn joint_rates(model: &Model, ws: &mut Workspace, state: &State) {
+    let gamma = state.gamma();
+    for (j, joint) in model.joints().iter().enumerate() {
+        ws.w_parent[j] = ws.pose_joint[j].to_local(state.y(joint.parent));
+        ws.w_joint[j] = joint.pose_child_joint.to_reference(state.y(joint.child)) - ws.w_parent[j];
+        let range = joint.gamma_offset..joint.gamma_offset + joint.dof();
+        joint.kind.rates(
+            &gamma[range.clone()],
+            &ws.w_joint[j],
+            &mut ws.gamma_dot.as_mut_slice()[range],
+        );
+    }
+}
+
+/// Sets every body's dual velocity in `state` from the base's and the joint rates, outward from
+/// the base (5.6): `ω^{o_{i+1}} = q*_{o_{i+1}/i} (ω^i_{i/o_k} + q*_{i/o_k} ω^{o_k} q_{i/o_k})
+/// q_{o_{i+1}/i}`, with `ω^i_{i/o_k} = ζ_i Γ̇` (Table 2.7). The result satisfies every velocity
+/// constraint `Λ_i ω^i_{i/o_k} = 0` exactly.
+pub fn set_body_velocities(
+    model: &Model,
+    ws: &mut Workspace,
+    state: &mut State,
+    w_base: &DualQuaternion,
+    gamma_dot: &[f64],
+) {
+    forward_kinematics(model, ws, state);
+    state.set_y(0, w_base);
+    for (j, joint) in model.joints().iter().enumerate() {
+        let range = joint.gamma_offset..joint.gamma_offset + joint.dof();
+        let w_rel = joint
+            .kind
+            .dual_velocity(&state.gamma()[range.clone()], &gamma_dot[range]);
+        let w_in_joint = w_rel + ws.pose_joint[j].to_local(state.y(joint.parent));
+        state.set_y(joint.child, &joint.pose_child_joint.to_local(w_in_joint));
+    }
+}
+
+/// Projects the body velocities of `state` onto the velocity constraints: the joint rates of
+/// (2.58) are read from the current velocities, then every body's velocity is rebuilt from the
+/// base's by (5.6). Leaves a consistent state unchanged.
+pub fn project_velocities(model: &Model, ws: &mut Workspace, state: &mut State) {
+    forward_kinematics(model, ws, state);
+    joint_rates(model, ws, state);
+    let w_base = state.y(0);
+    let gamma_dot = std::mem::take(&mut ws.gamma_dot);
+    set_body_velocities(model, ws, state, &w_base, gamma_dot.as_slice());
+    ws.gamma_dot = gamma_dot;
+}
+
+/// The body Jacobian (2.54) of `body`, `8 × D`: column block `i` is joint i's screw `ζ_i`
+/// carried into the body frame, `q*_{o_b/i} ζ_i q_{o_b/i}`, for the joints on the path from
+/// the base to the body, zero for the others; so `ω^{o_b}_{o_b/o_1} = J Γ̇` (2.55). Needs
+/// [`forward_kinematics`] first; `jac` must be `8 × D`.
+pub fn body_jacobian(
+    model: &Model,
+    ws: &Workspace,
+    gamma: &[f64],
+    body: usize,
+    jac: &mut DMatrix<f64>,
+) {
+    jac.fill(0.0);
+    let mut b = body;
+    while let Some(j) = model.parent_joint(b) {
+        let joint = &model.joints()[j];
+        let q_b_j = ws.pose_joint_frame[j].conj() * ws.pose_body[body];
+        let g = &gamma[joint.gamma_offset..joint.gamma_offset + joint.dof()];
+        for c in 0..joint.dof() {
+            let screw = DualQuaternion::from_vec8(&joint.kind.screw_column(g, c));
+            jac.set_column(joint.gamma_offset + c, &q_b_j.to_local(screw).to_vec8());
+        }
+        b = joint.parent;
+    }
+}
+
+/// Manipulability index (5.4), `w = √det(J̃ J̃ᵀ)`, with `J̃` the body Jacobian without its
+/// scalar rows 1 and 5 (6 × D). Zero when `D < 6` or at a singular configuration.
+pub fn manipulability(jac: &DMatrix<f64>) -> f64 {
+    const ROWS: [usize; 6] = [1, 2, 3, 5, 6, 7];
+    let mut gram = SMatrix::<f64, 6, 6>::zeros();
+    for (a, &ra) in ROWS.iter().enumerate() {
+        for (b, &rb) in ROWS.iter().enumerate() {
+            gram[(a, b)] = jac.row(ra).dot(&jac.row(rb));
+        }
+    }
+    gram.determinant().max(0.0).sqrt()
+}

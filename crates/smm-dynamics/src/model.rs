@@ -1,0 +1,390 @@
+//! The immutable, validated multibody model: bodies, joints and the tree topology
+//! (Secs. 2.3.2–2.3.3).
+
+use dq::{DualQuaternion, Quaternion};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+
+use crate::error::ModelError;
+use crate::joint::JointType;
+
+/// Tolerance on `|q| − 1` for the joint orientations a model is given.
+pub const UNIT_TOLERANCE: f64 = 1e-9;
+
+/// A rigid body, its frame `o_i` at its center of mass (Sec. 2.3.3).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Body {
+    /// Name, unique in the model.
+    pub name: String,
+    /// Mass `m_{o_i}` [kg].
+    pub mass: f64,
+    /// Inertia `Ī_{o_i}` about the center of mass, in body axes [kg m²].
+    pub inertia: Matrix3<f64>,
+}
+
+/// A joint as the user describes it (Sec. 2.3.3), before validation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointSpec {
+    /// Name, unique in the model.
+    pub name: String,
+    /// Type (Table 2.6).
+    pub kind: JointType,
+    /// Name of the proximal body `o_k`.
+    pub parent: String,
+    /// Name of the distal body `o_{i+1}`.
+    pub child: String,
+    /// `q_{i/o_k}` at zero coordinates: the joint frame's attitude in the parent body frame.
+    pub q_joint_parent: Quaternion,
+    /// `r^{o_k}_{i/o_k}` at zero coordinates: the joint origin from the parent's CoM, in parent
+    /// axes [m].
+    pub r_joint_parent: Vector3<f64>,
+    /// `q_{o_{i+1}/i}`: the child body frame's attitude in the joint frame (the thesis uses 1).
+    pub q_child_joint: Quaternion,
+    /// `r^{o_{i+1}}_{o_{i+1}/i}`: the child's CoM from the joint origin, in child axes [m].
+    pub r_child_joint: Vector3<f64>,
+}
+
+/// A validated joint, placed in the model's depth-first order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Joint {
+    /// Name, unique in the model.
+    pub name: String,
+    /// Type (Table 2.6).
+    pub kind: JointType,
+    /// Index of the proximal body `k = N[C(i, :)]`.
+    pub parent: usize,
+    /// Index of the distal body `P[C(i, :)]`.
+    pub child: usize,
+    /// Offset of this joint's coordinates in `Γ` (2.36).
+    pub gamma_offset: usize,
+    /// Offset of this joint's reduced reaction in `𝒯` (2.57).
+    pub reaction_offset: usize,
+    /// `q_{i/o_k}(0)`, the pose (2.42) of the joint frame in the parent at zero coordinates.
+    pub pose_joint_parent: DualQuaternion,
+    /// `q_{o_{i+1}/i}`, the constant pose (2.40) of the child body in the joint frame.
+    pub pose_child_joint: DualQuaternion,
+}
+
+impl Joint {
+    /// Degrees of freedom `d_i`.
+    pub fn dof(&self) -> usize {
+        self.kind.dof()
+    }
+
+    /// The pose `q_{i/o_k}(Γ) = q_{i/o_k}(0) · motion(Γ_{J_i})`: the coordinates move the joint
+    /// frame in its own axes after the fixed part (Tables 2.6, 5.2–5.3).
+    pub fn pose(&self, gamma_joint: &[f64]) -> DualQuaternion {
+        self.pose_joint_parent * self.kind.motion(gamma_joint)
+    }
+}
+
+/// An immutable, validated multibody tree rooted at the free-floating base (body 0).
+///
+/// Bodies and joints are stored in depth-first order from the root, children in the order
+/// their joints were declared; joint `j` has child body `j + 1`. `Γ` (2.36) and `𝒯` (2.57)
+/// follow the joint order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Model {
+    bodies: Vec<Body>,
+    joints: Vec<Joint>,
+    dof: usize,
+    reactions: usize,
+}
+
+impl Model {
+    /// The bodies, base first, in depth-first order.
+    pub fn bodies(&self) -> &[Body] {
+        &self.bodies
+    }
+
+    /// The joints; joint `j` has child body `j + 1`.
+    pub fn joints(&self) -> &[Joint] {
+        &self.joints
+    }
+
+    /// Number of bodies `N`.
+    pub fn n_bodies(&self) -> usize {
+        self.bodies.len()
+    }
+
+    /// Number of joints `J = N − 1`.
+    pub fn n_joints(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// Joint degrees of freedom `D = Σ d_i`.
+    pub fn dof(&self) -> usize {
+        self.dof
+    }
+
+    /// Reaction components `R = Σ (6 − d_i)`.
+    pub fn n_reactions(&self) -> usize {
+        self.reactions
+    }
+
+    /// Length of the state (2.97), `8 + D + 8N`.
+    pub fn state_len(&self) -> usize {
+        8 + self.dof + 8 * self.n_bodies()
+    }
+
+    /// Total mass [kg].
+    pub fn total_mass(&self) -> f64 {
+        self.bodies.iter().map(|b| b.mass).sum()
+    }
+
+    /// Index of the body called `name`.
+    pub fn body_index(&self, name: &str) -> Option<usize> {
+        self.bodies.iter().position(|b| b.name == name)
+    }
+
+    /// Index of the joint called `name`.
+    pub fn joint_index(&self, name: &str) -> Option<usize> {
+        self.joints.iter().position(|j| j.name == name)
+    }
+
+    /// The joint whose child is `body` (`None` for the base).
+    pub fn parent_joint(&self, body: usize) -> Option<usize> {
+        body.checked_sub(1)
+    }
+
+    /// Incidence matrix `C ∈ ℝ^{J×N}` (2.33): `+1` where body j is the distal body of joint i,
+    /// `−1` where it is the proximal one.
+    pub fn incidence(&self) -> DMatrix<f64> {
+        let mut c = DMatrix::zeros(self.n_joints(), self.n_bodies());
+        for (i, joint) in self.joints.iter().enumerate() {
+            c[(i, joint.child)] = 1.0;
+            c[(i, joint.parent)] = -1.0;
+        }
+        c
+    }
+
+    /// Branch termination vector `T ∈ ℝ^N` (2.34): 1 for bodies that end a branch.
+    pub fn branch_termination(&self) -> DVector<f64> {
+        let mut t = DVector::from_element(self.n_bodies(), 1.0);
+        for joint in &self.joints {
+            t[joint.parent] = 0.0;
+        }
+        if self.n_bodies() > 1 {
+            t[0] = 0.0;
+        }
+        t
+    }
+
+    /// Number of branches `B`: the bodies that end one.
+    pub fn n_branches(&self) -> usize {
+        self.branch_termination()
+            .iter()
+            .filter(|&&t| t == 1.0)
+            .count()
+    }
+
+    /// Whether `ancestor` lies on the path from the base to `body` (a body is its own ancestor).
+    pub fn is_ancestor(&self, ancestor: usize, body: usize) -> bool {
+        let mut b = body;
+        loop {
+            if b == ancestor {
+                return true;
+            }
+            match self.parent_joint(b) {
+                Some(j) => b = self.joints[j].parent,
+                None => return false,
+            }
+        }
+    }
+}
+
+/// Collects bodies and joints, then validates them into a [`Model`].
+#[derive(Clone, Debug, Default)]
+pub struct ModelBuilder {
+    bodies: Vec<Body>,
+    joints: Vec<JointSpec>,
+}
+
+impl ModelBuilder {
+    /// An empty model.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds a body.
+    pub fn body(&mut self, body: Body) -> &mut Self {
+        self.bodies.push(body);
+        self
+    }
+
+    /// Adds a joint.
+    pub fn joint(&mut self, joint: JointSpec) -> &mut Self {
+        self.joints.push(joint);
+        self
+    }
+
+    /// Validates the bodies and joints and orders them depth-first from the root.
+    ///
+    /// Refuses, naming the body or joint: no bodies; repeated names; a non-positive or
+    /// non-finite mass; an inertia that is not symmetric or not positive definite; a joint
+    /// orientation that is not a unit quaternion; non-finite offsets; a joint naming an unknown
+    /// body; a body with two parent joints; no root (every body has a parent: a cycle), two
+    /// roots (a disconnected body), and bodies on a cycle.
+    pub fn build(&self) -> Result<Model, ModelError> {
+        if self.bodies.is_empty() {
+            return Err(ModelError::NoBodies);
+        }
+        for (k, body) in self.bodies.iter().enumerate() {
+            if self.bodies[..k].iter().any(|b| b.name == body.name) {
+                return Err(ModelError::DuplicateBody(body.name.clone()));
+            }
+            check_body(body)?;
+        }
+        let index_of = |joint: &str, body: &str| {
+            self.bodies
+                .iter()
+                .position(|b| b.name == body)
+                .ok_or_else(|| ModelError::UnknownBody {
+                    joint: joint.to_owned(),
+                    body: body.to_owned(),
+                })
+        };
+        let mut parent_joint: Vec<Option<usize>> = vec![None; self.bodies.len()];
+        let mut ends = Vec::with_capacity(self.joints.len());
+        for (k, joint) in self.joints.iter().enumerate() {
+            if self.joints[..k].iter().any(|j| j.name == joint.name) {
+                return Err(ModelError::DuplicateJoint(joint.name.clone()));
+            }
+            check_joint(joint)?;
+            let (p, c) = (
+                index_of(&joint.name, &joint.parent)?,
+                index_of(&joint.name, &joint.child)?,
+            );
+            if let Some(first) = parent_joint[c] {
+                return Err(ModelError::TwoParents {
+                    body: joint.child.clone(),
+                    first: self.joints[first].name.clone(),
+                    second: joint.name.clone(),
+                });
+            }
+            parent_joint[c] = Some(k);
+            ends.push((p, c));
+        }
+        let mut roots = (0..self.bodies.len()).filter(|&b| parent_joint[b].is_none());
+        let root = roots.next().ok_or_else(|| ModelError::NoRoot {
+            body: self.bodies[0].name.clone(),
+        })?;
+        if let Some(second) = roots.next() {
+            return Err(ModelError::TwoRoots {
+                first: self.bodies[root].name.clone(),
+                second: self.bodies[second].name.clone(),
+            });
+        }
+        // Depth-first preorder from the root, children in declaration order.
+        let mut order = Vec::with_capacity(self.bodies.len());
+        let mut stack = vec![root];
+        while let Some(b) = stack.pop() {
+            order.push(b);
+            let children = ends.iter().filter(|&&(p, _)| p == b).map(|&(_, c)| c);
+            let first_len = stack.len();
+            stack.extend(children);
+            stack[first_len..].reverse();
+        }
+        if order.len() < self.bodies.len() {
+            let body = (0..self.bodies.len())
+                .find(|b| !order.contains(b))
+                .unwrap_or(0);
+            return Err(ModelError::Cycle {
+                body: self.bodies[body].name.clone(),
+            });
+        }
+        let mut new_index = vec![0; self.bodies.len()];
+        for (new, &old) in order.iter().enumerate() {
+            new_index[old] = new;
+        }
+        let bodies = order.iter().map(|&b| self.bodies[b].clone()).collect();
+        let (mut gamma_offset, mut reaction_offset) = (0, 0);
+        let mut joints = Vec::with_capacity(self.joints.len());
+        for &b in &order[1..] {
+            let k = parent_joint[b].unwrap_or_default();
+            let spec = &self.joints[k];
+            joints.push(Joint {
+                name: spec.name.clone(),
+                kind: spec.kind,
+                parent: new_index[ends[k].0],
+                child: new_index[b],
+                gamma_offset,
+                reaction_offset,
+                pose_joint_parent: DualQuaternion::from_rotation_translation_reference(
+                    spec.q_joint_parent,
+                    spec.r_joint_parent,
+                ),
+                pose_child_joint: DualQuaternion::from_rotation_translation_local(
+                    spec.q_child_joint,
+                    spec.r_child_joint,
+                ),
+            });
+            gamma_offset += spec.kind.dof();
+            reaction_offset += spec.kind.reactions();
+        }
+        Ok(Model {
+            bodies,
+            joints,
+            dof: gamma_offset,
+            reactions: reaction_offset,
+        })
+    }
+}
+
+fn check_body(body: &Body) -> Result<(), ModelError> {
+    let name = || body.name.clone();
+    if !(body.mass.is_finite() && body.mass > 0.0) {
+        return Err(ModelError::NonPositiveMass {
+            body: name(),
+            mass: body.mass,
+        });
+    }
+    let i = &body.inertia;
+    if !i.iter().all(|x| x.is_finite()) {
+        return Err(ModelError::NonFinite {
+            item: format!("body `{}`", body.name),
+            what: "inertia",
+        });
+    }
+    let asymmetry = (i - i.transpose()).abs().max();
+    if asymmetry > 1e-12 * i.abs().max() {
+        return Err(ModelError::InertiaNotSymmetric {
+            body: name(),
+            asymmetry,
+        });
+    }
+    if i.cholesky().is_none() {
+        return Err(ModelError::InertiaNotPositiveDefinite { body: name() });
+    }
+    Ok(())
+}
+
+fn check_joint(joint: &JointSpec) -> Result<(), ModelError> {
+    let item = || format!("joint `{}`", joint.name);
+    for (what, q) in [
+        ("q_joint_parent", joint.q_joint_parent),
+        ("q_child_joint", joint.q_child_joint),
+    ] {
+        let norm = q.norm();
+        if !(norm - 1.0).abs().le(&UNIT_TOLERANCE) {
+            return Err(ModelError::NonUnitQuaternion {
+                joint: joint.name.clone(),
+                what,
+                norm,
+            });
+        }
+    }
+    for (what, r) in [
+        ("r_joint_parent", joint.r_joint_parent),
+        ("r_child_joint", joint.r_child_joint),
+    ] {
+        if !r.iter().all(|x| x.is_finite()) {
+            return Err(ModelError::NonFinite { item: item(), what });
+        }
+    }
+    if joint.parent == joint.child {
+        return Err(ModelError::Cycle {
+            body: joint.child.clone(),
+        });
+    }
+    Ok(())
+}

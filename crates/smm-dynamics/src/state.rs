@@ -1,0 +1,98 @@
+//! The state `x = [q_{o_1/I}, Γ, 𝒴]` of (2.97) and the inputs `u`, `w` of (2.98)–(2.99).
+
+use dq::DualQuaternion;
+use nalgebra::DVector;
+
+use crate::Model;
+
+/// The state (2.97) as one vector, `[q_{o_1/I} (8), Γ (D), 𝒴 (8N)]`: the base pose, the joint
+/// coordinates and every body's dual velocity `ω^{o_i}_{o_i/I} = ω + ε v` in its own axes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct State {
+    /// The packed vector.
+    pub x: DVector<f64>,
+    dof: usize,
+}
+
+impl State {
+    /// The model at rest, base at the inertial origin, all coordinates zero.
+    pub fn new(model: &Model) -> Self {
+        let mut s = Self {
+            x: DVector::zeros(model.state_len()),
+            dof: model.dof(),
+        };
+        s.set_q_base(&DualQuaternion::IDENTITY);
+        s
+    }
+
+    /// Joint degrees of freedom `D` of the model this state belongs to.
+    pub fn dof(&self) -> usize {
+        self.dof
+    }
+
+    /// Number of bodies `N` of the model this state belongs to.
+    pub fn n_bodies(&self) -> usize {
+        (self.x.len() - 8 - self.dof) / 8
+    }
+
+    /// The base pose `q_{o_1/I}`.
+    pub fn q_base(&self) -> DualQuaternion {
+        DualQuaternion::from_vec8(&self.x.fixed_rows::<8>(0).into_owned())
+    }
+
+    /// Sets the base pose.
+    pub fn set_q_base(&mut self, q: &DualQuaternion) {
+        self.x.fixed_rows_mut::<8>(0).copy_from(&q.to_vec8());
+    }
+
+    /// The joint coordinates `Γ` (2.36).
+    pub fn gamma(&self) -> &[f64] {
+        &self.x.as_slice()[8..8 + self.dof]
+    }
+
+    /// The joint coordinates `Γ`, writable.
+    pub fn gamma_mut(&mut self) -> &mut [f64] {
+        &mut self.x.as_mut_slice()[8..8 + self.dof]
+    }
+
+    /// Body `i`'s dual velocity `ω^{o_i}_{o_i/I}` (an entry of 𝒴, (2.35)).
+    pub fn y(&self, i: usize) -> DualQuaternion {
+        let k = 8 + self.dof + 8 * i;
+        DualQuaternion::from_vec8(&self.x.fixed_rows::<8>(k).into_owned())
+    }
+
+    /// Sets body `i`'s dual velocity.
+    pub fn set_y(&mut self, i: usize, w: &DualQuaternion) {
+        let k = 8 + self.dof + 8 * i;
+        self.x.fixed_rows_mut::<8>(k).copy_from(&w.to_vec8());
+    }
+
+    /// Keeps the base pose on the unit set (the two constraints under (2.25)).
+    pub fn normalize_base(&mut self) {
+        let q = self.q_base().normalize();
+        self.set_q_base(&q);
+    }
+}
+
+/// The inputs: actuation `u` (2.98) and exogenous body wrenches `w` (2.99).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Input {
+    /// `W^{o_1}_{o_1,act}`: the actuation wrench on the base about its CoM, base axes.
+    pub base_wrench: DualQuaternion,
+    /// The reduced joint actuations `W̃_act` of Table 2.11, joint after joint (length `D`):
+    /// τ_z for R, f_z for P, τ for S, `[f_z, τ_z]` for C, f for U, in joint axes.
+    pub joint_actuation: DVector<f64>,
+    /// `W^{o_i}_{o_i,non-act}`: exogenous wrenches about each body's CoM, in body axes.
+    pub body_wrenches: Vec<DualQuaternion>,
+}
+
+impl Input {
+    /// No actuation and no exogenous wrench.
+    pub fn zero(model: &Model) -> Self {
+        Self {
+            base_wrench: DualQuaternion::ZERO,
+            joint_actuation: DVector::zeros(model.dof()),
+            body_wrenches: vec![DualQuaternion::ZERO; model.n_bodies()],
+        }
+    }
+}

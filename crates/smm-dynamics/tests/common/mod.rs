@@ -1,0 +1,137 @@
+//! Models and states made up for tests: random trees of every joint type, seeded.
+#![allow(dead_code)] // each test binary uses a different part
+
+use dq::{DualQuaternion, Quaternion};
+use nalgebra::{DVector, Matrix3, Vector3};
+use smm_dynamics::{
+    Body, Input, JointSpec, JointType, Model, ModelBuilder, State, Workspace, set_body_velocities,
+};
+
+/// A small deterministic generator (SplitMix64), so tests need no extra crate.
+pub struct Rng(u64);
+
+impl Rng {
+    pub fn new(seed: u64) -> Self {
+        Self(seed)
+    }
+
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [lo, hi).
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    pub fn vector(&mut self, scale: f64) -> Vector3<f64> {
+        Vector3::new(
+            self.uniform(-scale, scale),
+            self.uniform(-scale, scale),
+            self.uniform(-scale, scale),
+        )
+    }
+
+    pub fn rotation(&mut self) -> Quaternion {
+        loop {
+            let q = Quaternion::new(
+                self.uniform(-1.0, 1.0),
+                self.uniform(-1.0, 1.0),
+                self.uniform(-1.0, 1.0),
+                self.uniform(-1.0, 1.0),
+            );
+            if q.norm() > 0.2 {
+                return q.normalize();
+            }
+        }
+    }
+
+    /// A symmetric positive-definite inertia with principal moments in [lo, hi), randomly turned.
+    pub fn inertia(&mut self, lo: f64, hi: f64) -> Matrix3<f64> {
+        let r = self.rotation().to_rotation_matrix();
+        let d = Matrix3::from_diagonal(&Vector3::new(
+            self.uniform(lo, hi),
+            self.uniform(lo, hi),
+            self.uniform(lo, hi),
+        ));
+        let i = r * d * r.transpose();
+        (i + i.transpose()) * 0.5
+    }
+}
+
+/// A random tree of `n` bodies: each new body hangs from a random earlier one through a joint
+/// whose type cycles through `kinds`.
+pub fn random_tree(rng: &mut Rng, n: usize, kinds: &[JointType], base_mass: f64) -> Model {
+    let mut b = ModelBuilder::new();
+    b.body(Body {
+        name: "base".into(),
+        mass: base_mass,
+        inertia: rng.inertia(0.5, 2.0) * base_mass,
+    });
+    for k in 1..n {
+        let parent = if k == 1 {
+            0
+        } else {
+            (rng.next_u64() % k as u64) as usize
+        };
+        b.body(Body {
+            name: format!("b{k}"),
+            mass: rng.uniform(0.5, 5.0),
+            inertia: rng.inertia(0.01, 0.2),
+        });
+        b.joint(JointSpec {
+            name: format!("j{k}"),
+            kind: kinds[(k - 1) % kinds.len()],
+            parent: if parent == 0 {
+                "base".into()
+            } else {
+                format!("b{parent}")
+            },
+            child: format!("b{k}"),
+            q_joint_parent: rng.rotation(),
+            r_joint_parent: rng.vector(0.5),
+            q_child_joint: rng.rotation(),
+            r_child_joint: rng.vector(0.5),
+        });
+    }
+    b.build().expect("random tree is valid")
+}
+
+/// A consistent random state: random base pose and velocity, coordinates and rates.
+pub fn random_state(rng: &mut Rng, model: &Model, ws: &mut Workspace) -> State {
+    let mut s = State::new(model);
+    s.set_q_base(&DualQuaternion::from_rotation_translation_reference(
+        rng.rotation(),
+        rng.vector(1.0),
+    ));
+    for g in s.gamma_mut() {
+        *g = rng.uniform(-1.2, 1.2);
+    }
+    let w_base = DualQuaternion::pure(rng.vector(0.3), rng.vector(0.3));
+    let rates: Vec<f64> = (0..model.dof()).map(|_| rng.uniform(-1.0, 1.0)).collect();
+    set_body_velocities(model, ws, &mut s, &w_base, &rates);
+    s
+}
+
+/// Random actuation on every joint and the base, and random exogenous wrenches.
+pub fn random_input(rng: &mut Rng, model: &Model) -> Input {
+    let mut u = Input::zero(model);
+    u.base_wrench = DualQuaternion::pure(rng.vector(5.0), rng.vector(5.0));
+    u.joint_actuation = DVector::from_fn(model.dof(), |_, _| rng.uniform(-3.0, 3.0));
+    for w in &mut u.body_wrenches {
+        *w = DualQuaternion::pure(rng.vector(2.0), rng.vector(2.0));
+    }
+    u
+}
+
+pub const ALL_KINDS: [JointType; 5] = [
+    JointType::Revolute,
+    JointType::Prismatic,
+    JointType::Spherical,
+    JointType::Cylindrical,
+    JointType::Cartesian,
+];

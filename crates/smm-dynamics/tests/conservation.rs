@@ -1,0 +1,94 @@
+//! Free response of random trees with every joint type: with no input, kinetic energy (2.72) and
+//! dual momentum (2.71) stay constant, the center of mass moves on a straight line at the
+//! momentum's velocity, and the velocity constraints stay satisfied.
+
+mod common;
+
+use common::{ALL_KINDS, Rng, random_state, random_tree};
+use smm_dynamics::diagnostics::{
+    center_of_mass, constraint_residual, dual_momentum, kinetic_energy,
+};
+use smm_dynamics::{DormandPrince, Input, Rk4, Workspace, forward_kinematics, state_derivative};
+
+#[test]
+fn free_response_conserves_energy_and_momentum() {
+    let mut rng = Rng::new(11);
+    for trial in 0..6 {
+        let model = random_tree(&mut rng, 4 + trial, &ALL_KINDS, 20.0);
+        let mut ws = Workspace::new(&model);
+        let mut state = random_state(&mut rng, &model, &mut ws);
+        let input = Input::zero(&model);
+        forward_kinematics(&model, &mut ws, &state);
+        let (e0, h0, c0) = (
+            kinetic_energy(&model, &state),
+            dual_momentum(&model, &ws, &state),
+            center_of_mass(&model, &ws),
+        );
+        let mut ode = DormandPrince::new(&model, 1e-12, 1e-13);
+        let (mut t, duration) = (0.0, 3.0);
+        let mut f_ws = Workspace::new(&model);
+        let mut f = |_t: f64, s: &_, dx: &mut _| state_derivative(&model, &mut f_ws, s, &input, dx);
+        ode.advance(&mut f, &mut state, &mut t, duration, |_, _| {})
+            .unwrap();
+        forward_kinematics(&model, &mut ws, &state);
+        let e = kinetic_energy(&model, &state);
+        let h = dual_momentum(&model, &ws, &state);
+        let c = center_of_mass(&model, &ws);
+        let de = (e - e0).abs() / e0;
+        let dh = (h - h0).norm() / h0.norm();
+        let c_expected = c0 + h0.r.vector() * (duration / model.total_mass());
+        let residual = constraint_residual(&model, &mut ws, &state);
+        println!(
+            "trial {trial}: dE/E {de:.1e}, dH/|H| {dh:.1e}, CoM {:.1e} m, residual {residual:.1e}, {:?}",
+            (c - c_expected).norm(),
+            ode.stats()
+        );
+        assert!(de < 1e-9, "trial {trial}: energy drift {de:e}");
+        assert!(dh < 1e-9, "trial {trial}: momentum drift {dh:e}");
+        assert!(
+            (c - c_expected).norm() < 1e-9,
+            "trial {trial}: CoM off its line"
+        );
+        assert!(
+            residual < 1e-8,
+            "trial {trial}: constraint residual {residual:e}"
+        );
+    }
+}
+
+#[test]
+fn rk4_energy_error_shrinks_at_fourth_order() {
+    let mut rng = Rng::new(5);
+    let model = random_tree(&mut rng, 5, &ALL_KINDS, 20.0);
+    let mut ws = Workspace::new(&model);
+    let start = random_state(&mut rng, &model, &mut ws);
+    let input = Input::zero(&model);
+    let e0 = kinetic_energy(&model, &start);
+    let drift = |h: f64| {
+        let mut state = start.clone();
+        let mut rk4 = Rk4::new(&model);
+        let mut f_ws = Workspace::new(&model);
+        let mut t = 0.0;
+        while t < 1.0 - 1e-12 {
+            rk4.step(
+                |_t, s, dx| state_derivative(&model, &mut f_ws, s, &input, dx),
+                &mut state,
+                t,
+                h,
+            )
+            .unwrap();
+            t += h;
+        }
+        (kinetic_energy(&model, &state) - e0).abs()
+    };
+    let (coarse, fine) = (drift(0.02), drift(0.01));
+    println!(
+        "RK4 energy error: h = 0.02 → {coarse:e}, h = 0.01 → {fine:e}, ratio {}",
+        coarse / fine
+    );
+    assert!(
+        coarse / fine > 10.0,
+        "halving h cut the error by only {}",
+        coarse / fine
+    );
+}
