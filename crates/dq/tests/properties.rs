@@ -92,6 +92,36 @@ proptest! {
     }
 
     #[test]
+    fn scalar_multiplication_commutes_and_scales(a in dual_quaternion(), b in dual_quaternion(), l in coord()) {
+        prop_assert_eq!(l * a, a * l);
+        prop_assert_eq!(l * a.r, a.r * l);
+        prop_assert!(((l * a).circle(&b) - l * a.circle(&b)).abs() <= TOL * (1.0 + a.norm() * b.norm()));
+        prop_assert!(((l * a.r).dot(&b.r) - l * a.r.dot(&b.r)).abs() <= TOL * (1.0 + a.norm() * b.norm()));
+    }
+
+    #[test]
+    fn axis_angle_matches_nalgebra_and_fixes_its_axis(n in vector3(), angle in 0.0..6.2f64) {
+        prop_assume!(n.norm() > 0.1);
+        let n = n.normalize();
+        let q = Quaternion::from_axis_angle(n, angle);
+        let theirs = UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_normalize(n), angle);
+        prop_assert!(closeq(q, Quaternion::from(theirs), 1e-14));
+        prop_assert!((q.to_reference(Quaternion::pure(n)).vector() - n).norm() < 1e-14);
+    }
+
+    #[test]
+    fn attitude_kinematics_match_finite_difference(q0 in unit_quaternion(), w in vector3()) {
+        // (2.15): q(t) = exp(½ ω^X t) q0 turns at ω^X; q(t) = q0 exp(½ ω^Y t) at ω^Y in the body.
+        let h = 1e-5;
+        let in_x = |t: f64| Quaternion::pure(w * (0.5 * t)).exp() * q0;
+        let in_y = |t: f64| q0 * Quaternion::pure(w * (0.5 * t)).exp();
+        let fd_x = (in_x(h) - in_x(-h)) / (2.0 * h);
+        let fd_y = (in_y(h) - in_y(-h)) / (2.0 * h);
+        prop_assert!(closeq(q0.derivative_reference(Quaternion::pure(w)), fd_x, 1e-8));
+        prop_assert!(closeq(q0.derivative_local(Quaternion::pure(w)), fd_y, 1e-8));
+    }
+
+    #[test]
     fn quaternion_units_obey_hamilton(a in quaternion()) {
         let (i, j, k) = (
             Quaternion::new(0.0, 1.0, 0.0, 0.0),
@@ -101,6 +131,8 @@ proptest! {
         prop_assert_eq!(i * i, -Quaternion::IDENTITY);
         prop_assert_eq!(i * j * k, -Quaternion::IDENTITY);
         prop_assert_eq!(i * j, k);
+        prop_assert_eq!(j * k, i);
+        prop_assert_eq!(k * i, j);
         prop_assert!(closeq(a * a.conj(), Quaternion::new(a.norm_squared(), 0.0, 0.0, 0.0), TOL));
     }
 
@@ -174,8 +206,12 @@ proptest! {
     #[test]
     fn dual_inertia_gives_momentum(m in 0.1..100.0f64, i in vector3(), w in vector3(), v in vector3()) {
         // (2.61) with the body-frame dual velocity ω + ε v: M ⋆ ω^S = m v + ε Ī ω
-        let inertia = Matrix3::from_diagonal(&i.map(|x| x.abs() + 0.1));
+        let a = Matrix3::from_columns(&[i, i.cross(&Vector3::x()), i.cross(&Vector3::y())]);
+        let inertia = a.transpose() * a + Matrix3::identity() * 0.1;
         let mm = dual_inertia(m, &inertia);
+        // the unit entries on the scalar rows keep M invertible: det M = m³ det Ī
+        let det = mm.determinant();
+        prop_assert!((det - m.powi(3) * inertia.determinant()).abs() <= 1e-9 * det.abs());
         let vel = DualQuaternion::pure(w, v);
         let h = DualQuaternion::from_vec8(&(mm * vel.swap().to_vec8()));
         prop_assert!(close(h, DualQuaternion::pure(v * m, inertia * w), TOL));
@@ -281,6 +317,14 @@ proptest! {
         prop_assume!(a.r.norm() > 0.1);
         prop_assert!(on_unit_set(&a.normalize(), 1e-13));
         prop_assert!(close(u.normalize(), u, 1e-14));
+        // a scaled pose projects back onto itself
+        prop_assert!(close((u * 3.7).normalize(), u, 1e-14));
+        prop_assert!(close((u * 0.2).normalize(), u, 1e-14));
+        // and the nalgebra unit types normalize what they are given
+        let nq = UnitQuaternion::from(a.r);
+        prop_assert!(closeq(Quaternion::from(nq), a.r.normalize(), 1e-14));
+        let ndq = DualQuaternion::from(UnitDualQuaternion::from(a));
+        prop_assert!(close(ndq, a.normalize(), 1e-14));
     }
 
     #[test]
@@ -365,6 +409,22 @@ fn non_rigid_matrices_are_refused() {
             .to_string()
             .contains("not a rigid transform")
     );
+    let good = Isometry3::from_parts(
+        Translation3::new(0.5, -1.0, 2.0),
+        UnitQuaternion::from_euler_angles(0.3, -0.2, 1.0),
+    )
+    .to_homogeneous();
+    for col in 0..4 {
+        let mut m = good;
+        m[(3, col)] += 1e-6;
+        assert!(
+            DualQuaternion::try_from(&m).is_err(),
+            "bottom row entry {col} not checked"
+        );
+    }
+    let mut inf = good;
+    inf[(1, 3)] = f64::INFINITY;
+    assert!(DualQuaternion::try_from(&inf).is_err());
     let ok = Isometry3::from_parts(
         Translation3::new(1.0, 2.0, 3.0),
         UnitQuaternion::from_euler_angles(0.1, 0.2, 0.3),

@@ -83,8 +83,8 @@ pub fn forward_dynamics_dense(
             dense.b2[o + k] = ws.rhs_joint[j][k];
         }
     }
-    dense.s11_inv_s12.gemm(1.0, &dense.s11_inv, &dense.s12, 0.0);
-    dense.k.gemm(1.0, &dense.s21, &dense.s11_inv_s12, 0.0);
+    mul_into(&mut dense.s11_inv_s12, &dense.s11_inv, &dense.s12);
+    mul_into(&mut dense.k, &dense.s21, &dense.s11_inv_s12);
     dense.s11_inv_b1.gemv(1.0, &dense.s11_inv, &dense.b1, 0.0);
     // 𝒯 = K⁻¹ (𝒮₂₁ 𝒮₁₁⁻¹ ℬ₁ − ℬ₂)
     ws.reactions.gemv(1.0, &dense.s21, &dense.s11_inv_b1, 0.0);
@@ -113,6 +113,19 @@ fn h_inverse(mass: f64, inertia: &Matrix3<f64>) -> Option<Matrix8> {
     out.fixed_rows_mut::<4>(4)
         .copy_from(&m_inv.fixed_rows::<4>(0));
     Some(out)
+}
+
+/// `out = a b` by plain loops (nalgebra's `gemm` allocates packing buffers on every call).
+fn mul_into(out: &mut DMatrix<f64>, a: &DMatrix<f64>, b: &DMatrix<f64>) {
+    out.fill(0.0);
+    for c in 0..b.ncols() {
+        for k in 0..a.ncols() {
+            let b_kc = b[(k, c)];
+            if b_kc != 0.0 {
+                out.column_mut(c).axpy(b_kc, &a.column(k), 1.0);
+            }
+        }
+    }
 }
 
 /// In-place LU factorization with partial pivoting, `P A = L U` (unit lower L below the

@@ -66,6 +66,21 @@ impl Rng {
 /// A random tree of `n` bodies: each new body hangs from a random earlier one through a joint
 /// whose type cycles through `kinds`.
 pub fn random_tree(rng: &mut Rng, n: usize, kinds: &[JointType], base_mass: f64) -> Model {
+    random_model(rng, n, kinds, base_mass, false)
+}
+
+/// A random serial chain of `n` bodies, joint types cycling through `kinds`.
+pub fn random_chain(rng: &mut Rng, n: usize, kinds: &[JointType], base_mass: f64) -> Model {
+    random_model(rng, n, kinds, base_mass, true)
+}
+
+fn random_model(
+    rng: &mut Rng,
+    n: usize,
+    kinds: &[JointType],
+    base_mass: f64,
+    chain: bool,
+) -> Model {
     let mut b = ModelBuilder::new();
     b.body(Body {
         name: "base".into(),
@@ -73,8 +88,8 @@ pub fn random_tree(rng: &mut Rng, n: usize, kinds: &[JointType], base_mass: f64)
         inertia: rng.inertia(0.5, 2.0) * base_mass,
     });
     for k in 1..n {
-        let parent = if k == 1 {
-            0
+        let parent = if chain || k == 1 {
+            k - 1
         } else {
             (rng.next_u64() % k as u64) as usize
         };
