@@ -66,19 +66,18 @@ pub fn forward_dynamics_dense(
             .s11_inv
             .fixed_view_mut::<8, 8>(8 * i, 8 * i)
             .copy_from(&inv);
-        dense
-            .b1
-            .fixed_rows_mut::<8>(8 * i)
-            .copy_from(&ws.rhs_body[i]);
+        let b1 = DualQuaternion::from_vec6(&ws.rhs_body[i]).to_vec8();
+        dense.b1.fixed_rows_mut::<8>(8 * i).copy_from(&b1);
     }
     for (j, joint) in model.joints().iter().enumerate() {
         let (r, o) = (joint.kind.reactions(), joint.reaction_offset);
         for k in 0..r {
-            for row in 0..8 {
-                dense.s12[(8 * joint.child + row, o + k)] = ws.s12_child[j][(row, k)];
-                dense.s12[(8 * joint.parent + row, o + k)] = ws.s12_parent[j][(row, k)];
-                dense.s21[(o + k, 8 * joint.child + row)] = ws.s21_child[j][(k, row)];
-                dense.s21[(o + k, 8 * joint.parent + row)] = ws.s21_parent[j][(k, row)];
+            // The blocks come in tilde coordinates; the scalar rows 0 and 4 stay zero.
+            for (t, row) in [1, 2, 3, 5, 6, 7].into_iter().enumerate() {
+                dense.s12[(8 * joint.child + row, o + k)] = ws.s12_child[j][(t, k)];
+                dense.s12[(8 * joint.parent + row, o + k)] = ws.s12_parent[j][(t, k)];
+                dense.s21[(o + k, 8 * joint.child + row)] = ws.s21_child[j][(k, t)];
+                dense.s21[(o + k, 8 * joint.parent + row)] = ws.s21_parent[j][(k, t)];
             }
             dense.b2[o + k] = ws.rhs_joint[j][k];
         }

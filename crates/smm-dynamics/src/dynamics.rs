@@ -9,15 +9,39 @@
 //! are eliminated, is folded into its parent joint, and each joint's into its parent body.
 //! [`crate::dense`] solves the same system as the thesis's Algorithm 1 does, for reference.
 
-use dq::{DualQuaternion, Matrix8, dual_inertia, h_operator};
+use dq::DualQuaternion;
+use nalgebra::Matrix3;
 
 use crate::error::DynamicsError;
-use crate::workspace::{Matrix6, Matrix6x8, Matrix8x6, Vector6};
+use crate::workspace::{Matrix6, Vector6};
 use crate::{Input, Model, State, Workspace, forward_kinematics, joint_rates};
 
-/// `Ad(q) = [[q]]_L [[q*]]_R`, the 8×8 matrix of `x ↦ q x q*` (see (2.23)).
-pub(crate) fn adjoint(q: &DualQuaternion) -> Matrix8 {
-    q.left_matrix() * q.conj().right_matrix()
+/// Position in the tilde 6-vector `[r1, r2, r3, d1, d2, d3]` of row `k` of an 8-vector (the
+/// scalar rows 0 and 4 have none).
+pub(crate) fn tilde_index(k: usize) -> usize {
+    if k < 4 { k - 1 } else { k - 2 }
+}
+
+/// `Ad(q) = [[q]]_L [[q*]]_R`, the matrix of `x ↦ q x q*` (see (2.23)), restricted to vector dual
+/// quaternions in tilde coordinates: `[[R, 0], [[t]× R, R]]` for `q = q_r + ε ½ t q_r`, `R` the
+/// rotation of `q_r` — the frame change of dual velocities (2.27) and of wrenches (2.32).
+pub(crate) fn adjoint(q: &DualQuaternion) -> Matrix6 {
+    let rot = q.r.to_rotation_matrix();
+    let t_rot = dq::skew(&q.translation_reference()) * rot;
+    let mut ad = Matrix6::zeros();
+    ad.fixed_view_mut::<3, 3>(0, 0).copy_from(&rot);
+    ad.fixed_view_mut::<3, 3>(3, 3).copy_from(&rot);
+    ad.fixed_view_mut::<3, 3>(3, 0).copy_from(&t_rot);
+    ad
+}
+
+/// `H(M)` of (2.67) in tilde coordinates: `[ω̇; v̇] ↦ [m v̇; Ī ω̇]`.
+pub(crate) fn h_block(mass: f64, inertia: &Matrix3<f64>) -> Matrix6 {
+    let mut h = Matrix6::zeros();
+    h.fixed_view_mut::<3, 3>(0, 3)
+        .copy_from(&(Matrix3::identity() * mass));
+    h.fixed_view_mut::<3, 3>(3, 0).copy_from(inertia);
+    h
 }
 
 /// Checks the lengths and finiteness of the state and inputs against the model.
@@ -54,23 +78,22 @@ pub(crate) fn check_inputs(
     Ok(())
 }
 
-/// Kinematics, velocities and every block of (2.79): per joint the blocks of 𝒮₁₂ (2.82) and
-/// 𝒮₂₁ (2.83), padded to 6 reaction components, and ℬ₂ (2.87); per body `H(M)` (2.80) and ℬ₁
-/// (2.86).
+/// Kinematics, velocities and every block of (2.79) in tilde coordinates (the scalar rows of
+/// every 8-vector block are zero): per joint the blocks of 𝒮₁₂ (2.82) and 𝒮₂₁ (2.83), padded to
+/// 6 reaction components, and ℬ₂ (2.87); per body `H(M)` (2.80) and ℬ₁ (2.86).
 pub(crate) fn assemble(model: &Model, ws: &mut Workspace, state: &State, input: &Input) {
     forward_kinematics(model, ws, state);
     joint_rates(model, ws, state);
     for (i, body) in model.bodies().iter().enumerate() {
         let w = state.y(i);
-        let m = dual_inertia(body.mass, &body.inertia);
-        ws.d_body[i] = h_operator(&m);
+        ws.d_body[i] = h_block(body.mass, &body.inertia);
         // (2.86): −ω × (M ⋆ ω^S) + W_body, with M ⋆ ω^S = m v + ε Ī ω.
         let h = DualQuaternion::pure(w.d.vector() * body.mass, body.inertia * w.r.vector());
         let mut b1 = input.body_wrenches[i] - w.cross(&h);
         if i == 0 {
             b1 += input.base_wrench;
         }
-        ws.rhs_body[i] = b1.to_vec8();
+        ws.rhs_body[i] = b1.to_vec6();
     }
     let actuation = input.joint_actuation.as_slice();
     for (j, joint) in model.joints().iter().enumerate() {
@@ -79,17 +102,19 @@ pub(crate) fn assemble(model: &Model, ws: &mut Workspace, state: &State, input: 
         let q_c = joint.pose_child_joint;
         let (ad_j, ad_j_conj) = (adjoint(&q_j), adjoint(&q_j.conj()));
         let (ad_c, ad_c_conj) = (adjoint(&q_c), adjoint(&q_c.conj()));
-        let (mut s12_c, mut s12_p) = (Matrix8x6::zeros(), Matrix8x6::zeros());
+        let (mut s12_c, mut s12_p) = (Matrix6::zeros(), Matrix6::zeros());
         for (k, &row) in kind.reaction_rows().iter().enumerate() {
-            s12_c.set_column(k, &(-ad_c_conj.column(row)));
-            s12_p.set_column(k, &ad_j.column(row));
+            let col = tilde_index(row);
+            s12_c.set_column(k, &(-ad_c_conj.column(col)));
+            s12_p.set_column(k, &ad_j.column(col));
         }
-        let (mut s21_c, mut s21_p) = (Matrix6x8::zeros(), Matrix6x8::zeros());
+        let (mut s21_c, mut s21_p) = (Matrix6::zeros(), Matrix6::zeros());
         let accel_term = ws.w_parent[j].cross(&ws.w_joint[j]).to_vec8();
         let mut b2 = Vector6::zeros();
         for (k, &row) in kind.constrained_rows().iter().enumerate() {
-            s21_c.set_row(k, &ad_c.row(row));
-            s21_p.set_row(k, &(-ad_j_conj.row(row)));
+            let r = tilde_index(row);
+            s21_c.set_row(k, &ad_c.row(r));
+            s21_p.set_row(k, &(-ad_j_conj.row(r)));
             b2[k] = accel_term[row];
         }
         ws.s12_child[j] = s12_c;
@@ -103,8 +128,8 @@ pub(crate) fn assemble(model: &Model, ws: &mut Workspace, state: &State, input: 
             w_act[row] = actuation[joint.gamma_offset + k];
         }
         let w_act = DualQuaternion::from_vec8(&w_act);
-        ws.rhs_body[joint.parent] -= q_j.to_reference(w_act).to_vec8();
-        ws.rhs_body[joint.child] += q_c.to_local(w_act).to_vec8();
+        ws.rhs_body[joint.parent] -= q_j.to_reference(w_act).to_vec6();
+        ws.rhs_body[joint.child] += q_c.to_local(w_act).to_vec6();
     }
 }
 
@@ -153,7 +178,7 @@ pub fn forward_dynamics(
         ws.rhs_body[b] = ws.d_body[b] * (ws.rhs_body[b] - ws.s12_child[j] * t);
     }
     for b in 0..model.n_bodies() {
-        ws.y_dot[b] = DualQuaternion::from_vec8(&ws.rhs_body[b]);
+        ws.y_dot[b] = DualQuaternion::from_vec6(&ws.rhs_body[b]);
     }
     for (j, joint) in model.joints().iter().enumerate() {
         let r = joint.kind.reactions();

@@ -1,17 +1,15 @@
 //! Every buffer one evaluation needs, allocated once per model (Pinocchio's `Data`).
 
-use dq::{DualQuaternion, Matrix8};
+use dq::DualQuaternion;
 use nalgebra::{DVector, SMatrix, SVector};
 
 use crate::Model;
 
-/// 6×6 block of a joint's (padded) reduced reaction.
+/// A 6×6 block of (2.79) in "tilde" coordinates: a body's 6 vector components
+/// `[r1, r2, r3, d1, d2, d3]` (the scalar rows 1 and 5 of every 8-vector here are zero, (2.56))
+/// or a joint's reduced reaction, padded to 6.
 pub(crate) type Matrix6 = SMatrix<f64, 6, 6>;
-/// 6×8 block: a joint's constraint rows acting on a body's 8-vector.
-pub(crate) type Matrix6x8 = SMatrix<f64, 6, 8>;
-/// 8×6 block: a joint's reaction columns acting on a body's 8-vector.
-pub(crate) type Matrix8x6 = SMatrix<f64, 8, 6>;
-/// A joint's reduced reaction, padded to 6.
+/// A body's tilde 6-vector, or a joint's padded reduced reaction.
 pub(crate) type Vector6 = SVector<f64, 6>;
 
 /// Scratch and results of the kinematics and dynamics of one model. Build it once with
@@ -36,22 +34,23 @@ pub struct Workspace {
     pub(crate) reactions: DVector<f64>,
     /// `Γ̈`, from `𝒴̇` through (2.77) and (2.58).
     pub(crate) gamma_ddot: DVector<f64>,
-    /// `ℬ₁` (2.85)–(2.86) per body, then the eliminated right-hand side.
-    pub(crate) rhs_body: Vec<dq::Vector8>,
+    /// `ℬ₁` (2.85)–(2.86) per body (tilde), then the eliminated right-hand side.
+    pub(crate) rhs_body: Vec<Vector6>,
     /// `ℬ₂` (2.87)–(2.88) per joint, padded to 6, then the eliminated right-hand side.
     pub(crate) rhs_joint: Vec<Vector6>,
-    /// Per body: the diagonal block `H(M)` less its eliminated children, then its inverse.
-    pub(crate) d_body: Vec<Matrix8>,
+    /// Per body: the diagonal block `H(M)` (tilde) less its eliminated children, then its
+    /// inverse.
+    pub(crate) d_body: Vec<Matrix6>,
     /// Per joint: the (padded) diagonal block after eliminating its child, then its inverse.
     pub(crate) d_joint: Vec<Matrix6>,
     /// Per joint: `(𝒮₁₂)` block on its child body.
-    pub(crate) s12_child: Vec<Matrix8x6>,
+    pub(crate) s12_child: Vec<Matrix6>,
     /// Per joint: `(𝒮₁₂)` block on its parent body.
-    pub(crate) s12_parent: Vec<Matrix8x6>,
+    pub(crate) s12_parent: Vec<Matrix6>,
     /// Per joint: `(𝒮₂₁)` block on its child body.
-    pub(crate) s21_child: Vec<Matrix6x8>,
+    pub(crate) s21_child: Vec<Matrix6>,
     /// Per joint: `(𝒮₂₁)` block on its parent body.
-    pub(crate) s21_parent: Vec<Matrix6x8>,
+    pub(crate) s21_parent: Vec<Matrix6>,
 }
 
 impl Workspace {
@@ -68,14 +67,14 @@ impl Workspace {
             y_dot: vec![DualQuaternion::ZERO; n],
             reactions: DVector::zeros(model.n_reactions()),
             gamma_ddot: DVector::zeros(model.dof()),
-            rhs_body: vec![dq::Vector8::zeros(); n],
+            rhs_body: vec![Vector6::zeros(); n],
             rhs_joint: vec![Vector6::zeros(); j],
-            d_body: vec![Matrix8::zeros(); n],
+            d_body: vec![Matrix6::zeros(); n],
             d_joint: vec![Matrix6::zeros(); j],
-            s12_child: vec![Matrix8x6::zeros(); j],
-            s12_parent: vec![Matrix8x6::zeros(); j],
-            s21_child: vec![Matrix6x8::zeros(); j],
-            s21_parent: vec![Matrix6x8::zeros(); j],
+            s12_child: vec![Matrix6::zeros(); j],
+            s12_parent: vec![Matrix6::zeros(); j],
+            s21_child: vec![Matrix6::zeros(); j],
+            s21_parent: vec![Matrix6::zeros(); j],
         }
     }
 
