@@ -277,8 +277,10 @@ impl DormandPrince {
         let n = state.x.len();
         for i in 0..n {
             let e: f64 = (0..7).map(|s| E[s] * self.k[s][i]).sum::<f64>() * h;
-            let scale = self.atol + self.rtol * state.x[i].abs().max(self.stage.x[i].abs());
-            sum += (e / scale).powi(2);
+            if e != 0.0 {
+                let scale = self.atol + self.rtol * state.x[i].abs().max(self.stage.x[i].abs());
+                sum += (e / scale).powi(2);
+            }
         }
         Ok((sum / n as f64).sqrt())
     }

@@ -8,7 +8,9 @@ use common::{ALL_KINDS, Rng, random_state, random_tree};
 use smm_dynamics::diagnostics::{
     center_of_mass, constraint_residual, dual_momentum, kinetic_energy,
 };
-use smm_dynamics::{DormandPrince, Input, Rk4, Workspace, forward_kinematics, state_derivative};
+use smm_dynamics::{
+    DormandPrince, Input, Rk4, Workspace, forward_kinematics, project_velocities, state_derivative,
+};
 
 #[test]
 fn free_response_conserves_energy_and_momentum() {
@@ -91,4 +93,26 @@ fn rk4_energy_error_shrinks_at_fourth_order() {
         "halving h cut the error by only {}",
         coarse / fine
     );
+}
+
+#[test]
+fn projection_restores_the_velocity_constraints() {
+    let mut rng = Rng::new(17);
+    let model = random_tree(&mut rng, 8, &ALL_KINDS, 20.0);
+    let mut ws = Workspace::new(&model);
+    let consistent = random_state(&mut rng, &model, &mut ws);
+    let mut state = consistent.clone();
+    project_velocities(&model, &mut ws, &mut state);
+    assert!(
+        (&state.x - &consistent.x).norm() < 1e-13,
+        "a consistent state moved"
+    );
+    for i in 1..model.n_bodies() {
+        let w = state.y(i) + dq::DualQuaternion::pure(rng.vector(0.01), rng.vector(0.01));
+        state.set_y(i, &w);
+    }
+    assert!(constraint_residual(&model, &mut ws, &state) > 1e-4);
+    project_velocities(&model, &mut ws, &mut state);
+    let residual = constraint_residual(&model, &mut ws, &state);
+    assert!(residual < 1e-14, "residual after projection {residual:e}");
 }
