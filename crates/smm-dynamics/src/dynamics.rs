@@ -13,6 +13,7 @@ use dq::DualQuaternion;
 use nalgebra::Matrix3;
 
 use crate::error::DynamicsError;
+use crate::inverse6::invert6;
 use crate::workspace::{Matrix6, Vector6};
 use crate::{Input, Model, State, Workspace, forward_kinematics, joint_rates};
 
@@ -151,7 +152,7 @@ pub fn forward_dynamics(
     for b in (1..model.n_bodies()).rev() {
         let j = b - 1;
         let p = model.joints()[j].parent;
-        let d_inv = ws.d_body[b].try_inverse().ok_or(DynamicsError::Singular)?;
+        let d_inv = invert6(&ws.d_body[b]).ok_or(DynamicsError::Singular)?;
         ws.d_body[b] = d_inv;
         let mut d_j = Matrix6::identity();
         for k in 0..model.joints()[j].kind.reactions() {
@@ -160,14 +161,14 @@ pub fn forward_dynamics(
         let g = ws.s21_child[j] * d_inv;
         d_j -= g * ws.s12_child[j];
         ws.rhs_joint[j] -= g * ws.rhs_body[b];
-        let d_j_inv = d_j.try_inverse().ok_or(DynamicsError::Singular)?;
+        let d_j_inv = invert6(&d_j).ok_or(DynamicsError::Singular)?;
         ws.d_joint[j] = d_j_inv;
         let g = ws.s12_parent[j] * d_j_inv;
         ws.d_body[p] -= g * ws.s21_parent[j];
         let update = g * ws.rhs_joint[j];
         ws.rhs_body[p] -= update;
     }
-    let d_root = ws.d_body[0].try_inverse().ok_or(DynamicsError::Singular)?;
+    let d_root = invert6(&ws.d_body[0]).ok_or(DynamicsError::Singular)?;
     ws.rhs_body[0] = d_root * ws.rhs_body[0];
     // Back-substitute from the root outward.
     for b in 1..model.n_bodies() {

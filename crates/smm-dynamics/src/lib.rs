@@ -21,6 +21,7 @@ pub mod diagnostics;
 mod dynamics;
 mod error;
 mod integrate;
+mod inverse6;
 mod joint;
 mod kinematics;
 mod model;
