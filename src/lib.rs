@@ -1,0 +1,8 @@
+//! `smm`: simulation and control of spacecraft-mounted manipulators, the layer that touches
+//! files (`DESIGN.md`). The physics lives in `smm-dynamics` and `smm-control`; this crate reads
+//! what a user writes and hands those crates validated values.
+//!
+//! - [`model_file`]: multibody models in TOML (`docs/models.md`), parsed into an
+//!   [`smm_dynamics::Model`], with errors that point at `file:line:column`.
+
+pub mod model_file;

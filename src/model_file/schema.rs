@@ -1,0 +1,183 @@
+//! The TOML layout of a model file, as serde reads it (`docs/models.md` documents every key).
+//! Values keep their spans ([`Spanned`]) so that checks made after parsing can point at them.
+
+use core::fmt;
+
+use serde::Deserialize;
+use serde::de::{self, Deserializer, IgnoredAny, SeqAccess, Visitor};
+use smm_dynamics::JointType;
+use toml::Spanned;
+
+/// A 3×3 matrix, row by row [kg m²].
+pub(super) type Matrix = [[f64; 3]; 3];
+/// A quaternion `[w, x, y, z]`, scalar first.
+pub(super) type Quat = [f64; 4];
+/// A vector `[x, y, z]` [m].
+pub(super) type Vector = [f64; 3];
+
+/// The whole file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct FileToml {
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    pub reference: Option<Spanned<ReferenceToml>>,
+    #[serde(default)]
+    pub body: Vec<Spanned<BodyToml>>,
+    #[serde(default)]
+    pub joint: Vec<Spanned<JointToml>>,
+}
+
+/// `[reference]`: the file's offsets were measured in the inertial frame at a reference
+/// configuration (Table 5.5 and (5.5)); each joint gives its coordinate there.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct ReferenceToml {
+    /// `q_{o_1/I}` at the reference configuration (default 1).
+    pub q_base: Option<Spanned<Quat>>,
+}
+
+/// `[[body]]`: a rigid body, its frame at its center of mass (Table 5.1, Tables 5.6–5.7).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct BodyToml {
+    pub name: Spanned<String>,
+    /// `m_{o_i}` [kg].
+    pub mass: Spanned<f64>,
+    /// `Ī_{o_i}` in body axes [kg m²].
+    pub inertia: Option<Spanned<Matrix>>,
+    /// `Ī_CAD` in CAD axes [kg m²], turned by `q_body_cad` through (5.2)–(5.3).
+    pub inertia_cad: Option<Spanned<Matrix>>,
+    /// `q_{o_i/CAD}` (Table 5.4).
+    pub q_body_cad: Option<Spanned<Quat>>,
+}
+
+/// `[[joint]]`: a joint between a parent and a child body (Tables 5.2, 5.8).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct JointToml {
+    pub name: Spanned<String>,
+    #[serde(rename = "type")]
+    pub kind: JointKind,
+    pub parent: Spanned<String>,
+    pub child: Spanned<String>,
+    /// `q_{i/o_k}` at zero coordinates.
+    pub q_joint_parent: Spanned<Quat>,
+    /// `q_{o_{i+1}/i}` (default 1).
+    pub q_child_joint: Option<Spanned<Quat>>,
+    /// `r^{o_k}_{i/o_k}` at zero coordinates, parent axes [m].
+    pub r_joint_parent: Option<Spanned<Vector>>,
+    /// `r^{o_{i+1}}_{o_{i+1}/i}`, child axes [m].
+    pub r_child_joint: Option<Spanned<Vector>>,
+    /// `r^I_{i/o_k}` at the reference configuration [m].
+    pub r_joint_parent_inertial: Option<Spanned<Vector>>,
+    /// `r^I_{o_{i+1}/i}` at the reference configuration [m].
+    pub r_child_joint_inertial: Option<Spanned<Vector>>,
+    /// `Γ_{J_i}` at the reference configuration, SI (rad, m).
+    pub reference: Option<Spanned<Coordinates>>,
+    /// `Γ_{J_i}` at the reference configuration in degrees (R and S joints).
+    pub reference_deg: Option<Spanned<Coordinates>>,
+}
+
+/// The joint type letter of Table 2.6, refused at its own span when unknown.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct JointKind(pub JointType);
+
+impl<'de> Deserialize<'de> for JointKind {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let letter = String::deserialize(deserializer)?;
+        letter.parse().map(JointKind).map_err(de::Error::custom)
+    }
+}
+
+/// Joint coordinates: a number for a one-coordinate joint, an array otherwise.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct Coordinates(pub Vec<f64>);
+
+impl<'de> Deserialize<'de> for Coordinates {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct CoordinatesVisitor;
+
+        impl<'de> Visitor<'de> for CoordinatesVisitor {
+            type Value = Coordinates;
+
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a number or an array of numbers")
+            }
+
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Coordinates, E> {
+                Ok(Coordinates(vec![v]))
+            }
+
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Coordinates, E> {
+                Ok(Coordinates(vec![v as f64]))
+            }
+
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Coordinates, E> {
+                Ok(Coordinates(vec![v as f64]))
+            }
+
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Coordinates, A::Error> {
+                let mut values = Vec::new();
+                while let Some(v) = seq.next_element::<f64>()? {
+                    values.push(v);
+                }
+                Ok(Coordinates(values))
+            }
+        }
+
+        deserializer.deserialize_any(CoordinatesVisitor)
+    }
+}
+
+/// Only the tables of a file and their names, read leniently when the strict read failed, to
+/// say which body or joint an error is in.
+#[derive(Debug, Deserialize)]
+pub(super) struct Outline {
+    pub reference: Option<Spanned<IgnoredAny>>,
+    #[serde(default)]
+    pub body: Vec<Spanned<Named>>,
+    #[serde(default)]
+    pub joint: Vec<Spanned<Named>>,
+}
+
+/// A table's `name`, if it has a string one.
+#[derive(Debug, Deserialize)]
+pub(super) struct Named {
+    #[serde(default, deserialize_with = "lenient_name")]
+    pub name: Option<String>,
+}
+
+fn lenient_name<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Option<String>, D::Error> {
+    Ok(match toml::Value::deserialize(deserializer)? {
+        toml::Value::String(s) => Some(s),
+        _ => None,
+    })
+}
+
+impl Outline {
+    /// "body `x`: ", "joint `x`: " or "[reference]: " for the table the byte `offset` lies in
+    /// (the last table header before it), or nothing for the top level.
+    pub fn context(text: &str, offset: usize) -> String {
+        let Ok(outline) = toml::from_str::<Outline>(text) else {
+            return String::new();
+        };
+        let named = |kind: &'static str| {
+            move |t: &Spanned<Named>| (t.span().start, kind, t.get_ref().name.clone())
+        };
+        let tables = outline.body.iter().map(named("body"));
+        let tables = tables.chain(outline.joint.iter().map(named("joint")));
+        let reference = outline.reference.iter().map(|r| (r.span().start, "", None));
+        tables
+            .chain(reference)
+            .filter(|&(start, _, _)| start <= offset)
+            .max_by_key(|&(start, _, _)| start)
+            .map(|(_, kind, name)| match name {
+                Some(name) => format!("{kind} `{name}`: "),
+                None if kind.is_empty() => "[reference]: ".to_owned(),
+                None => format!("unnamed {kind}: "),
+            })
+            .unwrap_or_default()
+    }
+}
