@@ -1,5 +1,6 @@
 //! One evaluation of the dynamics, tree-structured solver against the dense Algorithm 1 in the
-//! same run, on serial chains of 8 to 128 bodies; one RK4 step. Ratios go to
+//! same run, on the thesis's UR10e-on-rail model and on serial chains of 8 to 128 bodies; one
+//! RK4 step. Ratios go to
 //! `docs/PERFORMANCE.md`.
 
 use std::hint::black_box;
@@ -86,6 +87,43 @@ fn solvers(c: &mut Criterion) {
     g.finish();
 }
 
+/// The thesis testbed, dense against tree, at Table 5.5's configuration moving as Table 5.11.
+fn ur10e(c: &mut Criterion) {
+    let file = smm::model_file::load_model(std::path::Path::new("models/ur10e_rail.toml"))
+        .expect("models/ur10e_rail.toml loads");
+    let model = file.model;
+    let (mut state, input) = moving(&model);
+    if let Some(g) = file.reference_gamma {
+        state.gamma_mut().copy_from_slice(g.as_slice());
+    }
+    let mut ws = Workspace::new(&model);
+    let rates = [0.0, 0.3, 0.0, 0.3, -0.1, -0.2, 0.0];
+    set_body_velocities(&model, &mut ws, &mut state, &DualQuaternion::ZERO, &rates);
+    let mut dense = DenseWorkspace::new(&model);
+    let mut g = c.benchmark_group("dynamics_ur10e_rail");
+    g.bench_function("tree", |bench| {
+        bench.iter(|| forward_dynamics(&model, &mut ws, black_box(&state), &input))
+    });
+    g.bench_function("dense", |bench| {
+        bench
+            .iter(|| forward_dynamics_dense(&model, &mut ws, &mut dense, black_box(&state), &input))
+    });
+    let mut rk4 = Rk4::new(&model);
+    let start = state.clone();
+    g.bench_function("rk4_step", |bench| {
+        bench.iter(|| {
+            state.x.copy_from(&start.x);
+            rk4.step(
+                |_, s, dx| state_derivative(&model, &mut ws, s, &input, dx),
+                &mut state,
+                0.0,
+                1e-3,
+            )
+        })
+    });
+    g.finish();
+}
+
 fn rk4_step(c: &mut Criterion) {
     let model = chain(8);
     let (start, input) = moving(&model);
@@ -105,5 +143,5 @@ fn rk4_step(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, solvers, rk4_step);
+criterion_group!(benches, ur10e, solvers, rk4_step);
 criterion_main!(benches);
