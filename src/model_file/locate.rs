@@ -67,17 +67,9 @@ pub(super) fn locate(error: &ModelError, file: &FileToml) -> Range<usize> {
         ModelError::NonUnitQuaternion {
             joint: name, what, ..
         } => joint(name).and_then(|j| j.key_span(what)),
-        ModelError::NonFinite { item, what } => {
-            let named = |kind: &str| {
-                item.strip_prefix(kind)?
-                    .strip_prefix(" `")?
-                    .strip_suffix('`')
-            };
-            match (named("body"), named("joint")) {
-                (Some(name), _) => body(name).and_then(BodyToml::inertia_span),
-                (_, Some(name)) => joint(name).and_then(|j| j.key_span(what)),
-                _ => None,
-            }
+        ModelError::NonFiniteBody { body: name, .. } => body(name).and_then(BodyToml::inertia_span),
+        ModelError::NonFiniteJoint { joint: name, what } => {
+            joint(name).and_then(|j| j.key_span(what))
         }
         ModelError::UnknownBody { joint: name, body } => joint(name).map(|j| {
             if j.parent.get_ref() == body {

@@ -46,11 +46,19 @@ pub enum ModelError {
         /// Its norm.
         norm: f64,
     },
-    /// A non-finite number where a finite one is needed.
-    #[error("{item}: {what} has a non-finite entry")]
-    NonFinite {
-        /// The body or joint, e.g. "joint `elbow`".
-        item: String,
+    /// A body value with a NaN or infinite entry.
+    #[error("body `{body}`: {what} has a non-finite entry")]
+    NonFiniteBody {
+        /// The body.
+        body: String,
+        /// Which of its values.
+        what: &'static str,
+    },
+    /// A joint value with a NaN or infinite entry.
+    #[error("joint `{joint}`: {what} has a non-finite entry")]
+    NonFiniteJoint {
+        /// The joint.
+        joint: String,
         /// Which of its values.
         what: &'static str,
     },

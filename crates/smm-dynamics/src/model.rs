@@ -340,8 +340,8 @@ fn check_body(body: &Body) -> Result<(), ModelError> {
     }
     let i = &body.inertia;
     if !i.iter().all(|x| x.is_finite()) {
-        return Err(ModelError::NonFinite {
-            item: format!("body `{}`", body.name),
+        return Err(ModelError::NonFiniteBody {
+            body: name(),
             what: "inertia",
         });
     }
@@ -359,7 +359,6 @@ fn check_body(body: &Body) -> Result<(), ModelError> {
 }
 
 fn check_joint(joint: &JointSpec) -> Result<(), ModelError> {
-    let item = || format!("joint `{}`", joint.name);
     for (what, q) in [
         ("q_joint_parent", joint.q_joint_parent),
         ("q_child_joint", joint.q_child_joint),
@@ -378,7 +377,10 @@ fn check_joint(joint: &JointSpec) -> Result<(), ModelError> {
         ("r_child_joint", joint.r_child_joint),
     ] {
         if !r.iter().all(|x| x.is_finite()) {
-            return Err(ModelError::NonFinite { item: item(), what });
+            return Err(ModelError::NonFiniteJoint {
+                joint: joint.name.clone(),
+                what,
+            });
         }
     }
     if joint.parent == joint.child {

@@ -87,7 +87,7 @@ fn each_defect_is_refused_by_name() {
     b[0].inertia[(1, 1)] = f64::NAN;
     assert!(matches!(
         refused(b, hinge(), &["base"]),
-        ModelError::NonFinite { .. }
+        ModelError::NonFiniteBody { .. }
     ));
 
     let mut j = hinge();
@@ -100,7 +100,7 @@ fn each_defect_is_refused_by_name() {
     j[0].r_child_joint.y = f64::INFINITY;
     assert!(matches!(
         refused(chain(), j, &["hinge"]),
-        ModelError::NonFinite { .. }
+        ModelError::NonFiniteJoint { .. }
     ));
 
     refused(
