@@ -4,5 +4,7 @@
 //!
 //! - [`model_file`]: multibody models in TOML (`docs/models.md`), parsed into an
 //!   [`smm_dynamics::Model`], with errors that point at `file:line:column`.
+//! - [`free_response`]: the thesis's free-response experiment (Sec. 5.3.2) and its drifts.
 
+pub mod free_response;
 pub mod model_file;
