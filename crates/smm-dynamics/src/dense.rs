@@ -8,7 +8,9 @@
 use dq::{DualQuaternion, Matrix8, dual_inertia};
 use nalgebra::{DMatrix, DVector, Matrix3};
 
-use crate::dynamics::{assemble, check_inputs, joint_accelerations};
+use crate::dynamics::{
+    Response, assemble_matrices, assemble_rhs, check_inputs, joint_accelerations,
+};
 use crate::error::DynamicsError;
 use crate::{Input, Model, State, Workspace};
 
@@ -56,7 +58,8 @@ pub fn forward_dynamics_dense(
     input: &Input,
 ) -> Result<(), DynamicsError> {
     check_inputs(model, state, input)?;
-    assemble(model, ws, state, input);
+    assemble_matrices(model, ws, state);
+    assemble_rhs(model, ws, state, input, Response::Full);
     dense.s11_inv.fill(0.0);
     dense.s12.fill(0.0);
     dense.s21.fill(0.0);
@@ -98,7 +101,7 @@ pub fn forward_dynamics_dense(
         ws.y_dot[i] =
             DualQuaternion::from_vec8(&dense.s11_inv_b1.fixed_rows::<8>(8 * i).into_owned());
     }
-    joint_accelerations(model, ws, state);
+    joint_accelerations(model, ws, state, Response::Full);
     Ok(())
 }
 

@@ -79,24 +79,27 @@ pub(crate) fn check_inputs(
     Ok(())
 }
 
-/// Kinematics, velocities and every block of (2.79) in tilde coordinates (the scalar rows of
-/// every 8-vector block are zero): per joint the blocks of 𝒮₁₂ (2.82) and 𝒮₂₁ (2.83), padded to
-/// 6 reaction components, and ℬ₂ (2.87); per body `H(M)` (2.80) and ℬ₁ (2.86).
-pub(crate) fn assemble(model: &Model, ws: &mut Workspace, state: &State, input: &Input) {
+/// Which terms of (2.79)'s right-hand side a solve includes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Response {
+    /// Everything: the velocity-product terms of ℬ₁ (2.86) and ℬ₂ (2.87) and every wrench of
+    /// the input — `𝒴̇ = Φ(x) + Ψ(x) u` of (3.38).
+    Full,
+    /// The wrenches of the input alone, without the velocity-product terms: linear in the
+    /// input, so with an actuation-only input it is `Ψ(x) u` of (3.38)–(3.40), and one solve per
+    /// unit input gives a column of Ψ.
+    InputOnly,
+}
+
+/// Kinematics, velocities and the matrix blocks of (2.79) in tilde coordinates (the scalar
+/// rows of every 8-vector block are zero): per joint the blocks of 𝒮₁₂ (2.82) and 𝒮₂₁ (2.83),
+/// padded to 6 reaction components; per body `H(M)` (2.80).
+pub(crate) fn assemble_matrices(model: &Model, ws: &mut Workspace, state: &State) {
     forward_kinematics(model, ws, state);
     joint_rates(model, ws, state);
     for (i, body) in model.bodies().iter().enumerate() {
-        let w = state.y(i);
         ws.d_body[i] = h_block(body.mass, &body.inertia);
-        // (2.86): −ω × (M ⋆ ω^S) + W_body, with M ⋆ ω^S = m v + ε Ī ω.
-        let h = DualQuaternion::pure(w.d.vector() * body.mass, body.inertia * w.r.vector());
-        let mut b1 = input.body_wrenches[i] - w.cross(&h);
-        if i == 0 {
-            b1 += input.base_wrench;
-        }
-        ws.rhs_body[i] = b1.to_vec6();
     }
-    let actuation = input.joint_actuation.as_slice();
     for (j, joint) in model.joints().iter().enumerate() {
         let kind = joint.kind;
         let q_j = ws.pose_joint[j];
@@ -110,18 +113,51 @@ pub(crate) fn assemble(model: &Model, ws: &mut Workspace, state: &State, input: 
             s12_p.set_column(k, &ad_j.column(col));
         }
         let (mut s21_c, mut s21_p) = (Matrix6::zeros(), Matrix6::zeros());
-        let accel_term = ws.w_parent[j].cross(&ws.w_joint[j]).to_vec8();
-        let mut b2 = Vector6::zeros();
         for (k, &row) in kind.constrained_rows().iter().enumerate() {
             let r = tilde_index(row);
             s21_c.set_row(k, &ad_c.row(r));
             s21_p.set_row(k, &(-ad_j_conj.row(r)));
-            b2[k] = accel_term[row];
         }
         ws.s12_child[j] = s12_c;
         ws.s12_parent[j] = s12_p;
         ws.s21_child[j] = s21_c;
         ws.s21_parent[j] = s21_p;
+    }
+}
+
+/// The right-hand side of (2.79): ℬ₁ (2.85)–(2.86) per body and ℬ₂ (2.87)–(2.88) per joint
+/// (padded to 6), with or without the velocity-product terms. Needs [`assemble_matrices`].
+pub(crate) fn assemble_rhs(
+    model: &Model,
+    ws: &mut Workspace,
+    state: &State,
+    input: &Input,
+    response: Response,
+) {
+    let full = response == Response::Full;
+    for i in 0..model.n_bodies() {
+        let mut b1 = input.body_wrenches[i];
+        if full {
+            // −ω × (M ⋆ ω^S), with M ⋆ ω^S = m v + ε Ī ω.
+            let (w, body) = (state.y(i), &model.bodies()[i]);
+            let h = DualQuaternion::pure(w.d.vector() * body.mass, body.inertia * w.r.vector());
+            b1 -= w.cross(&h);
+        }
+        if i == 0 {
+            b1 += input.base_wrench;
+        }
+        ws.rhs_body[i] = b1.to_vec6();
+    }
+    let actuation = input.joint_actuation.as_slice();
+    for (j, joint) in model.joints().iter().enumerate() {
+        let kind = joint.kind;
+        let mut b2 = Vector6::zeros();
+        if full {
+            let accel_term = ws.w_parent[j].cross(&ws.w_joint[j]).to_vec8();
+            for (k, &row) in kind.constrained_rows().iter().enumerate() {
+                b2[k] = accel_term[row];
+            }
+        }
         ws.rhs_joint[j] = b2;
         // (2.86): the actuation acts on the child and, reversed, on the parent.
         let mut w_act = dq::Vector8::zeros();
@@ -129,16 +165,15 @@ pub(crate) fn assemble(model: &Model, ws: &mut Workspace, state: &State, input: 
             w_act[row] = actuation[joint.gamma_offset + k];
         }
         let w_act = DualQuaternion::from_vec8(&w_act);
-        ws.rhs_body[joint.parent] -= q_j.to_reference(w_act).to_vec6();
-        ws.rhs_body[joint.child] += q_c.to_local(w_act).to_vec6();
+        ws.rhs_body[joint.parent] -= ws.pose_joint[j].to_reference(w_act).to_vec6();
+        ws.rhs_body[joint.child] += joint.pose_child_joint.to_local(w_act).to_vec6();
     }
 }
 
-/// Forward dynamics: solves (2.79) for the body dual accelerations `𝒴̇` and the reactions `𝒯`
-/// by eliminating the body–joint tree leaves first (see the module docs), then computes `Γ̇`
-/// (2.58) and `Γ̈`. Cost is linear in the number of bodies; nothing is allocated. Results in
-/// [`Workspace::y_dot`], [`Workspace::reactions`], [`Workspace::gamma_dot`],
-/// [`Workspace::gamma_ddot`].
+/// Forward dynamics: [`factorize`] then [`solve`] with [`Response::Full`]: the body dual
+/// accelerations `𝒴̇` and reactions `𝒯` of (2.79), `Γ̇` (2.58) and `Γ̈`. Cost is linear in
+/// the number of bodies; nothing is allocated. Results in [`Workspace::y_dot`],
+/// [`Workspace::reactions`], [`Workspace::gamma_dot`], [`Workspace::gamma_ddot`].
 pub fn forward_dynamics(
     model: &Model,
     ws: &mut Workspace,
@@ -146,9 +181,26 @@ pub fn forward_dynamics(
     input: &Input,
 ) -> Result<(), DynamicsError> {
     check_inputs(model, state, input)?;
-    assemble(model, ws, state, input);
-    // Eliminate leaves first: bodies are in depth-first order, so every descendant of body b
-    // has a larger index and is folded into b before b is folded into its parent joint.
+    factorize(model, ws, state)?;
+    solve(model, ws, state, input, Response::Full)
+}
+
+/// Factorizes (2.79) at `state`: the kinematics, the matrix blocks, and their elimination
+/// leaves first (see the module docs), which depends on the state only. Any number of
+/// [`solve`]s for different inputs may follow, each linear in the number of bodies — one
+/// factorization, several right-hand sides, as the feedback-linearization terms (3.39)–(3.40)
+/// need.
+pub fn factorize(model: &Model, ws: &mut Workspace, state: &State) -> Result<(), DynamicsError> {
+    if state.x.len() != model.state_len() {
+        return Err(DynamicsError::Length {
+            what: "state",
+            got: state.x.len(),
+            expected: model.state_len(),
+        });
+    }
+    assemble_matrices(model, ws, state);
+    // Bodies are in depth-first order, so every descendant of body b has a larger index and is
+    // folded into b before b is folded into its parent joint, and that joint into its parent.
     for b in (1..model.n_bodies()).rev() {
         let j = b - 1;
         let p = model.joints()[j].parent;
@@ -158,18 +210,38 @@ pub fn forward_dynamics(
         for k in 0..model.joints()[j].kind.reactions() {
             d_j[(k, k)] = 0.0;
         }
-        let g = ws.s21_child[j] * d_inv;
-        d_j -= g * ws.s12_child[j];
-        ws.rhs_joint[j] -= g * ws.rhs_body[b];
+        ws.g_body[b] = ws.s21_child[j] * d_inv;
+        d_j -= ws.g_body[b] * ws.s12_child[j];
         let d_j_inv = invert6(&d_j).ok_or(DynamicsError::Singular)?;
         ws.d_joint[j] = d_j_inv;
-        let g = ws.s12_parent[j] * d_j_inv;
-        ws.d_body[p] -= g * ws.s21_parent[j];
-        let update = g * ws.rhs_joint[j];
+        ws.g_joint[j] = ws.s12_parent[j] * d_j_inv;
+        ws.d_body[p] -= ws.g_joint[j] * ws.s21_parent[j];
+    }
+    ws.d_body[0] = invert6(&ws.d_body[0]).ok_or(DynamicsError::Singular)?;
+    Ok(())
+}
+
+/// Solves (2.79) for `input` from the last [`factorize`] (which must have been at the same
+/// `state`), including the terms `response` selects, then `Γ̈`. Results as
+/// [`forward_dynamics`]'s.
+pub fn solve(
+    model: &Model,
+    ws: &mut Workspace,
+    state: &State,
+    input: &Input,
+    response: Response,
+) -> Result<(), DynamicsError> {
+    check_inputs(model, state, input)?;
+    assemble_rhs(model, ws, state, input, response);
+    for b in (1..model.n_bodies()).rev() {
+        let j = b - 1;
+        let p = model.joints()[j].parent;
+        let update = ws.g_body[b] * ws.rhs_body[b];
+        ws.rhs_joint[j] -= update;
+        let update = ws.g_joint[j] * ws.rhs_joint[j];
         ws.rhs_body[p] -= update;
     }
-    let d_root = invert6(&ws.d_body[0]).ok_or(DynamicsError::Singular)?;
-    ws.rhs_body[0] = d_root * ws.rhs_body[0];
+    ws.rhs_body[0] = ws.d_body[0] * ws.rhs_body[0];
     // Back-substitute from the root outward.
     for b in 1..model.n_bodies() {
         let j = b - 1;
@@ -186,29 +258,34 @@ pub fn forward_dynamics(
         ws.reactions.as_mut_slice()[joint.reaction_offset..joint.reaction_offset + r]
             .copy_from_slice(&ws.rhs_joint[j].as_slice()[..r]);
     }
-    joint_accelerations(model, ws, state);
+    joint_accelerations(model, ws, state, response);
     Ok(())
 }
 
 /// `Γ̈` from `𝒴̇`: the joint dual acceleration of (2.77),
 /// `ω̇^i_{i/o_k} = q_{o_{i+1}/i} ω̇^{o_{i+1}} q* − q*_{i/o_k} ω̇^{o_k} q_{i/o_k} − ω^i_{o_k} × ω^i_{i/o_k}`,
 /// through the rate map of (2.58), `Γ̈ = L ω̇^i + L̇ ω^i`.
-pub(crate) fn joint_accelerations(model: &Model, ws: &mut Workspace, state: &State) {
+pub(crate) fn joint_accelerations(
+    model: &Model,
+    ws: &mut Workspace,
+    state: &State,
+    response: Response,
+) {
+    let full = response == Response::Full;
     let gamma = state.gamma();
     for (j, joint) in model.joints().iter().enumerate() {
         let range = joint.gamma_offset..joint.gamma_offset + joint.dof();
-        let w_dot = joint.pose_child_joint.to_reference(ws.y_dot[joint.child])
-            - ws.pose_joint[j].to_local(ws.y_dot[joint.parent])
-            - ws.w_parent[j].cross(&ws.w_joint[j]);
+        let mut w_dot = joint.pose_child_joint.to_reference(ws.y_dot[joint.child])
+            - ws.pose_joint[j].to_local(ws.y_dot[joint.parent]);
         let g = &gamma[range.clone()];
         let mut l_dot_w = [0.0; 3];
-        let d = joint.dof();
-        joint.kind.rates_derivative(
-            g,
-            &ws.gamma_dot.as_slice()[range.clone()],
-            &ws.w_joint[j],
-            &mut l_dot_w[..d],
-        );
+        if full {
+            w_dot -= ws.w_parent[j].cross(&ws.w_joint[j]);
+            let rates = &ws.gamma_dot.as_slice()[range.clone()];
+            joint
+                .kind
+                .rates_derivative(g, rates, &ws.w_joint[j], &mut l_dot_w[..joint.dof()]);
+        }
         let out = &mut ws.gamma_ddot.as_mut_slice()[range];
         joint.kind.rates(g, &w_dot, out);
         for (o, extra) in out.iter_mut().zip(l_dot_w) {

@@ -9,9 +9,9 @@
 //!   the exogenous wrenches (2.99).
 //! - Algorithms are free functions: [`forward_kinematics`], [`joint_rates`],
 //!   [`set_body_velocities`], [`body_jacobian`], [`manipulability`], [`forward_dynamics`]
-//!   (linear in the number of bodies) and [`dense::forward_dynamics_dense`] (the thesis's
-//!   Algorithm 1), [`state_derivative`], the integrators [`Rk4`] and [`DormandPrince`], and the
-//!   diagnostics of [`diagnostics`].
+//!   (linear in the number of bodies; also as one [`factorize`] and any number of [`solve`]s)
+//!   and [`dense::forward_dynamics_dense`] (the thesis's Algorithm 1), [`state_derivative`],
+//!   the integrators [`Rk4`] and [`DormandPrince`], and the diagnostics of [`diagnostics`].
 //!
 //! Conventions (`DESIGN.md`): a body frame sits at its center of mass; its dual velocity is
 //! `ω + ε v` in its own axes, `v` the velocity of its origin.
@@ -29,7 +29,7 @@ pub mod reference;
 mod state;
 mod workspace;
 
-pub use dynamics::forward_dynamics;
+pub use dynamics::{Response, factorize, forward_dynamics, solve};
 pub use error::{DynamicsError, ModelError};
 pub use integrate::{DormandPrince, IntegrationError, Rk4, StepStats, state_derivative};
 pub use joint::{JointType, UnknownJointType, euler_rate_inverse, euler_rate_matrix};

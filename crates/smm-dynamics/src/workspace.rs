@@ -43,6 +43,10 @@ pub struct Workspace {
     pub(crate) d_body: Vec<Matrix6>,
     /// Per joint: the (padded) diagonal block after eliminating its child, then its inverse.
     pub(crate) d_joint: Vec<Matrix6>,
+    /// Per body (but the base): `(𝒮₂₁)_child D_b⁻¹`, folding the body into its parent joint.
+    pub(crate) g_body: Vec<Matrix6>,
+    /// Per joint: `(𝒮₁₂)_parent D_j⁻¹`, folding the joint into its parent body.
+    pub(crate) g_joint: Vec<Matrix6>,
     /// Per joint: `(𝒮₁₂)` block on its child body.
     pub(crate) s12_child: Vec<Matrix6>,
     /// Per joint: `(𝒮₁₂)` block on its parent body.
@@ -71,6 +75,8 @@ impl Workspace {
             rhs_joint: vec![Vector6::zeros(); j],
             d_body: vec![Matrix6::zeros(); n],
             d_joint: vec![Matrix6::zeros(); j],
+            g_body: vec![Matrix6::zeros(); n],
+            g_joint: vec![Matrix6::zeros(); j],
             s12_child: vec![Matrix6::zeros(); j],
             s12_parent: vec![Matrix6::zeros(); j],
             s21_child: vec![Matrix6::zeros(); j],

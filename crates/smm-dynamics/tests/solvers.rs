@@ -5,7 +5,7 @@ mod common;
 
 use common::{ALL_KINDS, Rng, random_input, random_state, random_tree};
 use smm_dynamics::dense::{DenseWorkspace, forward_dynamics_dense};
-use smm_dynamics::{Workspace, forward_dynamics};
+use smm_dynamics::{Response, Workspace, factorize, forward_dynamics, solve};
 
 fn relative_gap(a: &[f64], b: &[f64]) -> f64 {
     let diff = a
@@ -50,6 +50,55 @@ fn tree_and_dense_solvers_agree_on_random_trees() {
         assert!(
             relative_gap(ws.gamma_ddot().as_slice(), &g_tree) < 1e-10,
             "trial {trial}: Γ̈ differs"
+        );
+    }
+}
+
+/// One factorization, several right-hand sides: the full response is the drift plus the sum of
+/// the responses to each unit input, `𝒴̇ = Φ(x) + Ψ(x) u` (3.38), and likewise for `Γ̈`.
+#[test]
+fn responses_superpose_over_one_factorization() {
+    let mut rng = Rng::new(29);
+    for trial in 0..10 {
+        let model = random_tree(&mut rng, 3 + trial % 6, &ALL_KINDS, 30.0);
+        let mut ws = Workspace::new(&model);
+        let state = random_state(&mut rng, &model, &mut ws);
+        let input = random_input(&mut rng, &model);
+        let n = model.n_bodies();
+        let flat = |ws: &Workspace| -> Vec<f64> {
+            let mut v: Vec<f64> = (0..n)
+                .flat_map(|i| ws.y_dot(i).to_vec8().as_slice().to_vec())
+                .collect();
+            v.extend_from_slice(ws.gamma_ddot().as_slice());
+            v
+        };
+        forward_dynamics(&model, &mut ws, &state, &input).unwrap();
+        let full = flat(&ws);
+        // Drift: the same exogenous wrenches, no actuation.
+        let mut drift_input = input.clone();
+        drift_input.base_wrench = dq::DualQuaternion::ZERO;
+        drift_input.joint_actuation.fill(0.0);
+        factorize(&model, &mut ws, &state).unwrap();
+        solve(&model, &mut ws, &state, &drift_input, Response::Full).unwrap();
+        let mut sum = flat(&ws);
+        let mut unit = smm_dynamics::Input::zero(&model);
+        for k in 0..model.dof() {
+            unit.joint_actuation.fill(0.0);
+            unit.joint_actuation[k] = 1.0;
+            solve(&model, &mut ws, &state, &unit, Response::InputOnly).unwrap();
+            for (s, r) in sum.iter_mut().zip(flat(&ws)) {
+                *s += input.joint_actuation[k] * r;
+            }
+        }
+        let mut base = smm_dynamics::Input::zero(&model);
+        base.base_wrench = input.base_wrench;
+        solve(&model, &mut ws, &state, &base, Response::InputOnly).unwrap();
+        for (s, r) in sum.iter_mut().zip(flat(&ws)) {
+            *s += r;
+        }
+        assert!(
+            relative_gap(&full, &sum) < 1e-10,
+            "trial {trial}: Φ + Ψu differs from the full solve"
         );
     }
 }
