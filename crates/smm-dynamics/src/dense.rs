@@ -12,6 +12,7 @@ use crate::dynamics::{
     Response, assemble_matrices, assemble_rhs, check_inputs, joint_accelerations,
 };
 use crate::error::DynamicsError;
+use crate::lu::{lu_factor, lu_solve};
 use crate::{Input, Model, State, Workspace};
 
 /// Dense matrices of (2.79)–(2.95), allocated once per model.
@@ -91,7 +92,7 @@ pub fn forward_dynamics_dense(
     // 𝒯 = K⁻¹ (𝒮₂₁ 𝒮₁₁⁻¹ ℬ₁ − ℬ₂)
     ws.reactions.gemv(1.0, &dense.s21, &dense.s11_inv_b1, 0.0);
     ws.reactions -= &dense.b2;
-    lu_factor(&mut dense.k, &mut dense.pivots)?;
+    lu_factor(&mut dense.k, &mut dense.pivots).ok_or(DynamicsError::Singular)?;
     lu_solve(&dense.k, &dense.pivots, &mut ws.reactions);
     // 𝒴̇ = 𝒮₁₁⁻¹ ℬ₁ − 𝒮₁₁⁻¹ 𝒮₁₂ 𝒯
     dense
@@ -127,49 +128,5 @@ fn mul_into(out: &mut DMatrix<f64>, a: &DMatrix<f64>, b: &DMatrix<f64>) {
                 out.column_mut(c).axpy(b_kc, &a.column(k), 1.0);
             }
         }
-    }
-}
-
-/// In-place LU factorization with partial pivoting, `P A = L U` (unit lower L below the
-/// diagonal, U on and above it); `pivots[k]` is the row swapped with row k.
-fn lu_factor(a: &mut DMatrix<f64>, pivots: &mut [usize]) -> Result<(), DynamicsError> {
-    let n = a.nrows();
-    for k in 0..n {
-        let (mut p, mut best) = (k, a[(k, k)].abs());
-        for i in k + 1..n {
-            if a[(i, k)].abs() > best {
-                (p, best) = (i, a[(i, k)].abs());
-            }
-        }
-        if best == 0.0 || !best.is_finite() {
-            return Err(DynamicsError::Singular);
-        }
-        pivots[k] = p;
-        a.swap_rows(k, p);
-        let pivot = a[(k, k)];
-        for i in k + 1..n {
-            let l = a[(i, k)] / pivot;
-            a[(i, k)] = l;
-            for c in k + 1..n {
-                a[(i, c)] -= l * a[(k, c)];
-            }
-        }
-    }
-    Ok(())
-}
-
-/// Solves `A x = b` in place from the factors of [`lu_factor`].
-fn lu_solve(lu: &DMatrix<f64>, pivots: &[usize], b: &mut DVector<f64>) {
-    let n = lu.nrows();
-    for (k, &p) in pivots.iter().enumerate() {
-        b.swap_rows(k, p);
-    }
-    for i in 0..n {
-        let s: f64 = (0..i).map(|c| lu[(i, c)] * b[c]).sum();
-        b[i] -= s;
-    }
-    for i in (0..n).rev() {
-        let s: f64 = (i + 1..n).map(|c| lu[(i, c)] * b[c]).sum();
-        b[i] = (b[i] - s) / lu[(i, i)];
     }
 }

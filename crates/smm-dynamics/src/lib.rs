@@ -24,6 +24,7 @@ mod integrate;
 mod inverse6;
 mod joint;
 mod kinematics;
+pub mod lu;
 mod model;
 pub mod reference;
 mod state;

@@ -1,0 +1,49 @@
+//! Dense LU factorization with partial pivoting on preallocated buffers, for the solves of
+//! (2.95) and of the controllers' square systems (3.82), without allocation.
+
+use nalgebra::{DMatrix, DVector};
+
+/// In-place LU factorization with partial pivoting, `P A = L U` (unit lower L below the
+/// diagonal, U on and above it); `pivots[k]` is the row swapped with row k (length `n`).
+/// `None` if a pivot vanishes or is not finite. Allocates nothing.
+pub fn lu_factor(a: &mut DMatrix<f64>, pivots: &mut [usize]) -> Option<()> {
+    let n = a.nrows();
+    for k in 0..n {
+        let (mut p, mut best) = (k, a[(k, k)].abs());
+        for i in k + 1..n {
+            if a[(i, k)].abs() > best {
+                (p, best) = (i, a[(i, k)].abs());
+            }
+        }
+        if best == 0.0 || !best.is_finite() {
+            return None;
+        }
+        pivots[k] = p;
+        a.swap_rows(k, p);
+        let pivot = a[(k, k)];
+        for i in k + 1..n {
+            let l = a[(i, k)] / pivot;
+            a[(i, k)] = l;
+            for c in k + 1..n {
+                a[(i, c)] -= l * a[(k, c)];
+            }
+        }
+    }
+    Some(())
+}
+
+/// Solves `A x = b` in place from the factors of [`lu_factor`]. Allocates nothing.
+pub fn lu_solve(lu: &DMatrix<f64>, pivots: &[usize], b: &mut DVector<f64>) {
+    let n = lu.nrows();
+    for (k, &p) in pivots.iter().enumerate() {
+        b.swap_rows(k, p);
+    }
+    for i in 0..n {
+        let s: f64 = (0..i).map(|c| lu[(i, c)] * b[c]).sum();
+        b[i] -= s;
+    }
+    for i in (0..n).rev() {
+        let s: f64 = (i + 1..n).map(|c| lu[(i, c)] * b[c]).sum();
+        b[i] = (b[i] - s) / lu[(i, i)];
+    }
+}
