@@ -3,5 +3,11 @@
 //! Not yet implemented: this crate reserves its place in the layering of `DESIGN.md`
 //! (`dq` → `smm-dynamics` → `smm-control` → `smm`).
 
+pub mod reference;
+
+pub use reference::{
+    Circle, ConstantPose, PointToPoint, Reference, ReferenceError, ReferenceSample,
+};
+
 /// This crate's version, as Cargo knows it.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
