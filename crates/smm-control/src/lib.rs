@@ -3,8 +3,10 @@
 //! Not yet implemented: this crate reserves its place in the layering of `DESIGN.md`
 //! (`dq` → `smm-dynamics` → `smm-control` → `smm`).
 
+pub mod qp;
 pub mod reference;
 
+pub use qp::{ActiveSetSolver, ClarabelSolver, DenseQp, QpError, QpSolution, QpSource, QpStatus};
 pub use reference::{
     Circle, ConstantPose, PointToPoint, Reference, ReferenceError, ReferenceSample,
 };

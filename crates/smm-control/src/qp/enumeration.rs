@@ -1,0 +1,328 @@
+//! The active-set enumeration behind [`ActiveSetSolver`](super::ActiveSetSolver) and the
+//! fallback and polishing of [`ClarabelSolver`](super::ClarabelSolver); its method is
+//! described in `active_set.rs`.
+
+mod polish;
+
+use super::{DenseQp, MAX_ROWS, QpError, QpSolution, QpSource, QpStatus};
+
+/// Default tolerance of [`ActiveSetSolver`](super::ActiveSetSolver) on the scaled KKT residual.
+const DEFAULT_TOLERANCE: f64 = 1e-9;
+
+/// A pivot below this fraction of the largest entry of the KKT matrix means a singular system.
+const PIVOT_TOLERANCE: f64 = 1e-14;
+
+/// The enumeration and its preallocated buffers. Matrices are row-major in flat vectors.
+#[derive(Clone, Debug)]
+pub(super) struct Enumeration {
+    n: usize,
+    rows: usize,
+    tolerance: f64,
+    /// H, symmetric, from the upper triangle of the data (n × n).
+    h: Vec<f64>,
+    f: Vec<f64>,
+    /// A (rows × n).
+    a: Vec<f64>,
+    b: Vec<f64>,
+    /// Cholesky factor of H (n × n), and scratch (n).
+    chol: Vec<f64>,
+    w: Vec<f64>,
+    /// Per row: ‖H⁻¹aᵢ‖∞, how far u moves per unit multiplier, and aᵢᵀH⁻¹aᵢ.
+    reach: Vec<f64>,
+    curvature: Vec<f64>,
+    /// The KKT system [K | rhs] of one active set, (n + |S|) × (n + |S| + 1) at most.
+    kkt: Vec<f64>,
+    /// Its solution [u; λ_S].
+    x: Vec<f64>,
+    /// The current active set, in increasing order.
+    set: Vec<usize>,
+    /// Polishing: the rows by decreasing multiplier-to-slack ratio, and the ratios.
+    order: Vec<usize>,
+    ratio: Vec<f64>,
+    /// The best candidate so far: u, all multipliers (zero off the set) and its score.
+    best_u: Vec<f64>,
+    best_lambda: Vec<f64>,
+    best_score: f64,
+}
+
+/// What the enumeration found.
+pub(super) enum Outcome {
+    /// The optimum of the full problem.
+    Solved,
+    /// The full problem is infeasible: the optimum of a leading block of rows.
+    Infeasible,
+}
+
+impl Enumeration {
+    pub(super) fn new(n: usize, rows: usize) -> Result<Self, QpError> {
+        if n == 0 || rows == 0 || rows > MAX_ROWS {
+            return Err(QpError::Size { n, rows });
+        }
+        let size = n + rows.min(n);
+        Ok(Self {
+            n,
+            rows,
+            tolerance: DEFAULT_TOLERANCE,
+            h: vec![0.0; n * n],
+            f: vec![0.0; n],
+            a: vec![0.0; rows * n],
+            b: vec![0.0; rows],
+            chol: vec![0.0; n * n],
+            w: vec![0.0; n],
+            reach: vec![0.0; rows],
+            curvature: vec![0.0; rows],
+            kkt: vec![0.0; size * (size + 1)],
+            x: vec![0.0; size],
+            set: vec![0; rows],
+            order: vec![0; rows],
+            ratio: vec![0.0; rows],
+            best_u: vec![0.0; n],
+            best_lambda: vec![0.0; rows],
+            best_score: f64::INFINITY,
+        })
+    }
+
+    pub(super) fn n(&self) -> usize {
+        self.n
+    }
+
+    pub(super) fn rows(&self) -> usize {
+        self.rows
+    }
+
+    pub(super) fn set_tolerance(&mut self, tolerance: f64) {
+        self.tolerance = tolerance;
+    }
+
+    /// Solves validated data: the full problem if it is feasible, else the longest feasible
+    /// leading block of rows (always found: no rows at all is the unconstrained minimizer).
+    /// Writes u, the multipliers, `status` (`Solved` / `PrimalInfeasible`), `iterations = 0`
+    /// and `source`.
+    pub(super) fn solve_into(
+        &mut self,
+        qp: &DenseQp,
+        out: &mut QpSolution,
+    ) -> Result<Outcome, QpError> {
+        self.load(qp);
+        self.factor()?;
+        let mut kept = self.rows;
+        while !self.search(kept) {
+            kept -= 1; // search(0) always succeeds: H is positive definite
+        }
+        out.u.as_mut_slice().copy_from_slice(&self.best_u);
+        out.multipliers
+            .as_mut_slice()
+            .copy_from_slice(&self.best_lambda);
+        out.iterations = 0;
+        let outcome = if kept == self.rows {
+            out.status = QpStatus::Solved;
+            out.source = QpSource::ActiveSet;
+            Outcome::Solved
+        } else {
+            out.status = QpStatus::PrimalInfeasible;
+            out.source = QpSource::LeadingRows { kept };
+            Outcome::Infeasible
+        };
+        Ok(outcome)
+    }
+
+    /// Copies the data, H symmetrized from its upper triangle.
+    fn load(&mut self, qp: &DenseQp) {
+        let n = self.n;
+        for j in 0..n {
+            for i in 0..=j {
+                self.h[i * n + j] = qp.h[(i, j)];
+                self.h[j * n + i] = qp.h[(i, j)];
+            }
+            self.f[j] = qp.f[j];
+        }
+        for r in 0..self.rows {
+            for k in 0..n {
+                self.a[r * n + k] = qp.a[(r, k)];
+            }
+            self.b[r] = qp.b[r];
+        }
+    }
+
+    /// Checks by a Cholesky factorization that H is positive definite, then finds for each
+    /// row how far u moves per unit of its multiplier (‖H⁻¹aᵢ‖∞) and aᵢᵀH⁻¹aᵢ.
+    fn factor(&mut self) -> Result<(), QpError> {
+        let n = self.n;
+        let max_diag = (0..n).map(|j| self.h[j * n + j].abs()).fold(0.0, f64::max);
+        let l = &mut self.chol;
+        for j in 0..n {
+            let mut d = self.h[j * n + j];
+            for p in 0..j {
+                d -= l[j * n + p] * l[j * n + p];
+            }
+            if !d.is_finite() || d <= 1e-14 * max_diag {
+                return Err(QpError::NotPositiveDefinite);
+            }
+            let ljj = d.sqrt();
+            l[j * n + j] = ljj;
+            for i in j + 1..n {
+                let mut s = self.h[j * n + i];
+                for p in 0..j {
+                    s -= l[i * n + p] * l[j * n + p];
+                }
+                l[i * n + j] = s / ljj;
+            }
+        }
+        for r in 0..self.rows {
+            let a = &self.a[r * n..(r + 1) * n];
+            let w = &mut self.w;
+            w.copy_from_slice(a);
+            for i in 0..n {
+                let mut s = w[i];
+                for p in 0..i {
+                    s -= l[i * n + p] * w[p];
+                }
+                w[i] = s / l[i * n + i];
+            }
+            for i in (0..n).rev() {
+                let mut s = w[i];
+                for p in i + 1..n {
+                    s -= l[p * n + i] * w[p];
+                }
+                w[i] = s / l[i * n + i];
+            }
+            self.reach[r] = w.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            self.curvature[r] = a.iter().zip(w.iter()).map(|(a, w)| a * w).sum();
+        }
+        Ok(())
+    }
+
+    /// Tries every active set of at most n rows among the first `limit`, checking only those
+    /// rows; true if a KKT point was found (kept in `best_*`).
+    fn search(&mut self, limit: usize) -> bool {
+        self.best_score = f64::INFINITY;
+        for mask in 0u32..(1 << limit) {
+            if mask.count_ones() as usize > self.n {
+                continue;
+            }
+            let mut k = 0;
+            for r in 0..limit {
+                if mask & (1 << r) != 0 {
+                    self.set[k] = r;
+                    k += 1;
+                }
+            }
+            if self.solve_kkt(k) {
+                self.score(k, limit);
+            }
+        }
+        self.best_score <= self.tolerance
+    }
+
+    /// Solves the KKT system of the first `k` entries of `set` into `x`; false if singular.
+    fn solve_kkt(&mut self, k: usize) -> bool {
+        let n = self.n;
+        let size = n + k;
+        let w = size + 1; // row stride of [K | rhs]
+        let m = &mut self.kkt[..size * w];
+        m.fill(0.0);
+        for i in 0..n {
+            m[i * w..i * w + n].copy_from_slice(&self.h[i * n..(i + 1) * n]);
+            m[i * w + size] = -self.f[i];
+        }
+        for (p, &r) in self.set[..k].iter().enumerate() {
+            let row = &self.a[r * n..(r + 1) * n];
+            m[(n + p) * w..(n + p) * w + n].copy_from_slice(row);
+            for (i, &v) in row.iter().enumerate() {
+                m[i * w + n + p] = v;
+            }
+            m[(n + p) * w + size] = self.b[r];
+        }
+        let scale = m.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
+        for c in 0..size {
+            let mut p = c;
+            for r in c + 1..size {
+                if m[r * w + c].abs() > m[p * w + c].abs() {
+                    p = r;
+                }
+            }
+            let pivot = m[p * w + c];
+            if !pivot.is_finite() || pivot.abs() <= PIVOT_TOLERANCE * scale {
+                return false;
+            }
+            if p != c {
+                for j in c..w {
+                    m.swap(c * w + j, p * w + j);
+                }
+            }
+            for r in c + 1..size {
+                let factor = m[r * w + c] / pivot;
+                if factor != 0.0 {
+                    for j in c + 1..w {
+                        m[r * w + j] -= factor * m[c * w + j];
+                    }
+                }
+            }
+        }
+        for c in (0..size).rev() {
+            let mut s = m[c * w + size];
+            for j in c + 1..size {
+                s -= m[c * w + j] * self.x[j];
+            }
+            self.x[c] = s / m[c * w + c];
+        }
+        true
+    }
+
+    /// Scores the candidate in `x` (active set of size `k`) by its KKT residual over the
+    /// first `limit` rows (see [`ActiveSetSolver::with_tolerance`](super::ActiveSetSolver::with_tolerance)) and keeps it if it is the
+    /// best so far.
+    fn score(&mut self, k: usize, limit: usize) {
+        let n = self.n;
+        let (u, lambda) = self.x[..n + k].split_at(n);
+        let u_scale = 1.0 + u.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let mut score = 0.0_f64;
+        for (p, &r) in self.set[..k].iter().enumerate() {
+            score = score.max(-lambda[p] * self.reach[r] / u_scale);
+        }
+        let mut p = 0;
+        for r in 0..limit {
+            let (mut s, mut scale) = (-self.b[r], 1.0 + self.b[r].abs());
+            for (a, uj) in self.a[r * n..(r + 1) * n].iter().zip(u) {
+                let t = a * uj;
+                s += t;
+                scale += t.abs();
+            }
+            let active = p < k && self.set[p] == r;
+            p += usize::from(active);
+            if active {
+                score = score.max(s.abs() / scale);
+            } else if s > 0.0 {
+                score = score.max(s / scale);
+                if self.curvature[r] > 0.0 {
+                    score = score.max(s * self.reach[r] / self.curvature[r] / u_scale);
+                }
+            }
+        }
+        if score >= self.best_score {
+            return; // the sign conditions already rule it out
+        }
+        for i in 0..n {
+            let (mut s, mut scale) = (self.f[i], 1.0 + self.f[i].abs());
+            for (h, uj) in self.h[i * n..(i + 1) * n].iter().zip(u) {
+                let t = h * uj;
+                s += t;
+                scale += t.abs();
+            }
+            for (p, &r) in self.set[..k].iter().enumerate() {
+                let t = self.a[r * n + i] * lambda[p];
+                s += t;
+                scale += t.abs();
+            }
+            score = score.max(s.abs() / scale);
+        }
+        if score < self.best_score {
+            self.best_score = score;
+            self.best_u.copy_from_slice(u);
+            self.best_lambda.fill(0.0);
+            for (p, &r) in self.set[..k].iter().enumerate() {
+                self.best_lambda[r] = lambda[p];
+            }
+        }
+    }
+}
