@@ -1,0 +1,18 @@
+//! Errors of the controllers.
+
+use smm_dynamics::DynamicsError;
+use thiserror::Error;
+
+/// Why a controller could not be built or could not compute a command.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum ControlError {
+    /// The dynamics behind the feedback-linearization terms failed.
+    #[error(transparent)]
+    Dynamics(#[from] DynamicsError),
+    /// A setting that does not fit the model.
+    #[error("{0}")]
+    Settings(String),
+    /// The square input map of (3.82) is singular at this state.
+    #[error("the input map E(x) of (3.73) is singular at this state")]
+    Singular,
+}

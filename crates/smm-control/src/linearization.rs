@@ -1,0 +1,163 @@
+//! Feedback-linearization terms (Sec. 3.3): the drift `Φ(x)` and input map `Ψ(x)` of the body
+//! accelerations, `𝒴̇ = Φ(x) + Ψ(x) u` (3.38)–(3.40), and of the joint accelerations,
+//! `Γ̈ = Δ(x) + H(x) u` (3.49), restricted to the actuated inputs `u = V_map ũ` (3.44)–(3.46),
+//! (3.72), (3.107).
+//!
+//! Computed from the dynamics' own factorization: one [`smm_dynamics::factorize`] and one
+//! [`smm_dynamics::solve`] per input column — never a 64×64 inverse.
+
+use dq::DualQuaternion;
+use nalgebra::{DMatrix, DVector};
+use smm_dynamics::{Input, Model, Response, State, Workspace, factorize, solve};
+
+use crate::error::ControlError;
+
+/// One actuated input: a column of `V_map` (3.45).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Actuator {
+    /// A reduced joint actuation (Table 2.11), by its index in `Γ` (and in
+    /// `Input::joint_actuation`).
+    Joint(usize),
+    /// Component `k` of the base's actuation wrench, in the base's tilde layout
+    /// `[f_x, f_y, f_z, τ_x, τ_y, τ_z]` (`V_act,base = E15ᵀ`, (3.46)).
+    Base(usize),
+}
+
+/// `Φ, Ψ V_map, Δ, H V_map` at one state, with the buffers to compute them.
+#[derive(Clone, Debug)]
+pub struct Linearization {
+    actuators: Vec<Actuator>,
+    ws: Workspace,
+    input: Input,
+    /// Body dual accelerations with no actuation, `Φ(x)` (3.39), one per body (tilde layout
+    /// columns of a 6 × N matrix).
+    phi: DMatrix<f64>,
+    /// Joint accelerations with no actuation, `Δ(x)` (3.49).
+    delta: DVector<f64>,
+    /// `Ψ(x) V_map`: body `i`'s tilde dual acceleration per unit input, rows `6i..6i+6`.
+    psi: DMatrix<f64>,
+    /// `H(x) V_map`: `Γ̈` per unit input (D × m).
+    h: DMatrix<f64>,
+}
+
+impl Linearization {
+    /// Buffers for `model` and the inputs `actuators` (in the order of `ũ`). Refuses an
+    /// actuator that the model does not have.
+    pub fn new(model: &Model, actuators: &[Actuator]) -> Result<Self, ControlError> {
+        for a in actuators {
+            let ok = match *a {
+                Actuator::Joint(k) => k < model.dof(),
+                Actuator::Base(k) => k < 6,
+            };
+            if !ok {
+                return Err(ControlError::Settings(format!(
+                    "actuator {a:?} does not exist: the model has {} joint coordinates and 6 base wrench components",
+                    model.dof()
+                )));
+            }
+        }
+        let (n, d, m) = (model.n_bodies(), model.dof(), actuators.len());
+        Ok(Self {
+            actuators: actuators.to_vec(),
+            ws: Workspace::new(model),
+            input: Input::zero(model),
+            phi: DMatrix::zeros(6, n),
+            delta: DVector::zeros(d),
+            psi: DMatrix::zeros(6 * n, m),
+            h: DMatrix::zeros(d, m),
+        })
+    }
+
+    /// The actuated inputs, in the order of `ũ`.
+    pub fn actuators(&self) -> &[Actuator] {
+        &self.actuators
+    }
+
+    /// Recomputes every term at `state`, with the exogenous body wrenches `w` (2.99) in the
+    /// drift (`Φ` includes `ℬ₁,non-act`, (3.39)). One factorization, `1 + m` solves; no
+    /// allocation.
+    pub fn update(
+        &mut self,
+        model: &Model,
+        state: &State,
+        exogenous: &[DualQuaternion],
+    ) -> Result<(), ControlError> {
+        factorize(model, &mut self.ws, state)?;
+        self.input.base_wrench = DualQuaternion::ZERO;
+        self.input.joint_actuation.fill(0.0);
+        if exogenous.len() != self.input.body_wrenches.len() {
+            return Err(ControlError::Settings(format!(
+                "{} exogenous wrenches given, the model has {} bodies",
+                exogenous.len(),
+                self.input.body_wrenches.len()
+            )));
+        }
+        self.input.body_wrenches.copy_from_slice(exogenous);
+        solve(model, &mut self.ws, state, &self.input, Response::Full)?;
+        for i in 0..model.n_bodies() {
+            self.phi.set_column(i, &self.ws.y_dot(i).to_vec6());
+        }
+        self.delta.copy_from(self.ws.gamma_ddot());
+        self.input.body_wrenches.fill(DualQuaternion::ZERO);
+        for (c, a) in self.actuators.iter().enumerate() {
+            match *a {
+                Actuator::Joint(k) => self.input.joint_actuation[k] = 1.0,
+                Actuator::Base(k) => {
+                    let mut tilde = dq::Vector6::zeros();
+                    tilde[k] = 1.0;
+                    self.input.base_wrench = DualQuaternion::from_vec6(&tilde);
+                }
+            }
+            solve(model, &mut self.ws, state, &self.input, Response::InputOnly)?;
+            for i in 0..model.n_bodies() {
+                self.psi
+                    .fixed_view_mut::<6, 1>(6 * i, c)
+                    .copy_from(&self.ws.y_dot(i).to_vec6());
+            }
+            self.h.set_column(c, self.ws.gamma_ddot());
+            self.input.joint_actuation.fill(0.0);
+            self.input.base_wrench = DualQuaternion::ZERO;
+        }
+        Ok(())
+    }
+
+    /// `Γ̇` (2.58) at the last [`Self::update`]'s state.
+    pub fn joint_rates(&self) -> &DVector<f64> {
+        self.ws.gamma_dot()
+    }
+
+    /// `(Φ̃(x))_i`: body `i`'s tilde dual acceleration with no actuation.
+    pub fn body_drift(&self, body: usize) -> dq::Vector6 {
+        self.phi.fixed_view::<6, 1>(0, body).into_owned()
+    }
+
+    /// `(Ψ̃(x))_i V_map`: body `i`'s tilde dual acceleration per unit input (6 × m).
+    pub fn body_input_map(&self, body: usize) -> nalgebra::DMatrixView<'_, f64> {
+        self.psi.rows(6 * body, 6)
+    }
+
+    /// `Δ(x)` of (3.49): `Γ̈` with no actuation.
+    pub fn joint_drift(&self) -> &DVector<f64> {
+        &self.delta
+    }
+
+    /// `H(x) V_map` of (3.49): `Γ̈` per unit input (D × m).
+    pub fn joint_input_map(&self) -> &DMatrix<f64> {
+        &self.h
+    }
+}
+
+/// Writes `ũ` into `input` through `V_map` (3.44): each actuator's entry into its joint's
+/// reduced actuation or its base wrench component. Other entries are left as they are.
+pub fn write_command(actuators: &[Actuator], u: &DVector<f64>, input: &mut Input) {
+    for (a, &value) in actuators.iter().zip(u.iter()) {
+        match *a {
+            Actuator::Joint(k) => input.joint_actuation[k] = value,
+            Actuator::Base(k) => {
+                let mut tilde = input.base_wrench.to_vec6();
+                tilde[k] = value;
+                input.base_wrench = DualQuaternion::from_vec6(&tilde);
+            }
+        }
+    }
+}
