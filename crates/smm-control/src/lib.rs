@@ -1,7 +1,16 @@
-//! Feedback-linearizing controllers and CLF-CBF-QP singularity avoidance (thesis Chapters 3–4).
+//! Feedback-linearizing controllers and CLF-CBF-QP singularity avoidance (thesis Chapters 3–4),
+//! built to sit in a real-time loop: controllers own their buffers and their steps allocate
+//! nothing.
 //!
-//! Not yet implemented: this crate reserves its place in the layering of `DESIGN.md`
-//! (`dq` → `smm-dynamics` → `smm-control` → `smm`).
+//! - [`linearization`]: `Φ, Ψ V_map` (3.38)–(3.40) and `Δ, H V_map` (3.49), from one
+//!   factorization of the dynamics and one solve per input.
+//! - [`stabilization`]: joint-space stabilization (3.75)–(3.82).
+//! - [`reference`]: reference poses with dual velocity and acceleration: the thesis's circle
+//!   (5.7)–(5.11), a constant pose, a minimum-jerk ScLERP move.
+//! - [`qp`]: the CLF-CBF-QP (4.53) on Clarabel, and an exact active-set solver.
+//!
+//! Still to come (see the issue tracker): pose tracking (3.83)–(3.106), pseudoinverse and SDA
+//! allocation, barriers, the maneuver logic of Sec. 5.6.
 
 mod error;
 pub mod linearization;
