@@ -7,8 +7,11 @@ use std::path::Path;
 
 use nalgebra::DVector;
 use smm::model_file::load_model;
-use smm_control::{Actuator, JointStabilizer, StabilizationGains};
-use smm_dynamics::{Input, State};
+use smm_control::{
+    Actuator, Allocator, ConstantPose, JointStabilizer, PoseTracker, StabilizationGains,
+    TrackingGains,
+};
+use smm_dynamics::{Input, State, Workspace, forward_kinematics};
 
 thread_local! {
     static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
@@ -66,4 +69,44 @@ fn joint_stabilizer_step_does_not_allocate() {
         n, 0,
         "JointStabilizer::step allocated {n} times in 10 steps"
     );
+}
+
+#[test]
+fn pose_tracker_step_does_not_allocate() {
+    let file = load_model(Path::new("models/ur10e_rail.toml")).expect("the thesis model loads");
+    let model = file.model;
+    let mut state = State::new(&model);
+    state
+        .gamma_mut()
+        .copy_from_slice(file.reference_gamma.expect("Table 5.5").as_slice());
+    let mut ws = Workspace::new(&model);
+    forward_kinematics(&model, &mut ws, &state);
+    let (cart, hand) = (1, model.n_bodies() - 1);
+    let base_ref = ConstantPose::new(ws.body_pose(cart)).unwrap();
+    let hand_ref = ConstantPose::new(ws.body_pose(hand)).unwrap();
+    let actuators: Vec<Actuator> = (0..7).map(Actuator::Joint).collect();
+    let mut input = Input::zero(&model);
+    for allocator in [
+        Allocator::Pseudoinverse,
+        Allocator::Sda {
+            alpha0: 1e-3,
+            k_sigma: 100.0,
+        },
+    ] {
+        let gains = (TrackingGains::new(1.0, 1.0), TrackingGains::new(3.0, 3.0));
+        let mut tracker =
+            PoseTracker::new(&model, &actuators, cart, hand, gains.0, gains.1, allocator).unwrap();
+        let n = allocations_in(|| {
+            for k in 0..10 {
+                tracker
+                    .step(&model, &state, k as f64 * 1e-3, &base_ref, &hand_ref)
+                    .unwrap();
+                tracker.apply(&mut input);
+            }
+        });
+        assert_eq!(
+            n, 0,
+            "PoseTracker::step with {allocator:?} allocated {n} times in 10 steps"
+        );
+    }
 }

@@ -9,15 +9,21 @@
 //!   (5.7)–(5.11), a constant pose, a minimum-jerk ScLERP move.
 //! - [`qp`]: the CLF-CBF-QP (4.53) on Clarabel, and an exact active-set solver.
 //!
-//! Still to come (see the issue tracker): pose tracking (3.83)–(3.106), pseudoinverse and SDA
-//! allocation, barriers, the maneuver logic of Sec. 5.6.
+//! - [`tracking`]: simultaneous base / end-effector pose tracking (3.83)–(3.106), with
+//!   [`allocation`]: pseudoinverse and SDA (4.27)–(4.30).
+//!
+//! Still to come (see the issue tracker): the CLF-CBF-QP allocation (4.48) with barriers, the
+//! maneuver logic of Sec. 5.6, disturbances.
 
+pub mod allocation;
 mod error;
 pub mod linearization;
 pub mod qp;
 pub mod reference;
 pub mod stabilization;
+pub mod tracking;
 
+pub use allocation::{Allocation, Allocator};
 pub use error::ControlError;
 pub use linearization::{Actuator, Linearization, write_command};
 pub use qp::{ActiveSetSolver, ClarabelSolver, DenseQp, QpError, QpSolution, QpSource, QpStatus};
@@ -25,6 +31,7 @@ pub use reference::{
     Circle, ConstantPose, PointToPoint, Reference, ReferenceError, ReferenceSample,
 };
 pub use stabilization::{JointStabilizer, StabilizationGains};
+pub use tracking::{PoseTracker, TrackingError, TrackingGains};
 
 /// This crate's version, as Cargo knows it.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

@@ -121,6 +121,11 @@ impl Linearization {
         Ok(())
     }
 
+    /// `q_{o_i/I}`, body `i`'s pose at the last [`Self::update`]'s state.
+    pub fn body_pose(&self, body: usize) -> DualQuaternion {
+        self.ws.body_pose(body)
+    }
+
     /// `Γ̇` (2.58) at the last [`Self::update`]'s state.
     pub fn joint_rates(&self) -> &DVector<f64> {
         self.ws.gamma_dot()

@@ -1,0 +1,218 @@
+//! Simultaneous base / end-effector pose tracking (Sec. 3.4.2, (3.83)–(3.106)) with the CLF
+//! (3.92).
+//!
+//! For each tracked body `X` (the controlled base `o_B`, the end effector `o_8`) and its
+//! reference `R` (S, E): the pose error `q_{X/R} = q*_{R/I} q_{X/I}` (3.86), the reference
+//! velocity in body axes `a = q*_{X/I} ω^I_{R/I} q_{X/I}` (3.85) and the velocity error
+//! `ω_e = ω^X_{X/I} − a` (3.88). The linearized input (3.103) is
+//! `μ = K̃⁻¹ (−k ω̃_e − p vec~((q*_{X/R} (q_{X/R} − 1)^S)^S))`, and `E ũ = μ − Ξ` (3.104)–(3.105).
+//!
+//! One deliberate difference from the print: (3.89) takes the error acceleration as
+//! `ω̇^X_{X/I} − q* ω̇^I_{R/I} q`, but the time derivative of `ω_e` also has the term
+//! `−a × ω^X_{X/I}` (the reference velocity seen from the turning body; it vanishes when
+//! `ω_e = 0`). Without it `V̇` of (3.95) picks up `ω_e ∘ (a × ω_e)`, which is not zero, so `Ξ`
+//! here includes it and `V̇ = −k_B|ω̃_{e,B}|² − k_8|ω̃_{e,8}|²` holds exactly when `E ũ = b` is
+//! solvable.
+
+use dq::{DualQuaternion, Vector6};
+use nalgebra::{DMatrix, DVector};
+use smm_dynamics::{Input, Model, State};
+
+use crate::allocation::{Allocation, Allocator};
+use crate::error::ControlError;
+use crate::linearization::{Actuator, Linearization, write_command};
+use crate::reference::Reference;
+
+/// Gains of one tracked body: `k`, `p` of (3.92)–(3.103) and the diagonal of `K̃` (the thesis
+/// prints `K̃` as 3×3 identities; it is 6×6, the tilde of the 8×8 `K` of (3.92)), acting on
+/// `[ω; v]` as in (3.103).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrackingGains {
+    /// `k`, the velocity-error gain.
+    pub k: f64,
+    /// `p`, the pose-error gain.
+    pub p: f64,
+    /// The diagonal of `K̃`.
+    pub k_tilde: Vector6,
+}
+
+impl TrackingGains {
+    /// `k`, `p` and `K̃ = I₆`, as Table 5.13.
+    pub fn new(k: f64, p: f64) -> Self {
+        Self {
+            k,
+            p,
+            k_tilde: Vector6::from_element(1.0),
+        }
+    }
+}
+
+/// The pose and velocity errors of one tracked body, (3.86)–(3.88).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrackingError {
+    /// `q_{X/R}`, 1 when on the reference.
+    pub pose: DualQuaternion,
+    /// `ω^X_{X/R}`, 0 when on the reference.
+    pub velocity: DualQuaternion,
+}
+
+impl TrackingError {
+    /// Position error [m]: `|r_{X/R}|`, from (2.46).
+    pub fn position(&self) -> f64 {
+        self.pose.translation_local().norm()
+    }
+
+    /// Attitude error [rad]: the rotation angle of `q_{X/R}`.
+    pub fn attitude(&self) -> f64 {
+        2.0 * self.pose.r.vector().norm().atan2(self.pose.r.w.abs())
+    }
+}
+
+/// The pose-tracking controller of (3.106), with every buffer it needs.
+#[derive(Clone, Debug)]
+pub struct PoseTracker {
+    lin: Linearization,
+    /// Index of the controlled base `o_B` (the thesis: the cart, body 2).
+    pub base: usize,
+    /// Index of the end effector `o_8`.
+    pub end_effector: usize,
+    /// Gains of the base.
+    pub base_gains: TrackingGains,
+    /// Gains of the end effector.
+    pub end_effector_gains: TrackingGains,
+    /// How `ũ` is recovered.
+    pub allocator: Allocator,
+    allocation: Allocation,
+    e: DMatrix<f64>,
+    b: DVector<f64>,
+    command: DVector<f64>,
+    errors: [TrackingError; 2],
+    exogenous: Vec<DualQuaternion>,
+}
+
+impl PoseTracker {
+    /// A tracker of `base` and `end_effector` with `actuators` (the thesis: the rail and the six
+    /// revolute joints).
+    pub fn new(
+        model: &Model,
+        actuators: &[Actuator],
+        base: usize,
+        end_effector: usize,
+        base_gains: TrackingGains,
+        end_effector_gains: TrackingGains,
+        allocator: Allocator,
+    ) -> Result<Self, ControlError> {
+        for (what, b) in [("base", base), ("end effector", end_effector)] {
+            if b >= model.n_bodies() {
+                return Err(ControlError::Settings(format!(
+                    "{what} body {b} does not exist (N = {})",
+                    model.n_bodies()
+                )));
+            }
+        }
+        for g in [&base_gains, &end_effector_gains] {
+            if !(g.k > 0.0
+                && g.p > 0.0
+                && g.k_tilde.iter().all(|&x| x > 0.0)
+                && g.k.is_finite()
+                && g.p.is_finite())
+            {
+                return Err(ControlError::Settings(
+                    "tracking gains k, p and K̃ must be positive and finite".into(),
+                ));
+            }
+        }
+        let m = actuators.len();
+        let zero = TrackingError {
+            pose: DualQuaternion::IDENTITY,
+            velocity: DualQuaternion::ZERO,
+        };
+        Ok(Self {
+            lin: Linearization::new(model, actuators)?,
+            base,
+            end_effector,
+            base_gains,
+            end_effector_gains,
+            allocator,
+            allocation: Allocation::new(m),
+            e: DMatrix::zeros(12, m),
+            b: DVector::zeros(12),
+            command: DVector::zeros(m),
+            errors: [zero; 2],
+            exogenous: vec![DualQuaternion::ZERO; model.n_bodies()],
+        })
+    }
+
+    /// The command `ũ` of (3.106) at `state` and time `t`, tracking `base_ref` with the base and
+    /// `end_effector_ref` with the end effector. No allocation.
+    pub fn step(
+        &mut self,
+        model: &Model,
+        state: &State,
+        t: f64,
+        base_ref: &dyn Reference,
+        end_effector_ref: &dyn Reference,
+    ) -> Result<&DVector<f64>, ControlError> {
+        self.lin.update(model, state, &self.exogenous)?;
+        let tracked = [
+            (self.base, base_ref, self.base_gains.clone()),
+            (
+                self.end_effector,
+                end_effector_ref,
+                self.end_effector_gains.clone(),
+            ),
+        ];
+        for (slot, (body, reference, gains)) in tracked.into_iter().enumerate() {
+            let sample = reference.sample(t);
+            let q = self.lin.body_pose(body);
+            let w = state.y(body);
+            let a = q.to_local(sample.velocity); // (3.85)
+            let a_dot = q.to_local(sample.acceleration); // (3.85)
+            let pose = sample.pose.conj() * q; // (3.86)
+            let velocity = w - a; // (3.88)
+            self.errors[slot] = TrackingError { pose, velocity };
+            // (3.103)
+            let pull = (pose.conj() * (pose - DualQuaternion::IDENTITY).swap()).swap();
+            let mu = (velocity.to_vec6() * -gains.k - pull.to_vec6() * gains.p)
+                .component_div(&gains.k_tilde);
+            // (3.105), with the error acceleration's a × ω term (see the module docs)
+            let xi = self.lin.body_drift(body) - a_dot.to_vec6() - a.cross(&w).to_vec6();
+            self.b.fixed_rows_mut::<6>(6 * slot).copy_from(&(mu - xi));
+            self.e
+                .rows_mut(6 * slot, 6)
+                .copy_from(&self.lin.body_input_map(body));
+        }
+        let u = self.allocation.solve(self.allocator, &self.e, &self.b)?;
+        self.command.copy_from(u);
+        Ok(&self.command)
+    }
+
+    /// Writes the last command into the actuation of `input`.
+    pub fn apply(&self, input: &mut Input) {
+        write_command(self.lin.actuators(), &self.command, input);
+    }
+
+    /// The base's and the end effector's errors at the last [`Self::step`].
+    pub fn errors(&self) -> &[TrackingError; 2] {
+        &self.errors
+    }
+
+    /// The CLF (3.92) at the last [`Self::step`], with `K = K̃` on the vector parts.
+    pub fn lyapunov(&self) -> f64 {
+        let gains = [&self.base_gains, &self.end_effector_gains];
+        self.errors
+            .iter()
+            .zip(gains)
+            .map(|(e, g)| {
+                let w = e.velocity.to_vec6();
+                let d = e.pose - DualQuaternion::IDENTITY;
+                0.5 * w.dot(&w.component_mul(&g.k_tilde)) + g.p * d.circle(&d)
+            })
+            .sum()
+    }
+
+    /// The smallest singular value of `E(x)` (3.104) at the last step.
+    pub fn smallest_singular_value(&self) -> f64 {
+        self.allocation.smallest_singular_value()
+    }
+}

@@ -1,0 +1,101 @@
+//! Pose tracking (3.83)–(3.106) on the thesis model: the cart holds its pose and the end
+//! effector reaches a constant pose offset from where it starts, with Table 5.13's gains and
+//! each allocator; the CLF (3.92) falls.
+
+use std::path::Path;
+
+use dq::{DualQuaternion, Quaternion};
+use nalgebra::Vector3;
+use smm::model_file::load_model;
+use smm_control::{Actuator, Allocator, ConstantPose, PoseTracker, TrackingGains};
+use smm_dynamics::{
+    Input, Rk4, State, Workspace, forward_kinematics, set_body_velocities, state_derivative,
+};
+
+fn run(allocator: Allocator) -> (f64, f64, f64, f64) {
+    let file = load_model(Path::new("models/ur10e_rail.toml")).expect("the thesis model loads");
+    let model = file.model;
+    let gamma0 = file.reference_gamma.expect("Table 5.5's configuration");
+    let mut state = State::new(&model);
+    state.gamma_mut().copy_from_slice(gamma0.as_slice());
+    let mut ws = Workspace::new(&model);
+    set_body_velocities(
+        &model,
+        &mut ws,
+        &mut state,
+        &DualQuaternion::ZERO,
+        &[0.0; 7],
+    );
+    forward_kinematics(&model, &mut ws, &state);
+    let (cart, hand) = (1, model.n_bodies() - 1);
+    let base_ref = ConstantPose::new(ws.body_pose(cart)).unwrap();
+    let offset = DualQuaternion::from_rotation_translation_reference(
+        Quaternion::from_axis_angle(Vector3::new(0.0, 0.6, 0.8), 0.1),
+        Vector3::new(0.03, -0.02, 0.02),
+    );
+    let target = offset * ws.body_pose(hand);
+    let hand_ref = ConstantPose::new(target.normalize()).unwrap();
+    let actuators: Vec<Actuator> = (0..7).map(Actuator::Joint).collect();
+    let mut tracker = PoseTracker::new(
+        &model,
+        &actuators,
+        cart,
+        hand,
+        TrackingGains::new(1.0, 1.0),
+        TrackingGains::new(3.0, 3.0),
+        allocator,
+    )
+    .unwrap();
+    let mut input = Input::zero(&model);
+    let mut rk4 = Rk4::new(&model);
+    let dt = 1e-3;
+    let (mut v0, mut v_end, mut start_error) = (0.0, 0.0, 0.0);
+    for n in 0..25_000 {
+        let t = n as f64 * dt;
+        tracker
+            .step(&model, &state, t, &base_ref, &hand_ref)
+            .unwrap();
+        tracker.apply(&mut input);
+        if n == 0 {
+            v0 = tracker.lyapunov();
+            start_error = tracker.errors()[1].position();
+        }
+        v_end = tracker.lyapunov();
+        rk4.step(
+            |_, s, dx| state_derivative(&model, &mut ws, s, &input, dx),
+            &mut state,
+            t,
+            dt,
+        )
+        .unwrap();
+    }
+    let [base_error, hand_error] = *tracker.errors();
+    (
+        start_error,
+        hand_error.position().max(hand_error.attitude()),
+        base_error.position(),
+        v_end / v0,
+    )
+}
+
+#[test]
+fn end_effector_reaches_a_constant_pose() {
+    for allocator in [
+        Allocator::Pseudoinverse,
+        Allocator::Sda {
+            alpha0: 1e-3,
+            k_sigma: 100.0,
+        },
+    ] {
+        let (start, hand, base, v_ratio) = run(allocator);
+        println!(
+            "{allocator:?}: end-effector error {start:.3} m → {hand:.1e} (m or rad), cart {base:.1e} m, V(end)/V(0) {v_ratio:.1e}"
+        );
+        assert!(
+            hand < 1e-5,
+            "{allocator:?}: end effector {hand:e} off its target"
+        );
+        assert!(base < 1e-6, "{allocator:?}: cart {base:e} m off its pose");
+        assert!(v_ratio < 1e-10, "{allocator:?}: V fell only by {v_ratio:e}");
+    }
+}
