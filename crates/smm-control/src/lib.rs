@@ -16,6 +16,7 @@
 //! maneuver logic of Sec. 5.6, disturbances.
 
 pub mod allocation;
+pub mod barrier;
 mod error;
 pub mod linearization;
 pub mod qp;
@@ -24,6 +25,7 @@ pub mod stabilization;
 pub mod tracking;
 
 pub use allocation::{Allocation, Allocator};
+pub use barrier::{Barrier, BarrierError, Configuration, Exponential, JointFunction, Reciprocal};
 pub use error::ControlError;
 pub use linearization::{Actuator, Linearization, write_command};
 pub use qp::{ActiveSetSolver, ClarabelSolver, DenseQp, QpError, QpSolution, QpSource, QpStatus};
