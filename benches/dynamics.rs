@@ -108,38 +108,29 @@ fn ur10e(c: &mut Criterion) {
         bench
             .iter(|| forward_dynamics_dense(&model, &mut ws, &mut dense, black_box(&state), &input))
     });
-    let mut rk4 = Rk4::new(&model);
-    let start = state.clone();
-    g.bench_function("rk4_step", |bench| {
-        bench.iter(|| {
-            state.x.copy_from(&start.x);
-            rk4.step(
-                |_, s, dx| state_derivative(&model, &mut ws, s, &input, dx),
-                &mut state,
-                0.0,
-                1e-3,
-            )
-        })
-    });
+    g.bench_function("rk4_step", |bench| rk4_from(bench, &model, &state, &input));
     g.finish();
+}
+
+/// One RK4 step of 1 ms from `start`, the state reset before each.
+fn rk4_from(bench: &mut criterion::Bencher, model: &Model, start: &State, input: &Input) {
+    let (mut ws, mut rk4, mut state) = (Workspace::new(model), Rk4::new(model), start.clone());
+    bench.iter(|| {
+        state.x.copy_from(&start.x);
+        rk4.step(
+            |_, s, dx| state_derivative(model, &mut ws, s, input, dx),
+            &mut state,
+            0.0,
+            1e-3,
+        )
+    })
 }
 
 fn rk4_step(c: &mut Criterion) {
     let model = chain(8);
     let (start, input) = moving(&model);
-    let mut ws = Workspace::new(&model);
-    let mut rk4 = Rk4::new(&model);
-    let mut state = start.clone();
     c.bench_function("rk4_step_chain8", |bench| {
-        bench.iter(|| {
-            state.x.copy_from(&start.x);
-            rk4.step(
-                |_, s, dx| state_derivative(&model, &mut ws, s, &input, dx),
-                &mut state,
-                0.0,
-                1e-3,
-            )
-        })
+        rk4_from(bench, &model, &start, &input)
     });
 }
 

@@ -5,19 +5,15 @@
 //! `K_v ë + K_s ė + K_p e = 0` exactly: with all gains 5, `ë + ė + e = 0`, whose solution from
 //! rest is `e₀ e^{−t/2} (cos ω t + sin ω t / (2ω))`, `ω = √3/2`.
 
-use std::path::Path;
+mod common;
 
-use dq::DualQuaternion;
 use nalgebra::DVector;
-use smm::model_file::load_model;
 use smm_control::{Actuator, JointStabilizer, StabilizationGains};
-use smm_dynamics::{Input, Rk4, State, Workspace, set_body_velocities, state_derivative};
+use smm_dynamics::{Input, Rk4, Workspace, state_derivative};
 
 #[test]
 fn arm_returns_to_its_configuration() {
-    let file = load_model(Path::new("models/ur10e_rail.toml")).expect("the thesis model loads");
-    let model = file.model;
-    let gamma0 = file.reference_gamma.expect("Table 5.5's configuration");
+    let (model, gamma0, mut state) = common::ur10e_at_rest();
     // The six revolute joints (Γ indices 1..=6) are actuated and controlled; the rail is free.
     let arm: Vec<usize> = (1..7).collect();
     let actuators: Vec<Actuator> = arm.iter().map(|&k| Actuator::Joint(k)).collect();
@@ -26,19 +22,10 @@ fn arm_returns_to_its_configuration() {
     let mut controller =
         JointStabilizer::new(&model, &actuators, &arm, target.clone(), gains).unwrap();
 
-    let mut state = State::new(&model);
-    state.gamma_mut().copy_from_slice(gamma0.as_slice());
     for (n, &k) in arm.iter().enumerate() {
         state.gamma_mut()[k] += 0.05 * (n as f64 + 1.0) * if n % 2 == 0 { 1.0 } else { -1.0 };
     }
     let mut ws = Workspace::new(&model);
-    set_body_velocities(
-        &model,
-        &mut ws,
-        &mut state,
-        &DualQuaternion::ZERO,
-        &[0.0; 7],
-    );
 
     let mut input = Input::zero(&model);
     let mut rk4 = Rk4::new(&model);

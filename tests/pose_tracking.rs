@@ -2,30 +2,16 @@
 //! effector reaches a constant pose offset from where it starts, with Table 5.13's gains and
 //! each allocator; the CLF (3.92) falls.
 
-use std::path::Path;
+mod common;
 
 use dq::{DualQuaternion, Quaternion};
 use nalgebra::Vector3;
-use smm::model_file::load_model;
 use smm_control::{Actuator, Allocator, ConstantPose, PoseTracker, TrackingGains};
-use smm_dynamics::{
-    Input, Rk4, State, Workspace, forward_kinematics, set_body_velocities, state_derivative,
-};
+use smm_dynamics::{Input, Rk4, Workspace, forward_kinematics, state_derivative};
 
 fn run(allocator: Allocator) -> (f64, f64, f64, f64) {
-    let file = load_model(Path::new("models/ur10e_rail.toml")).expect("the thesis model loads");
-    let model = file.model;
-    let gamma0 = file.reference_gamma.expect("Table 5.5's configuration");
-    let mut state = State::new(&model);
-    state.gamma_mut().copy_from_slice(gamma0.as_slice());
+    let (model, _, mut state) = common::ur10e_at_rest();
     let mut ws = Workspace::new(&model);
-    set_body_velocities(
-        &model,
-        &mut ws,
-        &mut state,
-        &DualQuaternion::ZERO,
-        &[0.0; 7],
-    );
     forward_kinematics(&model, &mut ws, &state);
     let (cart, hand) = (1, model.n_bodies() - 1);
     let base_ref = ConstantPose::new(ws.body_pose(cart)).unwrap();

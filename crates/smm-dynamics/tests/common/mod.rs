@@ -6,26 +6,23 @@ use nalgebra::{DVector, Matrix3, Vector3};
 use smm_dynamics::{
     Body, Input, JointSpec, JointType, Model, ModelBuilder, State, Workspace, set_body_velocities,
 };
+use smm_testkit::SplitMix64;
 
-/// A small deterministic generator (SplitMix64), so tests need no extra crate.
-pub struct Rng(u64);
+/// Random test data from the shared seeded generator.
+pub struct Rng(SplitMix64);
 
 impl Rng {
     pub fn new(seed: u64) -> Self {
-        Self(seed)
+        Self(SplitMix64::new(seed))
     }
 
     pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+        self.0.next_u64()
     }
 
     /// Uniform in [lo, hi).
     pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+        self.0.range(lo, hi)
     }
 
     pub fn vector(&mut self, scale: f64) -> Vector3<f64> {
