@@ -3,6 +3,9 @@
 use smm_dynamics::DynamicsError;
 use thiserror::Error;
 
+use crate::barrier::BarrierError;
+use crate::qp::QpError;
+
 /// Why a controller could not be built or could not compute a command.
 #[derive(Clone, Debug, Error, PartialEq)]
 pub enum ControlError {
@@ -12,6 +15,12 @@ pub enum ControlError {
     /// A setting that does not fit the model.
     #[error("{0}")]
     Settings(String),
+    /// A barrier could not write its row of (4.48).
+    #[error(transparent)]
+    Barrier(#[from] BarrierError),
+    /// The CLF-CBF-QP (4.53) could not be solved.
+    #[error(transparent)]
+    Qp(#[from] QpError),
     /// The square input map of (3.82) is singular at this state.
     #[error("the input map E(x) of (3.73) is singular at this state")]
     Singular,

@@ -8,15 +8,18 @@
 //! - [`reference`]: reference poses with dual velocity and acceleration: the thesis's circle
 //!   (5.7)–(5.11), a constant pose, a minimum-jerk ScLERP move.
 //! - [`qp`]: the CLF-CBF-QP (4.53) on Clarabel, and an exact active-set solver.
-//!
 //! - [`tracking`]: simultaneous base / end-effector pose tracking (3.83)–(3.106), with
-//!   [`allocation`]: pseudoinverse and SDA (4.27)–(4.30).
+//!   [`allocation`]: pseudoinverse and SDA (4.27)–(4.30), or [`clf_cbf`]: the CLF-CBF-QP
+//!   (4.48)–(4.53) with the configuration barriers of [`barrier`] (the thesis's reciprocal
+//!   condition (4.35)–(4.44), or an exponential CBF with a guaranteed margin).
 //!
-//! Still to come (see the issue tracker): the CLF-CBF-QP allocation (4.48) with barriers, the
-//! maneuver logic of Sec. 5.6, disturbances.
+//! Still to come (see the issue tracker): the faithful reproduction of Sec. 5.5 (the QP breaks
+//! down after a few seconds of the thesis's circle), a manipulability barrier, torque bounds,
+//! the maneuver logic of Sec. 5.6, disturbances, the real-time example and benchmark.
 
 pub mod allocation;
 pub mod barrier;
+pub mod clf_cbf;
 mod error;
 pub mod linearization;
 pub mod qp;
@@ -26,6 +29,7 @@ pub mod tracking;
 
 pub use allocation::{Allocation, Allocator};
 pub use barrier::{Barrier, BarrierError, Configuration, Exponential, JointFunction, Reciprocal};
+pub use clf_cbf::{ClfCbfQp, QpReport};
 pub use error::ControlError;
 pub use linearization::{Actuator, Linearization, write_command};
 pub use qp::{ActiveSetSolver, ClarabelSolver, DenseQp, QpError, QpSolution, QpSource, QpStatus};

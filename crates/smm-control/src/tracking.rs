@@ -19,6 +19,7 @@ use nalgebra::{DMatrix, DVector};
 use smm_dynamics::{Input, Model, State};
 
 use crate::allocation::{Allocation, Allocator};
+use crate::clf_cbf::ClfCbfQp;
 use crate::error::ControlError;
 use crate::linearization::{Actuator, Linearization, write_command};
 use crate::reference::Reference;
@@ -69,7 +70,7 @@ impl TrackingError {
 }
 
 /// The pose-tracking controller of (3.106), with every buffer it needs.
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub struct PoseTracker {
     lin: Linearization,
     /// Index of the controlled base `o_B` (the thesis: the cart, body 2).
@@ -88,6 +89,9 @@ pub struct PoseTracker {
     command: DVector<f64>,
     errors: [TrackingError; 2],
     exogenous: Vec<DualQuaternion>,
+    clf_weights: DVector<f64>,
+    psi0: f64,
+    qp: Option<ClfCbfQp>,
 }
 
 impl PoseTracker {
@@ -140,7 +144,21 @@ impl PoseTracker {
             command: DVector::zeros(m),
             errors: [zero; 2],
             exogenous: vec![DualQuaternion::ZERO; model.n_bodies()],
+            clf_weights: DVector::zeros(12),
+            psi0: 0.0,
+            qp: None,
         })
+    }
+
+    /// Allocates by the CLF-CBF-QP (4.48)–(4.53) instead of [`Self::allocator`].
+    pub fn with_qp(mut self, qp: ClfCbfQp) -> Self {
+        self.qp = Some(qp);
+        self
+    }
+
+    /// The CLF-CBF-QP, if the tracker allocates with it.
+    pub fn qp(&self) -> Option<&ClfCbfQp> {
+        self.qp.as_ref()
     }
 
     /// The command `ũ` of (3.106) at `state` and time `t`, tracking `base_ref` with the base and
@@ -162,6 +180,7 @@ impl PoseTracker {
                 self.end_effector_gains.clone(),
             ),
         ];
+        self.psi0 = 0.0;
         for (slot, (body, reference, gains)) in tracked.into_iter().enumerate() {
             let sample = reference.sample(t);
             let q = self.lin.body_pose(body);
@@ -181,9 +200,33 @@ impl PoseTracker {
             self.e
                 .rows_mut(6 * slot, 6)
                 .copy_from(&self.lin.body_input_map(body));
+            // The CLF row of (4.47): V̇ + W = ψ₀ + ψ₁ᵀ ũ (see `clf_cbf`).
+            let w_e = velocity.to_vec6();
+            let weights = w_e.component_mul(&gains.k_tilde);
+            self.clf_weights
+                .fixed_rows_mut::<6>(6 * slot)
+                .copy_from(&weights);
+            self.psi0 += weights.dot(&xi)
+                + gains.p * w_e.dot(&pull.to_vec6())
+                + gains.k * w_e.norm_squared();
         }
-        let u = self.allocation.solve(self.allocator, &self.e, &self.b)?;
-        self.command.copy_from(u);
+        match &mut self.qp {
+            Some(qp) => qp.solve(
+                &self.e,
+                &self.b,
+                &self.clf_weights,
+                self.psi0,
+                state.gamma(),
+                self.lin.joint_rates().as_slice(),
+                self.lin.joint_drift().as_slice(),
+                self.lin.joint_input_map().as_view(),
+                &mut self.command,
+            )?,
+            None => {
+                let u = self.allocation.solve(self.allocator, &self.e, &self.b)?;
+                self.command.copy_from(u);
+            }
+        }
         Ok(&self.command)
     }
 
@@ -211,7 +254,21 @@ impl PoseTracker {
             .sum()
     }
 
-    /// The smallest singular value of `E(x)` (3.104) at the last step.
+    /// `V̇ + W` at the last command, `ψ₀ + ψ₁ᵀ ũ` of (4.47): at most `δ` with the QP, zero when
+    /// `E ũ = b` holds exactly.
+    pub fn clf_margin(&self) -> f64 {
+        let e_u = |r: usize| {
+            self.e
+                .row(r)
+                .iter()
+                .zip(self.command.iter())
+                .map(|(a, u)| a * u)
+                .sum::<f64>()
+        };
+        self.psi0 + (0..12).map(|r| self.clf_weights[r] * e_u(r)).sum::<f64>()
+    }
+
+    /// The smallest singular value of `E(x)` (3.104) at the last step (pseudoinverse and SDA).
     pub fn smallest_singular_value(&self) -> f64 {
         self.allocation.smallest_singular_value()
     }

@@ -107,7 +107,12 @@ impl Enumeration {
         self.factor()?;
         let mut kept = self.rows;
         while !self.search(kept) {
-            kept -= 1; // search(0) always succeeds: H is positive definite
+            // search(0) succeeds for positive-definite H and finite data; if round-off or
+            // extreme data defeat even that, report it rather than wrap `kept` around.
+            if kept == 0 {
+                return Err(QpError::NoCandidate);
+            }
+            kept -= 1;
         }
         out.u.as_mut_slice().copy_from_slice(&self.best_u);
         out.multipliers

@@ -245,6 +245,10 @@ pub enum QpError {
         /// Clarabel's status.
         status: QpStatus,
     },
+    /// The exact enumeration found no candidate passing its KKT check, not even the
+    /// unconstrained minimizer: data so extreme that round-off defeats the check.
+    #[error("no active set of (4.53) passed the exact solver's KKT check, not even the empty one")]
+    NoCandidate,
     /// Clarabel refused its setup or a data update (not expected with this crate's settings).
     #[error("Clarabel: {0}")]
     Clarabel(String),
