@@ -3,8 +3,6 @@
 //! `FACTS.md` reproduced with these rows and an exact 1-D QP; the wrist functions at θ = 0 and
 //! θ = π (4.34); errors; no allocation.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::f64::consts::PI;
 
 use nalgebra::{DMatrix, DVector};
@@ -13,44 +11,17 @@ use smm_control::barrier::{
     ReciprocalGains, THESIS_ELBOW_COORDINATE, THESIS_WRIST_COORDINATE,
 };
 use smm_control::{ActiveSetSolver, DenseQp, QpSource};
-
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-/// Counts allocations made by the current thread (tests run on several threads).
-struct Counting;
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.with(|c| c.set(c.get() + 1));
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
+use smm_testkit::{SplitMix64, allocations_in};
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: smm_testkit::Counting = smm_testkit::Counting;
 
-/// SplitMix64: deterministic, no dependency.
-struct Rng(u64);
+/// The shared seeded generator.
+struct Rng(SplitMix64);
 
 impl Rng {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
     fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.uniform()
+        self.0.range(lo, hi)
     }
 }
 
@@ -203,7 +174,7 @@ fn b_of(gains: ReciprocalGains, h: f64, h_dot: f64) -> f64 {
 
 #[test]
 fn h_and_h_dot_match_the_closed_forms_and_finite_differences() {
-    let mut rng = Rng(1);
+    let mut rng = Rng(SplitMix64::new(1));
     for (name, config, closed_form) in configurations() {
         let barrier = Exponential::new(&*config, 0.0, 1.0, 1.0).unwrap();
         for _ in 0..200 {
@@ -224,7 +195,7 @@ fn h_and_h_dot_match_the_closed_forms_and_finite_differences() {
 /// `Γ̈ = Δ + H V_map ũ`.
 #[test]
 fn reciprocal_row_is_b_dot_minus_gamma_over_b() {
-    let mut rng = Rng(2);
+    let mut rng = Rng(SplitMix64::new(2));
     let gains = [
         ReciprocalGains::THESIS_WRIST,
         ReciprocalGains::THESIS_ELBOW,
@@ -274,7 +245,7 @@ fn reciprocal_row_is_b_dot_minus_gamma_over_b() {
 /// of ḣ along `Γ̈ = Δ + H V_map ũ`.
 #[test]
 fn exponential_row_is_minus_the_exponential_condition() {
-    let mut rng = Rng(3);
+    let mut rng = Rng(SplitMix64::new(3));
     let mut worst = 0.0_f64;
     for (name, config, closed_form) in configurations() {
         for (h_min, k1, k0) in [(0.01, 10.0, 25.0), (0.2, 3.0, 1.0), (-0.5, 1.0, 4.0)] {
@@ -679,7 +650,7 @@ fn errors_are_values() {
 
 #[test]
 fn write_row_does_not_allocate() {
-    let mut rng = Rng(4);
+    let mut rng = Rng(SplitMix64::new(4));
     let inst = Instance::random(&mut rng);
     let mut gamma = inst.gamma.clone();
     gamma[3] = 1.0;
@@ -691,21 +662,22 @@ fn write_row_does_not_allocate() {
         Box::new(Exponential::new(Difference { coords: [2, 4] }, 0.0, 3.0, 2.0).unwrap()),
     ];
     let mut qp = DenseQp::zeros(9, barriers.len());
-    let before = ALLOCATIONS.with(Cell::get);
-    for (r, barrier) in barriers.iter().enumerate() {
-        let mut row = qp.a.row_mut(r);
-        qp.b[r] = barrier
-            .write_row(
-                &gamma,
-                &inst.gamma_dot,
-                &inst.drift,
-                inst.input_map.as_view(),
-                row.columns_mut(0, 8),
-            )
-            .unwrap();
-        let _ = barrier.value(&gamma, &inst.gamma_dot);
-    }
-    assert_eq!(ALLOCATIONS.with(Cell::get) - before, 0);
+    let n = allocations_in(|| {
+        for (r, barrier) in barriers.iter().enumerate() {
+            let mut row = qp.a.row_mut(r);
+            qp.b[r] = barrier
+                .write_row(
+                    &gamma,
+                    &inst.gamma_dot,
+                    &inst.drift,
+                    inst.input_map.as_view(),
+                    row.columns_mut(0, 8),
+                )
+                .unwrap();
+            let _ = barrier.value(&gamma, &inst.gamma_dot);
+        }
+    });
+    assert_eq!(n, 0);
     // The δ column of (4.48) is left alone.
     assert!(qp.a.column(8).iter().all(|&v| v == 0.0));
 }
