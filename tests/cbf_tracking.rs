@@ -3,9 +3,9 @@
 //! Table 5.5's configuration on the faithful model: the barriers stay positive and the CLF
 //! condition `V̇ ≤ −W` holds at every step where the QP returns δ = 0.
 //!
-//! Not yet the reproduction of Sec. 5.5.3: run longer (somewhere before 15 s) the QP data grow
-//! so extreme that no active set passes the exact solver's check (`QpError::NoCandidate`); see
-//! the issue tracker's notes.
+//! Not yet the reproduction of Sec. 5.5.3: run longer, the faithful run diverges near
+//! t ≈ 4.9 s (joint coordinates reach 1e6 and the QP then fails with `QpError::NoCandidate`);
+//! see the issue tracker's notes.
 
 mod common;
 
@@ -31,7 +31,8 @@ fn thesis_circle_first_seconds_with_the_clf_cbf_qp() {
     let elbow = Reciprocal::thesis_elbow(THESIS_ELBOW_COORDINATE);
     let wrist = Reciprocal::thesis_wrist(THESIS_WRIST_COORDINATE);
     let barriers: Vec<Box<dyn Barrier + Send>> = vec![Box::new(elbow), Box::new(wrist)];
-    let qp = ClfCbfQp::new(7, 1.0, barriers).unwrap();
+    // p_δ = H_δ of Table 5.15.
+    let qp = ClfCbfQp::new(7, 1e-5, barriers).unwrap();
     let mut tracker = PoseTracker::new(
         &model,
         &actuators,
