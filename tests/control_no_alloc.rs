@@ -53,7 +53,7 @@ fn pose_tracker_step_does_not_allocate() {
         Allocator::Pseudoinverse,
         Allocator::Sda {
             alpha0: 1e-3,
-            k_sigma: 100.0,
+            k_sigma: 10.0, // Table 5.14
         },
     ] {
         let gains = (TrackingGains::new(1.0, 1.0), TrackingGains::new(3.0, 3.0));

@@ -70,7 +70,7 @@ fn end_effector_reaches_a_constant_pose() {
         Allocator::Pseudoinverse,
         Allocator::Sda {
             alpha0: 1e-3,
-            k_sigma: 100.0,
+            k_sigma: 10.0, // Table 5.14
         },
     ] {
         let (start, hand, base, v_ratio) = run(allocator);
