@@ -66,22 +66,35 @@ fn run(allocator: Allocator) -> (f64, f64, f64, f64) {
 
 #[test]
 fn end_effector_reaches_a_constant_pose() {
-    for allocator in [
-        Allocator::Pseudoinverse,
-        Allocator::Sda {
-            alpha0: 1e-3,
-            k_sigma: 10.0, // Table 5.14
-        },
-    ] {
+    // SDA damps the least singular direction of E (α ≈ α₀ there, (4.29)–(4.30)), so it
+    // converges more slowly along it than the pseudoinverse: looser bounds on the cart and V.
+    let cases = [
+        (Allocator::Pseudoinverse, 1e-6, 1e-10),
+        (
+            Allocator::Sda {
+                alpha0: 1e-3,
+                k_sigma: 10.0,
+            },
+            1e-5,
+            1e-8,
+        ), // Table 5.14
+    ];
+    for (allocator, base_bound, v_bound) in cases {
         let (start, hand, base, v_ratio) = run(allocator);
         println!(
             "{allocator:?}: end-effector error {start:.3} m → {hand:.1e} (m or rad), cart {base:.1e} m, V(end)/V(0) {v_ratio:.1e}"
         );
         assert!(
-            hand < 1e-5,
+            hand < 1e-6,
             "{allocator:?}: end effector {hand:e} off its target"
         );
-        assert!(base < 1e-6, "{allocator:?}: cart {base:e} m off its pose");
-        assert!(v_ratio < 1e-10, "{allocator:?}: V fell only by {v_ratio:e}");
+        assert!(
+            base < base_bound,
+            "{allocator:?}: cart {base:e} m off its pose"
+        );
+        assert!(
+            v_ratio < v_bound,
+            "{allocator:?}: V fell only by {v_ratio:e}"
+        );
     }
 }
