@@ -29,21 +29,13 @@ use smm_dynamics::{
 const USAGE: &str = "usage: dynamics_oracle (MODEL.toml | --random-tree BODIES) \
                      [--samples N] [--seed S] [--rest]";
 
-/// SplitMix64 (Steele, Lea and Flood 2014): a tiny seeded generator, enough for test data.
-struct SplitMix64(u64);
+/// Random test data from the shared seeded generator (`smm_testkit::SplitMix64`).
+struct Rng(smm_testkit::SplitMix64);
 
-impl SplitMix64 {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
+impl Rng {
     /// Uniform in [0, 1).
     fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+        self.0.unit()
     }
 
     /// Uniform in [−a, a).
@@ -218,7 +210,7 @@ fn parse_args() -> Result<Args, String> {
 
 /// A random symmetric positive definite inertia whose principal moments obey the triangle
 /// inequality, in axes rotated at random from the principal ones.
-fn random_inertia(rng: &mut SplitMix64, mass: f64) -> Matrix3<f64> {
+fn random_inertia(rng: &mut Rng, mass: f64) -> Matrix3<f64> {
     let half = Vector3::new(0.05, 0.05, 0.05) + rng.vec3(0.3).abs();
     let (a, b, c) = (half.x * half.x, half.y * half.y, half.z * half.z);
     // A solid box of half-widths `half`, scaled by `mass / 3`.
@@ -230,7 +222,7 @@ fn random_inertia(rng: &mut SplitMix64, mass: f64) -> Matrix3<f64> {
 
 /// A random tree of `n` bodies with every joint type, parents drawn among the bodies declared
 /// before, so that [`ModelBuilder`] has to reorder it depth-first.
-fn random_tree(rng: &mut SplitMix64, n: usize) -> Result<Model, String> {
+fn random_tree(rng: &mut Rng, n: usize) -> Result<Model, String> {
     const KINDS: [JointType; 5] = [
         JointType::Revolute,
         JointType::Prismatic,
@@ -275,7 +267,7 @@ fn random_tree(rng: &mut SplitMix64, n: usize) -> Result<Model, String> {
 fn random_sample(
     model: &Model,
     ws: &mut Workspace,
-    rng: &mut SplitMix64,
+    rng: &mut Rng,
     rest: bool,
 ) -> Result<Sample, String> {
     let dof = model.dof();
@@ -342,7 +334,7 @@ fn describe(model: &Model) -> ModelOut {
 
 fn run() -> Result<(), String> {
     let args = parse_args()?;
-    let mut rng = SplitMix64(args.seed);
+    let mut rng = Rng(smm_testkit::SplitMix64::new(args.seed));
     let (name, model) = match &args.model {
         ModelSource::File(path) => {
             let file = smm::model_file::load_model(std::path::Path::new(path))

@@ -11,10 +11,7 @@ mod common;
 
 use nalgebra::DMatrix;
 use smm_control::barrier::{THESIS_ELBOW_COORDINATE, THESIS_WRIST_COORDINATE};
-use smm_control::{
-    Actuator, Allocator, Barrier, Circle, ClfCbfQp, ConstantPose, PoseTracker, Reciprocal,
-    TrackingGains,
-};
+use smm_control::{Allocator, Barrier, Circle, ClfCbfQp, ConstantPose, Reciprocal};
 use smm_dynamics::{
     Input, Rk4, Workspace, body_jacobian, forward_kinematics, manipulability, state_derivative,
 };
@@ -27,23 +24,12 @@ fn thesis_circle_first_seconds_with_the_clf_cbf_qp() {
     let (cart, hand) = (1, model.n_bodies() - 1);
     let base_ref = ConstantPose::new(ws.body_pose(cart)).unwrap();
     let circle = Circle::thesis();
-    let actuators: Vec<Actuator> = (0..7).map(Actuator::Joint).collect();
     let elbow = Reciprocal::thesis_elbow(THESIS_ELBOW_COORDINATE);
     let wrist = Reciprocal::thesis_wrist(THESIS_WRIST_COORDINATE);
     let barriers: Vec<Box<dyn Barrier + Send>> = vec![Box::new(elbow), Box::new(wrist)];
     // p_δ = H_δ of Table 5.15.
     let qp = ClfCbfQp::new(7, 1e-5, barriers).unwrap();
-    let mut tracker = PoseTracker::new(
-        &model,
-        &actuators,
-        cart,
-        hand,
-        TrackingGains::new(1.0, 1.0),
-        TrackingGains::new(3.0, 3.0),
-        Allocator::Pseudoinverse,
-    )
-    .unwrap()
-    .with_qp(qp);
+    let mut tracker = common::thesis_tracker(&model, Allocator::Pseudoinverse).with_qp(qp);
     let mut input = Input::zero(&model);
     let mut rk4 = Rk4::new(&model);
     let mut jac = DMatrix::zeros(8, model.dof());

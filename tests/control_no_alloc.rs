@@ -5,10 +5,7 @@ use smm_testkit::allocations_in;
 mod common;
 
 use nalgebra::DVector;
-use smm_control::{
-    Actuator, Allocator, ConstantPose, JointStabilizer, PoseTracker, StabilizationGains,
-    TrackingGains,
-};
+use smm_control::{Actuator, Allocator, ConstantPose, JointStabilizer, StabilizationGains};
 use smm_dynamics::{Input, Workspace, forward_kinematics};
 
 #[global_allocator]
@@ -47,7 +44,6 @@ fn pose_tracker_step_does_not_allocate() {
     let (cart, hand) = (1, model.n_bodies() - 1);
     let base_ref = ConstantPose::new(ws.body_pose(cart)).unwrap();
     let hand_ref = ConstantPose::new(ws.body_pose(hand)).unwrap();
-    let actuators: Vec<Actuator> = (0..7).map(Actuator::Joint).collect();
     let mut input = Input::zero(&model);
     for allocator in [
         Allocator::Pseudoinverse,
@@ -56,9 +52,7 @@ fn pose_tracker_step_does_not_allocate() {
             k_sigma: 10.0, // Table 5.14
         },
     ] {
-        let gains = (TrackingGains::new(1.0, 1.0), TrackingGains::new(3.0, 3.0));
-        let mut tracker =
-            PoseTracker::new(&model, &actuators, cart, hand, gains.0, gains.1, allocator).unwrap();
+        let mut tracker = common::thesis_tracker(&model, allocator);
         let n = allocations_in(|| {
             for k in 0..10 {
                 tracker

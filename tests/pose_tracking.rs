@@ -6,7 +6,7 @@ mod common;
 
 use dq::{DualQuaternion, Quaternion};
 use nalgebra::Vector3;
-use smm_control::{Actuator, Allocator, ConstantPose, PoseTracker, TrackingGains};
+use smm_control::{Allocator, ConstantPose};
 use smm_dynamics::{Input, Rk4, Workspace, forward_kinematics, state_derivative};
 
 fn run(allocator: Allocator) -> (f64, f64, f64, f64) {
@@ -21,17 +21,7 @@ fn run(allocator: Allocator) -> (f64, f64, f64, f64) {
     );
     let target = offset * ws.body_pose(hand);
     let hand_ref = ConstantPose::new(target.normalize()).unwrap();
-    let actuators: Vec<Actuator> = (0..7).map(Actuator::Joint).collect();
-    let mut tracker = PoseTracker::new(
-        &model,
-        &actuators,
-        cart,
-        hand,
-        TrackingGains::new(1.0, 1.0),
-        TrackingGains::new(3.0, 3.0),
-        allocator,
-    )
-    .unwrap();
+    let mut tracker = common::thesis_tracker(&model, allocator);
     let mut input = Input::zero(&model);
     let mut rk4 = Rk4::new(&model);
     let dt = 1e-3;

@@ -182,7 +182,8 @@ pub fn forward_dynamics(
 ) -> Result<(), DynamicsError> {
     check_inputs(model, state, input)?;
     factorize(model, ws, state)?;
-    solve(model, ws, state, input, Response::Full)
+    solve_checked(model, ws, state, input, Response::Full);
+    Ok(())
 }
 
 /// Factorizes (2.79) at `state`: the kinematics, the matrix blocks, and their elimination
@@ -232,6 +233,18 @@ pub fn solve(
     response: Response,
 ) -> Result<(), DynamicsError> {
     check_inputs(model, state, input)?;
+    solve_checked(model, ws, state, input, response);
+    Ok(())
+}
+
+/// [`solve`] on inputs already checked against the model.
+fn solve_checked(
+    model: &Model,
+    ws: &mut Workspace,
+    state: &State,
+    input: &Input,
+    response: Response,
+) {
     assemble_rhs(model, ws, state, input, response);
     for b in (1..model.n_bodies()).rev() {
         let j = b - 1;
@@ -259,7 +272,6 @@ pub fn solve(
             .copy_from_slice(&ws.rhs_joint[j].as_slice()[..r]);
     }
     joint_accelerations(model, ws, state, response);
-    Ok(())
 }
 
 /// `Γ̈` from `𝒴̇`: the joint dual acceleration of (2.77),
