@@ -37,7 +37,7 @@ pub use reference::{
     Circle, ConstantPose, PointToPoint, Reference, ReferenceError, ReferenceSample,
 };
 pub use stabilization::{JointStabilizer, StabilizationGains};
-pub use tracking::{PoseTracker, TrackingError, TrackingGains};
+pub use tracking::{Command, PoseTracker, TrackingError, TrackingGains};
 
 /// This crate's version, as Cargo knows it.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

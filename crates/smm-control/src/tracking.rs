@@ -19,7 +19,7 @@ use nalgebra::{DMatrix, DVector};
 use smm_dynamics::{Input, Model, State};
 
 use crate::allocation::{Allocation, Allocator};
-use crate::clf_cbf::ClfCbfQp;
+use crate::clf_cbf::{ClfCbfQp, QpReport};
 use crate::error::ControlError;
 use crate::linearization::{Actuator, Linearization, write_command};
 use crate::reference::Reference;
@@ -69,6 +69,16 @@ impl TrackingError {
     }
 }
 
+/// What one [`PoseTracker::step`] decided.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Command {
+    /// `ũ` of (3.106): one entry per actuator, in the order the tracker was built with.
+    pub u: DVector<f64>,
+    /// With the CLF-CBF-QP: its status, what produced the answer (Clarabel, polished, or a
+    /// documented fallback), iterations and `δ`. `None` for the pseudoinverse and SDA.
+    pub qp: Option<QpReport>,
+}
+
 /// The pose-tracking controller of (3.106), with every buffer it needs.
 #[derive(Debug)]
 pub struct PoseTracker {
@@ -86,7 +96,7 @@ pub struct PoseTracker {
     allocation: Allocation,
     e: DMatrix<f64>,
     b: DVector<f64>,
-    command: DVector<f64>,
+    command: Command,
     errors: [TrackingError; 2],
     exogenous: Vec<DualQuaternion>,
     clf_weights: DVector<f64>,
@@ -141,7 +151,10 @@ impl PoseTracker {
             allocation: Allocation::new(m),
             e: DMatrix::zeros(12, m),
             b: DVector::zeros(12),
-            command: DVector::zeros(m),
+            command: Command {
+                u: DVector::zeros(m),
+                qp: None,
+            },
             errors: [zero; 2],
             exogenous: vec![DualQuaternion::ZERO; model.n_bodies()],
             clf_weights: DVector::zeros(12),
@@ -162,7 +175,8 @@ impl PoseTracker {
     }
 
     /// The command `ũ` of (3.106) at `state` and time `t`, tracking `base_ref` with the base and
-    /// `end_effector_ref` with the end effector. No allocation.
+    /// `end_effector_ref` with the end effector, with the QP's report when it allocates. No
+    /// allocation in our code (Clarabel's timers make one small allocation per solve).
     pub fn step(
         &mut self,
         model: &Model,
@@ -170,7 +184,7 @@ impl PoseTracker {
         t: f64,
         base_ref: &dyn Reference,
         end_effector_ref: &dyn Reference,
-    ) -> Result<&DVector<f64>, ControlError> {
+    ) -> Result<&Command, ControlError> {
         self.lin.update(model, state, &self.exogenous)?;
         let tracked = [
             (self.base, base_ref, self.base_gains.clone()),
@@ -220,19 +234,25 @@ impl PoseTracker {
                 self.lin.joint_rates().as_slice(),
                 self.lin.joint_drift().as_slice(),
                 self.lin.joint_input_map().as_view(),
-                &mut self.command,
+                &mut self.command.u,
             )?,
             None => {
                 let u = self.allocation.solve(self.allocator, &self.e, &self.b)?;
-                self.command.copy_from(u);
+                self.command.u.copy_from(u);
             }
         }
+        self.command.qp = self.qp.as_ref().and_then(ClfCbfQp::report);
         Ok(&self.command)
     }
 
     /// Writes the last command into the actuation of `input`.
     pub fn apply(&self, input: &mut Input) {
-        write_command(self.lin.actuators(), &self.command, input);
+        write_command(self.lin.actuators(), &self.command.u, input);
+    }
+
+    /// The last command.
+    pub fn command(&self) -> &Command {
+        &self.command
     }
 
     /// The base's and the end effector's errors at the last [`Self::step`].
@@ -261,7 +281,7 @@ impl PoseTracker {
             self.e
                 .row(r)
                 .iter()
-                .zip(self.command.iter())
+                .zip(self.command.u.iter())
                 .map(|(a, u)| a * u)
                 .sum::<f64>()
         };
