@@ -8,14 +8,27 @@
 //!   `W` negative, which with (4.46) would let V grow. So `ψ₁ᵀ = Σ ω̃_eᵀ K̃ E_X` and
 //!   `ψ₀ = Σ ω̃_eᵀ (K̃ Ξ_X + p_X pull_X) + k_X |ω̃_e|²`. With `δ = 0` and `E ũ = b` this is
 //!   (3.98) itself.
-//! - Barriers: one row per [`Barrier`], `a ũ ≤ b` (4.44), in the order given (the QP's
-//!   infeasibility fallback drops rows from the last one).
+//! - Barriers: one row per [`Barrier`], `a ũ ≤ b` (4.44), in the order given.
+//! - Torque bounds (optional, [`ClfCbfQp::with_torque_bounds`]; the thesis names actuator
+//!   limits as future work): `|ũ_j| ≤ τ_j` as the two rows `ũ_j ≤ τ_j`, `−ũ_j ≤ τ_j` per
+//!   input j, after the barrier rows.
+//!
+//! Row order is priority order: when (4.53) is infeasible, the QP's fallback
+//! ([`QpSource::LeadingRows`]) keeps the longest feasible block of leading rows, i.e. drops rows
+//! from the last one up. The CLF row, relaxed by `δ`, is never the cause. The torque bounds
+//! alone are always feasible (`ũ = 0` satisfies them), so an infeasible problem is barriers
+//! against barriers or barriers against bounds, and the torque bounds are dropped first:
+//! a dropped torque bound asks for more than the actuator gives, which saturates the command
+//! (a tracking error the CLF then corrects), whereas a dropped barrier lets the arm run into
+//! the singularity, where the feedback linearization itself breaks down and no torque would
+//! save it. Within the bounds block the rows are `[+ũ₀, −ũ₀, +ũ₁, −ũ₁, …]`, so the bounds
+//! of the last inputs go first.
 
 use nalgebra::{DMatrix, DMatrixView, DVector};
 
 use crate::barrier::Barrier;
 use crate::error::ControlError;
-use crate::qp::{ClarabelSolver, DenseQp, QpSource, QpStatus};
+use crate::qp::{ClarabelSolver, DenseQp, MAX_ROWS, QpError, QpSource, QpStatus};
 
 /// What the last QP solve did.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -40,6 +53,8 @@ pub struct ClfCbfQp {
     qp: DenseQp,
     solver: ClarabelSolver,
     psi1: DVector<f64>,
+    /// `τ_j` of the torque bounds `|ũ_j| ≤ τ_j`; empty without them.
+    torque_bounds: Vec<f64>,
     report: Option<QpReport>,
 }
 
@@ -48,6 +63,7 @@ impl std::fmt::Debug for ClfCbfQp {
         f.debug_struct("ClfCbfQp")
             .field("p_delta", &self.p_delta)
             .field("barriers", &self.barriers.len())
+            .field("torque_bounds", &self.torque_bounds)
             .field("report", &self.report)
             .finish()
     }
@@ -73,8 +89,65 @@ impl ClfCbfQp {
             qp: DenseQp::zeros(m + 1, rows),
             solver,
             psi1: DVector::zeros(m),
+            torque_bounds: Vec::new(),
             report: None,
         })
+    }
+
+    /// The same QP with the torque bounds `|ũ_j| ≤ τ_j`, `bounds[j] = τ_j` for each of the m
+    /// inputs: 2m rows `ũ_j ≤ τ_j`, `−ũ_j ≤ τ_j` after the barrier rows, so that the
+    /// infeasibility fallback drops them before any barrier (see the module docs for why).
+    /// The rows are rewritten at every solve, without allocation.
+    ///
+    /// Refused ([`ControlError::Settings`]) if `bounds` does not have m entries or one is not
+    /// positive and finite (an input without a limit takes a large finite bound), and
+    /// ([`ControlError::Qp`] with [`QpError::Size`]) if the rows would exceed [`MAX_ROWS`]:
+    /// `1 + barriers + 2m ≤ 20`, i.e. m ≤ 8 with the thesis's two barriers. Calling it again
+    /// replaces the bounds. With many rows the exact fallback is slow: 17 rows enumerate
+    /// about 10⁵ active sets (tens of ms) when Clarabel does not report `Solved`.
+    pub fn with_torque_bounds(mut self, bounds: &[f64]) -> Result<Self, ControlError> {
+        let m = self.psi1.len();
+        if bounds.len() != m {
+            return Err(ControlError::Settings(format!(
+                "{} torque bounds for {m} inputs",
+                bounds.len()
+            )));
+        }
+        if let Some((j, tau)) = bounds
+            .iter()
+            .enumerate()
+            .find(|(_, t)| !(**t > 0.0 && t.is_finite()))
+        {
+            return Err(ControlError::Settings(format!(
+                "torque bound {j} must be positive and finite, got {tau}"
+            )));
+        }
+        let rows = 1 + self.barriers.len() + 2 * m;
+        if rows > MAX_ROWS {
+            return Err(QpError::Size { n: m + 1, rows }.into());
+        }
+        self.solver = ClarabelSolver::new(m + 1, rows)?;
+        self.qp = DenseQp::zeros(m + 1, rows);
+        self.torque_bounds = bounds.to_vec();
+        self.report = None;
+        Ok(self)
+    }
+
+    /// The torque bounds `τ_j` (empty without them).
+    pub fn torque_bounds(&self) -> &[f64] {
+        &self.torque_bounds
+    }
+
+    /// Index of the first torque-bound row in A ũ ≤ b (`1 + barriers`); rows
+    /// `first + 2j` and `first + 2j + 1` bound `+ũ_j` and `−ũ_j`.
+    pub fn first_torque_bound_row(&self) -> usize {
+        1 + self.barriers.len()
+    }
+
+    /// The data of the last QP (4.53) solved (all zero before the first solve): rows as in the
+    /// module docs. For inspection and for benchmarking the solver alone.
+    pub fn problem(&self) -> &DenseQp {
+        &self.qp
     }
 
     /// The barriers, in row order.
@@ -124,6 +197,14 @@ impl ClfCbfQp {
             let bound = barrier.write_row(gamma, gamma_dot, drift, input_map, row)?;
             self.qp.a[(k + 1, m)] = 0.0;
             self.qp.b[k + 1] = bound;
+        }
+        let first = self.first_torque_bound_row();
+        for (j, &tau) in self.torque_bounds.iter().enumerate() {
+            for (r, sign) in [(first + 2 * j, 1.0), (first + 2 * j + 1, -1.0)] {
+                self.qp.a.row_mut(r).fill(0.0);
+                self.qp.a[(r, j)] = sign;
+                self.qp.b[r] = tau;
+            }
         }
         let solution = self.solver.solve(&self.qp)?;
         u.copy_from(&solution.u.rows(0, m));
