@@ -67,3 +67,45 @@ fn pose_tracker_step_does_not_allocate() {
         );
     }
 }
+
+#[test]
+fn relocate_and_track_step_does_not_allocate() {
+    use nalgebra::Vector3;
+    use smm_control::{Circle, ManeuverSettings, Phase, RelocateAndTrack};
+
+    let (model, gamma0, state) = common::ur10e_at_rest();
+    let actuators: Vec<Actuator> = (0..7).map(Actuator::Joint).collect();
+    let mut input = Input::zero(&model);
+    // Table 5.16's centre needs relocation; Table 5.12's (0.49 m from the cart along X, within
+    // δ/2 + margin) does not, and from rest the first step switches to tracking.
+    for (center, phase) in [
+        (Vector3::new(2.0, 1.0, -0.08), Phase::Relocating),
+        (Vector3::new(0.5, 1.0, -0.08), Phase::Tracking),
+    ] {
+        let circle = Circle::thesis_at(center).unwrap();
+        let tracker = common::thesis_tracker(&model, Allocator::Pseudoinverse);
+        let mut maneuver = RelocateAndTrack::new(
+            &model,
+            &state,
+            tracker,
+            &actuators,
+            gamma0.as_slice(),
+            center,
+            ManeuverSettings::thesis(),
+        )
+        .unwrap();
+        let n = allocations_in(|| {
+            for k in 0..10 {
+                maneuver
+                    .step(&model, &state, k as f64 * 1e-3, &circle)
+                    .unwrap();
+                maneuver.apply(&mut input);
+            }
+        });
+        assert_eq!(maneuver.phase(), phase);
+        assert_eq!(
+            n, 0,
+            "RelocateAndTrack::step ({phase:?}) allocated {n} times in 10 steps"
+        );
+    }
+}

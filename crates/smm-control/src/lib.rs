@@ -12,12 +12,14 @@
 //!   [`allocation`]: pseudoinverse and SDA (4.27)–(4.30), or [`clf_cbf`]: the CLF-CBF-QP
 //!   (4.48)–(4.53) with the configuration barriers of [`barrier`] (the thesis's reciprocal
 //!   condition (4.35)–(4.44), or an exponential CBF with a guaranteed margin).
+//! - [`maneuver`]: the maneuver logic of Sec. 5.6, (5.12)–(5.13): relocate the base along its
+//!   rail while the arm holds its configuration, then switch to pose tracking.
 //! - [`disturbance`]: the sinusoidal force (5.14) of Sec. 5.6.1 and constant wrenches, in
 //!   inertial axes on any body.
 //!
 //! Still to come (see the issue tracker): the faithful reproduction of Sec. 5.5 (the QP breaks
 //! down after a few seconds of the thesis's circle), a manipulability barrier, torque bounds,
-//! the maneuver logic of Sec. 5.6, the real-time example and benchmark.
+//! the real-time example and benchmark.
 
 pub mod allocation;
 pub mod barrier;
@@ -25,6 +27,7 @@ pub mod clf_cbf;
 pub mod disturbance;
 mod error;
 pub mod linearization;
+pub mod maneuver;
 pub mod qp;
 pub mod reference;
 pub mod stabilization;
@@ -36,6 +39,7 @@ pub use clf_cbf::{ClfCbfQp, QpReport};
 pub use disturbance::{Disturbance, DisturbanceError};
 pub use error::ControlError;
 pub use linearization::{Actuator, Linearization, write_command};
+pub use maneuver::{ManeuverSettings, Phase, RelocateAndTrack};
 pub use qp::{ActiveSetSolver, ClarabelSolver, DenseQp, QpError, QpSolution, QpSource, QpStatus};
 pub use reference::{
     Circle, ConstantPose, PointToPoint, Reference, ReferenceError, ReferenceSample,

@@ -46,6 +46,17 @@ impl Circle {
         }
     }
 
+    /// The thesis's circle with another centre `center` (inertial axes) \[m\]: Table 5.12's radius,
+    /// rate, plane and attitude, as [`Self::thesis`]. Sec. 5.6's circle (Table 5.16) is
+    /// `Circle::thesis_at(Vector3::new(2.0, 1.0, -0.08))`.
+    pub fn thesis_at(center: Vector3<f64>) -> Result<Self, ReferenceError> {
+        finite(&center, "circle center")?;
+        Ok(Self {
+            center,
+            ..Self::thesis()
+        })
+    }
+
     /// The circle (5.7) generalized: center `center` (inertial axes) \[m\], radius `radius` \[m\],
     /// angular rate `rate` \[rad/s\], in the XY plane of a frame of attitude `plane` relative to
     /// I, with the constant attitude `attitude` of the reference frame (5.8). Both quaternions

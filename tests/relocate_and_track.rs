@@ -1,0 +1,257 @@
+//! The maneuver of Sec. 5.6 on the faithful thesis model from Table 5.5's configuration: the
+//! circle of Table 5.16 (centre [2, 1, −0.08] m) is out of the UR10e's reach, so the cart slides
+//! along the rail to the (5.12)–(5.13) target, `δ/2` from the centre, while the arm holds its
+//! configuration ((3.82) with Table 5.17's gains, the rail with `k_B = 1`, `p_B = 0.3`); once the
+//! joints are at rest (`Γ̇ · Γ̇ < 10⁻⁵`) the controller switches, once, to base / end-effector
+//! pose tracking (3.106) with the pseudoinverse, and the end effector converges to the moving
+//! circle. RK4 at 1 ms, the control at 1 kHz held between samples.
+
+mod common;
+
+use nalgebra::Vector3;
+use smm_control::barrier::{THESIS_ELBOW_COORDINATE, THESIS_WRIST_COORDINATE};
+use smm_control::{
+    Actuator, Allocator, Barrier, Circle, ClfCbfQp, ManeuverSettings, Phase, QpStatus, Reciprocal,
+    Reference, RelocateAndTrack,
+};
+use smm_dynamics::{Input, Rk4, Workspace, forward_kinematics, state_derivative};
+
+#[test]
+fn cart_relocates_then_the_end_effector_tracks_the_circle() {
+    let (model, gamma0, mut state) = common::ur10e_at_rest();
+    let mut ws = Workspace::new(&model);
+    forward_kinematics(&model, &mut ws, &state);
+    let (cart, hand) = (1, model.n_bodies() - 1);
+    let cart_start = ws.body_pose(cart).translation_reference();
+    let hand_start = ws.body_pose(hand).translation_reference();
+    let center = Vector3::new(2.0, 1.0, -0.08); // Table 5.16
+    let circle = Circle::thesis_at(center).unwrap();
+    let actuators: Vec<Actuator> = (0..7).map(Actuator::Joint).collect();
+    let tracker = common::thesis_tracker(&model, Allocator::Pseudoinverse);
+    let settings = ManeuverSettings::thesis();
+    let (delta, margin, rest) = (settings.delta, settings.margin, settings.rest);
+    let mut maneuver = RelocateAndTrack::new(
+        &model,
+        &state,
+        tracker,
+        &actuators,
+        gamma0.as_slice(),
+        center,
+        settings,
+    )
+    .unwrap();
+    let axis = maneuver.rail_axis();
+    let target = maneuver
+        .base_reference()
+        .sample(0.0)
+        .pose
+        .translation_reference();
+    println!(
+        "cart starts at {:.4?} m, hand at {:.4?} m; rail axis {:.3?}; (5.12) Δ = {:.4} m, \
+         (5.13) target {:.4?} m",
+        cart_start.as_slice(),
+        hand_start.as_slice(),
+        axis.as_slice(),
+        maneuver.offset(),
+        target.as_slice()
+    );
+    assert!(
+        (axis - Vector3::x()).norm() < 1e-9,
+        "the rail is not along X"
+    );
+    assert_eq!(maneuver.phase(), Phase::Relocating);
+    // (5.12): the target is δ/2 before the centre along X, on the cart's side.
+    assert!((target.x - (center.x - 0.5 * delta)).abs() < 1e-12);
+    assert!((target - cart_start - axis * maneuver.offset()).norm() < 1e-12);
+
+    let mut input = Input::zero(&model);
+    let mut rk4 = Rk4::new(&model);
+    let dt = 1e-3;
+    let steps = 60_000; // one full period of the circle after the switch
+    let mut phases = vec![(0.0, maneuver.phase())];
+    let mut arm_deviation: f64 = 0.0;
+    let mut cart_at_switch = None;
+    let mut worst_late_error: f64 = 0.0;
+    let mut worst_late_attitude: f64 = 0.0;
+    let mut first_error = None;
+    let mut cart_drift: f64 = 0.0;
+    let mut peak_rail_force: f64 = 0.0;
+    let mut sigma_min = f64::INFINITY;
+    let late = 15.0; // s after the switch
+    for n in 0..steps {
+        let t = n as f64 * dt;
+        let rail_force = maneuver.step(&model, &state, t, &circle).unwrap().u[0];
+        if maneuver.phase() != Phase::Tracking {
+            peak_rail_force = peak_rail_force.max(rail_force.abs());
+        }
+        maneuver.apply(&mut input);
+        if maneuver.phase() != phases.last().unwrap().1 {
+            phases.push((t, maneuver.phase()));
+        }
+        match maneuver.switch_time() {
+            None => {
+                for k in 1..7 {
+                    arm_deviation = arm_deviation.max((state.gamma()[k] - gamma0[k]).abs());
+                }
+            }
+            Some(ts) => {
+                forward_kinematics(&model, &mut ws, &state);
+                let cart_now = ws.body_pose(cart).translation_reference();
+                let cart_switch = *cart_at_switch.get_or_insert(cart_now);
+                cart_drift = cart_drift.max((cart_now - cart_switch).norm());
+                sigma_min = sigma_min.min(maneuver.tracker().smallest_singular_value());
+                let [_, hand_error] = *maneuver.tracker().errors();
+                first_error.get_or_insert(hand_error.position());
+                if t - ts >= late {
+                    worst_late_error = worst_late_error.max(hand_error.position());
+                    worst_late_attitude = worst_late_attitude.max(hand_error.attitude());
+                }
+            }
+        }
+        if n % 5000 == 0 {
+            forward_kinematics(&model, &mut ws, &state);
+            println!(
+                "t = {t:5.1} s {:?}: cart x {:.4} m, Γ̇·Γ̇ {:.1e}, hand error {:.2e} m",
+                maneuver.phase(),
+                ws.body_pose(cart).translation_reference().x,
+                maneuver.rest_measure(),
+                maneuver.tracker().errors()[1].position()
+            );
+        }
+        rk4.step(
+            |_, s, dx| state_derivative(&model, &mut ws, s, &input, dx),
+            &mut state,
+            t,
+            dt,
+        )
+        .unwrap();
+    }
+    let ts = maneuver
+        .switch_time()
+        .expect("the controller switched to tracking");
+    let cart_switch = cart_at_switch.unwrap();
+    forward_kinematics(&model, &mut ws, &state);
+    let cart_end = ws.body_pose(cart).translation_reference();
+    println!(
+        "phases {phases:?}; switch at t = {ts:.3} s; cart travelled {:.4} m to {:.5?} m \
+         ({:.1e} m from the (5.13) target), peak rail force {peak_rail_force:.2} N; arm off \
+         Table 5.5 by at most {arm_deviation:.1e} rad while relocating; hand error {:.3} m at the \
+         switch, ≤ {worst_late_error:.1e} m and {worst_late_attitude:.1e} rad from {late} s after \
+         it to t = {:.0} s (σ_min(E) ≥ {sigma_min:.1e}); cart moved {cart_drift:.1e} m while \
+         tracking, ending {:.1e} m from the target",
+        (cart_switch - cart_start).dot(&axis),
+        cart_switch.as_slice(),
+        (cart_switch - target).norm(),
+        first_error.unwrap(),
+        steps as f64 * dt,
+        (cart_end - target).norm()
+    );
+    // One pass through the phases, one switch, and it came when the joints were at rest.
+    let order: Vec<Phase> = phases.iter().map(|p| p.1).collect();
+    assert_eq!(
+        order,
+        [Phase::Relocating, Phase::Settling, Phase::Tracking],
+        "phases {phases:?}"
+    );
+    assert_eq!(phases[2].0, ts);
+    assert!(maneuver.rest_measure() < rest);
+    // The cart reached the (5.13) target, δ/2 from the centre along X: at the switch within
+    // what the rest test leaves (|ẋ| < √rest on the slow mode ẍ + ẋ + 0.15 x = 0, whose rate is
+    // λ = (1 − √0.4)/2 ≈ 0.184 /s, so at most √rest/λ ≈ 1.7 cm), then exactly while tracking.
+    let slow = (1.0 - 0.4f64.sqrt()) / 2.0;
+    let left = (cart_switch - target).norm();
+    assert!(
+        left < 1.05 * rest.sqrt() / slow,
+        "cart {left:e} m off the (5.13) target at the switch"
+    );
+    assert!((cart_switch.x - center.x).abs() <= 0.5 * delta + margin);
+    assert!(
+        (cart_end - target).norm() < 1e-4,
+        "cart {:e} m off the (5.13) target at the end",
+        (cart_end - target).norm()
+    );
+    // The arm held Table 5.5's configuration while the cart moved.
+    assert!(
+        arm_deviation < 1e-9,
+        "the arm moved {arm_deviation:e} rad off Table 5.5"
+    );
+    // The end effector converged to the moving circle; the cart stayed within the margin.
+    assert!(
+        worst_late_error < 1e-4,
+        "hand {worst_late_error:e} m off the circle"
+    );
+    assert!(cart_drift < margin, "the cart drifted {cart_drift:e} m");
+}
+
+/// The same maneuver with the thesis's CLF-CBF-QP (4.48)–(4.53) in the tracking phase (elbow and
+/// wrist barriers (4.39)–(4.40), Table 5.15's `H_δ = p_δ = 10⁻⁵`): the relocation is the same,
+/// and for the first 5 s after the switch the QP is solved at every step and the barriers stay
+/// positive. Not a convergence test: the QP relaxes the CLF (δ > 0) from about 2 s after the
+/// switch, moves the cart a further ~0.4 m along the rail and leaves the hand ~0.16 m off the
+/// circle; at t ≈ 31.10 s (5.4 s after the switch, manipulability ≈ 0.39, far from any
+/// singularity) it returns |ũ| ≈ 2e5 and then fails with `QpError::NoCandidate`, as the faithful
+/// run of Sec. 5.5's circle breaks down after ~4.9 s.
+#[test]
+fn with_the_clf_cbf_qp_the_first_seconds_after_the_switch() {
+    let (model, gamma0, mut state) = common::ur10e_at_rest();
+    let center = Vector3::new(2.0, 1.0, -0.08); // Table 5.16
+    let circle = Circle::thesis_at(center).unwrap();
+    let actuators: Vec<Actuator> = (0..7).map(Actuator::Joint).collect();
+    let elbow = Reciprocal::thesis_elbow(THESIS_ELBOW_COORDINATE);
+    let wrist = Reciprocal::thesis_wrist(THESIS_WRIST_COORDINATE);
+    let barriers: Vec<Box<dyn Barrier + Send>> = vec![Box::new(elbow), Box::new(wrist)];
+    let qp = ClfCbfQp::new(7, 1e-5, barriers).unwrap();
+    let tracker = common::thesis_tracker(&model, Allocator::Pseudoinverse).with_qp(qp);
+    let mut maneuver = RelocateAndTrack::new(
+        &model,
+        &state,
+        tracker,
+        &actuators,
+        gamma0.as_slice(),
+        center,
+        ManeuverSettings::thesis(),
+    )
+    .unwrap();
+    let mut ws = Workspace::new(&model);
+    let mut input = Input::zero(&model);
+    let mut rk4 = Rk4::new(&model);
+    let dt = 1e-3;
+    let (mut h_e_min, mut h_w_min) = (f64::INFINITY, f64::INFINITY);
+    let (mut relaxed, mut tracked, mut last_error) = (0, 0, 0.0);
+    let mut n = 0;
+    loop {
+        let t = n as f64 * dt;
+        if maneuver.switch_time().is_some_and(|ts| t >= ts + 5.0) {
+            break;
+        }
+        let qp = maneuver.step(&model, &state, t, &circle).unwrap().qp;
+        maneuver.apply(&mut input);
+        if maneuver.phase() == Phase::Tracking {
+            let report = qp.expect("the QP reports");
+            assert_eq!(report.status, QpStatus::Solved, "t = {t}: {report:?}");
+            relaxed += usize::from(report.delta.abs() > 1e-9);
+            tracked += 1;
+            h_e_min = h_e_min.min(elbow.h(state.gamma()));
+            h_w_min = h_w_min.min(wrist.h(state.gamma()));
+            last_error = maneuver.tracker().errors()[1].position();
+        }
+        rk4.step(
+            |_, s, dx| state_derivative(&model, &mut ws, s, &input, dx),
+            &mut state,
+            n as f64 * dt,
+            dt,
+        )
+        .unwrap();
+        n += 1;
+        assert!(n < 40_000, "no switch within 40 s");
+    }
+    let ts = maneuver.switch_time().unwrap();
+    println!(
+        "CLF-CBF-QP: switch at t = {ts:.3} s; over the next 5 s min h_e {h_e_min:.3}, min h_w \
+         {h_w_min:.3}, CLF relaxed at {relaxed}/{tracked} steps, hand error {last_error:.3} m at \
+         the end, cart at Γ_rail = {:.3} m",
+        state.gamma()[0]
+    );
+    assert!((ts - 25.664).abs() < 1e-9, "switch at {ts}");
+    assert!(h_e_min > 0.0 && h_w_min > 0.0, "a barrier reached zero");
+}
