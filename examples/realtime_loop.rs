@@ -3,7 +3,11 @@
 //! the thesis model tracking the thesis circle. Prints the tracking error and the percentiles
 //! of the controller's step time.
 //!
-//! `cargo run --release --example realtime_loop -- [pinv|sda|qp] [seconds]`
+//! `cargo run --release --example realtime_loop -- [pinv|sda|qp|qp-thesis] [seconds]`
+//!
+//! `qp-thesis` is the CLF-CBF-QP with the thesis's elbow and wrist barriers (Table 5.15), which
+//! runs the arm into a singularity near t = 4.9 s (`tests/circle_tracking.rs`); `qp` adds the
+//! recommended exponential CBF on the task manipulability, `w_T ≥ 5e-3`.
 
 use std::path::Path;
 use std::time::Instant;
@@ -12,8 +16,8 @@ use smm::free_response::thesis_state;
 use smm::model_file::load_model;
 use smm_control::barrier::{THESIS_ELBOW_COORDINATE, THESIS_WRIST_COORDINATE};
 use smm_control::{
-    Actuator, Allocator, Barrier, Circle, ClfCbfQp, ConstantPose, PoseTracker, Reciprocal,
-    TrackingGains,
+    Actuator, Allocator, Barrier, Circle, ClfCbfQp, ConstantPose, Exponential, PoseTracker,
+    Reciprocal, TaskManipulability, TrackingGains,
 };
 use smm_dynamics::{Input, Rk4, Workspace, forward_kinematics, state_derivative};
 
@@ -47,11 +51,17 @@ fn main() -> Result<(), String> {
     let gains = (TrackingGains::new(1.0, 1.0), TrackingGains::new(3.0, 3.0)); // Table 5.13
     let mut tracker = PoseTracker::new(&model, &actuators, cart, hand, gains.0, gains.1, allocator)
         .map_err(|e| e.to_string())?;
-    if allocation == "qp" {
-        let barriers: Vec<Box<dyn Barrier + Send>> = vec![
+    if allocation.starts_with("qp") {
+        let mut barriers: Vec<Box<dyn Barrier + Send>> = vec![
             Box::new(Reciprocal::thesis_elbow(THESIS_ELBOW_COORDINATE)),
             Box::new(Reciprocal::thesis_wrist(THESIS_WRIST_COORDINATE)),
         ];
+        if allocation == "qp" {
+            let w_t = TaskManipulability::new(&model, &[cart, hand]).map_err(|e| e.to_string())?;
+            let margin =
+                Exponential::critically_damped(w_t, 5e-3, 2.0).map_err(|e| e.to_string())?;
+            barriers.push(Box::new(margin));
+        }
         tracker = tracker.with_qp(ClfCbfQp::new(7, 1e-5, barriers).map_err(|e| e.to_string())?);
     }
     let mut input = Input::zero(&model);

@@ -34,7 +34,10 @@ pub mod stabilization;
 pub mod tracking;
 
 pub use allocation::{Allocation, Allocator};
-pub use barrier::{Barrier, BarrierError, Configuration, Exponential, JointFunction, Reciprocal};
+pub use barrier::{
+    Barrier, BarrierError, Configuration, Exponential, JointFunction, Reciprocal,
+    TaskManipulability,
+};
 pub use clf_cbf::{ClfCbfQp, QpReport};
 pub use disturbance::{Disturbance, DisturbanceError};
 pub use error::ControlError;
