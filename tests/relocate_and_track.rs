@@ -4,15 +4,17 @@
 //! configuration ((3.82) with Table 5.17's gains, the rail with `k_B = 1`, `p_B = 0.3`); once the
 //! joints are at rest (`Γ̇ · Γ̇ < 10⁻⁵`) the controller switches, once, to base / end-effector
 //! pose tracking (3.106) with the pseudoinverse, and the end effector converges to the moving
-//! circle. RK4 at 1 ms, the control at 1 kHz held between samples.
+//! circle. With the thesis's CLF-CBF-QP in the tracking phase the run breaks down at the
+//! singularity its barriers do not guard; with the recommended task-manipulability barrier
+//! added it converges. RK4 at 1 ms, the control at 1 kHz held between samples.
 
 mod common;
 
 use nalgebra::Vector3;
-use smm_control::barrier::{THESIS_ELBOW_COORDINATE, THESIS_WRIST_COORDINATE};
+use smm_control::barrier::{Configuration, THESIS_ELBOW_COORDINATE, THESIS_WRIST_COORDINATE};
 use smm_control::{
-    Actuator, Allocator, Barrier, Circle, ClfCbfQp, ManeuverSettings, Phase, QpStatus, Reciprocal,
-    Reference, RelocateAndTrack,
+    Actuator, Allocator, Barrier, Circle, ClfCbfQp, Exponential, ManeuverSettings, Phase,
+    Reciprocal, Reference, RelocateAndTrack, TaskManipulability,
 };
 use smm_dynamics::{Input, Rk4, Workspace, forward_kinematics, state_derivative};
 
@@ -183,23 +185,40 @@ fn cart_relocates_then_the_end_effector_tracks_the_circle() {
     assert!(cart_drift < margin, "the cart drifted {cart_drift:e} m");
 }
 
-/// The same maneuver with the thesis's CLF-CBF-QP (4.48)–(4.53) in the tracking phase (elbow and
-/// wrist barriers (4.39)–(4.40), Table 5.15's `H_δ = p_δ = 10⁻⁵`): the relocation is the same,
-/// and for the first 5 s after the switch the QP is solved at every step and the barriers stay
-/// positive. Not a convergence test: the QP relaxes the CLF (δ > 0) from about 2 s after the
-/// switch, moves the cart a further ~0.4 m along the rail and leaves the hand ~0.16 m off the
-/// circle; at t ≈ 31.10 s (5.4 s after the switch, manipulability ≈ 0.39, far from any
-/// singularity) it returns |ũ| ≈ 2e5 and then fails with `QpError::NoCandidate`, as the faithful
-/// run of Sec. 5.5's circle breaks down after ~4.9 s.
-#[test]
-fn with_the_clf_cbf_qp_the_first_seconds_after_the_switch() {
+/// What a run of the maneuver with the CLF-CBF-QP in the tracking phase measured.
+#[derive(Debug)]
+struct QpRun {
+    switch: f64,
+    /// Minima over the tracking phase of h_e, h_w and the task manipulability w_T.
+    h_e: f64,
+    h_w: f64,
+    w_t: f64,
+    /// The largest hand position error over the last 3 s, and at the end.
+    error_last: f64,
+    error_end: f64,
+    /// When and why the run stopped early.
+    failure: Option<(f64, String)>,
+}
+
+/// The maneuver with the CLF-CBF-QP (4.48)–(4.53) in the tracking phase: the thesis's elbow and
+/// wrist barriers (4.39)–(4.40) with Table 5.15 (`H_δ = p_δ = 10⁻⁵`), plus, if `w_t_min` is
+/// given, the recommended exponential CBF `w_T ≥ w_t_min`; run until `duration` s.
+fn run_with_qp(w_t_min: Option<f64>, duration: f64) -> QpRun {
     let (model, gamma0, mut state) = common::ur10e_at_rest();
     let center = Vector3::new(2.0, 1.0, -0.08); // Table 5.16
     let circle = Circle::thesis_at(center).unwrap();
     let actuators: Vec<Actuator> = (0..7).map(Actuator::Joint).collect();
     let elbow = Reciprocal::thesis_elbow(THESIS_ELBOW_COORDINATE);
     let wrist = Reciprocal::thesis_wrist(THESIS_WRIST_COORDINATE);
-    let barriers: Vec<Box<dyn Barrier + Send>> = vec![Box::new(elbow), Box::new(wrist)];
+    let tracked = [1, model.n_bodies() - 1];
+    let mut barriers: Vec<Box<dyn Barrier + Send>> = vec![Box::new(elbow), Box::new(wrist)];
+    if let Some(margin) = w_t_min {
+        let w_t = TaskManipulability::new(&model, &tracked).unwrap();
+        barriers.push(Box::new(
+            Exponential::critically_damped(w_t, margin, 2.0).unwrap(),
+        ));
+    }
+    let w_t = TaskManipulability::new(&model, &tracked).unwrap();
     let qp = ClfCbfQp::new(7, 1e-5, barriers).unwrap();
     let tracker = common::thesis_tracker(&model, Allocator::Pseudoinverse).with_qp(qp);
     let mut maneuver = RelocateAndTrack::new(
@@ -216,42 +235,78 @@ fn with_the_clf_cbf_qp_the_first_seconds_after_the_switch() {
     let mut input = Input::zero(&model);
     let mut rk4 = Rk4::new(&model);
     let dt = 1e-3;
-    let (mut h_e_min, mut h_w_min) = (f64::INFINITY, f64::INFINITY);
-    let (mut relaxed, mut tracked, mut last_error) = (0, 0, 0.0);
-    let mut n = 0;
-    loop {
+    let mut r = QpRun {
+        switch: f64::NAN,
+        h_e: f64::INFINITY,
+        h_w: f64::INFINITY,
+        w_t: f64::INFINITY,
+        error_last: 0.0,
+        error_end: f64::NAN,
+        failure: None,
+    };
+    let steps = (duration / dt).round() as usize;
+    for n in 0..steps {
         let t = n as f64 * dt;
-        if maneuver.switch_time().is_some_and(|ts| t >= ts + 5.0) {
+        let command = match maneuver.step(&model, &state, t, &circle) {
+            Ok(c) => c.clone(),
+            Err(e) => {
+                r.failure = Some((t, e.to_string()));
+                break;
+            }
+        };
+        if command.u.amax() > 1e3 {
+            r.failure = Some((t, format!("|ũ| = {:.1e}", command.u.amax())));
             break;
         }
-        let qp = maneuver.step(&model, &state, t, &circle).unwrap().qp;
         maneuver.apply(&mut input);
         if maneuver.phase() == Phase::Tracking {
-            let report = qp.expect("the QP reports");
-            assert_eq!(report.status, QpStatus::Solved, "t = {t}: {report:?}");
-            relaxed += usize::from(report.delta.abs() > 1e-9);
-            tracked += 1;
-            h_e_min = h_e_min.min(elbow.h(state.gamma()));
-            h_w_min = h_w_min.min(wrist.h(state.gamma()));
-            last_error = maneuver.tracker().errors()[1].position();
+            let g = state.gamma();
+            r.h_e = r.h_e.min(elbow.h(g));
+            r.h_w = r.h_w.min(wrist.h(g));
+            r.w_t = r.w_t.min(w_t.h(g));
+            r.error_end = maneuver.tracker().errors()[1].position();
+            if t >= duration - 3.0 {
+                r.error_last = r.error_last.max(r.error_end);
+            }
         }
         rk4.step(
             |_, s, dx| state_derivative(&model, &mut ws, s, &input, dx),
             &mut state,
-            n as f64 * dt,
+            t,
             dt,
         )
         .unwrap();
-        n += 1;
-        assert!(n < 40_000, "no switch within 40 s");
     }
-    let ts = maneuver.switch_time().unwrap();
-    println!(
-        "CLF-CBF-QP: switch at t = {ts:.3} s; over the next 5 s min h_e {h_e_min:.3}, min h_w \
-         {h_w_min:.3}, CLF relaxed at {relaxed}/{tracked} steps, hand error {last_error:.3} m at \
-         the end, cart at Γ_rail = {:.3} m",
-        state.gamma()[0]
-    );
-    assert!((ts - 25.664).abs() < 1e-9, "switch at {ts}");
-    assert!(h_e_min > 0.0 && h_w_min > 0.0, "a barrier reached zero");
+    r.switch = maneuver.switch_time().unwrap_or(f64::NAN);
+    println!("w_T margin {w_t_min:?}: {r:?}");
+    r
+}
+
+/// With the thesis's QP the relocation is the same, but after the switch the QP relaxes the
+/// CLF, the cart slides a further ~0.4 m along the rail, and the arm runs into the singularity
+/// that the thesis's barriers do not guard (the task manipulability w_T collapses; (5.4)
+/// stays near 0.39): the command blows up about 5.4 s after the switch, as on Sec. 5.5's
+/// circle (`tests/circle_tracking.rs`).
+#[test]
+fn thesis_clf_cbf_qp_breaks_down_after_the_switch() {
+    let r = run_with_qp(None, 40.0);
+    assert!((r.switch - 25.664).abs() < 1e-9, "switch at {}", r.switch);
+    let (t, why) = r.failure.expect("the faithful run breaks down");
+    assert!(t > r.switch + 2.0 && t < r.switch + 10.0, "at {t} s: {why}");
+    assert!(r.h_e > 0.0 && r.h_w > 0.0, "a barrier reached zero");
+    assert!(r.w_t < 1e-3, "w_T {}", r.w_t);
+}
+
+/// With the recommended exponential CBF `w_T ≥ 5e-3` added, the run goes through: the margin
+/// holds, the thesis's barriers stay positive, and the end effector converges to the circle.
+#[test]
+fn recommended_clf_cbf_qp_relocates_and_tracks() {
+    let margin = 5e-3;
+    let r = run_with_qp(Some(margin), 60.0);
+    assert!(r.failure.is_none(), "{:?}", r.failure);
+    assert!((r.switch - 25.664).abs() < 1e-9, "switch at {}", r.switch);
+    assert!(r.h_e > 0.0 && r.h_w > 0.0, "a barrier reached zero");
+    assert!(r.w_t >= margin * (1.0 - 1e-3), "w_T {}", r.w_t);
+    assert!(r.error_last < 1e-3, "{}", r.error_last);
+    assert!(r.error_end < 1e-4, "{}", r.error_end);
 }
