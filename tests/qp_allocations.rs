@@ -1,0 +1,82 @@
+//! Heap allocations of a `PoseTracker::step` with the CLF-CBF-QP on the thesis model: our code
+//! makes none, Clarabel's update + solve makes its own; a counting global allocator
+//! (thread-local count) counts them. (`control_no_alloc.rs` proves the steps without a QP make
+//! none.)
+
+mod common;
+
+use smm_control::{Allocator, ConstantPose};
+use smm_dynamics::{Input, Workspace, forward_kinematics};
+use smm_testkit::allocations_in;
+
+#[global_allocator]
+static GLOBAL: smm_testkit::Counting = smm_testkit::Counting;
+
+/// With the CLF-CBF-QP, our code still allocates nothing; Clarabel's update + solve makes its
+/// own (its timers): counted here along 200 steps of the thesis circle, with and without
+/// torque bounds, against 0 for the pseudoinverse on the same states.
+#[test]
+fn pose_tracker_step_with_the_qp_allocates_at_most_once() {
+    use smm_control::barrier::{THESIS_ELBOW_COORDINATE, THESIS_WRIST_COORDINATE};
+    use smm_control::{Barrier, Circle, ClfCbfQp, Reciprocal};
+    use smm_dynamics::{Rk4, state_derivative};
+
+    let (model, _, start) = common::ur10e_at_rest();
+    let mut ws = Workspace::new(&model);
+    forward_kinematics(&model, &mut ws, &start);
+    let base_ref = ConstantPose::new(ws.body_pose(1)).unwrap();
+    let circle = Circle::thesis();
+    let barriers = || -> Vec<Box<dyn Barrier + Send>> {
+        vec![
+            Box::new(Reciprocal::thesis_elbow(THESIS_ELBOW_COORDINATE)),
+            Box::new(Reciprocal::thesis_wrist(THESIS_WRIST_COORDINATE)),
+        ]
+    };
+    let qp = ClfCbfQp::new(7, 1e-5, barriers()).unwrap();
+    let bounded = ClfCbfQp::new(7, 1e-5, barriers())
+        .unwrap()
+        .with_torque_bounds(&[3.0, 3.0, 1.0, 1.0, 0.2, 0.1, 0.1])
+        .unwrap();
+    let steps = 200;
+    let mut counts = Vec::new();
+    for (name, qp) in [
+        ("pinv", None),
+        ("qp", Some(qp)),
+        ("qp + torque bounds", Some(bounded)),
+    ] {
+        let mut tracker = common::thesis_tracker(&model, Allocator::Pseudoinverse);
+        if let Some(qp) = qp {
+            tracker = tracker.with_qp(qp);
+        }
+        let (mut state, mut input, mut rk4) =
+            (start.clone(), Input::zero(&model), Rk4::new(&model));
+        let dt = 1e-3;
+        // The first step sets up whatever a solver sets up lazily.
+        tracker
+            .step(&model, &state, 0.0, &base_ref, &circle)
+            .unwrap();
+        let (mut total, mut worst) = (0, 0);
+        for n in 0..steps {
+            let t = n as f64 * dt;
+            let k = allocations_in(|| {
+                tracker.step(&model, &state, t, &base_ref, &circle).unwrap();
+                tracker.apply(&mut input);
+            });
+            total += k;
+            worst = worst.max(k);
+            rk4.step(
+                |_, s, dx| state_derivative(&model, &mut ws, s, &input, dx),
+                &mut state,
+                t,
+                dt,
+            )
+            .unwrap();
+        }
+        println!("{name}: {total} allocations in {steps} steps (at most {worst} in one)");
+        counts.push((name, total, worst));
+    }
+    assert_eq!(counts[0].1, 0, "pinv allocated");
+    for (name, _, worst) in &counts[1..] {
+        assert!(*worst <= 1, "{name}: {worst} allocations in one step");
+    }
+}
