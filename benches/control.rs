@@ -3,7 +3,8 @@
 //! states of the thesis's circle run (Table 5.12, Table 5.5's start, 1 kHz, 3 s of the
 //! closed loop with the CLF-CBF-QP), for the pseudoinverse, SDA (Table 5.14) and the
 //! CLF-CBF-QP (Table 5.15's barriers and p_δ), also with the torque bounds of
-//! `tests/torque_bounds.rs` (17 rows); beside them, in the same run, the forward
+//! `tests/torque_bounds.rs` (17 rows), and the recommended QP (the thesis's barriers plus the
+//! exponential CBF `w_T ≥ 5e-3` of `tests/circle_tracking.rs`); beside them, in the same run, the forward
 //! dynamics alone and the QP's Clarabel update + solve alone on the same problems.
 //!
 //! criterion reports medians; for p50 / p99 the bench also times every step one by one
@@ -22,7 +23,7 @@ use smm::model_file::load_model;
 use smm_control::barrier::{THESIS_ELBOW_COORDINATE, THESIS_WRIST_COORDINATE};
 use smm_control::{
     Actuator, Allocator, Barrier, Circle, ClarabelSolver, ClfCbfQp, ConstantPose, DenseQp,
-    PoseTracker, Reciprocal, TrackingGains,
+    Exponential, PoseTracker, Reciprocal, TaskManipulability, TrackingGains,
 };
 use smm_dynamics::{
     Input, Model, Rk4, State, Workspace, forward_dynamics, forward_kinematics, state_derivative,
@@ -57,13 +58,18 @@ fn tracker(model: &Model, name: &str) -> PoseTracker {
     };
     let tracker = PoseTracker::new(model, &actuators, cart, hand, gains.0, gains.1, allocator)
         .expect("the thesis tracker is valid");
-    let barriers: Vec<Box<dyn Barrier + Send>> = vec![
+    let mut barriers: Vec<Box<dyn Barrier + Send>> = vec![
         Box::new(Reciprocal::thesis_elbow(THESIS_ELBOW_COORDINATE)),
         Box::new(Reciprocal::thesis_wrist(THESIS_WRIST_COORDINATE)),
     ];
+    if name == "qp_recommended" {
+        let w_t = TaskManipulability::new(model, &[cart, hand]).expect("the tracked bodies");
+        let margin = Exponential::critically_damped(w_t, 5e-3, 2.0).expect("valid gains");
+        barriers.push(Box::new(margin));
+    }
     let qp = ClfCbfQp::new(7, 1e-5, barriers).expect("Table 5.15's QP");
     match name {
-        "qp" => tracker.with_qp(qp),
+        "qp" | "qp_recommended" => tracker.with_qp(qp),
         // The bounds of tests/torque_bounds.rs: 17 rows, some binding along the run.
         "qp_torque_bounds" => tracker.with_qp(
             qp.with_torque_bounds(&[3.0, 3.0, 1.0, 1.0, 0.2, 0.1, 0.1])
@@ -200,7 +206,7 @@ fn control(c: &mut Criterion) {
     percentiles("qp_solve_alone", &mut qp_alone);
     g.bench_function("qp_solve_alone", |b| cycling(b, &mut qp_alone));
 
-    for name in ["pinv", "sda", "qp", "qp_torque_bounds"] {
+    for name in ["pinv", "sda", "qp", "qp_torque_bounds", "qp_recommended"] {
         let mut tracker = tracker(model, name);
         let mut step = |k: usize| {
             let (t, state, _) = &samples[k];

@@ -5,21 +5,24 @@
 //! - [`linearization`]: `Φ, Ψ V_map` (3.38)–(3.40) and `Δ, H V_map` (3.49), from one
 //!   factorization of the dynamics and one solve per input.
 //! - [`stabilization`]: joint-space stabilization (3.75)–(3.82).
-//! - [`reference`]: reference poses with dual velocity and acceleration: the thesis's circle
+//! - [`reference`](mod@reference): reference poses with dual velocity and acceleration: the thesis's circle
 //!   (5.7)–(5.11), a constant pose, a minimum-jerk ScLERP move.
 //! - [`qp`]: the CLF-CBF-QP (4.53) on Clarabel, and an exact active-set solver.
 //! - [`tracking`]: simultaneous base / end-effector pose tracking (3.83)–(3.106), with
 //!   [`allocation`]: pseudoinverse and SDA (4.27)–(4.30), or [`clf_cbf`]: the CLF-CBF-QP
 //!   (4.48)–(4.53) with the configuration barriers of [`barrier`] (the thesis's reciprocal
-//!   condition (4.35)–(4.44), or an exponential CBF with a guaranteed margin).
+//!   condition (4.35)–(4.44), or an exponential CBF with a guaranteed margin) and optional
+//!   torque bounds.
 //! - [`maneuver`]: the maneuver logic of Sec. 5.6, (5.12)–(5.13): relocate the base along its
 //!   rail while the arm holds its configuration, then switch to pose tracking.
 //! - [`disturbance`]: the sinusoidal force (5.14) of Sec. 5.6.1 and constant wrenches, in
 //!   inertial axes on any body.
 //!
-//! Still to come (see the issue tracker): the faithful reproduction of Sec. 5.5 (the QP breaks
-//! down after a few seconds of the thesis's circle), a manipulability barrier, torque bounds,
-//! the real-time example and benchmark.
+//! On the thesis's circle, the thesis's elbow and wrist barriers leave the arm free to run
+//! into a singularity neither of them sees, and the faithful QP breaks down there
+//! (`tests/circle_tracking.rs`). The recommended configuration adds an exponential CBF on the
+//! task manipulability, [`TaskManipulability`] `≥ 5e-3`, which vanishes at every singularity
+//! of `E` (3.104).
 
 pub mod allocation;
 pub mod barrier;

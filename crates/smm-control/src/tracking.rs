@@ -58,12 +58,12 @@ pub struct TrackingError {
 }
 
 impl TrackingError {
-    /// Position error [m]: `|r_{X/R}|`, from (2.46).
+    /// Position error (m): `|r_{X/R}|`, from (2.46).
     pub fn position(&self) -> f64 {
         self.pose.translation_local().norm()
     }
 
-    /// Attitude error [rad]: the rotation angle of `q_{X/R}`.
+    /// Attitude error (rad): the rotation angle of `q_{X/R}`.
     pub fn attitude(&self) -> f64 {
         2.0 * self.pose.r.vector().norm().atan2(self.pose.r.w.abs())
     }
