@@ -5,6 +5,11 @@
 //! - [`model_file`]: multibody models in TOML (`docs/models.md`), parsed into an
 //!   [`smm_dynamics::Model`], with errors that point at `file:line:column`.
 //! - [`free_response`]: the thesis's free-response experiment (Sec. 5.3.2) and its drifts.
+//! - [`scenario`]: simulation scenarios in TOML (`docs/scenarios.md`).
+//! - [`sample`]: one logged instant of a run; [`summary`]: the figures of a run.
 
 pub mod free_response;
 pub mod model_file;
+pub mod sample;
+pub mod scenario;
+pub mod summary;

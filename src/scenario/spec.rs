@@ -1,0 +1,254 @@
+//! A validated scenario: everything the runner needs, in SI units and radians, with indices
+//! resolved against the model. Built from TOML by [`super::parse_scenario`].
+
+use dq::DualQuaternion;
+use nalgebra::{DVector, Vector3};
+use smm_control::disturbance::Disturbance;
+use smm_control::maneuver::ManeuverSettings;
+use smm_control::{Actuator, TrackingGains};
+
+use crate::model_file::ModelFile;
+
+/// A scenario (`docs/scenarios.md`).
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    /// `name`.
+    pub name: String,
+    /// `description` (empty if none).
+    pub description: String,
+    /// The scenario file's text, stored in the log's metadata.
+    pub source: String,
+    /// Where it came from (`origin` of the errors: the path, or what the caller named it).
+    pub origin: String,
+    /// The model, loaded from `model` (a path relative to the scenario file).
+    pub model: ModelFile,
+    /// Initial state.
+    pub initial: Initial,
+    /// Simulated time [s], > 0.
+    pub duration: f64,
+    /// How the dynamics are integrated.
+    pub integrator: Integrator,
+    /// The controller, if any (none: the free response).
+    pub control: Option<Control>,
+    /// Exogenous wrenches, validated against the model.
+    pub disturbances: Vec<Disturbance>,
+    /// What is logged, and how often.
+    pub log: LogSettings,
+}
+
+/// The initial state (2.97).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Initial {
+    /// `Γ(0)` (D) [rad or m].
+    pub gamma: DVector<f64>,
+    /// `Γ̇(0)` (D) [rad/s or m/s].
+    pub gamma_dot: DVector<f64>,
+    /// The base's pose `q_{o_1/I}`.
+    pub base_pose: DualQuaternion,
+    /// The base's dual velocity in body axes, `ω + ε v` [rad/s, m/s].
+    pub base_velocity: DualQuaternion,
+}
+
+/// The integrator of the dynamics.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Integrator {
+    /// Classic RK4 with a fixed `step` [s]; the control period must be a multiple of it.
+    Rk4 {
+        /// Step [s].
+        step: f64,
+    },
+    /// Dormand–Prince 5(4), adaptive, between control and log instants.
+    DormandPrince {
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance.
+        atol: f64,
+    },
+}
+
+/// A controller sampled at `rate` with a zero-order hold.
+#[derive(Clone, Debug)]
+pub struct Control {
+    /// Control rate [Hz], > 0.
+    pub rate: f64,
+    /// What runs.
+    pub controller: Controller,
+}
+
+/// The controllers a scenario can run.
+#[derive(Clone, Debug)]
+pub enum Controller {
+    /// Joint-space stabilization (3.75)–(3.82) of the `actuated` coordinates to `target`.
+    JointStabilization {
+        /// Actuated coordinates of Γ.
+        actuated: Vec<usize>,
+        /// `Γ_d` of the actuated coordinates.
+        target: DVector<f64>,
+        /// `K_p`, `K_v`, `K_s` (uniform).
+        kp: f64,
+        /// See `kp`.
+        kv: f64,
+        /// See `kp`.
+        ks: f64,
+    },
+    /// Base / end-effector pose tracking (3.83)–(3.106).
+    Tracking(Tracking),
+    /// Sec. 5.6: relocate the base, then track.
+    RelocateAndTrack {
+        /// The tracking phase.
+        tracking: Tracking,
+        /// `Γ_d` held while relocating (D).
+        hold: DVector<f64>,
+        /// The centre `r̄_0` of the target trajectory [m].
+        center: Vector3<f64>,
+        /// δ, margin, rest threshold, Table 5.17's gains.
+        settings: ManeuverSettings,
+    },
+}
+
+/// The pose tracker's configuration.
+#[derive(Clone, Debug)]
+pub struct Tracking {
+    /// The controlled base body (the thesis: the cart, 1).
+    pub base: usize,
+    /// The end-effector body.
+    pub end_effector: usize,
+    /// The actuated inputs, in the order of ũ.
+    pub actuators: Vec<Actuator>,
+    /// Gains of the base (Table 5.13).
+    pub base_gains: TrackingGains,
+    /// Gains of the end effector (Table 5.13).
+    pub end_effector_gains: TrackingGains,
+    /// How ũ is recovered.
+    pub allocation: Allocation,
+    /// The base's reference.
+    pub base_reference: ReferenceSpec,
+    /// The end effector's reference.
+    pub end_effector_reference: ReferenceSpec,
+}
+
+/// How ũ is recovered from E ũ = b.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Allocation {
+    /// `pinv`.
+    Pseudoinverse,
+    /// `sda`, (4.27)–(4.30).
+    Sda {
+        /// α₀.
+        alpha0: f64,
+        /// k_σ.
+        k_sigma: f64,
+    },
+    /// `qp`, the CLF-CBF-QP (4.48)–(4.53).
+    Qp {
+        /// p_δ (Table 5.15's H_δ).
+        p_delta: f64,
+        /// The barrier rows, in order.
+        barriers: Vec<BarrierSpec>,
+        /// |ũ_j| ≤ τ_j, one per actuator, if given.
+        torque_bounds: Option<Vec<f64>>,
+    },
+}
+
+/// A barrier row of the QP.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BarrierSpec {
+    /// A name for the log (`"elbow"`, `"wrist"`, `"w_T"`, …): unique within the scenario.
+    pub name: String,
+    /// The configuration function h.
+    pub function: FunctionSpec,
+    /// The condition on it.
+    pub condition: ConditionSpec,
+}
+
+/// A configuration function h(Γ) (4.34).
+#[derive(Clone, Debug, PartialEq)]
+pub enum FunctionSpec {
+    /// `sin²Γ[index]` (the thesis's elbow).
+    Elbow {
+        /// Coordinate of Γ.
+        index: usize,
+    },
+    /// `sin²(Γ[index]/2)` (the thesis's wrist).
+    ThesisWrist {
+        /// Coordinate of Γ.
+        index: usize,
+    },
+    /// `sin²Γ[index]` for a wrist (guards 0 and π).
+    Wrist {
+        /// Coordinate of Γ.
+        index: usize,
+    },
+    /// `(Γ[index] − min)(max − Γ[index])`.
+    Limits {
+        /// Coordinate of Γ.
+        index: usize,
+        /// Lower limit.
+        min: f64,
+        /// Upper limit.
+        max: f64,
+    },
+    /// The task manipulability w_T of the listed bodies.
+    TaskManipulability {
+        /// Bodies whose Jacobians are stacked.
+        bodies: Vec<usize>,
+    },
+}
+
+/// The barrier condition.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ConditionSpec {
+    /// The thesis's `Ḃ ≤ γ/B` (4.44) with α, b, γ (Table 5.15's a, b, c).
+    Reciprocal {
+        /// α (a).
+        alpha: f64,
+        /// b.
+        b: f64,
+        /// γ (c).
+        gamma: f64,
+    },
+    /// `ḧ + k₁ ḣ + k₀ (h − h_min) ≥ 0`.
+    Exponential {
+        /// The margin h_min.
+        h_min: f64,
+        /// k₁.
+        k1: f64,
+        /// k₀.
+        k0: f64,
+    },
+}
+
+/// A reference trajectory.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ReferenceSpec {
+    /// Hold the body's pose at t = 0.
+    Hold,
+    /// A constant pose.
+    Constant {
+        /// The pose `q_{R/I}`.
+        pose: DualQuaternion,
+    },
+    /// The thesis's circle (5.7)–(5.11) with centre r̄₀ [m] (Tables 5.12, 5.16).
+    Circle {
+        /// r̄₀ [m].
+        center: Vector3<f64>,
+    },
+    /// A minimum-jerk ScLERP from the body's pose at `start` to `pose`, lasting `duration`.
+    PointToPoint {
+        /// The final pose.
+        pose: DualQuaternion,
+        /// When the move starts [s].
+        start: f64,
+        /// How long it lasts [s].
+        duration: f64,
+    },
+}
+
+/// The log: rate and channels.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LogSettings {
+    /// Log rate [Hz], > 0 (samples at multiples of 1/rate, and the final instant).
+    pub rate: f64,
+    /// The channel groups to write (`docs/mcap.md`); all if the file names none.
+    pub channels: Vec<String>,
+}
