@@ -1,13 +1,19 @@
 //! The task manipulability `w_T` (barrier::TaskManipulability) on the thesis model: with the
 //! end effector alone it is the manipulability index (5.4); with the cart and the end
 //! effector it vanishes at the wrist and elbow singularities; its gradient and curvature agree
-//! with differences of `w_T` along curves; its barrier row allocates nothing.
+//! with differences of `w_T` along curves; its analytic gradient agrees with central
+//! differences of `w_T` on the thesis model and on `scu_chain` (S, C and U joints), and the Lie
+//! bracket it rests on with differences of the body Jacobian; its barrier row allocates
+//! nothing.
 
 mod common;
 
-use nalgebra::{DMatrix, DVector};
+use std::path::Path;
+
+use nalgebra::{DMatrix, DVector, Vector3};
+use smm::model_file::load_model;
 use smm_control::barrier::{Barrier, Configuration, Exponential, TaskManipulability};
-use smm_dynamics::{State, Workspace, body_jacobian, forward_kinematics, manipulability};
+use smm_dynamics::{Model, State, Workspace, body_jacobian, forward_kinematics, manipulability};
 use smm_testkit::{SplitMix64, allocations_in};
 
 #[global_allocator]
@@ -149,4 +155,151 @@ fn barrier_row_does_not_allocate() {
     };
     write();
     assert_eq!(allocations_in(|| assert!(write().is_finite())), 0);
+}
+
+/// The largest difference, over `configurations` random Γ, between the analytic gradient of
+/// `w_T(bodies)` and a Richardson-extrapolated central difference of `w_T` (steps 1e-3 and
+/// 5e-4, error O(h⁴) ≈ 1e-12), relative to the gradient's largest component.
+fn worst_gradient_error(
+    model: &Model,
+    bodies: &[usize],
+    configurations: usize,
+    gamma_of: &mut dyn FnMut() -> Vec<f64>,
+) -> (f64, f64) {
+    let w_t = TaskManipulability::new(model, bodies).unwrap();
+    let d = model.dof();
+    let (mut worst, mut smallest_w) = (0.0_f64, f64::INFINITY);
+    for _ in 0..configurations {
+        let gamma = gamma_of();
+        let mut analytic = vec![0.0; d];
+        w_t.gradient(&gamma, &mut |k, g| analytic[k] = g);
+        let w = w_t.h(&gamma);
+        smallest_w = smallest_w.min(w);
+        let mut difference = vec![0.0; d];
+        for (k, out) in difference.iter_mut().enumerate() {
+            let d1 = |s: f64| {
+                let (mut up, mut down) = (gamma.clone(), gamma.clone());
+                up[k] += s;
+                down[k] -= s;
+                (w_t.h(&up) - w_t.h(&down)) / (2.0 * s)
+            };
+            *out = (4.0 * d1(5e-4) - d1(1e-3)) / 3.0;
+        }
+        let scale = analytic.iter().fold(0.0_f64, |m, g| m.max(g.abs()));
+        let error = analytic
+            .iter()
+            .zip(&difference)
+            .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+        worst = worst.max(error / scale);
+    }
+    (worst, smallest_w)
+}
+
+#[test]
+fn analytic_gradient_matches_central_differences_on_the_thesis_model() {
+    let (model, _, _) = common::ur10e_at_rest();
+    let hand = model.n_bodies() - 1;
+    let mut rng = SplitMix64::new(23);
+    for bodies in [vec![1, hand], vec![hand]] {
+        let (worst, smallest_w) =
+            worst_gradient_error(&model, &bodies, 200, &mut || random_gamma(&mut rng, 7));
+        println!(
+            "bodies {bodies:?}: ∇w_T vs central differences over 200 Γ: max relative \
+             difference {worst:.1e} (smallest w_T {smallest_w:.1e})"
+        );
+        assert!(worst < 1e-8, "{bodies:?}: {worst:e}");
+    }
+}
+
+#[test]
+fn analytic_gradient_matches_central_differences_with_s_c_and_u_joints() {
+    let model = load_model(Path::new("models/scu_chain.toml"))
+        .expect("scu_chain loads")
+        .model;
+    // Tool and carriage alone: stacks of two bodies are singular everywhere on this model
+    // (the telescope's axis passes through the shoulder's centre, so the two joints share a
+    // rotation and J_T has rank 8 < D = 9).
+    let (carriage, tool) = (3, 4);
+    let d = model.dof();
+    let mut rng = SplitMix64::new(29);
+    for bodies in [vec![tool], vec![carriage]] {
+        // The S joint's θ (Γ[1]) away from the gimbal lock at ±π/2.
+        let mut gamma_of = || -> Vec<f64> {
+            (0..d)
+                .map(|k| {
+                    if k == 1 {
+                        rng.range(-1.2, 1.2)
+                    } else {
+                        rng.range(-1.5, 1.5)
+                    }
+                })
+                .collect()
+        };
+        let (worst, smallest_w) = worst_gradient_error(&model, &bodies, 200, &mut gamma_of);
+        println!(
+            "scu_chain, bodies {bodies:?}: ∇w_T vs central differences over 200 Γ: max \
+             relative difference {worst:.1e} (smallest w_T {smallest_w:.1e})"
+        );
+        assert!(worst < 1e-8, "{bodies:?}: {worst:e}");
+    }
+}
+
+/// The identity the analytic gradient rests on, checked on the body Jacobian itself: for
+/// joints n < m on the path (1-DOF, the thesis model), `∂J_n/∂Γ_m = [J_n, J_m]` with
+/// `[(ω, v), (ω', v')] = (ω × ω', ω × v' + v × ω')`, and `∂J_n/∂Γ_m = 0` for m ≤ n.
+#[test]
+fn body_jacobian_columns_differentiate_to_lie_brackets() {
+    let (model, _, _) = common::ur10e_at_rest();
+    let hand = model.n_bodies() - 1;
+    let d = model.dof();
+    let mut ws = Workspace::new(&model);
+    let mut state = State::new(&model);
+    let mut jacobian_at = |gamma: &[f64]| {
+        let mut jac = DMatrix::zeros(8, d);
+        state.gamma_mut().copy_from_slice(gamma);
+        forward_kinematics(&model, &mut ws, &state);
+        body_jacobian(&model, &ws, gamma, hand, &mut jac);
+        jac
+    };
+    let split = |j: &DMatrix<f64>, c: usize| {
+        (
+            Vector3::new(j[(1, c)], j[(2, c)], j[(3, c)]),
+            Vector3::new(j[(5, c)], j[(6, c)], j[(7, c)]),
+        )
+    };
+    let mut rng = SplitMix64::new(31);
+    let (mut worst, mut worst_opposite) = (0.0_f64, f64::INFINITY);
+    for _ in 0..20 {
+        let gamma = random_gamma(&mut rng, d);
+        let jac = jacobian_at(&gamma);
+        for m in 0..d {
+            let step = 1e-6;
+            let (mut up, mut down) = (gamma.clone(), gamma.clone());
+            up[m] += step;
+            down[m] -= step;
+            let derivative = (jacobian_at(&up) - jacobian_at(&down)) / (2.0 * step);
+            for n in 0..d {
+                let (w_n, v_n) = split(&jac, n);
+                let (w_m, v_m) = split(&jac, m);
+                let bracket = if n < m {
+                    (w_n.cross(&w_m), w_n.cross(&v_m) + v_n.cross(&w_m))
+                } else {
+                    (Vector3::zeros(), Vector3::zeros())
+                };
+                let (dw, dv) = split(&derivative, n);
+                worst = worst.max((dw - bracket.0).norm().max((dv - bracket.1).norm()));
+                if n < m && (bracket.0.norm() + bracket.1.norm()) > 1e-3 {
+                    // The other sign, [J_m, J_n], is far off.
+                    let opposite = (dw + bracket.0).norm() + (dv + bracket.1).norm();
+                    worst_opposite = worst_opposite.min(opposite);
+                }
+            }
+        }
+    }
+    println!(
+        "∂J_n/∂Γ_m vs [J_n, J_m]: max difference {worst:.1e}; with the opposite sign: at least \
+         {worst_opposite:.1e}"
+    );
+    assert!(worst < 1e-8, "{worst:e}");
+    assert!(worst_opposite > 1e-3, "{worst_opposite:e}");
 }

@@ -3,18 +3,21 @@
 
 use std::cell::RefCell;
 
-use nalgebra::DMatrix;
-use smm_dynamics::lu::lu_factor;
-use smm_dynamics::{Model, State, Workspace, body_jacobian, forward_kinematics};
+use dq::DualQuaternion;
+use nalgebra::{DMatrix, DVector, Vector3};
+use smm_dynamics::lu::{lu_factor, lu_solve};
+use smm_dynamics::{JointType, Model, State, Workspace, body_jacobian, forward_kinematics};
 
 use super::{BarrierError, Configuration, parameter};
 
-/// Central-difference step [rad or m] of the gradient. Forward differences would save D
-/// evaluations but, with the round-off of `w_T` itself (≈ 1e-13), lose two orders of accuracy.
+/// Central-difference step [rad or m] of the fallback gradient (at a singular Gram matrix).
+/// Forward differences would save D evaluations but, with the round-off of `w_T` itself
+/// (≈ 1e-13), lose two orders of accuracy.
 const GRADIENT_STEP: f64 = 1e-6;
 
-/// Step [rad or m] of the second difference along Γ̇ (the curvature term of ḧ).
-const CURVATURE_STEP: f64 = 1e-4;
+/// Step [rad or m] of the central difference of the analytic gradient along Γ̇ (the curvature
+/// term of ḧ).
+const CURVATURE_STEP: f64 = 1e-5;
 
 /// The manipulability of the tracking task, `w_T(Γ) = √det(J_Tᵀ J_T)` (or `√det(J_T J_Tᵀ)`
 /// when `J_T` has fewer rows than columns), with `J_T` the body Jacobians (2.54) of the
@@ -28,17 +31,50 @@ const CURVATURE_STEP: f64 = 1e-4;
 /// the cart drifts along the rail and the arm runs into a singularity that neither `h_e` nor
 /// `h_w` sees, while (5.4) stays at 0.44 (`tests/cbf_tracking.rs`).
 ///
-/// The Jacobians are in body axes, so `w_T` does not depend on the base pose. Its gradient is
-/// taken by central differences (step 1e-6) and its curvature along Γ̇ by a central second
-/// difference (step 1e-4), and the value at Γ is kept between the calls: `2D + 3` evaluations
-/// of the kinematics per QP row (about 1.4 µs each on the thesis model). The model is cloned
+/// The Jacobians are in body axes, so `w_T` does not depend on the base pose.
+///
+/// The gradient is analytic, from one evaluation of the kinematics: with `G = J_Tᵀ J_T` and
+/// `P = J_T G⁻¹` (or `G = J_T J_Tᵀ`, `P = G⁻¹ J_T`), `∂w_T/∂Γ_m = w_T Σ P_{rn} ∂(J_T)_{rn}/∂Γ_m`.
+/// The derivative of a body-axes column `J_n = (ω, v)` with respect to a coordinate `m` of a
+/// joint between joint n's and the body (strictly: another joint, nearer the body) is the Lie
+/// bracket `∂J_n/∂Γ_m = [J_n, J_m] = (ω_n × ω_m, ω_n × v_m + v_n × ω_m)`, and zero for the
+/// joints nearer the base. This holds for every joint type, since each screw column is the
+/// joint's velocity in its own moved frame per unit rate. A joint's columns depend on its own
+/// coordinates only for S, whose `M(φ, θ)` of (2.51) is differentiated in closed form; R, P, C
+/// and U have constant columns in their moved frames. Where the Gram matrix is singular
+/// (`w_T = 0`, a kink of the square root), the gradient falls back to central differences
+/// (step 1e-6, 2D evaluations). The curvature along Γ̇ is a central difference of the analytic
+/// gradient (step 1e-5): two more evaluations. The value and the gradient at Γ are kept
+/// between the calls, so one barrier row costs three evaluations of the kinematics and the
+/// Jacobians (about 1.4 µs each on the thesis model) and three gradients. The model is cloned
 /// and the evaluations use buffers made once, so nothing is allocated per row.
 #[derive(Debug)]
 pub struct TaskManipulability {
     model: Model,
     bodies: Vec<usize>,
     coordinates: Vec<usize>,
+    brackets: Vec<Bracket>,
+    spherical: Vec<SphericalJoint>,
     scratch: RefCell<Scratch>,
+}
+
+/// Columns `n` and `m` of the block of tracked body `block` with `∂J_n/∂Γ_m = [J_n, J_m]`:
+/// `m` a coordinate of a joint nearer the body than `n`'s, on the body's path.
+#[derive(Clone, Copy, Debug)]
+struct Bracket {
+    block: usize,
+    n: usize,
+    m: usize,
+}
+
+/// A spherical joint on the path of tracked body `body` (block `block`): its columns depend on
+/// its own angles φ, θ.
+#[derive(Clone, Copy, Debug)]
+struct SphericalJoint {
+    block: usize,
+    body: usize,
+    joint: usize,
+    offset: usize,
 }
 
 #[derive(Debug)]
@@ -50,9 +86,19 @@ struct Scratch {
     gram: DMatrix<f64>,
     pivots: Vec<usize>,
     probe: Vec<f64>,
-    /// The last Γ at which `w_T` itself was asked for, and its value.
+    /// The point at which a gradient is taken.
+    base: Vec<f64>,
+    /// `P` (rows × D) and one right-hand side of its solves.
+    weights: DMatrix<f64>,
+    rhs: DVector<f64>,
+    /// The last gradient taken.
+    grad: Vec<f64>,
+    /// The last Γ at which `w_T` itself was asked for, its value and, if `has_gradient`, its
+    /// gradient.
     centre: Vec<f64>,
     centre_value: f64,
+    centre_gradient: Vec<f64>,
+    has_gradient: bool,
 }
 
 /// The six rows of a body Jacobian (2.54) that carry ω and v: all but the scalar rows 0 and 4.
@@ -75,10 +121,41 @@ impl TaskManipulability {
         let d = model.dof();
         let rows = 6 * bodies.len();
         let size = rows.min(d);
+        let (mut brackets, mut spherical) = (Vec::new(), Vec::new());
+        for (block, &body) in bodies.iter().enumerate() {
+            // The joints from the body back to the base: index 0 is the nearest the body.
+            let mut path = Vec::new();
+            let mut b = body;
+            while let Some(j) = model.parent_joint(b) {
+                path.push(j);
+                b = model.joints()[j].parent;
+            }
+            for (near, &jm) in path.iter().enumerate() {
+                let joint_m = &model.joints()[jm];
+                for &jn in &path[near + 1..] {
+                    let joint_n = &model.joints()[jn];
+                    for n in joint_n.gamma_offset..joint_n.gamma_offset + joint_n.dof() {
+                        for m in joint_m.gamma_offset..joint_m.gamma_offset + joint_m.dof() {
+                            brackets.push(Bracket { block, n, m });
+                        }
+                    }
+                }
+                if joint_m.kind == JointType::Spherical {
+                    spherical.push(SphericalJoint {
+                        block,
+                        body,
+                        joint: jm,
+                        offset: joint_m.gamma_offset,
+                    });
+                }
+            }
+        }
         Ok(Self {
             model: model.clone(),
             bodies: bodies.to_vec(),
             coordinates: (0..d).collect(),
+            brackets,
+            spherical,
             scratch: RefCell::new(Scratch {
                 ws: Workspace::new(model),
                 state: State::new(model),
@@ -87,8 +164,14 @@ impl TaskManipulability {
                 gram: DMatrix::zeros(size, size),
                 pivots: vec![0; size],
                 probe: vec![0.0; d],
+                base: vec![0.0; d],
+                weights: DMatrix::zeros(rows, d),
+                rhs: DVector::zeros(size),
+                grad: vec![0.0; d],
                 centre: vec![f64::NAN; d],
                 centre_value: f64::NAN,
+                centre_gradient: vec![0.0; d],
+                has_gradient: false,
             }),
         })
     }
@@ -98,8 +181,9 @@ impl TaskManipulability {
         &self.bodies
     }
 
-    /// `w_T` at Γ = `s.probe`.
-    fn eval(&self, s: &mut Scratch) -> f64 {
+    /// `w_T` at Γ = `s.probe`; leaves the kinematics, `J_T` and the LU factors of its Gram
+    /// matrix in `s`. `None` for the value where the factorization fails (then `w_T = 0`).
+    fn eval_factored(&self, s: &mut Scratch) -> Option<f64> {
         let Scratch {
             ws,
             state,
@@ -127,15 +211,139 @@ impl TaskManipulability {
                 }
             }
         }
-        determinant(gram, pivots).max(0.0).sqrt()
+        lu_factor(gram, pivots)?;
+        let swaps = pivots.iter().enumerate().filter(|(k, p)| k != *p).count();
+        let sign = if swaps % 2 == 0 { 1.0 } else { -1.0 };
+        let det = (0..gram.nrows()).fold(sign, |product, k| product * gram[(k, k)]);
+        Some(det.max(0.0).sqrt())
     }
 
-    /// `w_T(Γ + s v)`.
-    fn along(&self, s: &mut Scratch, gamma: &[f64], v: &[f64], step: f64) -> f64 {
-        for ((p, g), dv) in s.probe.iter_mut().zip(gamma).zip(v) {
+    /// `w_T` at Γ = `s.probe`.
+    fn eval(&self, s: &mut Scratch) -> f64 {
+        self.eval_factored(s).unwrap_or(0.0)
+    }
+
+    /// `w_T` and its gradient (into `s.grad`) at Γ = `s.base`.
+    fn gradient_at(&self, s: &mut Scratch) -> f64 {
+        s.probe.copy_from_slice(&s.base);
+        match self.eval_factored(s) {
+            Some(w) if w > 0.0 => {
+                self.analytic_gradient(s, w);
+                w
+            }
+            value => {
+                let w = value.unwrap_or(0.0);
+                self.difference_gradient(s);
+                w
+            }
+        }
+    }
+
+    /// `∇w_T = w_T Σ P_{rn} ∂(J_T)_{rn}/∂Γ` into `s.grad`, from the state `eval_factored`
+    /// left at Γ with the value `w`.
+    fn analytic_gradient(&self, s: &mut Scratch, w: f64) {
+        let Scratch {
+            ws,
+            stacked,
+            gram,
+            pivots,
+            weights,
+            rhs,
+            grad,
+            base,
+            ..
+        } = s;
+        let (rows, d) = stacked.shape();
+        if rows >= d {
+            // P = J G⁻¹, row by row: G pᵀ = J_rᵀ (G symmetric).
+            for r in 0..rows {
+                for c in 0..d {
+                    rhs[c] = stacked[(r, c)];
+                }
+                lu_solve(gram, pivots, rhs);
+                for c in 0..d {
+                    weights[(r, c)] = rhs[c];
+                }
+            }
+        } else {
+            // P = G⁻¹ J, column by column.
+            for c in 0..d {
+                for r in 0..rows {
+                    rhs[r] = stacked[(r, c)];
+                }
+                lu_solve(gram, pivots, rhs);
+                for r in 0..rows {
+                    weights[(r, c)] = rhs[r];
+                }
+            }
+        }
+        let twist = |m: &DMatrix<f64>, block: usize, c: usize| {
+            let r = 6 * block;
+            (
+                Vector3::new(m[(r, c)], m[(r + 1, c)], m[(r + 2, c)]),
+                Vector3::new(m[(r + 3, c)], m[(r + 4, c)], m[(r + 5, c)]),
+            )
+        };
+        grad.fill(0.0);
+        for &Bracket { block, n, m } in &self.brackets {
+            let (w_n, v_n) = twist(stacked, block, n);
+            let (w_m, v_m) = twist(stacked, block, m);
+            let (p_w, p_v) = twist(weights, block, n);
+            grad[m] += p_w.dot(&w_n.cross(&w_m)) + p_v.dot(&(w_n.cross(&v_m) + v_n.cross(&w_m)));
+        }
+        for sj in &self.spherical {
+            // The body-axes images A_i of a unit rotation about the joint's axis i, and the
+            // derivatives of the columns M_1 = (0, cφ, −sφ), M_2 = (−sθ, cθ sφ, cθ cφ) of
+            // (2.51) by φ and θ.
+            let q_b_j = ws.joint_frame_pose(sj.joint).conj() * ws.body_pose(sj.body);
+            let (sp, cp) = base[sj.offset].sin_cos();
+            let (st, ct) = base[sj.offset + 1].sin_cos();
+            let (p1, p2) = (
+                twist(weights, sj.block, sj.offset + 1),
+                twist(weights, sj.block, sj.offset + 2),
+            );
+            let (mut c1, mut c2) = (Vector3::zeros(), Vector3::zeros());
+            for i in 0..3 {
+                let image = q_b_j
+                    .to_local(DualQuaternion::pure(Vector3::ith(i, 1.0), Vector3::zeros()))
+                    .to_vec8();
+                let (a_w, a_v) = (
+                    Vector3::new(image[1], image[2], image[3]),
+                    Vector3::new(image[5], image[6], image[7]),
+                );
+                c1[i] = p1.0.dot(&a_w) + p1.1.dot(&a_v);
+                c2[i] = p2.0.dot(&a_w) + p2.1.dot(&a_v);
+            }
+            let dm1_dphi = Vector3::new(0.0, -sp, -cp);
+            let dm2_dphi = Vector3::new(0.0, ct * cp, -ct * sp);
+            let dm2_dtheta = Vector3::new(-ct, -st * sp, -st * cp);
+            grad[sj.offset] += c1.dot(&dm1_dphi) + c2.dot(&dm2_dphi);
+            grad[sj.offset + 1] += c2.dot(&dm2_dtheta);
+        }
+        for g in grad.iter_mut() {
+            *g *= w;
+        }
+    }
+
+    /// Central differences of `w_T` at Γ = `s.base` into `s.grad` (2D evaluations).
+    fn difference_gradient(&self, s: &mut Scratch) {
+        for k in 0..s.base.len() {
+            s.probe.copy_from_slice(&s.base);
+            s.probe[k] += GRADIENT_STEP;
+            let up = self.eval(s);
+            s.probe[k] = s.base[k] - GRADIENT_STEP;
+            let down = self.eval(s);
+            s.grad[k] = (up - down) / (2.0 * GRADIENT_STEP);
+        }
+    }
+
+    /// `∇w_T · v` at Γ + `step` v.
+    fn slope_along(&self, s: &mut Scratch, gamma: &[f64], v: &[f64], step: f64) -> f64 {
+        for ((p, g), dv) in s.base.iter_mut().zip(gamma).zip(v) {
             *p = g + step * dv;
         }
-        self.eval(s)
+        self.gradient_at(s);
+        s.grad.iter().zip(v).map(|(g, dv)| g * dv).sum()
     }
 
     /// `w_T(Γ)`, evaluated once for the several calls that one barrier row makes at Γ.
@@ -144,19 +352,21 @@ impl TaskManipulability {
             s.probe.copy_from_slice(gamma);
             s.centre_value = self.eval(s);
             s.centre.copy_from_slice(gamma);
+            s.has_gradient = false;
         }
         s.centre_value
     }
-}
 
-/// The determinant of `a` (destroyed) by LU with partial pivoting; 0 if a pivot vanishes.
-fn determinant(a: &mut DMatrix<f64>, pivots: &mut [usize]) -> f64 {
-    if lu_factor(a, pivots).is_none() {
-        return 0.0;
+    /// `∇w_T(Γ)` into `s.centre_gradient`, with the value, kept like [`Self::at_centre`].
+    fn centre_gradient(&self, s: &mut Scratch, gamma: &[f64]) {
+        if s.centre.as_slice() != gamma || !s.has_gradient {
+            s.base.copy_from_slice(gamma);
+            s.centre_value = self.gradient_at(s);
+            s.centre_gradient.copy_from_slice(&s.grad);
+            s.centre.copy_from_slice(gamma);
+            s.has_gradient = true;
+        }
     }
-    let swaps = pivots.iter().enumerate().filter(|(k, p)| k != *p).count();
-    let sign = if swaps % 2 == 0 { 1.0 } else { -1.0 };
-    (0..a.nrows()).fold(sign, |product, k| product * a[(k, k)])
 }
 
 impl Configuration for TaskManipulability {
@@ -172,18 +382,13 @@ impl Configuration for TaskManipulability {
     }
 
     fn gradient(&self, gamma: &[f64], f: &mut dyn FnMut(usize, f64)) {
-        let d = self.coordinates.len();
-        if gamma.len() != d {
+        if gamma.len() != self.coordinates.len() {
             return;
         }
         let mut s = self.scratch.borrow_mut();
-        for k in 0..d {
-            s.probe.copy_from_slice(gamma);
-            s.probe[k] += GRADIENT_STEP;
-            let up = self.eval(&mut s);
-            s.probe[k] = gamma[k] - GRADIENT_STEP;
-            let down = self.eval(&mut s);
-            f(k, (up - down) / (2.0 * GRADIENT_STEP));
+        self.centre_gradient(&mut s, gamma);
+        for (k, &g) in s.centre_gradient.iter().enumerate() {
+            f(k, g);
         }
     }
 
@@ -196,12 +401,11 @@ impl Configuration for TaskManipulability {
         if norm == 0.0 {
             return 0.0;
         }
-        // vᵀ∇²h v = d²/ds² h(Γ + s v), by a second difference with |s v| = CURVATURE_STEP.
+        // vᵀ∇²h v = d/ds (∇h(Γ + s v) · v), by a central difference with |s v| = CURVATURE_STEP.
         let step = CURVATURE_STEP / norm;
         let mut s = self.scratch.borrow_mut();
-        let up = self.along(&mut s, gamma, v, step);
-        let down = self.along(&mut s, gamma, v, -step);
-        let centre = self.at_centre(&mut s, gamma);
-        (up - 2.0 * centre + down) / (step * step)
+        let up = self.slope_along(&mut s, gamma, v, step);
+        let down = self.slope_along(&mut s, gamma, v, -step);
+        (up - down) / (2.0 * step)
     }
 }
