@@ -6,10 +6,12 @@
 //!   [`smm_dynamics::Model`], with errors that point at `file:line:column`.
 //! - [`free_response`]: the thesis's free-response experiment (Sec. 5.3.2) and its drifts.
 //! - [`scenario`]: simulation scenarios in TOML (`docs/scenarios.md`).
-//! - [`sample`]: one logged instant of a run; [`summary`]: the figures of a run.
+//! - [`run`]: the simulation runner; [`sample`]: one logged instant of a run; [`summary`]: the
+//!   figures of a run.
 
 pub mod free_response;
 pub mod model_file;
+pub mod run;
 pub mod sample;
 pub mod scenario;
 pub mod summary;

@@ -26,8 +26,8 @@ pub struct Sample {
     pub joint_frame_poses: Vec<DualQuaternion>,
     /// Kinetic energy (2.72) [J].
     pub kinetic_energy: f64,
-    /// Dual momentum about the inertial origin (2.71), `[0, L; 0, P]`-ordered as a dual
-    /// quaternion [N·m·s, N·s].
+    /// Dual momentum about the inertial origin, inertial axes (2.71): real part the linear
+    /// momentum [N·s], dual part the angular momentum [N·m·s].
     pub dual_momentum: [f64; 8],
     /// The system's centre of mass [m].
     pub center_of_mass: [f64; 3],

@@ -12,7 +12,7 @@ pub struct Summary {
     pub outcome: String,
     /// Simulated time reached [s].
     pub simulated_time: f64,
-    /// Control steps taken (integrator steps when uncontrolled).
+    /// Control instants, the final one included (integrator steps when uncontrolled).
     pub steps: u64,
     /// Wall time of the simulation [s].
     pub wall_time: f64,

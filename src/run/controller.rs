@@ -1,0 +1,249 @@
+//! The controller of a scenario, built from its [`Controller`] spec, behind one interface.
+
+use smm_control::barrier::{Barrier, Configuration, JointFunction, ReciprocalGains};
+use smm_control::maneuver::{Phase, RelocateAndTrack};
+use smm_control::{
+    Circle, ClfCbfQp, ConstantPose, ControlError, Exponential, JointStabilizer, PointToPoint,
+    PoseTracker, Reciprocal, Reference, ReferenceSample, StabilizationGains, TaskManipulability,
+};
+use smm_dynamics::{Input, Model, State, Workspace, forward_kinematics};
+
+use crate::scenario::{
+    Allocation, BarrierSpec, ConditionSpec, Controller, FunctionSpec, ReferenceSpec, Tracking,
+};
+
+/// A reference that starts `start` seconds late: `sample(t) = inner.sample(max(t − start, 0))`.
+struct Delayed<R> {
+    inner: R,
+    start: f64,
+}
+
+impl<R: Reference> Reference for Delayed<R> {
+    fn sample(&self, t: f64) -> ReferenceSample {
+        self.inner.sample((t - self.start).max(0.0))
+    }
+}
+
+/// The running controller.
+pub(super) enum Active {
+    Stabilizer(Box<JointStabilizer>),
+    Tracker {
+        tracker: Box<PoseTracker>,
+        base_ref: Box<dyn Reference>,
+        end_effector_ref: Box<dyn Reference>,
+    },
+    Maneuver {
+        maneuver: Box<RelocateAndTrack>,
+        end_effector_ref: Box<dyn Reference>,
+    },
+}
+
+impl Active {
+    /// Builds the controller of `spec` at the initial `state`.
+    pub(super) fn new(model: &Model, state: &State, spec: &Controller) -> Result<Self, String> {
+        let mut ws = Workspace::new(model);
+        forward_kinematics(model, &mut ws, state);
+        match spec {
+            Controller::JointStabilization {
+                actuated,
+                target,
+                kp,
+                kv,
+                ks,
+            } => {
+                let actuators: Vec<_> = actuated
+                    .iter()
+                    .map(|&k| smm_control::Actuator::Joint(k))
+                    .collect();
+                let gains = StabilizationGains::uniform(actuated.len(), *kp, *kv, *ks);
+                JointStabilizer::new(model, &actuators, actuated, target.clone(), gains)
+                    .map(|s| Self::Stabilizer(Box::new(s)))
+                    .map_err(|e| e.to_string())
+            }
+            Controller::Tracking(tracking) => Ok(Self::Tracker {
+                tracker: Box::new(tracker(model, tracking)?),
+                base_ref: reference(&tracking.base_reference, ws.body_pose(tracking.base))?,
+                end_effector_ref: reference(
+                    &tracking.end_effector_reference,
+                    ws.body_pose(tracking.end_effector),
+                )?,
+            }),
+            Controller::RelocateAndTrack {
+                tracking,
+                hold,
+                center,
+                settings,
+            } => {
+                let maneuver = RelocateAndTrack::new(
+                    model,
+                    state,
+                    tracker(model, tracking)?,
+                    &tracking.actuators,
+                    hold.as_slice(),
+                    *center,
+                    settings.clone(),
+                )
+                .map_err(|e| e.to_string())?;
+                Ok(Self::Maneuver {
+                    maneuver: Box::new(maneuver),
+                    end_effector_ref: reference(
+                        &tracking.end_effector_reference,
+                        ws.body_pose(tracking.end_effector),
+                    )?,
+                })
+            }
+        }
+    }
+
+    /// One control step at `t`.
+    pub(super) fn step(
+        &mut self,
+        model: &Model,
+        state: &State,
+        t: f64,
+    ) -> Result<(), ControlError> {
+        match self {
+            Self::Stabilizer(s) => s.step(model, state).map(drop),
+            Self::Tracker {
+                tracker,
+                base_ref,
+                end_effector_ref,
+            } => tracker
+                .step(
+                    model,
+                    state,
+                    t,
+                    base_ref.as_ref(),
+                    end_effector_ref.as_ref(),
+                )
+                .map(drop),
+            Self::Maneuver {
+                maneuver,
+                end_effector_ref,
+            } => maneuver
+                .step(model, state, t, end_effector_ref.as_ref())
+                .map(drop),
+        }
+    }
+
+    /// Writes the last command into `input`.
+    pub(super) fn apply(&self, input: &mut Input) {
+        match self {
+            Self::Stabilizer(s) => s.apply(input),
+            Self::Tracker { tracker, .. } => tracker.apply(input),
+            Self::Maneuver { maneuver, .. } => maneuver.apply(input),
+        }
+    }
+
+    /// The pose tracker, while it is the one in charge.
+    pub(super) fn tracker(&self) -> Option<&PoseTracker> {
+        match self {
+            Self::Tracker { tracker, .. } => Some(tracker),
+            Self::Maneuver { maneuver, .. } if maneuver.phase() == Phase::Tracking => {
+                Some(maneuver.tracker())
+            }
+            _ => None,
+        }
+    }
+
+    /// The maneuver's phase.
+    pub(super) fn phase(&self) -> Option<&'static str> {
+        match self {
+            Self::Maneuver { maneuver, .. } => Some(match maneuver.phase() {
+                Phase::Relocating => "Relocating",
+                Phase::Settling => "Settling",
+                Phase::Tracking => "Tracking",
+            }),
+            _ => None,
+        }
+    }
+}
+
+/// The pose tracker of `spec`, with its QP if it allocates with one.
+fn tracker(model: &Model, spec: &Tracking) -> Result<PoseTracker, String> {
+    let allocator = match spec.allocation {
+        Allocation::Sda { alpha0, k_sigma } => smm_control::Allocator::Sda { alpha0, k_sigma },
+        _ => smm_control::Allocator::Pseudoinverse,
+    };
+    let tracker = PoseTracker::new(
+        model,
+        &spec.actuators,
+        spec.base,
+        spec.end_effector,
+        spec.base_gains.clone(),
+        spec.end_effector_gains.clone(),
+        allocator,
+    )
+    .map_err(|e| e.to_string())?;
+    let Allocation::Qp {
+        p_delta,
+        barriers,
+        torque_bounds,
+    } = &spec.allocation
+    else {
+        return Ok(tracker);
+    };
+    let rows = barriers
+        .iter()
+        .map(|b| barrier(model, b))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut qp = ClfCbfQp::new(spec.actuators.len(), *p_delta, rows).map_err(|e| e.to_string())?;
+    if let Some(bounds) = torque_bounds {
+        qp = qp.with_torque_bounds(bounds).map_err(|e| e.to_string())?;
+    }
+    Ok(tracker.with_qp(qp))
+}
+
+/// One QP row from its spec.
+fn barrier(model: &Model, spec: &BarrierSpec) -> Result<Box<dyn Barrier + Send>, String> {
+    let named = |e: smm_control::BarrierError| format!("barrier `{}`: {e}", spec.name);
+    match &spec.function {
+        FunctionSpec::Elbow { index } => condition(JointFunction::elbow(*index), spec),
+        FunctionSpec::ThesisWrist { index } => condition(JointFunction::thesis_wrist(*index), spec),
+        FunctionSpec::Wrist { index } => condition(JointFunction::wrist(*index), spec),
+        FunctionSpec::Limits { index, min, max } => condition(
+            JointFunction::limits(*index, *min, *max).map_err(named)?,
+            spec,
+        ),
+        FunctionSpec::TaskManipulability { bodies } => {
+            condition(TaskManipulability::new(model, bodies).map_err(named)?, spec)
+        }
+    }
+}
+
+/// The barrier condition of `spec` on the configuration function `config`.
+fn condition<C: Configuration + Send + 'static>(
+    config: C,
+    spec: &BarrierSpec,
+) -> Result<Box<dyn Barrier + Send>, String> {
+    let named = |e: smm_control::BarrierError| format!("barrier `{}`: {e}", spec.name);
+    Ok(match spec.condition {
+        ConditionSpec::Reciprocal { alpha, b, gamma } => {
+            Box::new(Reciprocal::new(config, ReciprocalGains { alpha, b, gamma }).map_err(named)?)
+        }
+        ConditionSpec::Exponential { h_min, k1, k0 } => {
+            Box::new(Exponential::new(config, h_min, k1, k0).map_err(named)?)
+        }
+    })
+}
+
+/// The reference of `spec` for a body whose pose at t = 0 is `start`.
+fn reference(
+    spec: &ReferenceSpec,
+    start: dq::DualQuaternion,
+) -> Result<Box<dyn Reference>, String> {
+    let error = |e: smm_control::ReferenceError| e.to_string();
+    Ok(match spec {
+        ReferenceSpec::Hold => Box::new(ConstantPose::new(start).map_err(error)?),
+        ReferenceSpec::Constant { pose } => Box::new(ConstantPose::new(*pose).map_err(error)?),
+        ReferenceSpec::Circle { center } => Box::new(Circle::thesis_at(*center).map_err(error)?),
+        ReferenceSpec::PointToPoint {
+            pose,
+            start: delay,
+            duration,
+        } => Box::new(Delayed {
+            inner: PointToPoint::new(start, *pose, *duration).map_err(error)?,
+            start: *delay,
+        }),
+    })
+}

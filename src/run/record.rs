@@ -1,0 +1,235 @@
+//! What a run measures: the [`Sample`] of a log instant, and the [`Summary`] accumulated over
+//! control and log instants.
+
+use smm_control::QpSource;
+use smm_dynamics::diagnostics::{center_of_mass, dual_momentum, kinetic_energy};
+use smm_dynamics::{
+    Input, State, body_jacobian, forward_kinematics, manipulability, state_derivative,
+};
+
+use super::controller::Active;
+use super::{RunError, Simulation};
+use crate::sample::{BarrierSample, QpSample, Sample, TrackingSample};
+use crate::scenario::{Allocation, Controller, Scenario};
+use crate::summary::Summary;
+
+impl Simulation<'_> {
+    /// The sample at `t`: kinematics, the dynamics at the held command (for Γ̇ and the
+    /// reactions), the diagnostics (2.71)–(2.72), (5.4), and the controller's errors, barriers
+    /// and QP report.
+    pub(super) fn sample(&mut self, scenario: &Scenario, t: f64) -> Result<Sample, RunError> {
+        let (model, state) = (self.model, &self.state);
+        self.evaluated.base_wrench = self.held.base_wrench;
+        self.evaluated
+            .joint_actuation
+            .copy_from(&self.held.joint_actuation);
+        self.evaluated
+            .body_wrenches
+            .copy_from_slice(&self.held.body_wrenches);
+        forward_kinematics(model, &mut self.ws, state);
+        for d in &scenario.disturbances {
+            let w = d.body_wrench(&self.ws.body_pose(d.body()), t);
+            self.evaluated.body_wrenches[d.body()] = self.evaluated.body_wrenches[d.body()] + w;
+        }
+        state_derivative(model, &mut self.ws, state, &self.evaluated, &mut self.x_dot).map_err(
+            |e| RunError::Integration {
+                t,
+                source: e.into(),
+            },
+        )?;
+        let gamma_dot: Vec<f64> = self.ws.gamma_dot().iter().copied().collect();
+        let end_effector = end_effector(scenario).unwrap_or(model.n_bodies() - 1);
+        body_jacobian(
+            model,
+            &self.ws,
+            state.gamma(),
+            end_effector,
+            &mut self.jacobian,
+        );
+        let mut sample = Sample {
+            t,
+            gamma: state.gamma().to_vec(),
+            joint_actuation: self.held.joint_actuation.iter().copied().collect(),
+            base_wrench: array(self.held.base_wrench.to_vec6().as_slice()),
+            reactions: self.ws.reactions().iter().copied().collect(),
+            body_poses: (0..model.n_bodies())
+                .map(|i| self.ws.body_pose(i))
+                .collect(),
+            joint_frame_poses: (0..model.n_joints())
+                .map(|j| self.ws.joint_frame_pose(j))
+                .collect(),
+            kinetic_energy: kinetic_energy(model, state),
+            dual_momentum: array(dual_momentum(model, &self.ws, state).to_vec8().as_slice()),
+            center_of_mass: array(center_of_mass(model, &self.ws).as_slice()),
+            manipulability: manipulability(&self.jacobian),
+            phase: self.controller.as_ref().and_then(Active::phase),
+            ..Sample::default()
+        };
+        if let Some(tracker) = self.controller.as_ref().and_then(Active::tracker) {
+            let [base, hand] = *tracker.errors();
+            sample.tracking = Some(TrackingSample {
+                bodies: [tracker.base, tracker.end_effector],
+                dual_pose_error: [
+                    array(base.pose.to_vec8().as_slice()),
+                    array(hand.pose.to_vec8().as_slice()),
+                ],
+                dual_velocity_error: [
+                    array(base.velocity.to_vec8().as_slice()),
+                    array(hand.velocity.to_vec8().as_slice()),
+                ],
+                position_error: [base.position(), hand.position()],
+                attitude_error: [base.attitude(), hand.attitude()],
+                lyapunov: tracker.lyapunov(),
+            });
+            if let Some(qp) = tracker.qp() {
+                let names = barrier_names(scenario);
+                sample.barriers = qp
+                    .barriers()
+                    .iter()
+                    .zip(names)
+                    .map(|(b, name)| BarrierSample {
+                        name: name.to_owned(),
+                        h: b.h(state.gamma()),
+                        value: b.value(state.gamma(), &gamma_dot),
+                    })
+                    .collect();
+            }
+            if let Some(report) = tracker.command().qp {
+                sample.qp = Some(QpSample {
+                    status: format!("{:?}", report.status),
+                    source: format!("{:?}", report.source),
+                    iterations: report.iterations,
+                    delta: report.delta,
+                    solve_time_us: self.step_time,
+                });
+            }
+        }
+        sample.gamma_dot = gamma_dot;
+        Ok(sample)
+    }
+}
+
+/// `v` as a fixed-size array (the length is the caller's to know).
+fn array<const N: usize>(v: &[f64]) -> [f64; N] {
+    std::array::from_fn(|i| v[i])
+}
+
+/// The tracked end effector of the scenario's controller, if it tracks one.
+fn end_effector(scenario: &Scenario) -> Option<usize> {
+    match &scenario.control.as_ref()?.controller {
+        Controller::Tracking(t) | Controller::RelocateAndTrack { tracking: t, .. } => {
+            Some(t.end_effector)
+        }
+        Controller::JointStabilization { .. } => None,
+    }
+}
+
+/// The names of the QP's barrier rows, in order.
+fn barrier_names(scenario: &Scenario) -> impl Iterator<Item = &str> {
+    let tracking = scenario.control.as_ref().and_then(|c| match &c.controller {
+        Controller::Tracking(t) | Controller::RelocateAndTrack { tracking: t, .. } => Some(t),
+        Controller::JointStabilization { .. } => None,
+    });
+    let barriers = tracking.and_then(|t| match &t.allocation {
+        Allocation::Qp { barriers, .. } => Some(barriers.as_slice()),
+        _ => None,
+    });
+    barriers.unwrap_or(&[]).iter().map(|b| b.name.as_str())
+}
+
+/// The summary accumulated over a run.
+pub(super) struct Recorder {
+    summary: Summary,
+    uncontrolled: bool,
+    energy0: Option<f64>,
+    momentum0: Option<[f64; 8]>,
+}
+
+impl Recorder {
+    pub(super) fn new(scenario: &Scenario) -> Self {
+        let d = scenario.model.model.dof();
+        Self {
+            summary: Summary {
+                scenario: scenario.name.clone(),
+                manipulability_min: f64::INFINITY,
+                barrier_min: barrier_names(scenario)
+                    .map(|n| (n.to_owned(), f64::INFINITY))
+                    .collect(),
+                actuation_max: vec![0.0; d],
+                ..Summary::default()
+            },
+            uncontrolled: scenario.control.is_none() && scenario.disturbances.is_empty(),
+            energy0: None,
+            momentum0: None,
+        }
+    }
+
+    /// After a control step at `state` with the command `held`.
+    pub(super) fn control(&mut self, state: &State, controller: &Active, held: &Input) {
+        let s = &mut self.summary;
+        s.steps += 1;
+        for (max, u) in s.actuation_max.iter_mut().zip(held.joint_actuation.iter()) {
+            *max = max.max(u.abs());
+        }
+        let Some(tracker) = controller.tracker() else {
+            return;
+        };
+        let hand = tracker.errors()[1];
+        let max = |m: Option<f64>, v: f64| Some(m.map_or(v, |m| m.max(v)));
+        s.position_error_max = max(s.position_error_max, hand.position());
+        s.attitude_error_max = max(s.attitude_error_max, hand.attitude());
+        s.position_error_final = Some(hand.position());
+        s.attitude_error_final = Some(hand.attitude());
+        if let Some(qp) = tracker.qp() {
+            for ((_, min), b) in s.barrier_min.iter_mut().zip(qp.barriers()) {
+                *min = min.min(b.h(state.gamma()));
+            }
+        }
+        if let Some(report) = tracker.command().qp {
+            if !matches!(report.source, QpSource::Polished | QpSource::Clarabel) {
+                s.qp_fallbacks += 1;
+            }
+            if report.delta > 1e-9 {
+                s.qp_relaxed += 1;
+            }
+        }
+    }
+
+    /// Integrator steps of an uncontrolled run.
+    pub(super) fn integrator_steps(&mut self, steps: u64) {
+        self.summary.steps += steps;
+    }
+
+    /// At a log instant.
+    pub(super) fn sample(&mut self, sample: &Sample) {
+        let s = &mut self.summary;
+        s.simulated_time = sample.t;
+        s.manipulability_min = s.manipulability_min.min(sample.manipulability);
+        if !self.uncontrolled {
+            return;
+        }
+        let e0 = *self.energy0.get_or_insert(sample.kinetic_energy);
+        let h0 = *self.momentum0.get_or_insert(sample.dual_momentum);
+        let h0_norm = h0.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let dh = sample
+            .dual_momentum
+            .iter()
+            .zip(h0)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum::<f64>()
+            .sqrt();
+        let de = (sample.kinetic_energy - e0).abs() / e0.abs().max(f64::MIN_POSITIVE);
+        s.energy_drift = Some(s.energy_drift.unwrap_or(0.0).max(de));
+        let dh = dh / h0_norm.max(f64::MIN_POSITIVE);
+        s.momentum_drift = Some(s.momentum_drift.unwrap_or(0.0).max(dh));
+    }
+
+    /// The summary, with how the run ended and its wall time.
+    pub(super) fn finish(mut self, outcome: String, wall_time: f64) -> Summary {
+        let s = &mut self.summary;
+        s.outcome = outcome;
+        s.wall_time = wall_time;
+        s.real_time_factor = s.simulated_time / wall_time.max(f64::MIN_POSITIVE);
+        self.summary
+    }
+}
