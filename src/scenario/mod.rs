@@ -1,10 +1,67 @@
 //! Simulation scenarios in TOML (`docs/scenarios.md`): the model, the initial state, the
 //! integrator, the controller and its references, disturbances and the log, validated into a
 //! [`Scenario`] with errors that point at `file:line:column`.
+//!
+//! ```
+//! use std::path::Path;
+//!
+//! let text = r#"
+//! name = "drift"
+//! model = "models/ur10e_rail.toml"
+//! duration = 2.0
+//!
+//! [initial]
+//! gamma_dot = [0, 0.3, 0, 0, 0, 0, 0]   # Table 5.10 [m/s, rad/s]
+//! "#;
+//! let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+//! let scenario = smm::scenario::parse_scenario(text, "drift.toml", root).unwrap();
+//! assert_eq!(scenario.initial.gamma_dot[1], 0.3);
+//! assert!(scenario.control.is_none());
+//!
+//! let err = smm::scenario::parse_scenario(&text.replace("2.0", "-2.0"), "drift.toml", root);
+//! assert!(err.unwrap_err().to_string().starts_with("drift.toml:4:12: `duration` must be positive"));
+//! ```
 
+mod build;
+mod error;
+mod schema;
 mod spec;
 
-pub use spec::{
-    Allocation, BarrierSpec, ConditionSpec, Control, Controller, FunctionSpec, Initial,
-    Integrator, LogSettings, ReferenceSpec, Scenario, Tracking,
+use std::path::Path;
+
+pub use build::{
+    CHANNELS, DEFAULT_ATOL, DEFAULT_CONTROL_RATE, DEFAULT_LOG_RATE, DEFAULT_RTOL, DEFAULT_STEP,
+    QUATERNION_TOLERANCE, TABLE_5_12_CENTER,
 };
+pub use error::ScenarioError;
+pub use spec::{
+    Allocation, BarrierSpec, ConditionSpec, Control, Controller, FunctionSpec, Initial, Integrator,
+    LogSettings, ReferenceSpec, Scenario, Tracking,
+};
+
+use error::Source;
+use schema::ScenarioToml;
+
+/// Reads and validates the scenario file at `path`; its `model` is relative to the file's
+/// directory. Errors are located as `path:line:column`.
+pub fn load_scenario(path: &Path) -> Result<Scenario, ScenarioError> {
+    let origin = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|error| ScenarioError::Read {
+        path: origin.clone(),
+        error,
+    })?;
+    let dir = match path.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => dir,
+        _ => Path::new("."),
+    };
+    parse_scenario(&text, &origin, dir)
+}
+
+/// Parses and validates a scenario's `text`; `origin` names it in errors
+/// (`origin:line:column`) and `dir` is the directory its relative `model` path starts from.
+pub fn parse_scenario(text: &str, origin: &str, dir: &Path) -> Result<Scenario, ScenarioError> {
+    let src = Source { text, origin };
+    let file: ScenarioToml = toml::from_str(text).map_err(|e| src.syntax(&e))?;
+    src.finite_everywhere()?;
+    build::build(file, src, dir)
+}

@@ -1,0 +1,225 @@
+//! Errors of reading a scenario file, each located at `file:line:column` (the same
+//! [`Location`] as the model files' errors).
+
+use core::ops::Range;
+
+use thiserror::Error;
+use toml::Spanned;
+use toml::de::{DeTable, DeValue};
+
+use crate::model_file::{Location, ModelFileError};
+
+/// Why a scenario was refused. Every variant but [`Self::Read`] starts its message with a
+/// [`Location`]: in the scenario file, or — for [`Self::Model`] — in the model file it names.
+#[derive(Debug, Error)]
+pub enum ScenarioError {
+    /// The scenario file could not be read.
+    #[error("{path}: cannot read the scenario file: {error}")]
+    Read {
+        /// The path tried.
+        path: String,
+        /// What the operating system said.
+        error: std::io::Error,
+    },
+    /// Not TOML, or a key, type or value the format does not have (unknown keys, wrong types,
+    /// unknown names of methods, controllers, allocators, …, missing keys).
+    #[error("{at}: {message}")]
+    Syntax {
+        /// Where.
+        at: Location,
+        /// What, as the TOML reader says it, prefixed by the table it is in.
+        message: String,
+    },
+    /// A rule of the format is broken (`docs/scenarios.md`): a value out of range, an unknown
+    /// body or joint name, a length that does not match the model, keys that belong to another
+    /// choice, ….
+    #[error("{at}: {message}")]
+    Invalid {
+        /// Where.
+        at: Location,
+        /// What.
+        message: String,
+    },
+    /// The model file named by `model` could not be read.
+    #[error("{at}: model `{model}`: cannot read {tried}: {error}")]
+    ModelRead {
+        /// The `model` key's value in the scenario.
+        at: Location,
+        /// `model` as written.
+        model: String,
+        /// The path tried (relative to the scenario file's directory).
+        tried: String,
+        /// What the operating system said.
+        error: std::io::Error,
+    },
+    /// The model file was refused; its own error, located in the model file, comes first.
+    #[error("{error} (the model of {at})")]
+    Model {
+        /// The `model` key's value in the scenario.
+        at: Location,
+        /// The model file's error.
+        error: Box<ModelFileError>,
+    },
+}
+
+impl ScenarioError {
+    /// The location of the error in the scenario file (for [`Self::Model`], of its `model`
+    /// key); `None` for [`Self::Read`].
+    pub fn location(&self) -> Option<&Location> {
+        match self {
+            Self::Read { .. } => None,
+            Self::Syntax { at, .. }
+            | Self::Invalid { at, .. }
+            | Self::ModelRead { at, .. }
+            | Self::Model { at, .. } => Some(at),
+        }
+    }
+}
+
+/// The location of byte `offset` of `text` (clamped to the text): line and column from 1, the
+/// column counted in characters.
+pub(super) fn location(origin: &str, text: &str, offset: usize) -> Location {
+    let (mut line, mut column) = (1, 1);
+    for (_, c) in text.char_indices().take_while(|&(i, _)| i < offset) {
+        if c == '\n' {
+            line += 1;
+            column = 1;
+        } else {
+            column += 1;
+        }
+    }
+    Location {
+        origin: origin.to_owned(),
+        line,
+        column,
+    }
+}
+
+/// The text being read and its name, to turn byte spans into [`ScenarioError`]s.
+#[derive(Clone, Copy)]
+pub(super) struct Source<'a> {
+    pub text: &'a str,
+    pub origin: &'a str,
+}
+
+impl Source<'_> {
+    /// The [`Location`] where `span` starts.
+    pub fn at(&self, span: &Range<usize>) -> Location {
+        location(self.origin, self.text, span.start)
+    }
+
+    /// A [`ScenarioError::Invalid`] at `span`.
+    pub fn invalid(&self, span: &Range<usize>, message: impl Into<String>) -> ScenarioError {
+        ScenarioError::Invalid {
+            at: self.at(span),
+            message: message.into(),
+        }
+    }
+
+    /// A [`ScenarioError::Syntax`] from the TOML reader's error, prefixed by the table it is
+    /// in.
+    pub fn syntax(&self, error: &toml::de::Error) -> ScenarioError {
+        let span = error.span().unwrap_or(0..0);
+        let context = match table_path(self.text, span.start) {
+            Some(path) => format!("[{path}]: "),
+            None => String::new(),
+        };
+        ScenarioError::Syntax {
+            at: self.at(&span),
+            message: format!("{context}{}", error.message()),
+        }
+    }
+
+    /// Refuses the first NaN or infinite number anywhere in the file, at its own position.
+    pub fn finite_everywhere(&self) -> Result<(), ScenarioError> {
+        let Ok(root) = DeTable::parse(self.text) else {
+            return Ok(()); // the serde read has already reported syntax errors
+        };
+        let mut found = None;
+        walk_table(root.get_ref(), "", &mut |path, value| {
+            if found.is_none()
+                && let DeValue::Float(f) = value.get_ref()
+                && !f.as_str().parse::<f64>().is_ok_and(f64::is_finite)
+            {
+                found = Some((value.span(), path.to_owned(), f.as_str().to_owned()));
+            }
+        });
+        match found {
+            Some((span, path, literal)) => Err(self.invalid(
+                &span,
+                format!("`{path}` = {literal}: every number in a scenario must be finite"),
+            )),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Calls `f` with the dotted path and the value of every leaf of `table`.
+fn walk_table(table: &DeTable<'_>, prefix: &str, f: &mut dyn FnMut(&str, &Spanned<DeValue<'_>>)) {
+    for (key, value) in table {
+        let path = if prefix.is_empty() {
+            key.get_ref().to_string()
+        } else {
+            format!("{prefix}.{}", key.get_ref())
+        };
+        walk_value(value, &path, f);
+    }
+}
+
+fn walk_value(
+    value: &Spanned<DeValue<'_>>,
+    path: &str,
+    f: &mut dyn FnMut(&str, &Spanned<DeValue<'_>>),
+) {
+    match value.get_ref() {
+        DeValue::Table(t) => walk_table(t, path, f),
+        DeValue::Array(items) => {
+            for (k, item) in items.iter().enumerate() {
+                walk_value(item, &format!("{path}[{k}]"), f);
+            }
+        }
+        _ => f(path, value),
+    }
+}
+
+/// The dotted path of the innermost table that holds byte `offset` (`control`,
+/// `control.barrier[1]`, …), if it is not the top level.
+fn table_path(text: &str, offset: usize) -> Option<String> {
+    let root = DeTable::parse(text).ok()?;
+    let mut best: Option<(usize, String)> = None;
+    let mut consider = |path: &str, start: usize| {
+        if start <= offset && best.as_ref().is_none_or(|(s, _)| start >= *s) {
+            best = Some((start, path.to_owned()));
+        }
+    };
+    tables(root.get_ref(), "", &mut consider);
+    best.map(|(_, path)| path)
+}
+
+/// Calls `f` with the path and the start of every table (and table in an array) under
+/// `table`.
+fn tables(table: &DeTable<'_>, prefix: &str, f: &mut dyn FnMut(&str, usize)) {
+    for (key, value) in table {
+        let path = if prefix.is_empty() {
+            key.get_ref().to_string()
+        } else {
+            format!("{prefix}.{}", key.get_ref())
+        };
+        match value.get_ref() {
+            DeValue::Table(t) => {
+                f(&path, key.span().start.min(value.span().start));
+                tables(t, &path, f);
+            }
+            DeValue::Array(items) => {
+                for (k, item) in items.iter().enumerate() {
+                    if let DeValue::Table(t) = item.get_ref() {
+                        let path = format!("{path}[{k}]");
+                        f(&path, item.span().start);
+                        tables(t, &path, f);
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+}

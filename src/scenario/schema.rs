@@ -1,0 +1,326 @@
+//! The TOML layout of a scenario file, as serde reads it (`docs/scenarios.md` documents every
+//! key). Values keep their spans ([`Spanned`]) so that the checks made after parsing
+//! (`super::build`) can point at them. Every table refuses keys it does not know.
+
+use core::fmt;
+
+use serde::Deserialize;
+use serde::de::{self, Deserializer, SeqAccess, Visitor};
+use toml::Spanned;
+
+/// A vector `[x, y, z]`.
+pub(super) type Vector = [f64; 3];
+/// A quaternion `[w, x, y, z]`, scalar first.
+pub(super) type Quat = [f64; 4];
+
+/// The whole file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct ScenarioToml {
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    /// The model file, relative to the scenario file.
+    pub model: Spanned<String>,
+    /// Simulated time [s].
+    pub duration: Spanned<f64>,
+    pub initial: Option<InitialToml>,
+    pub integrator: Option<IntegratorToml>,
+    pub control: Option<Spanned<ControlToml>>,
+    #[serde(default)]
+    pub disturbance: Vec<Spanned<DisturbanceToml>>,
+    pub log: Option<LogToml>,
+}
+
+/// `[initial]`: the state at t = 0.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct InitialToml {
+    /// `Γ(0)`, SI (rad, m).
+    pub gamma: Option<Spanned<Vec<f64>>>,
+    /// `Γ(0)`, angular coordinates in degrees, linear ones in metres.
+    pub gamma_deg: Option<Spanned<Vec<f64>>>,
+    /// `Γ̇(0)`, SI (rad/s, m/s).
+    pub gamma_dot: Option<Spanned<Vec<f64>>>,
+    /// `Γ̇(0)`, angular rates in deg/s, linear ones in m/s.
+    pub gamma_dot_deg: Option<Spanned<Vec<f64>>>,
+    /// The base's position in the inertial frame [m].
+    pub base_position: Option<Spanned<Vector>>,
+    /// The base's attitude `q_{o_1/I}`.
+    pub base_attitude: Option<Spanned<Quat>>,
+    /// The base's attitude as roll, pitch, yaw [deg].
+    pub base_rpy_deg: Option<Spanned<Vector>>,
+    /// `ω^{o_1}_{o_1/I}` [rad/s], body axes.
+    pub base_omega: Option<Spanned<Vector>>,
+    /// `v^{o_1}` [m/s], body axes.
+    pub base_velocity: Option<Spanned<Vector>>,
+}
+
+/// `[integrator]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct IntegratorToml {
+    pub method: Option<Spanned<Method>>,
+    /// RK4 step [s].
+    pub step: Option<Spanned<f64>>,
+    /// Dormand–Prince tolerances.
+    pub rtol: Option<Spanned<f64>>,
+    pub atol: Option<Spanned<f64>>,
+}
+
+/// `method`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub(super) enum Method {
+    Rk4,
+    Dopri,
+}
+
+/// `[control]`: one table for every controller; `super::build` refuses the keys of another
+/// controller than the one named.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct ControlToml {
+    /// Control rate [Hz].
+    pub rate: Option<Spanned<f64>>,
+    pub controller: Spanned<ControllerKind>,
+    // --- tracking (and the tracking phase of relocate_and_track) ---
+    pub base: Option<Spanned<String>>,
+    pub end_effector: Option<Spanned<String>>,
+    /// Joint names, or "all"; also the joint stabilization's controlled joints.
+    pub actuated: Option<Spanned<Names>>,
+    /// Base wrench components (`fx` … `tz`), or "all".
+    pub actuated_base: Option<Spanned<Names>>,
+    pub base_gains: Option<Spanned<GainsToml>>,
+    pub end_effector_gains: Option<Spanned<GainsToml>>,
+    pub allocator: Option<Spanned<AllocatorKind>>,
+    pub alpha0: Option<Spanned<f64>>,
+    pub k_sigma: Option<Spanned<f64>>,
+    pub p_delta: Option<Spanned<f64>>,
+    pub torque_bounds: Option<Spanned<Vec<f64>>>,
+    #[serde(default)]
+    pub barrier: Vec<Spanned<BarrierToml>>,
+    pub base_reference: Option<Spanned<ReferenceToml>>,
+    pub end_effector_reference: Option<Spanned<ReferenceToml>>,
+    // --- joint_stabilization (kp, kv, ks also hold the arm in relocate_and_track) ---
+    pub target: Option<Spanned<Vec<f64>>>,
+    pub target_deg: Option<Spanned<Vec<f64>>>,
+    pub kp: Option<Spanned<f64>>,
+    pub kv: Option<Spanned<f64>>,
+    pub ks: Option<Spanned<f64>>,
+    // --- relocate_and_track ---
+    pub center: Option<Spanned<Vector>>,
+    pub delta: Option<Spanned<f64>>,
+    pub margin: Option<Spanned<f64>>,
+    pub rest: Option<Spanned<f64>>,
+    pub relocation_gains: Option<Spanned<GainsToml>>,
+}
+
+/// `controller`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub(super) enum ControllerKind {
+    Tracking,
+    JointStabilization,
+    RelocateAndTrack,
+}
+
+/// `allocator`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub(super) enum AllocatorKind {
+    Pinv,
+    Sda,
+    Qp,
+}
+
+/// `[control.base_gains]`, `[control.end_effector_gains]`, `[control.relocation_gains]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct GainsToml {
+    pub k: Option<Spanned<f64>>,
+    pub p: Option<Spanned<f64>>,
+    /// The diagonal of `K̃`, `[ω; v]` order.
+    pub k_tilde: Option<Spanned<[f64; 6]>>,
+}
+
+/// `[[control.barrier]]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct BarrierToml {
+    pub name: Spanned<String>,
+    pub function: Spanned<FunctionKind>,
+    /// A coordinate of Γ: its index or the name of a one-coordinate joint.
+    pub index: Option<Spanned<IndexOrName>>,
+    /// `limits`: the bounds, SI.
+    pub min: Option<Spanned<f64>>,
+    pub max: Option<Spanned<f64>>,
+    /// `task_manipulability`: the bodies whose Jacobians are stacked.
+    pub bodies: Option<Spanned<Vec<Spanned<String>>>>,
+    pub condition: Spanned<ConditionKind>,
+    pub a: Option<Spanned<f64>>,
+    pub b: Option<Spanned<f64>>,
+    pub c: Option<Spanned<f64>>,
+    pub h_min: Option<Spanned<f64>>,
+    pub lambda: Option<Spanned<f64>>,
+    pub k1: Option<Spanned<f64>>,
+    pub k0: Option<Spanned<f64>>,
+}
+
+/// `function`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub(super) enum FunctionKind {
+    Elbow,
+    ThesisWrist,
+    Wrist,
+    Limits,
+    TaskManipulability,
+}
+
+/// `condition`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub(super) enum ConditionKind {
+    Reciprocal,
+    Exponential,
+}
+
+/// `[control.base_reference]`, `[control.end_effector_reference]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct ReferenceToml {
+    #[serde(rename = "type")]
+    pub kind: Spanned<ReferenceKind>,
+    /// `circle`: the centre [m].
+    pub center: Option<Spanned<Vector>>,
+    /// `constant`, `point_to_point`: the position [m], inertial.
+    pub position: Option<Spanned<Vector>>,
+    /// … or the displacement from the body's position at t = 0 [m], inertial axes.
+    pub offset: Option<Spanned<Vector>>,
+    /// The attitude `q_{R/I}` (default: the body's at t = 0).
+    pub attitude: Option<Spanned<Quat>>,
+    /// … or as roll, pitch, yaw [deg].
+    pub rpy_deg: Option<Spanned<Vector>>,
+    /// `point_to_point`: when the move starts [s] and how long it lasts [s].
+    pub start: Option<Spanned<f64>>,
+    pub duration: Option<Spanned<f64>>,
+}
+
+/// `type` of a reference.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub(super) enum ReferenceKind {
+    Hold,
+    Constant,
+    Circle,
+    PointToPoint,
+}
+
+/// `[[disturbance]]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct DisturbanceToml {
+    #[serde(rename = "type")]
+    pub kind: Spanned<DisturbanceKind>,
+    pub body: Spanned<String>,
+    /// `sinusoid`: direction (inertial), amplitude [N], ω [rad/s], phase [rad].
+    pub axis: Option<Spanned<Vector>>,
+    pub amplitude: Option<Spanned<f64>>,
+    pub omega: Option<Spanned<f64>>,
+    pub phase: Option<Spanned<f64>>,
+    /// `constant`: force [N] and torque [N m], inertial axes.
+    pub force: Option<Spanned<Vector>>,
+    pub torque: Option<Spanned<Vector>>,
+}
+
+/// `type` of a disturbance.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub(super) enum DisturbanceKind {
+    Sinusoid,
+    Constant,
+}
+
+/// `[log]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct LogToml {
+    /// Log rate [Hz].
+    pub rate: Option<Spanned<f64>>,
+    pub channels: Option<Spanned<Vec<Spanned<String>>>>,
+}
+
+/// A list of names, or the string `"all"`.
+#[derive(Debug)]
+pub(super) enum Names {
+    All,
+    List(Vec<Spanned<String>>),
+}
+
+impl<'de> Deserialize<'de> for Names {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct NamesVisitor;
+
+        impl<'de> Visitor<'de> for NamesVisitor {
+            type Value = Names;
+
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("\"all\" or an array of names")
+            }
+
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<Names, E> {
+                if v == "all" {
+                    Ok(Names::All)
+                } else {
+                    Err(E::invalid_value(de::Unexpected::Str(v), &self))
+                }
+            }
+
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Names, A::Error> {
+                let mut names = Vec::new();
+                while let Some(name) = seq.next_element::<Spanned<String>>()? {
+                    names.push(name);
+                }
+                Ok(Names::List(names))
+            }
+        }
+
+        deserializer.deserialize_any(NamesVisitor)
+    }
+}
+
+/// A coordinate of Γ: an index from 0, or a joint's name.
+#[derive(Debug)]
+pub(super) enum IndexOrName {
+    Index(i64),
+    Name(String),
+}
+
+impl<'de> Deserialize<'de> for IndexOrName {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct IndexVisitor;
+
+        impl Visitor<'_> for IndexVisitor {
+            type Value = IndexOrName;
+
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a coordinate index (an integer from 0) or a joint name")
+            }
+
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<IndexOrName, E> {
+                Ok(IndexOrName::Index(v))
+            }
+
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<IndexOrName, E> {
+                Ok(IndexOrName::Index(i64::try_from(v).unwrap_or(i64::MAX)))
+            }
+
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<IndexOrName, E> {
+                Ok(IndexOrName::Name(v.to_owned()))
+            }
+        }
+
+        deserializer.deserialize_any(IndexVisitor)
+    }
+}
