@@ -10,6 +10,7 @@
 //!   figures of a run.
 
 pub mod free_response;
+pub mod log;
 pub mod model_file;
 pub mod run;
 pub mod sample;

@@ -1,0 +1,207 @@
+//! The MCAP run log (`docs/mcap.md`): what `smm run` writes and `smm summary` reads back.
+//!
+//! Every message is JSON (`json` encoding) under a JSON Schema (`jsonschema` encoding, draft
+//! 2020-12) stored in the file, so Foxglove and the official `mcap` readers decode it without
+//! our code. The log time and the publish time of a message are the simulated time `t` in
+//! nanoseconds. Channel groups ([`Channel`]) are selected by name; `/summary` is always there.
+//!
+//! ```no_run
+//! # fn run(model: &smm_dynamics::Model, samples: &[smm::sample::Sample],
+//! #        summary: &smm::summary::Summary) -> Result<(), smm::log::LogError> {
+//! use smm::log::{LogMeta, McapLog, read_log};
+//! let meta = LogMeta {
+//!     scenario_name: "tracking_cbf",
+//!     scenario_origin: "scenarios/tracking_cbf.toml",
+//!     scenario_text: "…",
+//!     model,
+//!     smm_version: env!("CARGO_PKG_VERSION"),
+//! };
+//! let mut log = McapLog::create("run.mcap".as_ref(), &meta, &[])?; // [] = every channel
+//! for sample in samples {
+//!     log.write(sample)?;
+//! }
+//! log.finish(summary)?;
+//! let contents = read_log("run.mcap".as_ref())?;
+//! assert_eq!(contents.summary.as_ref(), Some(summary));
+//! # Ok(()) }
+//! ```
+
+use std::path::PathBuf;
+
+mod reader;
+mod schemas;
+mod writer;
+
+pub use reader::{ChannelInfo, LogContents, Statistics, read_log, read_log_topics};
+pub use writer::{LogMeta, McapLog};
+
+/// The topic of the run summary, written once by [`McapLog::finish`].
+pub const SUMMARY_TOPIC: &str = "/summary";
+/// The schema name of [`SUMMARY_TOPIC`].
+pub const SUMMARY_SCHEMA: &str = "smm.Summary";
+
+/// A selectable group of the log: one channel each.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Channel {
+    /// `/joints`: Γ and Γ̇.
+    Joints,
+    /// `/actuation`: the joint actuation and the base wrench.
+    Actuation,
+    /// `/reactions`: the joint reaction wrenches (2.95).
+    Reactions,
+    /// `/tracking`: pose and velocity errors of the two tracked bodies, and the CLF.
+    Tracking,
+    /// `/energy`: kinetic energy, dual momentum, centre of mass.
+    Energy,
+    /// `/manipulability`: the manipulability index (5.4).
+    Manipulability,
+    /// `/barriers`: h and the barrier's value, per barrier.
+    Barriers,
+    /// `/qp`: the QP's status, source, iterations, δ and solve time.
+    Qp,
+    /// `/phase`: the maneuver's phase.
+    Phase,
+    /// `/tf`: `foxglove.FrameTransforms` of every body and joint frame.
+    Frames,
+}
+
+impl Channel {
+    /// Every group, in the order the log registers them.
+    pub const ALL: [Self; 10] = [
+        Self::Joints,
+        Self::Actuation,
+        Self::Reactions,
+        Self::Tracking,
+        Self::Energy,
+        Self::Manipulability,
+        Self::Barriers,
+        Self::Qp,
+        Self::Phase,
+        Self::Frames,
+    ];
+
+    /// The name a scenario selects the group by.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Joints => "joints",
+            Self::Actuation => "actuation",
+            Self::Reactions => "reactions",
+            Self::Tracking => "tracking",
+            Self::Energy => "energy",
+            Self::Manipulability => "manipulability",
+            Self::Barriers => "barriers",
+            Self::Qp => "qp",
+            Self::Phase => "phase",
+            Self::Frames => "frames",
+        }
+    }
+
+    /// The MCAP topic.
+    pub fn topic(self) -> &'static str {
+        match self {
+            Self::Frames => "/tf",
+            Self::Joints => "/joints",
+            Self::Actuation => "/actuation",
+            Self::Reactions => "/reactions",
+            Self::Tracking => "/tracking",
+            Self::Energy => "/energy",
+            Self::Manipulability => "/manipulability",
+            Self::Barriers => "/barriers",
+            Self::Qp => "/qp",
+            Self::Phase => "/phase",
+        }
+    }
+
+    /// The schema's name (Foxglove recognises `foxglove.*` names exactly).
+    pub fn schema_name(self) -> &'static str {
+        match self {
+            Self::Joints => "smm.Joints",
+            Self::Actuation => "smm.Actuation",
+            Self::Reactions => "smm.Reactions",
+            Self::Tracking => "smm.Tracking",
+            Self::Energy => "smm.Energy",
+            Self::Manipulability => "smm.Manipulability",
+            Self::Barriers => "smm.Barriers",
+            Self::Qp => "smm.Qp",
+            Self::Phase => "smm.Phase",
+            Self::Frames => "foxglove.FrameTransforms",
+        }
+    }
+
+    /// The group called `name`, if any.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|c| c.name() == name)
+    }
+
+    /// The names of every group, comma-separated (for error messages).
+    pub fn names() -> String {
+        Self::ALL.map(Self::name).join(", ")
+    }
+}
+
+/// What went wrong writing or reading a log.
+#[derive(Debug, thiserror::Error)]
+pub enum LogError {
+    /// The file could not be created, written or read.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The log's path.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The MCAP library refused a record, or the file is not valid MCAP.
+    #[error("MCAP: {0}")]
+    Mcap(#[from] mcap::McapError),
+    /// A channel selection names no channel group.
+    #[error("unknown log channel `{name}`; the channels are: {known}")]
+    UnknownChannel {
+        /// The name given.
+        name: String,
+        /// Every channel's name.
+        known: String,
+    },
+    /// A sample (or the summary) holds NaN or ±∞, which JSON cannot carry (serde_json would
+    /// write `null`). Nothing of that sample was written; the file stays readable.
+    #[error("non-finite value in log channel `{channel}`, field `{field}`, at t = {t} s")]
+    NonFinite {
+        /// The channel group the value belongs to (`summary` for the run summary, `time` for t).
+        channel: &'static str,
+        /// The field, with its index (`gamma[3]`, `h[w_T]`).
+        field: String,
+        /// The sample's simulated time [s].
+        t: f64,
+    },
+    /// A sample's vector does not fit the model the log was created for.
+    #[error("log sample field `{field}` has {got} entries, the model needs {expected}")]
+    Shape {
+        /// The field.
+        field: &'static str,
+        /// What the model asks for.
+        expected: usize,
+        /// What the sample holds.
+        got: usize,
+    },
+    /// A negative simulated time: MCAP times are unsigned nanoseconds.
+    #[error("negative simulated time t = {t} s cannot be logged")]
+    NegativeTime {
+        /// The time [s].
+        t: f64,
+    },
+    /// `write` after `finish`.
+    #[error("the log is already finished")]
+    Finished,
+    /// A message of the log is not the JSON its schema describes.
+    #[error("message on `{topic}` at {log_time} ns: {source}")]
+    Message {
+        /// The message's topic.
+        topic: String,
+        /// Its log time [ns].
+        log_time: u64,
+        /// The JSON error.
+        source: serde_json::Error,
+    },
+    /// Serializing a message failed (should not happen on our types).
+    #[error("JSON: {0}")]
+    Json(#[from] serde_json::Error),
+}

@@ -1,0 +1,713 @@
+//! [`McapLog`]: writes samples as JSON messages into a zstd-compressed MCAP file.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use dq::DualQuaternion;
+use mcap::records::{MessageHeader, Metadata};
+use mcap::{Compression, WriteOptions, Writer};
+use serde::Serialize;
+use serde::ser::{SerializeStruct, Serializer};
+use smm_dynamics::Model;
+
+use super::{Channel, LogError, SUMMARY_SCHEMA, SUMMARY_TOPIC, schemas};
+use crate::sample::{BarrierSample, Sample};
+use crate::summary::Summary;
+
+/// Uncompressed size at which a chunk is compressed and written [bytes]. What is in the open
+/// chunk is lost only if the process dies without unwinding (SIGKILL, abort).
+const CHUNK_SIZE: u64 = 1 << 20;
+// zstd level 1 on the calling thread: on the 40 s × 100 Hz synthetic log (2 cores) it wrote
+// ≈ 1.3× faster than the default level and 10% smaller; worker threads were slower.
+
+/// What the log records about the run besides the samples: MCAP metadata `scenario` {name,
+/// origin, text} and `smm` {version}; the model sizes the schemas and names the frames.
+#[derive(Clone, Copy, Debug)]
+pub struct LogMeta<'a> {
+    /// The scenario's name.
+    pub scenario_name: &'a str,
+    /// Where the scenario came from (its path, or `builtin:…`).
+    pub scenario_origin: &'a str,
+    /// The scenario's TOML text as read.
+    pub scenario_text: &'a str,
+    /// The model simulated: body and joint names for the frames, sizes of the vectors.
+    pub model: &'a Model,
+    /// `smm`'s version.
+    pub smm_version: &'a str,
+}
+
+/// A run log being written. [`McapLog::finish`] writes the `/summary` message and the MCAP
+/// summary section; dropping the log unfinished finishes the file without `/summary`, so a
+/// panic or an early return still leaves a readable file.
+pub struct McapLog {
+    path: PathBuf,
+    out: Out,
+    /// Channel id per [`Channel`] (index in `Channel::ALL`), when selected.
+    ids: [Option<u16>; 10],
+    summary_id: u16,
+    /// Frame ids: bodies then joint frames.
+    body_frames: Vec<String>,
+    joint_frames: Vec<String>,
+    body_names: Vec<String>,
+    dof: usize,
+    n_reactions: usize,
+    last_log_time: u64,
+}
+
+/// The MCAP writer and what serializing into it reuses.
+struct Out {
+    writer: Option<Writer<BufWriter<File>>>,
+    /// Next sequence number per channel slot (`Channel as usize`, 10 for the summary).
+    sequence: [u32; 11],
+    messages: u64,
+    buf: Vec<u8>,
+}
+
+impl Out {
+    /// Serializes `message` into the reused buffer and writes it on channel `id`.
+    fn put<T: Serialize + ?Sized>(
+        &mut self,
+        slot: usize,
+        id: u16,
+        ns: u64,
+        message: &T,
+    ) -> Result<(), LogError> {
+        let Some(writer) = self.writer.as_mut() else {
+            return Err(LogError::Finished);
+        };
+        self.buf.clear();
+        serde_json::to_writer(&mut self.buf, message)?;
+        let sequence = self.sequence[slot];
+        self.sequence[slot] = sequence.wrapping_add(1);
+        let header = MessageHeader {
+            channel_id: id,
+            sequence,
+            log_time: ns,
+            publish_time: ns,
+        };
+        writer.write_to_known_channel(&header, &self.buf)?;
+        self.messages += 1;
+        Ok(())
+    }
+}
+
+impl std::fmt::Debug for McapLog {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("McapLog")
+            .field("path", &self.path)
+            .field("finished", &self.out.writer.is_none())
+            .field("messages", &self.out.messages)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Body frames are named after the bodies, joint frames after the joints; a name that is
+/// `world` or already taken gets a `body/` or `joint/` prefix.
+fn frame_ids(model: &Model) -> (Vec<String>, Vec<String>) {
+    let mut taken = std::collections::BTreeSet::from(["world".to_string()]);
+    let mut unique = |name: &str, prefix: &str| {
+        let mut id = name.to_string();
+        while taken.contains(&id) {
+            id = format!("{prefix}{id}");
+        }
+        taken.insert(id.clone());
+        id
+    };
+    let bodies = model
+        .bodies()
+        .iter()
+        .map(|b| unique(&b.name, "body/"))
+        .collect();
+    let joints = model
+        .joints()
+        .iter()
+        .map(|j| unique(&j.name, "joint/"))
+        .collect();
+    (bodies, joints)
+}
+
+impl McapLog {
+    /// Creates (truncates) the file at `path` and writes the schemas, channels and metadata.
+    /// `channels` selects groups by [`Channel::name`]; empty selects them all. An unknown
+    /// name is [`LogError::UnknownChannel`].
+    pub fn create(path: &Path, meta: &LogMeta, channels: &[String]) -> Result<Self, LogError> {
+        let mut selected = [channels.is_empty(); 10];
+        for name in channels {
+            let c = Channel::from_name(name).ok_or_else(|| LogError::UnknownChannel {
+                name: name.clone(),
+                known: Channel::names(),
+            })?;
+            selected[c as usize] = true;
+        }
+        let io = |source| LogError::Io {
+            path: path.to_path_buf(),
+            source,
+        };
+        let file = File::create(path).map_err(io)?;
+        let mut writer = WriteOptions::new()
+            .compression(Some(Compression::Zstd))
+            .chunk_size(Some(CHUNK_SIZE))
+            .compression_level(1)
+            .compression_threads(0)
+            .profile("")
+            .create(BufWriter::with_capacity(1 << 16, file))?;
+
+        let model = meta.model;
+        let mut ids = [None; 10];
+        let no_metadata = BTreeMap::new();
+        for c in Channel::ALL {
+            if selected[c as usize] {
+                let schema = serde_json::to_vec(&schemas::schema(c, model))?;
+                let schema_id = writer.add_schema(c.schema_name(), "jsonschema", &schema)?;
+                ids[c as usize] =
+                    Some(writer.add_channel(schema_id, c.topic(), "json", &no_metadata)?);
+            }
+        }
+        let schema = serde_json::to_vec(&schemas::summary())?;
+        let schema_id = writer.add_schema(SUMMARY_SCHEMA, "jsonschema", &schema)?;
+        let summary_id = writer.add_channel(schema_id, SUMMARY_TOPIC, "json", &no_metadata)?;
+
+        let record = |name: &str, pairs: &[(&str, &str)]| Metadata {
+            name: name.to_string(),
+            metadata: pairs
+                .iter()
+                .map(|(k, v)| (k.to_string(), v.to_string()))
+                .collect(),
+        };
+        writer.write_metadata(&record(
+            "scenario",
+            &[
+                ("name", meta.scenario_name),
+                ("origin", meta.scenario_origin),
+                ("text", meta.scenario_text),
+            ],
+        ))?;
+        writer.write_metadata(&record("smm", &[("version", meta.smm_version)]))?;
+
+        let (body_frames, joint_frames) = frame_ids(model);
+        Ok(Self {
+            path: path.to_path_buf(),
+            out: Out {
+                writer: Some(writer),
+                sequence: [0; 11],
+                messages: 0,
+                buf: Vec::with_capacity(1 << 14),
+            },
+            ids,
+            summary_id,
+            body_frames,
+            joint_frames,
+            body_names: model.bodies().iter().map(|b| b.name.clone()).collect(),
+            dof: model.dof(),
+            n_reactions: model.n_reactions(),
+            last_log_time: 0,
+        })
+    }
+
+    /// The log's path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Messages written so far (the summary included, once written).
+    pub fn message_count(&self) -> u64 {
+        self.out.messages
+    }
+
+    /// Whether the file is finished (by [`Self::finish`] or a failed write's aftermath).
+    pub fn is_finished(&self) -> bool {
+        self.out.writer.is_none()
+    }
+
+    /// Writes one sample: a message on every selected channel whose data the sample holds
+    /// (no tracking, no `/tracking` message; empty reactions or poses, no `/reactions` or
+    /// `/tf`). The sample is checked first: a non-finite number is
+    /// [`LogError::NonFinite`], a vector of the wrong size [`LogError::Shape`], and nothing
+    /// of it is written.
+    pub fn write(&mut self, sample: &Sample) -> Result<(), LogError> {
+        if self.out.writer.is_none() {
+            return Err(LogError::Finished);
+        }
+        self.check(sample)?;
+        let ns = to_ns(sample.t)?;
+        let t = sample.t;
+        let s = sample;
+
+        if let Some(id) = self.ids[Channel::Joints as usize] {
+            #[derive(Serialize)]
+            struct M<'a> {
+                t: f64,
+                gamma: &'a [f64],
+                gamma_dot: &'a [f64],
+            }
+            let m = M {
+                t,
+                gamma: &s.gamma,
+                gamma_dot: &s.gamma_dot,
+            };
+            self.out.put(Channel::Joints as usize, id, ns, &m)?;
+        }
+        if let Some(id) = self.ids[Channel::Actuation as usize]
+            && !s.joint_actuation.is_empty()
+        {
+            #[derive(Serialize)]
+            struct M<'a> {
+                t: f64,
+                joint_actuation: &'a [f64],
+                base_wrench: &'a [f64; 6],
+            }
+            let m = M {
+                t,
+                joint_actuation: &s.joint_actuation,
+                base_wrench: &s.base_wrench,
+            };
+            self.out.put(Channel::Actuation as usize, id, ns, &m)?;
+        }
+        if let Some(id) = self.ids[Channel::Reactions as usize]
+            && !s.reactions.is_empty()
+        {
+            #[derive(Serialize)]
+            struct M<'a> {
+                t: f64,
+                reactions: &'a [f64],
+            }
+            self.out.put(
+                Channel::Reactions as usize,
+                id,
+                ns,
+                &M {
+                    t,
+                    reactions: &s.reactions,
+                },
+            )?;
+        }
+        if let (Some(id), Some(tr)) = (self.ids[Channel::Tracking as usize], &s.tracking) {
+            #[derive(Serialize)]
+            struct M<'a> {
+                t: f64,
+                body_0: &'a str,
+                body_1: &'a str,
+                dual_pose_error_0: &'a [f64; 8],
+                dual_velocity_error_0: &'a [f64; 8],
+                position_error_0: f64,
+                attitude_error_0: f64,
+                dual_pose_error_1: &'a [f64; 8],
+                dual_velocity_error_1: &'a [f64; 8],
+                position_error_1: f64,
+                attitude_error_1: f64,
+                lyapunov: f64,
+            }
+            let names = &self.body_names;
+            let m = M {
+                t,
+                body_0: &names[tr.bodies[0]],
+                body_1: &names[tr.bodies[1]],
+                dual_pose_error_0: &tr.dual_pose_error[0],
+                dual_velocity_error_0: &tr.dual_velocity_error[0],
+                position_error_0: tr.position_error[0],
+                attitude_error_0: tr.attitude_error[0],
+                dual_pose_error_1: &tr.dual_pose_error[1],
+                dual_velocity_error_1: &tr.dual_velocity_error[1],
+                position_error_1: tr.position_error[1],
+                attitude_error_1: tr.attitude_error[1],
+                lyapunov: tr.lyapunov,
+            };
+            self.out.put(Channel::Tracking as usize, id, ns, &m)?;
+        }
+        if let Some(id) = self.ids[Channel::Energy as usize] {
+            #[derive(Serialize)]
+            struct M<'a> {
+                t: f64,
+                kinetic_energy: f64,
+                dual_momentum: &'a [f64; 8],
+                center_of_mass: &'a [f64; 3],
+            }
+            let m = M {
+                t,
+                kinetic_energy: s.kinetic_energy,
+                dual_momentum: &s.dual_momentum,
+                center_of_mass: &s.center_of_mass,
+            };
+            self.out.put(Channel::Energy as usize, id, ns, &m)?;
+        }
+        if let Some(id) = self.ids[Channel::Manipulability as usize] {
+            #[derive(Serialize)]
+            struct M {
+                t: f64,
+                manipulability: f64,
+            }
+            let m = M {
+                t,
+                manipulability: s.manipulability,
+            };
+            self.out.put(Channel::Manipulability as usize, id, ns, &m)?;
+        }
+        if let Some(id) = self.ids[Channel::Barriers as usize]
+            && !s.barriers.is_empty()
+        {
+            #[derive(Serialize)]
+            struct M<'a> {
+                t: f64,
+                names: Column<'a, &'a str>,
+                h: Column<'a, f64>,
+                value: Column<'a, f64>,
+            }
+            let m = M {
+                t,
+                names: Column(&s.barriers, |b| b.name.as_str()),
+                h: Column(&s.barriers, |b| b.h),
+                value: Column(&s.barriers, |b| b.value),
+            };
+            self.out.put(Channel::Barriers as usize, id, ns, &m)?;
+        }
+        if let (Some(id), Some(qp)) = (self.ids[Channel::Qp as usize], &s.qp) {
+            #[derive(Serialize)]
+            struct M<'a> {
+                t: f64,
+                status: &'a str,
+                source: &'a str,
+                iterations: u32,
+                delta: f64,
+                solve_time_us: f64,
+            }
+            let m = M {
+                t,
+                status: &qp.status,
+                source: &qp.source,
+                iterations: qp.iterations,
+                delta: qp.delta,
+                solve_time_us: qp.solve_time_us,
+            };
+            self.out.put(Channel::Qp as usize, id, ns, &m)?;
+        }
+        if let (Some(id), Some(phase)) = (self.ids[Channel::Phase as usize], s.phase) {
+            #[derive(Serialize)]
+            struct M<'a> {
+                t: f64,
+                phase: &'a str,
+            }
+            self.out
+                .put(Channel::Phase as usize, id, ns, &M { t, phase })?;
+        }
+        if let Some(id) = self.ids[Channel::Frames as usize]
+            && !(s.body_poses.is_empty() && s.joint_frame_poses.is_empty())
+        {
+            let m = Transforms {
+                ns,
+                frames: &self.body_frames,
+                poses: &s.body_poses,
+                joint_frames: &self.joint_frames,
+                joint_poses: &s.joint_frame_poses,
+            };
+            self.out.put(Channel::Frames as usize, id, ns, &m)?;
+        }
+        self.last_log_time = self.last_log_time.max(ns);
+        Ok(())
+    }
+
+    /// Writes the `/summary` message, then the MCAP summary section and footer, and flushes
+    /// the file. A second call (or a call after a failed write finished the file) does nothing.
+    /// A non-finite figure in `summary` is [`LogError::NonFinite`] (channel `summary`): the
+    /// file is then finished without `/summary`.
+    pub fn finish(&mut self, summary: &Summary) -> Result<(), LogError> {
+        if self.out.writer.is_none() {
+            return Ok(());
+        }
+        let checked = check_summary(summary);
+        let written = match checked {
+            Ok(()) => {
+                let t = summary.simulated_time;
+                let ns = if t >= 0.0 {
+                    to_ns(t)?.max(self.last_log_time)
+                } else {
+                    self.last_log_time
+                };
+                self.out.put(10, self.summary_id, ns, summary)
+            }
+            Err(e) => Err(e),
+        };
+        let finished = self.close();
+        written.and(finished)
+    }
+
+    /// Finishes the MCAP file (summary section, footer) and flushes it.
+    fn close(&mut self) -> Result<(), LogError> {
+        let Some(mut writer) = self.out.writer.take() else {
+            return Ok(());
+        };
+        writer.finish()?;
+        let mut inner = writer.into_inner();
+        inner.flush().map_err(|source| LogError::Io {
+            path: self.path.clone(),
+            source,
+        })
+    }
+
+    /// Sizes and finiteness of everything in `s`, before anything is written.
+    fn check(&self, s: &Sample) -> Result<(), LogError> {
+        let t = s.t;
+        let bad = |channel: &'static str, field: String| LogError::NonFinite { channel, field, t };
+        if !t.is_finite() {
+            return Err(bad("time", "t".into()));
+        }
+        let shape = |field, expected: usize, got: usize, may_be_empty: bool| {
+            if got == expected || (may_be_empty && got == 0) {
+                Ok(())
+            } else {
+                Err(LogError::Shape {
+                    field,
+                    expected,
+                    got,
+                })
+            }
+        };
+        shape("gamma", self.dof, s.gamma.len(), false)?;
+        shape("gamma_dot", self.dof, s.gamma_dot.len(), false)?;
+        shape("joint_actuation", self.dof, s.joint_actuation.len(), true)?;
+        shape("reactions", self.n_reactions, s.reactions.len(), true)?;
+        shape(
+            "body_poses",
+            self.body_frames.len(),
+            s.body_poses.len(),
+            true,
+        )?;
+        shape(
+            "joint_frame_poses",
+            self.joint_frames.len(),
+            s.joint_frame_poses.len(),
+            true,
+        )?;
+
+        let vector = |channel, field: &str, v: &[f64]| match v.iter().position(|x| !x.is_finite()) {
+            Some(i) => Err(bad(channel, format!("{field}[{i}]"))),
+            None => Ok(()),
+        };
+        let scalar = |channel, field: &str, x: f64| {
+            if x.is_finite() {
+                Ok(())
+            } else {
+                Err(bad(channel, field.to_string()))
+            }
+        };
+        vector("joints", "gamma", &s.gamma)?;
+        vector("joints", "gamma_dot", &s.gamma_dot)?;
+        vector("actuation", "joint_actuation", &s.joint_actuation)?;
+        vector("actuation", "base_wrench", &s.base_wrench)?;
+        vector("reactions", "reactions", &s.reactions)?;
+        let poses = |field: &str, poses: &[DualQuaternion]| {
+            for (i, p) in poses.iter().enumerate() {
+                vector("frames", &format!("{field}[{i}]"), p.to_vec8().as_slice())?;
+            }
+            Ok::<(), LogError>(())
+        };
+        poses("body_poses", &s.body_poses)?;
+        poses("joint_frame_poses", &s.joint_frame_poses)?;
+        scalar("energy", "kinetic_energy", s.kinetic_energy)?;
+        vector("energy", "dual_momentum", &s.dual_momentum)?;
+        vector("energy", "center_of_mass", &s.center_of_mass)?;
+        scalar("manipulability", "manipulability", s.manipulability)?;
+        if let Some(tr) = &s.tracking {
+            let n = self.body_names.len();
+            for (k, &b) in tr.bodies.iter().enumerate() {
+                if b >= n {
+                    return Err(LogError::Shape {
+                        field: ["tracking.bodies[0]", "tracking.bodies[1]"][k],
+                        expected: n,
+                        got: b,
+                    });
+                }
+            }
+            for k in 0..2 {
+                vector(
+                    "tracking",
+                    &format!("dual_pose_error_{k}"),
+                    &tr.dual_pose_error[k],
+                )?;
+                vector(
+                    "tracking",
+                    &format!("dual_velocity_error_{k}"),
+                    &tr.dual_velocity_error[k],
+                )?;
+                scalar(
+                    "tracking",
+                    &format!("position_error_{k}"),
+                    tr.position_error[k],
+                )?;
+                scalar(
+                    "tracking",
+                    &format!("attitude_error_{k}"),
+                    tr.attitude_error[k],
+                )?;
+            }
+            scalar("tracking", "lyapunov", tr.lyapunov)?;
+        }
+        for b in &s.barriers {
+            scalar("barriers", &format!("h[{}]", b.name), b.h)?;
+            scalar("barriers", &format!("value[{}]", b.name), b.value)?;
+        }
+        if let Some(qp) = &s.qp {
+            scalar("qp", "delta", qp.delta)?;
+            scalar("qp", "solve_time_us", qp.solve_time_us)?;
+        }
+        Ok(())
+    }
+}
+
+impl Drop for McapLog {
+    /// Finishes the file with what was written (no `/summary` message); errors are lost, call
+    /// [`McapLog::finish`] to see them.
+    fn drop(&mut self) {
+        let _ = self.close();
+    }
+}
+
+/// `t` [s] as MCAP nanoseconds.
+fn to_ns(t: f64) -> Result<u64, LogError> {
+    if !t.is_finite() {
+        return Err(LogError::NonFinite {
+            channel: "time",
+            field: "t".into(),
+            t,
+        });
+    }
+    if t < 0.0 {
+        return Err(LogError::NegativeTime { t });
+    }
+    Ok((t * 1e9).round() as u64)
+}
+
+fn check_summary(s: &Summary) -> Result<(), LogError> {
+    let t = s.simulated_time;
+    let bad = |field: String| {
+        Err(LogError::NonFinite {
+            channel: "summary",
+            field,
+            t,
+        })
+    };
+    let scalars = [
+        ("simulated_time", Some(s.simulated_time)),
+        ("wall_time", Some(s.wall_time)),
+        ("real_time_factor", Some(s.real_time_factor)),
+        ("position_error_max", s.position_error_max),
+        ("position_error_final", s.position_error_final),
+        ("attitude_error_max", s.attitude_error_max),
+        ("attitude_error_final", s.attitude_error_final),
+        ("manipulability_min", Some(s.manipulability_min)),
+        ("energy_drift", s.energy_drift),
+        ("momentum_drift", s.momentum_drift),
+    ];
+    for (field, x) in scalars {
+        if x.is_some_and(|x| !x.is_finite()) {
+            return bad(field.to_string());
+        }
+    }
+    for (name, h) in &s.barrier_min {
+        if !h.is_finite() {
+            return bad(format!("barrier_min[{name}]"));
+        }
+    }
+    if let Some(i) = s.actuation_max.iter().position(|x| !x.is_finite()) {
+        return bad(format!("actuation_max[{i}]"));
+    }
+    Ok(())
+}
+
+/// One field of every barrier, serialized as a flat array.
+struct Column<'a, T>(&'a [BarrierSample], fn(&'a BarrierSample) -> T);
+
+impl<'a, T: Serialize> Serialize for Column<'a, T> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.0.iter().map(self.1))
+    }
+}
+
+/// A `foxglove.FrameTransforms` message, serialized straight from the poses.
+struct Transforms<'a> {
+    ns: u64,
+    frames: &'a [String],
+    poses: &'a [DualQuaternion],
+    joint_frames: &'a [String],
+    joint_poses: &'a [DualQuaternion],
+}
+
+#[derive(Serialize)]
+struct Time {
+    sec: u64,
+    nsec: u64,
+}
+
+#[derive(Serialize)]
+struct Xyz {
+    x: f64,
+    y: f64,
+    z: f64,
+}
+
+#[derive(Serialize)]
+struct Xyzw {
+    x: f64,
+    y: f64,
+    z: f64,
+    w: f64,
+}
+
+#[derive(Serialize)]
+struct Transform<'a> {
+    timestamp: Time,
+    parent_frame_id: &'static str,
+    child_frame_id: &'a str,
+    translation: Xyz,
+    rotation: Xyzw,
+}
+
+fn transform<'a>(ns: u64, id: &'a str, q: &DualQuaternion) -> Transform<'a> {
+    let r = q.translation_reference();
+    let a = q.rotation();
+    Transform {
+        timestamp: Time {
+            sec: ns / 1_000_000_000,
+            nsec: ns % 1_000_000_000,
+        },
+        parent_frame_id: "world",
+        child_frame_id: id,
+        translation: Xyz {
+            x: r.x,
+            y: r.y,
+            z: r.z,
+        },
+        rotation: Xyzw {
+            x: a.x,
+            y: a.y,
+            z: a.z,
+            w: a.w,
+        },
+    }
+}
+
+impl Serialize for Transforms<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        struct List<'b, 'a>(&'b Transforms<'a>);
+        impl Serialize for List<'_, '_> {
+            fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                let m = self.0;
+                let bodies = m
+                    .frames
+                    .iter()
+                    .zip(m.poses)
+                    .map(|(id, q)| transform(m.ns, id, q));
+                let joints = m
+                    .joint_frames
+                    .iter()
+                    .zip(m.joint_poses)
+                    .map(|(id, q)| transform(m.ns, id, q));
+                s.collect_seq(bodies.chain(joints))
+            }
+        }
+        let mut st = s.serialize_struct("FrameTransforms", 1)?;
+        st.serialize_field("transforms", &List(self))?;
+        st.end()
+    }
+}
