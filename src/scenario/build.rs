@@ -779,6 +779,21 @@ fn tracking(
     let base_gains = gains(&t.base_gains, "base_gains", (1.0, 1.0), src)?;
     let end_effector_gains = gains(&t.end_effector_gains, "end_effector_gains", (3.0, 3.0), src)?;
     let allocation = allocation(t, ctx, (base, end_effector), actuators.len())?;
+    // E of (3.104) is 12 × m: with more inputs than rows EᵀE is singular, which the
+    // pseudoinverse refuses and SDA's single regularized direction does not repair.
+    if actuators.len() > 12 && !matches!(allocation, Allocation::Qp { .. }) {
+        let at = span(&t.actuated_base)
+            .or_else(|| span(&t.actuated))
+            .unwrap_or_else(|| t.controller.span());
+        return Err(src.invalid(
+            &at,
+            format!(
+                "{} actuated inputs, but the pseudoinverse and SDA need at most 12 (two tracked \
+                 poses): E of (3.104) is 12 × m and must keep full column rank",
+                actuators.len()
+            ),
+        ));
+    }
     let (base_reference, end_effector_reference) = match circle_center {
         Some(center) => (ReferenceSpec::Hold, ReferenceSpec::Circle { center }),
         None => (

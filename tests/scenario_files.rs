@@ -1,0 +1,763 @@
+//! The scenario format (`docs/scenarios.md`): every bundled scenario parses and validates
+//! against its model, the defaults are the thesis's tables, and every bad input is refused with
+//! a message that starts with the `file:line:column` of the offending value (computed here from
+//! the test's own text) and says what was expected.
+
+use std::path::{Path, PathBuf};
+
+use smm::scenario::{
+    Allocation, ConditionSpec, Controller, FunctionSpec, Integrator, ReferenceSpec, Scenario,
+    load_scenario, parse_scenario,
+};
+use smm_control::Actuator;
+
+/// A valid tracking scenario on the thesis model, the base of the bad-input cases.
+const GOOD: &str = r#"name = "test"
+model = "../models/ur10e_rail.toml"
+duration = 2.0
+
+[initial]
+gamma_dot_deg = [0, 10, 0, 0, 0, 0, 0]
+
+[integrator]
+method = "rk4"
+step = 1e-3
+
+[control]
+rate = 1000
+controller = "tracking"
+base = "cart"
+end_effector = "wrist_3"
+actuated = ["rail", "shoulder_pan", "shoulder_lift", "elbow", "wrist_1", "wrist_2", "wrist_3"]
+allocator = "qp"
+p_delta = 1e-5
+
+[control.end_effector_reference]
+type = "circle"
+center = [0.5, 1.0, -0.08]
+
+[[control.barrier]]
+name = "elbow"
+function = "elbow"
+index = "elbow"
+condition = "reciprocal"
+
+[[control.barrier]]
+name = "w_T"
+function = "task_manipulability"
+bodies = ["cart", "wrist_3"]
+condition = "exponential"
+h_min = 5e-3
+lambda = 2.0
+
+[[disturbance]]
+type = "sinusoid"
+body = "cart"
+axis = [1, 0, 0]
+amplitude = 0.25
+omega = 10.0
+
+[log]
+rate = 100
+channels = ["joints", "tracking"]
+"#;
+
+fn parse(text: &str) -> Result<Scenario, smm::scenario::ScenarioError> {
+    parse_scenario(text, "test.toml", Path::new("scenarios"))
+}
+
+/// `text` with the first `from` replaced by `to` (which must occur).
+fn with(text: &str, from: &str, to: &str) -> String {
+    assert!(text.contains(from), "the test text has no `{from}`");
+    text.replacen(from, to, 1)
+}
+
+/// `origin:line:column` of the first `needle` in `text` (1-based, columns in characters).
+fn position(origin: &str, text: &str, needle: &str) -> String {
+    let offset = text
+        .find(needle)
+        .unwrap_or_else(|| panic!("`{needle}` is not in the text"));
+    let before = &text[..offset];
+    let line = before.matches('\n').count() + 1;
+    let column = before[before.rfind('\n').map_or(0, |i| i + 1)..]
+        .chars()
+        .count()
+        + 1;
+    format!("{origin}:{line}:{column}")
+}
+
+/// Parses `text`, expects an error at the first `at` (the value or key it points to) whose
+/// message contains each of `says`.
+fn refused(text: &str, at: &str, says: &[&str]) -> String {
+    let message = match parse(text) {
+        Ok(_) => panic!("accepted:\n{text}"),
+        Err(e) => e.to_string(),
+    };
+    let expected = format!("{}: ", position("test.toml", text, at));
+    assert!(
+        message.starts_with(&expected),
+        "`{message}` does not start with `{expected}`"
+    );
+    for s in says {
+        assert!(message.contains(s), "`{message}` does not say `{s}`");
+    }
+    message
+}
+
+#[test]
+fn good_text_parses() {
+    let s = parse(GOOD).unwrap();
+    assert_eq!(s.name, "test");
+    assert_eq!(s.source, GOOD);
+    assert_eq!(s.origin, "test.toml");
+    assert_eq!(s.model.name, "ur10e_rail");
+    assert_eq!(s.duration, 2.0);
+    // Γ(0) defaults to the model's reference configuration (Table 5.5).
+    assert_eq!(Some(&s.initial.gamma), s.model.reference_gamma.as_ref());
+    assert!((s.initial.gamma_dot[1] - 10f64.to_radians()).abs() < 1e-15);
+    assert_eq!(s.initial.base_pose, dq::DualQuaternion::IDENTITY);
+    assert_eq!(s.integrator, Integrator::Rk4 { step: 1e-3 });
+    assert_eq!(s.disturbances.len(), 1);
+    assert_eq!(s.disturbances[0].body(), 1);
+    assert_eq!(s.log.channels, ["joints", "tracking"]);
+    let control = s.control.unwrap();
+    assert_eq!(control.rate, 1000.0);
+    let Controller::Tracking(t) = control.controller else {
+        panic!("not tracking");
+    };
+    assert_eq!((t.base, t.end_effector), (1, 7));
+    assert_eq!(t.actuators, (0..7).map(Actuator::Joint).collect::<Vec<_>>());
+    // Table 5.13.
+    assert_eq!((t.base_gains.k, t.base_gains.p), (1.0, 1.0));
+    assert_eq!((t.end_effector_gains.k, t.end_effector_gains.p), (3.0, 3.0));
+    assert_eq!(t.base_reference, ReferenceSpec::Hold);
+    let Allocation::Qp {
+        p_delta, barriers, ..
+    } = &t.allocation
+    else {
+        panic!("not the QP");
+    };
+    assert_eq!(*p_delta, 1e-5);
+    assert_eq!(barriers[0].function, FunctionSpec::Elbow { index: 3 });
+    // Table 5.15's elbow values by default.
+    assert_eq!(
+        barriers[0].condition,
+        ConditionSpec::Reciprocal {
+            alpha: 1.0,
+            b: 1.0,
+            gamma: 1.0
+        }
+    );
+    assert_eq!(
+        barriers[1].function,
+        FunctionSpec::TaskManipulability { bodies: vec![1, 7] }
+    );
+    assert_eq!(
+        barriers[1].condition,
+        ConditionSpec::Exponential {
+            h_min: 5e-3,
+            k1: 4.0,
+            k0: 4.0
+        }
+    );
+}
+
+#[test]
+fn defaults_are_the_thesis_tables() {
+    let text = r#"name = "minimal"
+model = "../models/ur10e_rail.toml"
+duration = 1.0
+
+[control]
+controller = "tracking"
+base = "cart"
+end_effector = "wrist_3"
+allocator = "sda"
+
+[control.end_effector_reference]
+type = "circle"
+"#;
+    let s = parse(text).unwrap();
+    assert_eq!(s.integrator, Integrator::Rk4 { step: 1e-3 });
+    assert_eq!(s.log.rate, 100.0);
+    assert_eq!(s.log.channels, smm::scenario::CHANNELS);
+    assert!(s.initial.gamma_dot.iter().all(|&x| x == 0.0));
+    assert!(s.disturbances.is_empty());
+    let control = s.control.unwrap();
+    assert_eq!(control.rate, 1000.0);
+    let Controller::Tracking(t) = control.controller else {
+        panic!("not tracking");
+    };
+    assert_eq!(t.actuators.len(), 7);
+    // Table 5.14.
+    assert_eq!(
+        t.allocation,
+        Allocation::Sda {
+            alpha0: 1e-3,
+            k_sigma: 10.0
+        }
+    );
+    // Table 5.12's centre.
+    assert_eq!(
+        t.end_effector_reference,
+        ReferenceSpec::Circle {
+            center: nalgebra::Vector3::new(0.5, 1.0, -0.08)
+        }
+    );
+}
+
+#[test]
+fn degrees_apply_to_angles_only() {
+    let text = with(
+        GOOD,
+        "[initial]\n",
+        "[initial]\ngamma_deg = [0.25, 90, 0, 0, 0, 0, 0]\n",
+    );
+    let s = parse(&text).unwrap();
+    assert_eq!(s.initial.gamma[0], 0.25); // the rail, metres
+    assert!((s.initial.gamma[1] - core::f64::consts::FRAC_PI_2).abs() < 1e-15);
+}
+
+#[test]
+fn reference_poses_default_to_the_body_at_t0() {
+    let text = with(
+        GOOD,
+        "type = \"circle\"\ncenter = [0.5, 1.0, -0.08]",
+        "type = \"point_to_point\"\noffset = [0.1, 0, 0]\nstart = 1.0\nduration = 3.0",
+    );
+    let s = parse(&text).unwrap();
+    let Some(Controller::Tracking(t)) = s.control.map(|c| c.controller) else {
+        panic!("not tracking");
+    };
+    let ReferenceSpec::PointToPoint {
+        pose,
+        start,
+        duration,
+    } = t.end_effector_reference
+    else {
+        panic!("not point to point");
+    };
+    assert_eq!((start, duration), (1.0, 3.0));
+    // The hand's pose at Γ(0), moved 0.1 m along X, attitude kept.
+    let model = &s.model.model;
+    let mut state = smm_dynamics::State::new(model);
+    state
+        .gamma_mut()
+        .copy_from_slice(s.initial.gamma.as_slice());
+    let mut ws = smm_dynamics::Workspace::new(model);
+    smm_dynamics::forward_kinematics(model, &mut ws, &state);
+    let hand = ws.body_pose(7);
+    let moved = pose.translation_reference() - hand.translation_reference();
+    assert!((moved - nalgebra::Vector3::new(0.1, 0.0, 0.0)).norm() < 1e-12);
+    assert!((pose.rotation().dot(&hand.rotation()).abs() - 1.0).abs() < 1e-12);
+}
+
+/// Which model and controller each bundled scenario names.
+fn expected(file: &str) -> (&'static str, &'static str) {
+    match file {
+        "free_response_1.toml" | "free_response_2.toml" => ("ur10e_rail", "none"),
+        "tracking_pinv.toml"
+        | "tracking_sda.toml"
+        | "tracking_cbf.toml"
+        | "tracking_cbf_thesis.toml"
+        | "disturbed_cbf.toml"
+        | "disturbed_pinv.toml" => ("ur10e_rail", "tracking"),
+        "relocate_and_track_cbf.toml" => ("ur10e_rail", "relocate_and_track"),
+        "two_arm_tracking.toml" => ("two_arm_spacecraft", "tracking"),
+        other => panic!("scenarios/{other} is not listed in this test"),
+    }
+}
+
+#[test]
+fn every_bundled_scenario_validates() {
+    let mut files: Vec<PathBuf> = std::fs::read_dir("scenarios")
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    assert_eq!(files.len(), 10, "{files:?}");
+    for path in &files {
+        let s = load_scenario(path).unwrap_or_else(|e| panic!("{e}"));
+        let file = path.file_name().unwrap().to_str().unwrap();
+        let (model, controller) = expected(file);
+        assert_eq!(s.model.name, model, "{file}");
+        assert_eq!(s.name, file.trim_end_matches(".toml"), "{file}");
+        assert!(!s.description.is_empty(), "{file}");
+        let kind = match &s.control {
+            None => "none",
+            Some(c) => match c.controller {
+                Controller::Tracking(_) => "tracking",
+                Controller::JointStabilization { .. } => "joint_stabilization",
+                Controller::RelocateAndTrack { .. } => "relocate_and_track",
+            },
+        };
+        assert_eq!(kind, controller, "{file}");
+    }
+}
+
+#[test]
+fn bundled_scenarios_are_the_thesis_experiments() {
+    let load = |f: &str| load_scenario(&Path::new("scenarios").join(f)).unwrap();
+    for (file, rates) in [
+        ("free_response_1.toml", smm::free_response::TABLE_5_10),
+        ("free_response_2.toml", smm::free_response::TABLE_5_11),
+    ] {
+        let s = load(file);
+        assert_eq!(s.initial.gamma_dot.as_slice(), rates, "{file}");
+        assert_eq!(
+            s.integrator,
+            Integrator::DormandPrince {
+                rtol: 1e-12,
+                atol: 1e-20
+            }
+        );
+        assert_eq!((s.duration, s.log.rate), (20.0, 100.0));
+    }
+    let tracking = |file: &str| match load(file).control.map(|c| c.controller) {
+        Some(Controller::Tracking(t)) => t,
+        _ => panic!("{file} is not tracking"),
+    };
+    let barriers = |t: &smm::scenario::Tracking| match &t.allocation {
+        Allocation::Qp { barriers, .. } => barriers.iter().map(|b| b.name.clone()).collect(),
+        _ => Vec::new(),
+    };
+    assert_eq!(
+        barriers(&tracking("tracking_cbf.toml")),
+        ["elbow", "wrist", "w_T"]
+    );
+    assert_eq!(
+        barriers(&tracking("tracking_cbf_thesis.toml")),
+        ["elbow", "wrist"]
+    );
+    assert_eq!(
+        barriers(&tracking("disturbed_cbf.toml")),
+        ["elbow", "wrist", "w_T"]
+    );
+    assert!(
+        load("tracking_cbf_thesis.toml")
+            .description
+            .contains("4.9 s")
+    );
+    let disturbed = load("disturbed_pinv.toml");
+    let thesis = smm_control::Disturbance::thesis(&disturbed.model.model).unwrap();
+    assert_eq!(disturbed.disturbances, [thesis]);
+    let Some(Controller::RelocateAndTrack {
+        center,
+        settings,
+        hold,
+        ..
+    }) = load("relocate_and_track_cbf.toml")
+        .control
+        .map(|c| c.controller)
+    else {
+        panic!("not relocate and track");
+    };
+    assert_eq!(center, nalgebra::Vector3::new(2.0, 1.0, -0.08));
+    assert_eq!(settings, smm_control::ManeuverSettings::thesis());
+    assert_eq!(hold.len(), 7);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Bad input.
+
+#[test]
+fn unknown_keys_are_refused() {
+    refused(
+        &with(GOOD, "duration = 2.0", "duration = 2.0\ndurration = 3.0"),
+        "durration",
+        &["unknown field `durration`", "expected one of"],
+    );
+    refused(
+        &with(GOOD, "p_delta = 1e-5", "p_delta = 1e-5\ngain = 3"),
+        "gain",
+        &["[control]", "unknown field `gain`"],
+    );
+    refused(
+        &with(GOOD, "lambda = 2.0", "lambda = 2.0\nlamda = 2.0"),
+        "lamda",
+        &["[control.barrier[1]]", "unknown field `lamda`"],
+    );
+}
+
+#[test]
+fn wrong_types_are_refused() {
+    refused(
+        &with(GOOD, "duration = 2.0", "duration = \"long\""),
+        "\"long\"",
+        &["invalid type", "expected f64"],
+    );
+    refused(
+        &with(GOOD, "center = [0.5, 1.0, -0.08]", "center = [0.5, 1.0]"),
+        "[0.5, 1.0]",
+        &["invalid length 2", "expected an array of length 3"],
+    );
+    refused(
+        &with(GOOD, "actuated = [", "actuated = 7 #"),
+        "7 #",
+        &["\"all\" or an array of names"],
+    );
+}
+
+#[test]
+fn unknown_enum_values_are_refused() {
+    refused(
+        &with(GOOD, "allocator = \"qp\"", "allocator = \"lsq\""),
+        "\"lsq\"",
+        &["unknown variant `lsq`", "`pinv`, `sda`, `qp`"],
+    );
+    refused(
+        &with(GOOD, "method = \"rk4\"", "method = \"euler\""),
+        "\"euler\"",
+        &["unknown variant `euler`", "expected `rk4` or `dopri`"],
+    );
+    refused(
+        &with(GOOD, "controller = \"tracking\"", "controller = \"pid\""),
+        "\"pid\"",
+        &["unknown variant `pid`", "`relocate_and_track`"],
+    );
+    refused(
+        &with(GOOD, "function = \"elbow\"", "function = \"shoulder\""),
+        "\"shoulder\"",
+        &["unknown variant `shoulder`", "`task_manipulability`"],
+    );
+    refused(
+        &with(GOOD, "type = \"circle\"", "type = \"spiral\""),
+        "\"spiral\"",
+        &["unknown variant `spiral`", "`point_to_point`"],
+    );
+    refused(
+        &with(GOOD, "type = \"sinusoid\"", "type = \"impulse\""),
+        "\"impulse\"",
+        &["unknown variant `impulse`", "`constant`"],
+    );
+}
+
+#[test]
+fn unknown_channel_groups_are_refused() {
+    refused(
+        &with(GOOD, "\"joints\", \"tracking\"", "\"joints\", \"torques\""),
+        "\"torques\"",
+        &["unknown channel group `torques`", "`frames`"],
+    );
+}
+
+#[test]
+fn unknown_bodies_and_joints_are_refused() {
+    refused(
+        &with(
+            GOOD,
+            "end_effector = \"wrist_3\"",
+            "end_effector = \"hand\"",
+        ),
+        "\"hand\"",
+        &["no body `hand`", "`wrist_3`"],
+    );
+    refused(
+        &with(GOOD, "\"elbow\", \"wrist_1\"", "\"elbw\", \"wrist_1\""),
+        "\"elbw\"",
+        &["no joint `elbw`", "`elbow`"],
+    );
+    refused(
+        &with(GOOD, "index = \"elbow\"", "index = \"knee\""),
+        "\"knee\"",
+        &["no joint `knee`"],
+    );
+    refused(
+        &with(
+            GOOD,
+            "bodies = [\"cart\", \"wrist_3\"]",
+            "bodies = [\"cart\", \"hand\"]",
+        ),
+        "\"hand\"",
+        &["no body `hand`"],
+    );
+    refused(
+        &with(GOOD, "body = \"cart\"", "body = \"rail\""),
+        "\"rail\"\naxis",
+        &["no body `rail`", "`cart`"],
+    );
+    refused(
+        &with(GOOD, "index = \"elbow\"", "index = 7"),
+        "7\ncondition",
+        &["not a coordinate (0 to 6)"],
+    );
+}
+
+#[test]
+fn lengths_must_match_the_model() {
+    refused(
+        &with(GOOD, "[0, 10, 0, 0, 0, 0, 0]", "[0, 10, 0]"),
+        "[0, 10, 0]",
+        &["`gamma_dot_deg` has 3 value(s)", "D = 7"],
+    );
+    refused(
+        &with(
+            GOOD,
+            "p_delta = 1e-5",
+            "p_delta = 1e-5\ntorque_bounds = [100, 100]",
+        ),
+        "[100, 100]",
+        &["`torque_bounds` has 2 value(s)", "7 actuated inputs"],
+    );
+}
+
+#[test]
+fn non_positive_durations_steps_and_rates_are_refused() {
+    refused(
+        &with(GOOD, "duration = 2.0", "duration = -2.0"),
+        "-2.0",
+        &["`duration` must be positive"],
+    );
+    refused(
+        &with(GOOD, "duration = 2.0", "duration = 0"),
+        "0\n",
+        &["`duration` must be positive"],
+    );
+    refused(
+        &with(GOOD, "step = 1e-3", "step = 0.0"),
+        "0.0",
+        &["`step` must be positive"],
+    );
+    refused(
+        &with(GOOD, "rate = 1000", "rate = -1000"),
+        "-1000",
+        &["`rate` must be positive"],
+    );
+    refused(
+        &with(GOOD, "rate = 100\n", "rate = 0\n"),
+        "0\nchannels",
+        &["`rate` must be positive"],
+    );
+}
+
+#[test]
+fn non_finite_numbers_are_refused_anywhere() {
+    refused(
+        &with(GOOD, "[0.5, 1.0, -0.08]", "[0.5, nan, -0.08]"),
+        "nan",
+        &["control.end_effector_reference.center[1]", "finite"],
+    );
+    refused(
+        &with(GOOD, "duration = 2.0", "duration = inf"),
+        "inf",
+        &["`duration` = inf", "finite"],
+    );
+    refused(
+        &with(GOOD, "omega = 10.0", "omega = -inf"),
+        "-inf",
+        &["disturbance[0].omega", "finite"],
+    );
+}
+
+#[test]
+fn the_control_period_must_be_a_multiple_of_the_step() {
+    refused(
+        &with(GOOD, "step = 1e-3", "step = 3e-4"),
+        "1000",
+        &["control period", "not a multiple of the RK4 step"],
+    );
+    // Dormand–Prince has no step to divide.
+    let text = with(
+        GOOD,
+        "method = \"rk4\"\nstep = 1e-3",
+        "method = \"dopri\"\nrtol = 1e-10\natol = 1e-14",
+    );
+    let s = parse(&text.replace("rate = 1000", "rate = 333")).unwrap();
+    assert_eq!(
+        s.integrator,
+        Integrator::DormandPrince {
+            rtol: 1e-10,
+            atol: 1e-14
+        }
+    );
+    refused(
+        &with(&text, "rtol = 1e-10", "rtol = 1e-10\nstep = 1e-3"),
+        "1e-3",
+        &["`step` does not apply to method `dopri`"],
+    );
+}
+
+#[test]
+fn barrier_names_must_be_unique() {
+    // The second barrier is renamed "elbow": the error points at that name.
+    refused(
+        &with(GOOD, "name = \"w_T\"", "name = \"elbow\""),
+        "\"elbow\"\nfunction = \"task",
+        &["barrier name `elbow` is used twice"],
+    );
+}
+
+#[test]
+fn allocator_parameters_of_another_allocator_are_refused() {
+    refused(
+        &with(GOOD, "p_delta = 1e-5", "p_delta = 1e-5\nalpha0 = 1e-3"),
+        "1e-3\n\n[control.end",
+        &["`alpha0` does not apply to allocator `qp`"],
+    );
+    let pinv = with(GOOD, "allocator = \"qp\"", "allocator = \"pinv\"");
+    refused(
+        &pinv,
+        "1e-5",
+        &["`p_delta` does not apply to allocator `pinv`"],
+    );
+    let sda = with(
+        &GOOD.replace("p_delta = 1e-5", "k_sigma = 10"),
+        "allocator = \"qp\"",
+        "allocator = \"sda\"",
+    );
+    refused(
+        &sda,
+        "[[control.barrier]]",
+        &["`barrier` does not apply to allocator `sda`"],
+    );
+}
+
+#[test]
+fn keys_of_another_choice_are_refused() {
+    refused(
+        &with(GOOD, "p_delta = 1e-5", "p_delta = 1e-5\ndelta = 1.0"),
+        "1.0\n\n[control.end",
+        &["`delta` does not apply to controller `tracking`"],
+    );
+    refused(
+        &with(
+            GOOD,
+            "condition = \"reciprocal\"",
+            "condition = \"reciprocal\"\nh_min = 0.1",
+        ),
+        "0.1",
+        &["`h_min` does not apply", "condition `reciprocal`"],
+    );
+    refused(
+        &with(GOOD, "lambda = 2.0", "lambda = 2.0\nk1 = 4.0"),
+        "4.0",
+        &["`lambda`", "not both"],
+    );
+    refused(
+        &with(
+            GOOD,
+            "[initial]\n",
+            "[initial]\ngamma = [0, 0, 0, 0, 0, 0, 0]\ngamma_deg = [0, 0, 0, 0, 0, 0, 0]\n",
+        ),
+        "[0, 0, 0, 0, 0, 0, 0]\ngamma_dot",
+        &["give `gamma` or `gamma_deg`, not both"],
+    );
+}
+
+#[test]
+fn a_missing_model_says_which_path_was_tried() {
+    let message = refused(
+        &with(GOOD, "../models/ur10e_rail.toml", "../models/nope.toml"),
+        "\"../models/nope.toml\"",
+        &["model `../models/nope.toml`", "cannot read"],
+    );
+    let tried = Path::new("scenarios").join("../models/nope.toml");
+    assert!(message.contains(&tried.display().to_string()), "{message}");
+}
+
+/// A fresh directory under the system's temporary directory.
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("smm_scenario_{name}_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn load_scenario_names_the_missing_file() {
+    let path = temp_dir("missing").join("no_such_scenario.toml");
+    let message = load_scenario(&path).unwrap_err().to_string();
+    assert!(
+        message.starts_with(&format!("{}: ", path.display())),
+        "{message}"
+    );
+    assert!(
+        message.contains("cannot read the scenario file"),
+        "{message}"
+    );
+}
+
+#[test]
+fn load_scenario_names_the_missing_model() {
+    let dir = temp_dir("no_model");
+    let path = dir.join("s.toml");
+    let text = "name = \"s\"\nmodel = \"models/absent.toml\"\nduration = 1.0\n";
+    std::fs::write(&path, text).unwrap();
+    let message = load_scenario(&path).unwrap_err().to_string();
+    let origin = path.display().to_string();
+    assert!(
+        message.starts_with(&format!(
+            "{}: ",
+            position(&origin, text, "\"models/absent.toml\"")
+        )),
+        "{message}"
+    );
+    let tried = dir.join("models/absent.toml");
+    assert!(message.contains(&tried.display().to_string()), "{message}");
+}
+
+#[test]
+fn model_errors_pass_through_with_their_own_location() {
+    let dir = temp_dir("bad_model");
+    let model = "name = \"m\"\n\n[[body]]\nname = \"b\"\nmass = -1.0\ninertia = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\n";
+    std::fs::write(dir.join("m.toml"), model).unwrap();
+    let path = dir.join("s.toml");
+    let text = "name = \"s\"\nmodel = \"m.toml\"\nduration = 1.0\n";
+    std::fs::write(&path, text).unwrap();
+    let message = load_scenario(&path).unwrap_err().to_string();
+    let model_origin = dir.join("m.toml").display().to_string();
+    assert!(
+        message.starts_with(&format!("{}: ", position(&model_origin, model, "-1.0"))),
+        "{message}"
+    );
+    assert!(message.contains("mass"), "{message}");
+    let scenario_at = position(&path.display().to_string(), text, "\"m.toml\"");
+    assert!(message.contains(&scenario_at), "{message}");
+}
+
+#[test]
+fn syntax_errors_are_located() {
+    refused(
+        &with(GOOD, "duration = 2.0", "duration = = 2.0"),
+        "= 2.0",
+        &[],
+    );
+}
+
+#[test]
+fn joint_stabilization_and_its_keys() {
+    let text = r#"name = "hold"
+model = "../models/ur10e_rail.toml"
+duration = 1.0
+
+[control]
+controller = "joint_stabilization"
+actuated = ["elbow", "wrist_2"]
+target_deg = [90, 45]
+kp = 2.0
+"#;
+    let s = parse(text).unwrap();
+    let Some(Controller::JointStabilization {
+        actuated,
+        target,
+        kp,
+        kv,
+        ks,
+    }) = s.control.map(|c| c.controller)
+    else {
+        panic!("not joint stabilization");
+    };
+    assert_eq!(actuated, [3, 5]);
+    assert!((target[0] - core::f64::consts::FRAC_PI_2).abs() < 1e-15);
+    assert_eq!((kp, kv, ks), (2.0, 5.0, 5.0));
+    refused(
+        &with(text, "kp = 2.0", "kp = 2.0\nallocator = \"pinv\""),
+        "\"pinv\"",
+        &["`allocator` does not apply to controller `joint_stabilization`"],
+    );
+    refused(
+        &with(text, "[90, 45]", "[90, 45, 0]"),
+        "[90, 45, 0]",
+        &["3 value(s)", "D = 7", "(2)"],
+    );
+}
