@@ -761,3 +761,23 @@ kp = 2.0
         &["3 value(s)", "D = 7", "(2)"],
     );
 }
+
+#[test]
+fn the_documented_example_parses() {
+    let doc = std::fs::read_to_string("docs/scenarios.md").unwrap();
+    let start = doc
+        .find("```toml\n")
+        .expect("docs/scenarios.md has a TOML example")
+        + 8;
+    let end = start + doc[start..].find("```").unwrap();
+    let s = parse_scenario(
+        &doc[start..end],
+        "docs/scenarios.md",
+        Path::new("scenarios"),
+    )
+    .unwrap();
+    let Some(Controller::Tracking(t)) = s.control.map(|c| c.controller) else {
+        panic!("not tracking");
+    };
+    assert!(matches!(&t.allocation, Allocation::Qp { barriers, .. } if barriers.len() == 3));
+}
