@@ -7,7 +7,7 @@
 //! - [`free_response`]: the thesis's free-response experiment (Sec. 5.3.2) and its drifts.
 //! - [`scenario`]: simulation scenarios in TOML (`docs/scenarios.md`).
 //! - [`run`]: the simulation runner; [`sample`]: one logged instant of a run; [`summary`]: the
-//!   figures of a run.
+//!   figures of a run; [`topology`]: a model's topology as `smm check` prints it.
 
 pub mod free_response;
 pub mod log;
@@ -16,3 +16,4 @@ pub mod run;
 pub mod sample;
 pub mod scenario;
 pub mod summary;
+pub mod topology;

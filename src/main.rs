@@ -1,60 +1,253 @@
-//! `smm`: simulation and control of spacecraft-mounted manipulators.
+//! `smm`: simulation and control of spacecraft-mounted manipulators, from the command line.
 //!
-//! Until the scenario runner lands, the binary reports the versions of the crates it is built
-//! from and runs the thesis's free-response experiment (Sec. 5.3.2) on the bundled UR10e model.
+//! - `smm run SCENARIO.toml [-o run.mcap] [--quiet] [--duration S]`: simulates, logs to MCAP,
+//!   prints the summary.
+//! - `smm check FILE.toml`: validates a scenario or a model and prints its topology.
+//! - `smm summary run.mcap`: the summary stored in a log.
+//! - `smm` alone runs the bundled default scenario (`scenarios/tracking_cbf.toml`: the thesis's
+//!   circle with the recommended CLF-CBF-QP) and logs it to `runs/tracking_cbf.mcap`.
+//!
+//! Exit codes: 0 done, 1 the run failed (diverged, a controller or log error), 2 bad input,
+//! 130 interrupted (Ctrl-C; the log is finished and readable).
 
-use std::path::Path;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::time::Instant;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
-use smm::free_response::{TABLE_5_10, TABLE_5_11, free_response, thesis_state};
+use clap::{Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use smm::log::{LogMeta, McapLog, read_log};
 use smm::model_file::load_model;
+use smm::run::simulate;
+use smm::scenario::load_scenario;
+use smm::topology::describe;
+
+#[derive(Parser)]
+#[command(
+    name = "smm",
+    version,
+    about = "Simulation and control of spacecraft-mounted manipulators"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Simulates a scenario, logs it to MCAP and prints its summary.
+    Run {
+        /// The scenario file (docs/scenarios.md).
+        scenario: PathBuf,
+        /// The MCAP log to write (docs/mcap.md); none if not given.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        /// No progress bar.
+        #[arg(short, long)]
+        quiet: bool,
+        /// Simulate this long [s] instead of the scenario's duration.
+        #[arg(long, allow_negative_numbers = true)]
+        duration: Option<f64>,
+    },
+    /// Validates a scenario or a model file and prints its topology.
+    Check {
+        /// A scenario or a model file.
+        file: PathBuf,
+    },
+    /// Prints the summary stored in a run's MCAP log.
+    Summary {
+        /// The log.
+        log: PathBuf,
+    },
+}
+
+/// A failure, with the exit code it maps to.
+struct Failure {
+    code: u8,
+    message: String,
+}
+
+fn bad_input(message: impl ToString) -> Failure {
+    Failure {
+        code: 2,
+        message: message.to_string(),
+    }
+}
+
+fn failed(message: impl ToString) -> Failure {
+    Failure {
+        code: 1,
+        message: message.to_string(),
+    }
+}
 
 fn main() -> ExitCode {
-    println!("smm {}", env!("CARGO_PKG_VERSION"));
-    println!("  dq           {}", dq::VERSION);
-    println!("  smm-dynamics {}", smm_dynamics::VERSION);
-    println!("  smm-control  {}", smm_control::VERSION);
-    match run_free_response() {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(message) => {
-            eprintln!("error: {message}");
-            ExitCode::FAILURE
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Some(Command::Run {
+            scenario,
+            output,
+            quiet,
+            duration,
+        }) => run(&scenario, output.as_deref(), quiet, duration),
+        Some(Command::Check { file }) => check(&file),
+        Some(Command::Summary { log }) => summary(&log),
+        None => {
+            let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+            let output = PathBuf::from("runs/tracking_cbf.mcap");
+            std::fs::create_dir_all("runs")
+                .map_err(|e| failed(format!("runs/: {e}")))
+                .and_then(|()| {
+                    run(
+                        &root.join("scenarios/tracking_cbf.toml"),
+                        Some(&output),
+                        false,
+                        None,
+                    )
+                })
+        }
+    };
+    match result {
+        Ok(code) => ExitCode::from(code),
+        Err(f) => {
+            eprintln!("error: {}", f.message);
+            ExitCode::from(f.code)
         }
     }
 }
 
-/// The free response of Tables 5.10 and 5.11 over 20 s, with what it conserved.
-fn run_free_response() -> Result<(), String> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/ur10e_rail.toml");
-    let file = load_model(&path).map_err(|e| e.to_string())?;
-    let gamma0 = file
-        .reference_gamma
-        .ok_or_else(|| format!("{}: no [reference] configuration", path.display()))?;
-    let duration = 20.0;
-    println!(
-        "\nFree response of {} (thesis Sec. 5.3.2): {duration} s, Dormand-Prince, rtol 1e-12",
-        file.name
-    );
-    println!(
-        "{:<12} {:>12} {:>10} {:>10} {:>12} {:>10} {:>7} {:>8}",
-        "rates", "E0 [J]", "|dE|/E0", "|dH|/|H0|", "CoM off [m]", "residual", "steps", "wall [s]"
-    );
-    for (name, rates) in [("Table 5.10", TABLE_5_10), ("Table 5.11", TABLE_5_11)] {
-        let start = Instant::now();
-        let state = thesis_state(&file.model, gamma0.as_slice(), &rates);
-        let r = free_response(&file.model, state, duration).map_err(|e| e.to_string())?;
-        println!(
-            "{name:<12} {:>12.9} {:>10.1e} {:>10.1e} {:>12.1e} {:>10.1e} {:>7} {:>8.2}",
-            r.energy,
-            r.energy_drift,
-            r.momentum_drift,
-            r.com_off_line,
-            r.max_residual,
-            r.stats.accepted,
-            start.elapsed().as_secs_f64()
-        );
+/// `smm run`: 0 when the run completed, 130 when interrupted.
+fn run(
+    path: &Path,
+    output: Option<&Path>,
+    quiet: bool,
+    duration: Option<f64>,
+) -> Result<u8, Failure> {
+    let mut scenario = load_scenario(path).map_err(bad_input)?;
+    if let Some(d) = duration {
+        if !(d.is_finite() && d > 0.0) {
+            return Err(bad_input(format!(
+                "--duration {d}: must be a positive number of seconds"
+            )));
+        }
+        scenario.duration = d;
     }
-    println!("(the thesis reports an energy variation \"in the order of 10^-5\")");
-    Ok(())
+    let interrupt = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&interrupt);
+    // A second handler cannot be set (only in tests that call this twice): Ctrl-C then kills.
+    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
+    let mut log = match output {
+        Some(p) => {
+            let meta = LogMeta {
+                scenario_name: &scenario.name,
+                scenario_origin: &scenario.origin,
+                scenario_text: &scenario.source,
+                model: &scenario.model.model,
+                smm_version: env!("CARGO_PKG_VERSION"),
+            };
+            Some(McapLog::create(p, &meta, &scenario.log.channels).map_err(failed)?)
+        }
+        None => None,
+    };
+    let bar = if quiet || !std::io::stdout().is_terminal() {
+        ProgressBar::hidden()
+    } else {
+        let bar = ProgressBar::new(1000);
+        if let Ok(style) = ProgressStyle::with_template(
+            "{spinner} {msg} [{bar:40}] {percent:>3}% {elapsed_precise} (ETA {eta})",
+        ) {
+            bar.set_style(style.progress_chars("=> "));
+        }
+        bar.set_message(scenario.name.clone());
+        bar
+    };
+    let out = simulate(
+        &scenario,
+        &interrupt,
+        &mut |sample| match log.as_mut() {
+            Some(l) => l.write(sample).map_err(|e| e.to_string()),
+            None => Ok(()),
+        },
+        &mut |fraction| bar.set_position((fraction * 1000.0) as u64),
+    );
+    bar.finish_and_clear();
+    if let Some(mut l) = log {
+        l.finish(&out.summary).map_err(failed)?;
+        if let Some(p) = output {
+            println!("log: {}", p.display());
+        }
+    }
+    print!("{}", out.summary.table());
+    match out.error {
+        Some(e) => Err(failed(e)),
+        None if out.summary.outcome == "interrupted" => Ok(130),
+        None => Ok(0),
+    }
+}
+
+/// `smm check`: a model file has `[[body]]` tables; anything else is read as a scenario.
+fn check(path: &Path) -> Result<u8, Failure> {
+    let text =
+        std::fs::read_to_string(path).map_err(|e| bad_input(format!("{}: {e}", path.display())))?;
+    let is_model = text
+        .parse::<toml::Table>()
+        .is_ok_and(|t| t.contains_key("body") || t.contains_key("joint"));
+    if is_model {
+        let file = load_model(path).map_err(bad_input)?;
+        println!("model `{}`: valid", file.name);
+        print!("{}", describe(&file.model));
+    } else {
+        let s = load_scenario(path).map_err(bad_input)?;
+        println!("scenario `{}`: valid", s.name);
+        println!("  duration {} s, {:?}", s.duration, s.integrator);
+        match &s.control {
+            Some(c) => println!(
+                "  control at {} Hz: {}",
+                c.rate,
+                controller_name(&c.controller)
+            ),
+            None => println!("  no control (free response)"),
+        }
+        println!(
+            "  {} disturbance(s), log at {} Hz",
+            s.disturbances.len(),
+            s.log.rate
+        );
+        println!("model `{}`:", s.model.name);
+        print!("{}", describe(&s.model.model));
+    }
+    Ok(0)
+}
+
+fn controller_name(c: &smm::scenario::Controller) -> String {
+    use smm::scenario::{Allocation, Controller};
+    let allocation = |a: &Allocation| match a {
+        Allocation::Pseudoinverse => "pseudoinverse".to_owned(),
+        Allocation::Sda { .. } => "SDA".to_owned(),
+        Allocation::Qp { barriers, .. } => format!("CLF-CBF-QP with {} barrier(s)", barriers.len()),
+    };
+    match c {
+        Controller::JointStabilization { .. } => "joint stabilization".into(),
+        Controller::Tracking(t) => format!("pose tracking, {}", allocation(&t.allocation)),
+        Controller::RelocateAndTrack { tracking, .. } => {
+            format!("relocate and track, {}", allocation(&tracking.allocation))
+        }
+    }
+}
+
+/// `smm summary`: the summary a log holds.
+fn summary(path: &Path) -> Result<u8, Failure> {
+    let contents = read_log(path).map_err(bad_input)?;
+    match contents.summary {
+        Some(s) => {
+            print!("{}", s.table());
+            Ok(0)
+        }
+        None => Err(failed(format!(
+            "{}: the log holds no summary",
+            path.display()
+        ))),
+    }
 }

@@ -28,7 +28,7 @@ pub struct Summary {
     pub attitude_error_final: Option<f64>,
     /// The smallest manipulability index (5.4) seen.
     pub manipulability_min: f64,
-    /// The smallest h of each barrier, by name, in row order.
+    /// The smallest h of each barrier, by name, in row order (barriers never evaluated left out).
     pub barrier_min: Vec<(String, f64)>,
     /// The largest |actuation| of each joint coordinate [N·m or N].
     pub actuation_max: Vec<f64>,
@@ -40,4 +40,67 @@ pub struct Summary {
     pub qp_fallbacks: u64,
     /// QP steps that relaxed the CLF (δ > 0).
     pub qp_relaxed: u64,
+}
+
+impl Summary {
+    /// The summary as the table `smm run` and `smm summary` print: one `name  value` line per
+    /// figure the run has.
+    pub fn table(&self) -> String {
+        let mut rows: Vec<(String, String)> = vec![
+            ("scenario".into(), self.scenario.clone()),
+            ("outcome".into(), self.outcome.clone()),
+            (
+                "simulated time".into(),
+                format!("{:.3} s", self.simulated_time),
+            ),
+            ("steps".into(), self.steps.to_string()),
+            ("wall time".into(), format!("{:.3} s", self.wall_time)),
+            (
+                "real-time factor".into(),
+                format!("{:.1}×", self.real_time_factor),
+            ),
+        ];
+        let optional = [
+            ("max position error", self.position_error_max, "m"),
+            ("final position error", self.position_error_final, "m"),
+            ("max attitude error", self.attitude_error_max, "rad"),
+            ("final attitude error", self.attitude_error_final, "rad"),
+        ];
+        for (name, value, unit) in optional {
+            if let Some(v) = value {
+                rows.push((name.into(), format!("{v:.3e} {unit}")));
+            }
+        }
+        rows.push((
+            "min manipulability (5.4)".into(),
+            format!("{:.4e}", self.manipulability_min),
+        ));
+        for (name, h) in &self.barrier_min {
+            rows.push((format!("min h of barrier `{name}`"), format!("{h:.4e}")));
+        }
+        let joints: Vec<String> = self
+            .actuation_max
+            .iter()
+            .map(|u| format!("{u:.3}"))
+            .collect();
+        rows.push(("max |actuation| per joint".into(), joints.join(" ")));
+        if let Some(d) = self.energy_drift {
+            rows.push(("energy drift |ΔE|/E₀".into(), format!("{d:.2e}")));
+        }
+        if let Some(d) = self.momentum_drift {
+            rows.push(("momentum drift |ΔH|/|H₀|".into(), format!("{d:.2e}")));
+        }
+        if self.qp_fallbacks > 0 || self.qp_relaxed > 0 || !self.barrier_min.is_empty() {
+            rows.push(("QP fallbacks".into(), self.qp_fallbacks.to_string()));
+            rows.push(("QP steps with δ > 0".into(), self.qp_relaxed.to_string()));
+        }
+        let width = rows
+            .iter()
+            .map(|(n, _)| n.chars().count())
+            .max()
+            .unwrap_or(0);
+        rows.iter()
+            .map(|(n, v)| format!("{n:<width$}  {v}\n"))
+            .collect()
+    }
 }

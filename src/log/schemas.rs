@@ -203,9 +203,9 @@ pub(crate) fn schema(channel: Channel, model: &Model) -> Value {
                 "t": t(),
                 "kinetic_energy": number("Kinetic energy (2.72) [J]."),
                 "dual_momentum": array(8, &format!(
-                    "Dual momentum about the inertial origin (2.71), {DQ8}: [0, L; 0, P] with \
-                     the angular momentum L [N·m·s] and the linear momentum P [N·s], in \
-                     inertial axes.")),
+                    "Dual momentum about the inertial origin (2.71), {DQ8}: [0, P; 0, L] with \
+                     the linear momentum P [N·s] in the real part and the angular momentum L \
+                     [N·m·s] in the dual part, in inertial axes.")),
                 "center_of_mass": array(3,
                     "The system's centre of mass [x, y, z] in the inertial frame [m]."),
             }),

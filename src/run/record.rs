@@ -227,6 +227,8 @@ impl Recorder {
     /// The summary, with how the run ended and its wall time.
     pub(super) fn finish(mut self, outcome: String, wall_time: f64) -> Summary {
         let s = &mut self.summary;
+        // A barrier never evaluated (the maneuver stopped before tracking) has no minimum.
+        s.barrier_min.retain(|(_, h)| h.is_finite());
         s.outcome = outcome;
         s.wall_time = wall_time;
         s.real_time_factor = s.simulated_time / wall_time.max(f64::MIN_POSITIVE);
