@@ -223,3 +223,35 @@ fn sigint_leaves_a_finished_log() {
     assert_eq!(summary.outcome, "interrupted");
     assert!(summary.simulated_time > 0.0 && summary.simulated_time < 40.0);
 }
+
+#[test]
+fn a_diverging_run_fails_with_a_finished_log() {
+    // The faithful thesis QP breaks down near t = 4.9 s (tests/circle_tracking.rs).
+    let dir = scratch("diverge");
+    let log = dir.join("thesis.mcap");
+    let log_arg = log.to_string_lossy().into_owned();
+    let out = smm(&[
+        "run",
+        "scenarios/tracking_cbf_thesis.toml",
+        "--quiet",
+        "--duration",
+        "8",
+        "-o",
+        &log_arg,
+    ]);
+    let stderr = text(&out.stderr);
+    println!("{}{stderr}", text(&out.stdout));
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let summary = read_log(&log).unwrap().summary.expect("the summary");
+    assert!(
+        summary.outcome.starts_with("failed: "),
+        "{}",
+        summary.outcome
+    );
+    assert!(
+        (4.0..6.0).contains(&summary.simulated_time),
+        "{}",
+        summary.simulated_time
+    );
+}
