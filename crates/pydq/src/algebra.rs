@@ -1,0 +1,561 @@
+//! `pydq.Quaternion` and `pydq.DualQuaternion`: the `dq` crate's types, numpy in and out.
+
+// PyO3 methods cannot take `self` by value, so `to_array(&self)` it is.
+#![allow(clippy::wrong_self_convention)]
+
+use dq::{DualQuaternion, Quaternion, Vector8};
+use nalgebra::{Matrix4, Vector3};
+use numpy::{PyArray1, PyArray2};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+use crate::arrays::{matrix, out_matrix, out1, vector};
+use crate::smm_err;
+
+/// A quaternion from an array-like of 4 (`[w, x, y, z]`) or a `Quaternion`.
+pub fn quaternion_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Quaternion> {
+    if let Ok(q) = obj.cast::<PyQuaternion>() {
+        return Ok(q.get().0);
+    }
+    let v = vector(obj, name, 4)?;
+    Ok(Quaternion::new(v[0], v[1], v[2], v[3]))
+}
+
+/// A dual quaternion from an array-like of 8 or a `DualQuaternion`.
+pub fn dual_quaternion_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<DualQuaternion> {
+    if let Ok(q) = obj.cast::<PyDualQuaternion>() {
+        return Ok(q.get().0);
+    }
+    let v = vector(obj, name, 8)?;
+    Ok(DualQuaternion::from_vec8(&Vector8::from_column_slice(&v)))
+}
+
+/// A 3-vector.
+pub fn vector3_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3<f64>> {
+    Ok(Vector3::from_column_slice(&vector(obj, name, 3)?))
+}
+
+fn q_array(q: &Quaternion) -> [f64; 4] {
+    [q.w, q.x, q.y, q.z]
+}
+
+/// A quaternion `[w, x, y, z]` (Hamilton product, scalar first).
+#[pyclass(name = "Quaternion", module = "pydq", frozen)]
+#[derive(Clone, Copy)]
+pub struct PyQuaternion(pub Quaternion);
+
+/// Either operand of a binary operator: a quaternion or a number.
+enum QOperand {
+    Q(Quaternion),
+    S(f64),
+    Other,
+}
+
+fn q_operand(obj: &Bound<'_, PyAny>) -> QOperand {
+    if let Ok(q) = obj.cast::<PyQuaternion>() {
+        QOperand::Q(q.get().0)
+    } else if let Ok(s) = obj.extract::<f64>() {
+        QOperand::S(s)
+    } else {
+        QOperand::Other
+    }
+}
+
+#[pymethods]
+impl PyQuaternion {
+    /// `Quaternion()` is the identity; `Quaternion([w, x, y, z])` from an array-like of 4.
+    #[new]
+    #[pyo3(signature = (q = None))]
+    fn new(q: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        Ok(Self(match q {
+            Some(q) => quaternion_arg(q, "q")?,
+            None => Quaternion::IDENTITY,
+        }))
+    }
+
+    /// The identity `[1, 0, 0, 0]`.
+    #[staticmethod]
+    fn identity() -> Self {
+        Self(Quaternion::IDENTITY)
+    }
+
+    /// The vector quaternion `[0, v]`.
+    #[staticmethod]
+    fn pure(v: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Ok(Self(Quaternion::pure(vector3_arg(v, "v")?)))
+    }
+
+    /// The rotation by `angle` [rad] about `axis` (normalized here).
+    #[staticmethod]
+    fn from_axis_angle(axis: &Bound<'_, PyAny>, angle: f64) -> PyResult<Self> {
+        let axis = vector3_arg(axis, "axis")?;
+        let n = axis.norm();
+        if !(n.is_finite() && n > 0.0) {
+            return Err(PyValueError::new_err(
+                "axis: must be a finite non-zero vector",
+            ));
+        }
+        Ok(Self(Quaternion::from_axis_angle(axis / n, angle)))
+    }
+
+    #[getter]
+    fn w(&self) -> f64 {
+        self.0.w
+    }
+    #[getter]
+    fn x(&self) -> f64 {
+        self.0.x
+    }
+    #[getter]
+    fn y(&self) -> f64 {
+        self.0.y
+    }
+    #[getter]
+    fn z(&self) -> f64 {
+        self.0.z
+    }
+
+    /// `[w, x, y, z]`.
+    fn to_array<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        out1(py, &q_array(&self.0))
+    }
+
+    /// The 3×3 rotation matrix of a unit quaternion.
+    fn to_matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        out_matrix(py, &self.0.to_rotation_matrix())
+    }
+
+    /// `[[a]]_L` (2.14): `a b = [[a]]_L b`.
+    fn left_matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        out_matrix(py, &self.0.left_matrix())
+    }
+
+    /// `[[b]]_R` (2.14): `a b = [[b]]_R a`.
+    fn right_matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        out_matrix(py, &self.0.right_matrix())
+    }
+
+    /// The conjugate `[w, −x, −y, −z]`.
+    fn conj(&self) -> Self {
+        Self(self.0.conj())
+    }
+
+    /// `|q|`.
+    fn norm(&self) -> f64 {
+        self.0.norm()
+    }
+
+    /// `q / |q|`.
+    fn normalize(&self) -> Self {
+        Self(self.0.normalize())
+    }
+
+    /// The dot product of the 4-vectors (Table 2.2).
+    fn dot(&self, other: &Bound<'_, PyAny>) -> PyResult<f64> {
+        Ok(self.0.dot(&quaternion_arg(other, "other")?))
+    }
+
+    /// The cross product of the vector parts (Table 2.2).
+    fn cross(&self, other: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Ok(Self(self.0.cross(&quaternion_arg(other, "other")?)))
+    }
+
+    /// The exponential of the vector part `[0, φ n]`: `[cos φ, n sin φ]`.
+    fn exp(&self) -> Self {
+        Self(self.0.exp())
+    }
+
+    /// The logarithm of a unit quaternion, `[0, φ n]` with φ ∈ [0, π].
+    fn log(&self) -> Self {
+        Self(self.0.log())
+    }
+
+    /// `q v q*` for a 3-vector `v`.
+    fn rotate<'py>(
+        &self,
+        py: Python<'py>,
+        v: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let v = vector3_arg(v, "v")?;
+        Ok(out1(py, (self.0.to_rotation_matrix() * v).as_slice()))
+    }
+
+    fn __mul__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        match q_operand(other) {
+            QOperand::Q(b) => Ok(Py::new(py, Self(self.0 * b))?.into_any()),
+            QOperand::S(s) => Ok(Py::new(py, Self(self.0 * s))?.into_any()),
+            QOperand::Other => Ok(py.NotImplemented()),
+        }
+    }
+
+    fn __rmul__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        match q_operand(other) {
+            QOperand::Q(b) => Ok(Py::new(py, Self(b * self.0))?.into_any()),
+            QOperand::S(s) => Ok(Py::new(py, Self(self.0 * s))?.into_any()),
+            QOperand::Other => Ok(py.NotImplemented()),
+        }
+    }
+
+    fn __truediv__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        match q_operand(other) {
+            QOperand::S(s) => Ok(Py::new(py, Self(self.0 / s))?.into_any()),
+            _ => Ok(py.NotImplemented()),
+        }
+    }
+
+    fn __add__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        match q_operand(other) {
+            QOperand::Q(b) => Ok(Py::new(py, Self(self.0 + b))?.into_any()),
+            _ => Ok(py.NotImplemented()),
+        }
+    }
+
+    fn __sub__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        match q_operand(other) {
+            QOperand::Q(b) => Ok(Py::new(py, Self(self.0 - b))?.into_any()),
+            _ => Ok(py.NotImplemented()),
+        }
+    }
+
+    fn __neg__(&self) -> Self {
+        Self(-self.0)
+    }
+
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other
+            .cast::<PyQuaternion>()
+            .is_ok_and(|o| o.get().0 == self.0)
+    }
+
+    #[pyo3(signature = (dtype = None, copy = None))]
+    fn __array__<'py>(
+        &self,
+        py: Python<'py>,
+        dtype: Option<&Bound<'py, PyAny>>,
+        copy: Option<bool>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let _ = copy;
+        let a = out1(py, &q_array(&self.0)).into_any();
+        match dtype {
+            Some(d) => a.call_method1("astype", (d,)),
+            None => Ok(a),
+        }
+    }
+
+    fn __repr__(&self) -> String {
+        let q = self.0;
+        format!("Quaternion([{}, {}, {}, {}])", q.w, q.x, q.y, q.z)
+    }
+}
+
+/// A dual quaternion `r + ε d` as the 8-vector `[r0, r1, r2, r3, d0, d1, d2, d3]`.
+#[pyclass(name = "DualQuaternion", module = "pydq", frozen)]
+#[derive(Clone, Copy)]
+pub struct PyDualQuaternion(pub DualQuaternion);
+
+enum DqOperand {
+    D(DualQuaternion),
+    S(f64),
+    Other,
+}
+
+fn dq_operand(obj: &Bound<'_, PyAny>) -> DqOperand {
+    if let Ok(q) = obj.cast::<PyDualQuaternion>() {
+        DqOperand::D(q.get().0)
+    } else if let Ok(s) = obj.extract::<f64>() {
+        DqOperand::S(s)
+    } else {
+        DqOperand::Other
+    }
+}
+
+#[pymethods]
+impl PyDualQuaternion {
+    /// `DualQuaternion()` is the identity pose; `DualQuaternion(v)` from an array-like of 8.
+    #[new]
+    #[pyo3(signature = (q = None))]
+    fn new(q: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        Ok(Self(match q {
+            Some(q) => dual_quaternion_arg(q, "q")?,
+            None => DualQuaternion::IDENTITY,
+        }))
+    }
+
+    /// The identity pose `1 + ε 0`.
+    #[staticmethod]
+    fn identity() -> Self {
+        Self(DualQuaternion::IDENTITY)
+    }
+
+    /// `r + ε d` from two quaternions (or array-likes of 4).
+    #[staticmethod]
+    fn from_parts(real: &Bound<'_, PyAny>, dual: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Ok(Self(DualQuaternion::new(
+            quaternion_arg(real, "real")?,
+            quaternion_arg(dual, "dual")?,
+        )))
+    }
+
+    /// The vector dual quaternion `[0, real] + ε [0, dual]` (a dual velocity or a wrench).
+    #[staticmethod]
+    fn pure(real: &Bound<'_, PyAny>, dual: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Ok(Self(DualQuaternion::pure(
+            vector3_arg(real, "real")?,
+            vector3_arg(dual, "dual")?,
+        )))
+    }
+
+    /// The pose of a frame Y in a frame X from its attitude `q_{Y/X}` (a unit quaternion) and
+    /// the position of Y's origin: in X coordinates with `frame="reference"` (3.83),
+    /// `q + ε ½ r^X q`, the default, which matches `to_matrix`; in Y coordinates with
+    /// `frame="local"` (2.25), `q + ε ½ q r^Y`.
+    #[staticmethod]
+    #[pyo3(signature = (rotation, translation, frame = "reference"))]
+    fn from_rotation_translation(
+        rotation: &Bound<'_, PyAny>,
+        translation: &Bound<'_, PyAny>,
+        frame: &str,
+    ) -> PyResult<Self> {
+        let q = quaternion_arg(rotation, "rotation")?;
+        let r = vector3_arg(translation, "translation")?;
+        match frame {
+            "reference" => Ok(Self(DualQuaternion::from_rotation_translation_reference(
+                q, r,
+            ))),
+            "local" => Ok(Self(DualQuaternion::from_rotation_translation_local(q, r))),
+            other => Err(PyValueError::new_err(format!(
+                "frame: expected \"reference\" or \"local\", got {other:?}"
+            ))),
+        }
+    }
+
+    /// The pose of a 4×4 homogeneous transform `[[R, r], [0, 1]]`; `SmmError` if it is not
+    /// rigid within 1e-9.
+    #[staticmethod]
+    fn from_matrix(m: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let v = matrix(m, "m", 4, 4)?;
+        let m = Matrix4::from_row_slice(&v);
+        DualQuaternion::try_from(&m).map(Self).map_err(smm_err)
+    }
+
+    /// The real part.
+    #[getter]
+    fn real(&self) -> PyQuaternion {
+        PyQuaternion(self.0.r)
+    }
+
+    /// The dual part.
+    #[getter]
+    fn dual(&self) -> PyQuaternion {
+        PyQuaternion(self.0.d)
+    }
+
+    /// The attitude of a pose (its real part).
+    fn rotation(&self) -> PyQuaternion {
+        PyQuaternion(self.0.rotation())
+    }
+
+    /// The position of a pose `q_{Y/X}`: `2 q_d q_r*` in X coordinates (`frame="reference"`),
+    /// or `2 q_r* q_d` in Y coordinates (`frame="local"`).
+    #[pyo3(signature = (frame = "reference"))]
+    fn translation<'py>(
+        &self,
+        py: Python<'py>,
+        frame: &str,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let r = match frame {
+            "reference" => self.0.translation_reference(),
+            "local" => self.0.translation_local(),
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "frame: expected \"reference\" or \"local\", got {other:?}"
+                )));
+            }
+        };
+        Ok(out1(py, r.as_slice()))
+    }
+
+    /// The point `R p + r` for a point `p` given in the pose's own frame.
+    fn transform_point<'py>(
+        &self,
+        py: Python<'py>,
+        p: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let p = vector3_arg(p, "p")?;
+        Ok(out1(py, self.0.transform_point(&p).as_slice()))
+    }
+
+    /// The 8-vector `[r0, r1, r2, r3, d0, d1, d2, d3]`.
+    fn to_array<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        out1(py, self.0.to_vec8().as_slice())
+    }
+
+    /// The 4×4 homogeneous transform `[[R, r^X], [0, 1]]` of a unit dual quaternion.
+    fn to_matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        out_matrix(py, &self.0.to_homogeneous())
+    }
+
+    /// `[[a]]_L` (2.20), 8×8: `a b = [[a]]_L ⋆ b`.
+    fn left_matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        out_matrix(py, &self.0.left_matrix())
+    }
+
+    /// `[[b]]_R` (2.20), 8×8: `a b = [[b]]_R ⋆ a`.
+    fn right_matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        out_matrix(py, &self.0.right_matrix())
+    }
+
+    /// `[s]×` (2.18), 8×8.
+    fn cross_matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        out_matrix(py, &self.0.cross_matrix())
+    }
+
+    /// The conjugate `r* + ε d*` (Table 2.4).
+    fn conj(&self) -> Self {
+        Self(self.0.conj())
+    }
+
+    /// The swap `d + ε r` (Table 2.4).
+    fn swap(&self) -> Self {
+        Self(self.0.swap())
+    }
+
+    /// The vector part (Table 2.4).
+    fn vector(&self) -> Self {
+        Self(self.0.vector())
+    }
+
+    /// `‖a‖ = √(a ∘ a)` (Table 2.4).
+    fn norm(&self) -> f64 {
+        self.0.norm()
+    }
+
+    /// The projection onto the unit set.
+    fn normalize(&self) -> Self {
+        Self(self.0.normalize())
+    }
+
+    /// The dot product (Table 2.4), a dual scalar as a dual quaternion with zero vector parts.
+    fn dot(&self, other: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Ok(Self(self.0.dot(&dual_quaternion_arg(other, "other")?)))
+    }
+
+    /// The cross product (Table 2.4).
+    fn cross(&self, other: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Ok(Self(self.0.cross(&dual_quaternion_arg(other, "other")?)))
+    }
+
+    /// The circle product `a ∘ b` (Table 2.4): the inner product of the 8-vectors.
+    fn circle(&self, other: &Bound<'_, PyAny>) -> PyResult<f64> {
+        Ok(self.0.circle(&dual_quaternion_arg(other, "other")?))
+    }
+
+    /// The exponential of a vector dual quaternion (scalar parts ignored).
+    fn exp(&self) -> Self {
+        Self(self.0.exp())
+    }
+
+    /// The logarithm of a unit dual quaternion.
+    fn log(&self) -> Self {
+        Self(self.0.log())
+    }
+
+    /// `self^τ = exp(τ log self)`.
+    fn powf(&self, tau: f64) -> Self {
+        Self(self.0.powf(tau))
+    }
+
+    /// Screw-linear interpolation from `self` (τ = 0) to `other` (τ = 1).
+    fn sclerp(&self, other: &Bound<'_, PyAny>, tau: f64) -> PyResult<Self> {
+        Ok(Self(
+            self.0.sclerp(&dual_quaternion_arg(other, "other")?, tau),
+        ))
+    }
+
+    fn __mul__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        match dq_operand(other) {
+            DqOperand::D(b) => Ok(Py::new(py, Self(self.0 * b))?.into_any()),
+            DqOperand::S(s) => Ok(Py::new(py, Self(self.0 * s))?.into_any()),
+            DqOperand::Other => Ok(py.NotImplemented()),
+        }
+    }
+
+    fn __rmul__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        match dq_operand(other) {
+            DqOperand::D(b) => Ok(Py::new(py, Self(b * self.0))?.into_any()),
+            DqOperand::S(s) => Ok(Py::new(py, Self(self.0 * s))?.into_any()),
+            DqOperand::Other => Ok(py.NotImplemented()),
+        }
+    }
+
+    fn __truediv__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        match dq_operand(other) {
+            DqOperand::S(s) => Ok(Py::new(py, Self(self.0 / s))?.into_any()),
+            _ => Ok(py.NotImplemented()),
+        }
+    }
+
+    fn __add__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        match dq_operand(other) {
+            DqOperand::D(b) => Ok(Py::new(py, Self(self.0 + b))?.into_any()),
+            _ => Ok(py.NotImplemented()),
+        }
+    }
+
+    fn __sub__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        match dq_operand(other) {
+            DqOperand::D(b) => Ok(Py::new(py, Self(self.0 - b))?.into_any()),
+            _ => Ok(py.NotImplemented()),
+        }
+    }
+
+    fn __neg__(&self) -> Self {
+        Self(-self.0)
+    }
+
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other
+            .cast::<PyDualQuaternion>()
+            .is_ok_and(|o| o.get().0 == self.0)
+    }
+
+    #[pyo3(signature = (dtype = None, copy = None))]
+    fn __array__<'py>(
+        &self,
+        py: Python<'py>,
+        dtype: Option<&Bound<'py, PyAny>>,
+        copy: Option<bool>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let _ = copy;
+        let a = out1(py, self.0.to_vec8().as_slice()).into_any();
+        match dtype {
+            Some(d) => a.call_method1("astype", (d,)),
+            None => Ok(a),
+        }
+    }
+
+    fn __repr__(&self) -> String {
+        let v: Vec<String> = self.0.to_vec8().iter().map(|x| x.to_string()).collect();
+        format!("DualQuaternion([{}])", v.join(", "))
+    }
+}
+
+/// Adds the classes to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyQuaternion>()?;
+    m.add_class::<PyDualQuaternion>()?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quaternion_array_is_scalar_first() {
+        assert_eq!(
+            q_array(&Quaternion::new(1.0, 2.0, 3.0, 4.0)),
+            [1.0, 2.0, 3.0, 4.0]
+        );
+    }
+}
