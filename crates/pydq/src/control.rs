@@ -1,8 +1,319 @@
-//! The controllers, one step at a time.
+//! The controllers, one step at a time: `pydq.Reference` (the pose references of
+//! `smm-control`, or any Python callable) and `pydq.PoseTracker` (base / end-effector pose
+//! tracking with pseudoinverse, SDA or CLF-QP allocation, Sec. 3.4 and Ch. 4), so a user closes
+//! the loop in their own script: `u = tracker.step(x, t)`, `tau, base_wrench = tracker.input()`,
+//! `model.dynamics(x, tau, base_wrench=base_wrench)`.
 
+use std::sync::{Mutex, MutexGuard};
+
+use dq::DualQuaternion;
+use numpy::PyArray1;
+use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
+use smm_control::{
+    Actuator, Allocator, Circle, ClfCbfQp, ConstantPose, PointToPoint, PoseTracker, Reference,
+    ReferenceSample, TrackingGains,
+};
+use smm_dynamics::{Input, Workspace, forward_kinematics};
+
+use crate::algebra::{PyDualQuaternion, dual_quaternion_arg, vector3_arg};
+use crate::arrays::out1;
+use crate::model::PyModel;
+use crate::smm_err;
+
+/// A reference already sampled at the instant of a step.
+struct Sampled(ReferenceSample);
+
+impl Reference for Sampled {
+    fn sample(&self, _t: f64) -> ReferenceSample {
+        self.0
+    }
+}
+
+/// A pose reference `t ↦ (pose q_{E/I}, dual velocity ω^I_{E/I}, dual acceleration)` (3.84).
+#[pyclass(name = "Reference", module = "pydq", frozen)]
+pub struct PyReference(Box<dyn Reference + Send + Sync>);
+
+#[pymethods]
+impl PyReference {
+    /// A constant pose (a unit dual quaternion).
+    #[staticmethod]
+    fn constant(pose: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let pose = dual_quaternion_arg(pose, "pose")?;
+        Ok(Self(Box::new(ConstantPose::new(pose).map_err(smm_err)?)))
+    }
+
+    /// The thesis's circle of Table 5.12 ((5.7)–(5.11): radius 0.2 m at 0.2 rad/s), centered at
+    /// `center` [m] if given.
+    #[staticmethod]
+    #[pyo3(signature = (center = None))]
+    fn circle(center: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let c = match center {
+            Some(c) => Circle::thesis_at(vector3_arg(c, "center")?).map_err(smm_err)?,
+            None => Circle::thesis(),
+        };
+        Ok(Self(Box::new(c)))
+    }
+
+    /// A rest-to-rest screw motion from `start` to `end` in `duration` seconds.
+    #[staticmethod]
+    fn point_to_point(
+        start: &Bound<'_, PyAny>,
+        end: &Bound<'_, PyAny>,
+        duration: f64,
+    ) -> PyResult<Self> {
+        let (q0, q1) = (
+            dual_quaternion_arg(start, "start")?,
+            dual_quaternion_arg(end, "end")?,
+        );
+        Ok(Self(Box::new(
+            PointToPoint::new(q0, q1, duration).map_err(smm_err)?,
+        )))
+    }
+
+    /// `(pose, velocity, acceleration)` at `t` [s], as `DualQuaternion`s.
+    fn sample<'py>(&self, py: Python<'py>, t: f64) -> PyResult<Bound<'py, PyTuple>> {
+        let s = self.0.sample(t);
+        PyTuple::new(
+            py,
+            [
+                PyDualQuaternion(s.pose),
+                PyDualQuaternion(s.velocity),
+                PyDualQuaternion(s.acceleration),
+            ],
+        )
+    }
+}
+
+/// What a tracked body follows.
+enum RefSpec {
+    /// Its pose at the first step.
+    Hold,
+    /// A `pydq.Reference`, a pose (constant), or a callable `t -> (pose, velocity, acceleration)`.
+    Object(Py<PyAny>),
+}
+
+fn ref_spec(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<RefSpec> {
+    let Some(obj) = obj else {
+        return Ok(RefSpec::Hold);
+    };
+    if obj.cast::<PyReference>().is_ok() || obj.is_callable() {
+        return Ok(RefSpec::Object(obj.clone().unbind()));
+    }
+    let pose = dual_quaternion_arg(obj, name)?;
+    let constant = PyReference(Box::new(ConstantPose::new(pose).map_err(smm_err)?));
+    Ok(RefSpec::Object(Py::new(obj.py(), constant)?.into_any()))
+}
+
+fn sample_ref(obj: &Bound<'_, PyAny>, t: f64, name: &str) -> PyResult<ReferenceSample> {
+    if let Ok(r) = obj.cast::<PyReference>() {
+        return Ok(r.get().0.sample(t));
+    }
+    let out = obj.call1((t,))?;
+    let parts: Vec<Bound<'_, PyAny>> = out.extract().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "{name}: the callable must return (pose, velocity, acceleration)"
+        ))
+    })?;
+    if parts.len() != 3 {
+        return Err(PyValueError::new_err(format!(
+            "{name}: the callable returned {} items, expected (pose, velocity, acceleration)",
+            parts.len()
+        )));
+    }
+    Ok(ReferenceSample {
+        pose: dual_quaternion_arg(&parts[0], &format!("{name} pose"))?,
+        velocity: dual_quaternion_arg(&parts[1], &format!("{name} velocity"))?,
+        acceleration: dual_quaternion_arg(&parts[2], &format!("{name} acceleration"))?,
+    })
+}
+
+struct TrackerState {
+    tracker: PoseTracker,
+    refs: [RefSpec; 2],
+    held: [Option<DualQuaternion>; 2],
+    input: Input,
+}
+
+/// Base / end-effector pose tracking (3.86)–(3.92) by feedback linearization, the input
+/// allocated by the pseudoinverse (`"pinv"`), SDA (`"sda"`, (4.27)–(4.30)) or the CLF-QP
+/// (`"qp"`, without barriers).
+#[pyclass(name = "PoseTracker", module = "pydq", frozen)]
+pub struct PyPoseTracker {
+    model: Py<PyModel>,
+    inner: Mutex<TrackerState>,
+}
+
+impl PyPoseTracker {
+    fn inner(&self) -> MutexGuard<'_, TrackerState> {
+        self.inner.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+#[pymethods]
+impl PyPoseTracker {
+    /// `actuated`: the joint coordinates driven (indices into Γ; default all), and
+    /// `base_actuated`: components of the base wrench `[f_x, f_y, f_z, τ_x, τ_y, τ_z]` driven
+    /// (default none). References: a `pydq.Reference`, a constant pose, a callable
+    /// `t -> (pose, velocity, acceleration)`, or None to hold the body's pose at the first step.
+    /// Gains `(k, p)` of (3.92); defaults Table 5.13's. `alpha0`, `k_sigma`: SDA (Table 5.14);
+    /// `p_delta`: the QP's weight of the CLF relaxation (Table 5.15).
+    #[new]
+    #[pyo3(signature = (
+        model, base, end_effector, base_reference = None, end_effector_reference = None,
+        allocator = "pinv", actuated = None, base_actuated = None, base_gains = (1.0, 1.0),
+        end_effector_gains = (3.0, 3.0), alpha0 = 1e-3, k_sigma = 10.0, p_delta = 1e-5
+    ))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        model: Py<PyModel>,
+        base: &Bound<'_, PyAny>,
+        end_effector: &Bound<'_, PyAny>,
+        base_reference: Option<&Bound<'_, PyAny>>,
+        end_effector_reference: Option<&Bound<'_, PyAny>>,
+        allocator: &str,
+        actuated: Option<Vec<usize>>,
+        base_actuated: Option<Vec<usize>>,
+        base_gains: (f64, f64),
+        end_effector_gains: (f64, f64),
+        alpha0: f64,
+        k_sigma: f64,
+        p_delta: f64,
+    ) -> PyResult<Self> {
+        let m = model.get();
+        let dynamics = m.model();
+        let (b, e) = (m.body_arg(base)?, m.body_arg(end_effector)?);
+        let mut actuators: Vec<Actuator> = actuated
+            .unwrap_or_else(|| (0..dynamics.dof()).collect())
+            .into_iter()
+            .map(Actuator::Joint)
+            .collect();
+        actuators.extend(
+            base_actuated
+                .unwrap_or_default()
+                .into_iter()
+                .map(Actuator::Base),
+        );
+        let alloc = match allocator {
+            "pinv" | "qp" => Allocator::Pseudoinverse,
+            "sda" => Allocator::Sda { alpha0, k_sigma },
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "allocator: expected \"pinv\", \"sda\" or \"qp\", got {other:?}"
+                )));
+            }
+        };
+        let mut tracker = PoseTracker::new(
+            dynamics,
+            &actuators,
+            b,
+            e,
+            TrackingGains::new(base_gains.0, base_gains.1),
+            TrackingGains::new(end_effector_gains.0, end_effector_gains.1),
+            alloc,
+        )
+        .map_err(smm_err)?;
+        if allocator == "qp" {
+            tracker = tracker
+                .with_qp(ClfCbfQp::new(actuators.len(), p_delta, Vec::new()).map_err(smm_err)?);
+        }
+        let refs = [
+            ref_spec(base_reference, "base_reference")?,
+            ref_spec(end_effector_reference, "end_effector_reference")?,
+        ];
+        let input = Input::zero(dynamics);
+        Ok(Self {
+            model,
+            inner: Mutex::new(TrackerState {
+                tracker,
+                refs,
+                held: [None, None],
+                input,
+            }),
+        })
+    }
+
+    /// One control step at state `x` and time `t` [s]: the command `u`, one entry per actuator
+    /// (joint coordinates first, then base wrench components).
+    fn step<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        t: f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let m = self.model.get();
+        let model = m.model();
+        let state = m.state(x)?;
+        let mut guard = self.inner();
+        let s = &mut *guard;
+        let bodies = [s.tracker.base, s.tracker.end_effector];
+        let mut samples = Vec::with_capacity(2);
+        for k in 0..2 {
+            samples.push(match &s.refs[k] {
+                RefSpec::Hold => {
+                    let pose = match s.held[k] {
+                        Some(p) => p,
+                        None => {
+                            let mut ws = Workspace::new(model);
+                            forward_kinematics(model, &mut ws, &state);
+                            let p = ws.body_pose(bodies[k]);
+                            s.held[k] = Some(p);
+                            p
+                        }
+                    };
+                    ConstantPose::new(pose).map_err(smm_err)?.sample(t)
+                }
+                RefSpec::Object(obj) => sample_ref(obj.bind(py), t, ["base", "end_effector"][k])?,
+            });
+        }
+        let command = s
+            .tracker
+            .step(model, &state, t, &Sampled(samples[0]), &Sampled(samples[1]))
+            .map_err(smm_err)?;
+        let u = out1(py, command.u.as_slice());
+        s.input = Input::zero(model);
+        s.tracker.apply(&mut s.input);
+        Ok(u)
+    }
+
+    /// The last command as the dynamics' input: `(tau (D,), base_wrench (8,))`, for
+    /// `model.dynamics(x, tau, base_wrench=base_wrench)`.
+    fn input<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let s = self.inner();
+        PyTuple::new(
+            py,
+            [
+                out1(py, s.input.joint_actuation.as_slice()),
+                out1(py, s.input.base_wrench.to_vec8().as_slice()),
+            ],
+        )
+    }
+
+    /// `|r_{X/R}|` [m] of `[base, end effector]` at the last step.
+    #[getter]
+    fn position_error<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let e = self.inner().tracker.errors().map(|e| e.position());
+        out1(py, &e)
+    }
+
+    /// The rotation angle of `q_{X/R}` [rad] of `[base, end effector]` at the last step.
+    #[getter]
+    fn attitude_error<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let e = self.inner().tracker.errors().map(|e| e.attitude());
+        out1(py, &e)
+    }
+
+    /// The CLF V (3.92) at the last step.
+    #[getter]
+    fn lyapunov(&self) -> f64 {
+        self.inner().tracker.lyapunov()
+    }
+}
 
 /// Adds the classes to the module.
-pub fn register(_m: &Bound<'_, PyModule>) -> PyResult<()> {
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyReference>()?;
+    m.add_class::<PyPoseTracker>()?;
     Ok(())
 }

@@ -4,13 +4,16 @@ manipulators (the `smm` Rust crates) from Python. numpy float64 arrays in and ou
 - ``Quaternion``, ``DualQuaternion``: the algebra of thesis Sec. 2.2.
 - ``Model``: a model file, its dynamics (2.96), kinematics and diagnostics.
 - ``simulate``, ``read_mcap``, ``Run``: scenario runs and their MCAP logs.
+- ``PoseTracker``, ``Reference``: the pose tracker one step at a time, its references.
 - ``SmmError``: every error of the Rust crates (a ``ValueError``).
 """
 
 from ._pydq import (
     DualQuaternion,
     Model,
+    PoseTracker,
     Quaternion,
+    Reference,
     Run,
     SmmError,
     __version__,
@@ -21,7 +24,9 @@ from ._pydq import (
 __all__ = [
     "DualQuaternion",
     "Model",
+    "PoseTracker",
     "Quaternion",
+    "Reference",
     "Run",
     "SmmError",
     "__version__",

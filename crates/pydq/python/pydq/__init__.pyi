@@ -1,7 +1,7 @@
 """Type stubs of pydq (hand-written; the extension is pydq._pydq)."""
 
 from os import PathLike
-from typing import Any, Literal, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Literal, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -210,3 +210,50 @@ def simulate(
     scenario_path: Path, duration: Optional[float] = None, out: Optional[Path] = None
 ) -> Run: ...
 def read_mcap(path: Path) -> Run: ...
+
+class Reference:
+    @staticmethod
+    def constant(pose: Union[DualQuaternion, ArrayLike]) -> Reference: ...
+    @staticmethod
+    def circle(center: Optional[ArrayLike] = None) -> Reference: ...
+    @staticmethod
+    def point_to_point(
+        start: Union[DualQuaternion, ArrayLike],
+        end: Union[DualQuaternion, ArrayLike],
+        duration: float,
+    ) -> Reference: ...
+    def sample(self, t: float) -> Tuple[DualQuaternion, DualQuaternion, DualQuaternion]: ...
+
+ReferenceLike = Union[
+    Reference,
+    DualQuaternion,
+    ArrayLike,
+    Callable[[float], Tuple[Any, Any, Any]],
+    None,
+]
+
+class PoseTracker:
+    def __init__(
+        self,
+        model: Model,
+        base: Body,
+        end_effector: Body,
+        base_reference: ReferenceLike = None,
+        end_effector_reference: ReferenceLike = None,
+        allocator: Literal["pinv", "sda", "qp"] = "pinv",
+        actuated: Optional[Sequence[int]] = None,
+        base_actuated: Optional[Sequence[int]] = None,
+        base_gains: Tuple[float, float] = (1.0, 1.0),
+        end_effector_gains: Tuple[float, float] = (3.0, 3.0),
+        alpha0: float = 1e-3,
+        k_sigma: float = 10.0,
+        p_delta: float = 1e-5,
+    ) -> None: ...
+    def step(self, x: ArrayLike, t: float) -> Array: ...
+    def input(self) -> Tuple[Array, Array]: ...
+    @property
+    def position_error(self) -> Array: ...
+    @property
+    def attitude_error(self) -> Array: ...
+    @property
+    def lyapunov(self) -> float: ...

@@ -1,0 +1,96 @@
+"""The pose tracker step by step: a loop closed in Python reproduces pydq.simulate."""
+
+import numpy as np
+import pytest
+
+import pydq
+from conftest import ROOT
+
+CENTER = [0.5, 1.0, -0.08]  # Table 5.12, as in scenarios/tracking_pinv.toml
+
+
+def rk4(model, x, h, tau, base_wrench):
+    f = lambda x: model.dynamics(x, tau, base_wrench=base_wrench)[0]  # noqa: E731
+    k1 = f(x)
+    k2 = f(x + 0.5 * h * k1)
+    k3 = f(x + 0.5 * h * k2)
+    k4 = f(x + h * k3)
+    x = x + h / 6 * k1 + h / 3 * k2 + h / 3 * k3 + h / 6 * k4
+    x[:8] = pydq.DualQuaternion(x[:8]).normalize().to_array()
+    return x
+
+
+@pytest.mark.parametrize("allocator", ["pinv", "sda", "qp"])
+def test_closed_loop_in_python_matches_simulate(model, allocator):
+    """tracking_pinv for 0.5 s: control at 1 kHz with the command held, RK4 at 1 ms."""
+    tracker = pydq.PoseTracker(
+        model, "cart", "wrist_3", end_effector_reference=pydq.Reference.circle(CENTER),
+        allocator=allocator,
+    )
+    x = model.initial_state(model.reference_gamma)
+    h = 1e-3
+    for k in range(500):
+        u = tracker.step(x, k * h)
+        assert u.shape == (model.dof,)
+        tau, base_wrench = tracker.input()
+        assert np.array_equal(tau, u) and np.all(base_wrench == 0)
+        x = rk4(model, x, h, tau, base_wrench)
+    tracker.step(x, 0.5)
+    if allocator != "pinv":
+        assert tracker.position_error[1] < 0.3
+        return
+    run = pydq.simulate(ROOT / "scenarios" / "tracking_pinv.toml", duration=0.5)
+    assert np.allclose(x[8 : 8 + model.dof], run.gamma[-1], atol=1e-9, rtol=0)
+    assert np.allclose(tracker.position_error, run.position_error[-1], atol=1e-9, rtol=0)
+    assert tracker.lyapunov == pytest.approx(run.lyapunov[-1], rel=1e-6)
+
+
+def test_references():
+    c = pydq.Reference.circle(CENTER)
+    pose, velocity, acceleration = c.sample(0.0)
+    assert isinstance(pose, pydq.DualQuaternion)
+    assert pose.norm() == pytest.approx(np.sqrt(1 + pose.dual.norm() ** 2))
+    start = pydq.DualQuaternion()
+    end = pydq.DualQuaternion.from_rotation_translation(pydq.Quaternion(), [0.1, 0, 0])
+    p2p = pydq.Reference.point_to_point(start, end, 2.0)
+    assert np.allclose(p2p.sample(2.0)[0].to_array(), end.to_array())
+    assert np.allclose(p2p.sample(0.0)[1].to_array(), 0)
+    const = pydq.Reference.constant(end)
+    assert np.allclose(const.sample(5.0)[0].to_array(), end.to_array())
+
+
+def test_callable_and_constant_references(model):
+    x = model.initial_state(model.reference_gamma)
+    target = pydq.DualQuaternion(model.body_poses(x)[-1])
+    zero = pydq.DualQuaternion(np.zeros(8))
+    by_call = pydq.PoseTracker(
+        model, 1, "wrist_3", end_effector_reference=lambda t: (target, zero, zero)
+    )
+    by_pose = pydq.PoseTracker(model, 1, 7, end_effector_reference=target.to_array())
+    held = pydq.PoseTracker(model, 1, 7)
+    u = [tr.step(x, 0.0) for tr in (by_call, by_pose, held)]
+    assert np.allclose(u[0], u[1]) and np.allclose(u[1], u[2])
+    assert np.allclose(held.position_error, 0, atol=1e-12)
+
+
+def test_tracker_errors(model):
+    x = model.initial_state(model.reference_gamma)
+    with pytest.raises(ValueError, match="allocator"):
+        pydq.PoseTracker(model, 1, 7, allocator="magic")
+    with pytest.raises(ValueError, match="no body named"):
+        pydq.PoseTracker(model, "cart", "hand")
+    with pytest.raises(pydq.SmmError, match="gains"):
+        pydq.PoseTracker(model, 1, 7, base_gains=(-1.0, 1.0))
+    with pytest.raises(pydq.SmmError):
+        pydq.PoseTracker(model, 1, 7, allocator="qp", p_delta=0.0)
+    with pytest.raises(pydq.SmmError):
+        pydq.Reference.constant(np.zeros(8))  # not a unit pose
+    bad = pydq.PoseTracker(model, 1, 7, end_effector_reference=lambda t: (1, 2))
+    with pytest.raises(ValueError, match="expected"):
+        bad.step(x, 0.0)
+    raising = pydq.PoseTracker(model, 1, 7, end_effector_reference=lambda t: 1 / 0)
+    with pytest.raises(ZeroDivisionError):
+        raising.step(x, 0.0)
+    ok = pydq.PoseTracker(model, 1, 7)
+    with pytest.raises(ValueError, match="expected shape"):
+        ok.step(x[:5], 0.0)
