@@ -16,7 +16,7 @@ use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use smm::log::{LogMeta, McapLog, read_log};
 use smm::model_file::load_model;
@@ -84,7 +84,21 @@ fn failed(message: impl ToString) -> Failure {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    // `smm --version`: this crate's version and those of the crates it is built from.
+    let long_version = format!(
+        "{}\ndq           {}\nsmm-dynamics {}\nsmm-control  {}",
+        env!("CARGO_PKG_VERSION"),
+        dq::VERSION,
+        smm_dynamics::VERSION,
+        smm_control::VERSION
+    );
+    let matches = Cli::command()
+        .long_version(String::leak(long_version) as &str)
+        .get_matches();
+    let cli = match Cli::from_arg_matches(&matches) {
+        Ok(cli) => cli,
+        Err(e) => e.exit(),
+    };
     let result = match cli.command {
         Some(Command::Run {
             scenario,

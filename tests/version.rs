@@ -1,10 +1,11 @@
-//! The `smm` binary starts and reports the version of every crate it is built from.
+//! `smm --version` reports the version of every crate the binary is built from.
 
 use std::process::Command;
 
 #[test]
 fn binary_reports_crate_versions() {
     let out = Command::new(env!("CARGO_BIN_EXE_smm"))
+        .arg("--version")
         .output()
         .expect("the smm binary runs");
     assert!(out.status.success());
