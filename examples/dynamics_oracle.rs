@@ -1,33 +1,37 @@
-//! Prints a model and random states, inputs and our forward dynamics as JSON, for an independent
-//! rigid-body library (Pinocchio, `tests/python/test_pinocchio_oracle.py`) to check.
+//! Prints a model, as the Pinocchio twin needs it, and random states and inputs as JSON, for
+//! an independent rigid-body library (Pinocchio, `tests/python/test_pinocchio_oracle.py`) to
+//! check our dynamics, which that test evaluates through the Python wheel `pydq`.
 //!
 //! ```sh
 //! cargo run --release --example dynamics_oracle -- models/ur10e_rail.toml --samples 20 --seed 1
 //! cargo run --release --example dynamics_oracle -- --random-tree 9 --seed 3   # all joint types
-//! cargo run --release --example dynamics_oracle -- models/scu_chain.toml --rest
 //! ```
 //!
-//! Each sample is a consistent state: a random base pose and base dual velocity, `Γ` in ±1.2
-//! (so the S joints' pitch stays 0.37 rad away from gimbal lock), `Γ̇` in ±1, and every body's
-//! dual velocity set from them by [`set_body_velocities`]; random joint actuation (Table 2.11
-//! order, in joint axes), base wrench and exogenous body wrenches. `--rest` zeroes velocities,
-//! actuation and wrenches, so both libraries must answer zero accelerations. Dual quaternions
-//! are printed as their parts: a pose as its rotation `[w, x, y, z]` and its translation in the
-//! reference frame's axes, a dual velocity `ω + ε v` as `angular` and `linear`, a wrench
-//! `f + ε τ` as `force` and `torque`.
+//! `model` is the loaded model in our depth-first order: each body's mass and inertia in body
+//! axes, each joint's type, bodies, `Γ` offset and fixed poses. A random tree (`--random-tree`)
+//! is drawn as a model file (`docs/models.md`), printed as `toml`, and `model` is what
+//! `smm::model_file::parse_model` makes of that text, so `pydq.Model.from_toml(toml)` loads
+//! the same model.
+//!
+//! Each sample (`--samples`, default 0) is a state and an input: a random base pose and base
+//! dual velocity, `Γ` in ±1.2 (so the S joints' pitch stays 0.37 rad away from gimbal lock),
+//! `Γ̇` in ±1, random joint actuation (Table 2.11 order, in joint axes), base wrench and
+//! exogenous body wrenches (`benches/pinocchio_aba.py` times Pinocchio on one). Dual
+//! quaternions are printed as their parts: a pose as its rotation `[w, x, y, z]` and its
+//! translation in the reference frame's axes, a dual velocity `ω + ε v` as `angular` and
+//! `linear`, a wrench `f + ε τ` as `force` and `torque`.
 
+use std::fmt::Write as _;
 use std::process::ExitCode;
 
 use dq::{DualQuaternion, Quaternion};
-use nalgebra::{DVector, Matrix3, Vector3};
+use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
-use smm_dynamics::{
-    Body, Input, JointSpec, JointType, Model, ModelBuilder, State, Workspace, forward_dynamics,
-    set_body_velocities,
-};
+use smm::model_file::{ModelFile, load_model, parse_model};
+use smm_dynamics::{JointType, Model};
 
 const USAGE: &str = "usage: dynamics_oracle (MODEL.toml | --random-tree BODIES) \
-                     [--samples N] [--seed S] [--rest]";
+                     [--samples N] [--seed S]";
 
 /// Random test data from the shared seeded generator (`smm_testkit::SplitMix64`).
 struct Rng(smm_testkit::SplitMix64);
@@ -70,6 +74,9 @@ impl Rng {
 struct Output {
     name: String,
     model: ModelOut,
+    /// The random tree's model file; absent for a model read from a file.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    toml: Option<String>,
     samples: Vec<Sample>,
 }
 
@@ -153,21 +160,17 @@ struct Sample {
     base_pose: PoseOut,
     base_velocity: TwistOut,
     gamma: Vec<f64>,
-    /// `Γ̇` as read back from the body velocities (2.58).
     gamma_dot: Vec<f64>,
     joint_actuation: Vec<f64>,
     base_wrench: WrenchOut,
     /// Exogenous wrenches on bodies 1.. (the base's is zero; its wrench is `base_wrench`).
     body_wrenches: Vec<WrenchOut>,
-    gamma_ddot: Vec<f64>,
-    base_acceleration: TwistOut,
 }
 
 struct Args {
     model: ModelSource,
     samples: usize,
     seed: u64,
-    rest: bool,
 }
 
 enum ModelSource {
@@ -177,7 +180,7 @@ enum ModelSource {
 
 fn parse_args() -> Result<Args, String> {
     let mut args = std::env::args().skip(1);
-    let (mut model, mut samples, mut seed, mut rest) = (None, 10, 0, false);
+    let (mut model, mut samples, mut seed) = (None, 0, 0);
     let number = |flag: &str, v: Option<String>| {
         v.and_then(|s| s.parse::<u64>().ok())
             .ok_or_else(|| format!("{flag} needs a non-negative integer"))
@@ -186,7 +189,6 @@ fn parse_args() -> Result<Args, String> {
         match arg.as_str() {
             "--samples" => samples = number("--samples", args.next())? as usize,
             "--seed" => seed = number("--seed", args.next())?,
-            "--rest" => rest = true,
             "--random-tree" => {
                 let n = number("--random-tree", args.next())? as usize;
                 if n == 0 {
@@ -204,7 +206,6 @@ fn parse_args() -> Result<Args, String> {
         model,
         samples,
         seed,
-        rest,
     })
 }
 
@@ -220,9 +221,24 @@ fn random_inertia(rng: &mut Rng, mass: f64) -> Matrix3<f64> {
     (i + i.transpose()) * 0.5
 }
 
-/// A random tree of `n` bodies with every joint type, parents drawn among the bodies declared
-/// before, so that [`ModelBuilder`] has to reorder it depth-first.
-fn random_tree(rng: &mut Rng, n: usize) -> Result<Model, String> {
+/// A TOML array of numbers, each printed so that it reads back to the same `f64`.
+fn array(values: impl IntoIterator<Item = f64>) -> String {
+    let items: Vec<String> = values.into_iter().map(|v| format!("{v:?}")).collect();
+    format!("[{}]", items.join(", "))
+}
+
+fn quaternion(q: Quaternion) -> String {
+    array([q.w, q.x, q.y, q.z])
+}
+
+fn vector(v: Vector3<f64>) -> String {
+    array([v.x, v.y, v.z])
+}
+
+/// A random tree of `n` bodies with every joint type, as a model file (body axes, `docs/
+/// models.md`). Parents are drawn among the bodies declared before, in random order of
+/// declaration, so that the loader has to reorder the tree depth-first.
+fn random_tree(rng: &mut Rng, n: usize) -> String {
     const KINDS: [JointType; 5] = [
         JointType::Revolute,
         JointType::Prismatic,
@@ -230,18 +246,25 @@ fn random_tree(rng: &mut Rng, n: usize) -> Result<Model, String> {
         JointType::Cylindrical,
         JointType::Cartesian,
     ];
-    let mut builder = ModelBuilder::new();
+    let mut toml = format!(
+        "name = \"random-tree-{n}\"\ndescription = \"a random tree with every joint type\"\n"
+    );
     for b in 0..n {
         let mass = if b == 0 {
             500.0
         } else {
             1.0 + 20.0 * rng.unit()
         };
-        builder.body(Body {
-            name: format!("body{b}"),
-            mass,
-            inertia: random_inertia(rng, mass),
-        });
+        let inertia = random_inertia(rng, mass);
+        let rows: Vec<String> = inertia
+            .row_iter()
+            .map(|r| array(r.iter().copied()))
+            .collect();
+        let _ = write!(
+            toml,
+            "\n[[body]]\nname = \"body{b}\"\nmass = {mass:?}\ninertia = [{}]\n",
+            rows.join(", ")
+        );
     }
     for b in 1..n {
         // Every type appears once before the draw turns random.
@@ -250,58 +273,43 @@ fn random_tree(rng: &mut Rng, n: usize) -> Result<Model, String> {
         } else {
             KINDS[rng.below(KINDS.len())]
         };
-        builder.joint(JointSpec {
-            name: format!("joint{b}"),
-            kind,
-            parent: format!("body{}", rng.below(b)),
-            child: format!("body{b}"),
-            q_joint_parent: rng.rotation(),
-            r_joint_parent: rng.vec3(0.5),
-            q_child_joint: rng.rotation(),
-            r_child_joint: rng.vec3(0.3),
-        });
+        let parent = rng.below(b);
+        let (q_joint_parent, r_joint_parent) = (rng.rotation(), rng.vec3(0.5));
+        let (q_child_joint, r_child_joint) = (rng.rotation(), rng.vec3(0.3));
+        let _ = write!(
+            toml,
+            "\n[[joint]]\nname = \"joint{b}\"\ntype = \"{}\"\nparent = \"body{parent}\"\n\
+             child = \"body{b}\"\nq_joint_parent = {}\nr_joint_parent = {}\n\
+             q_child_joint = {}\nr_child_joint = {}\n",
+            kind.letter(),
+            quaternion(q_joint_parent),
+            vector(r_joint_parent),
+            quaternion(q_child_joint),
+            vector(r_child_joint),
+        );
     }
-    builder.build().map_err(|e| e.to_string())
+    toml
 }
 
-fn random_sample(
-    model: &Model,
-    ws: &mut Workspace,
-    rng: &mut Rng,
-    rest: bool,
-) -> Result<Sample, String> {
-    let dof = model.dof();
-    let mut state = State::new(model);
-    let base_pose =
-        DualQuaternion::from_rotation_translation_reference(rng.rotation(), rng.vec3(2.0));
-    state.set_q_base(&base_pose);
-    for g in state.gamma_mut() {
-        *g = rng.sym(1.2);
+fn random_sample(model: &Model, rng: &mut Rng) -> Sample {
+    let pose = DualQuaternion::from_rotation_translation_reference(rng.rotation(), rng.vec3(2.0));
+    let velocity = DualQuaternion::pure(rng.vec3(1.0), rng.vec3(1.0));
+    let gamma = (0..model.dof()).map(|_| rng.sym(1.2)).collect();
+    let gamma_dot = (0..model.dof()).map(|_| rng.sym(1.0)).collect();
+    let joint_actuation = (0..model.dof()).map(|_| rng.sym(10.0)).collect();
+    let base_wrench = DualQuaternion::pure(rng.vec3(10.0), rng.vec3(10.0));
+    let body_wrenches = (1..model.n_bodies())
+        .map(|_| DualQuaternion::pure(rng.vec3(2.0), rng.vec3(2.0)).into())
+        .collect();
+    Sample {
+        base_pose: pose.into(),
+        base_velocity: velocity.into(),
+        gamma,
+        gamma_dot,
+        joint_actuation,
+        base_wrench: base_wrench.into(),
+        body_wrenches,
     }
-    let scale = if rest { 0.0 } else { 1.0 };
-    let w_base = DualQuaternion::pure(rng.vec3(scale), rng.vec3(scale));
-    let gamma_dot: Vec<f64> = (0..dof).map(|_| rng.sym(scale)).collect();
-    set_body_velocities(model, ws, &mut state, &w_base, &gamma_dot);
-
-    let mut input = Input::zero(model);
-    input.joint_actuation = DVector::from_fn(dof, |_, _| rng.sym(10.0 * scale));
-    input.base_wrench = DualQuaternion::pure(rng.vec3(10.0 * scale), rng.vec3(10.0 * scale));
-    for w in input.body_wrenches.iter_mut().skip(1) {
-        *w = DualQuaternion::pure(rng.vec3(2.0 * scale), rng.vec3(2.0 * scale));
-    }
-    forward_dynamics(model, ws, &state, &input).map_err(|e| e.to_string())?;
-
-    Ok(Sample {
-        base_pose: base_pose.into(),
-        base_velocity: state.y(0).into(),
-        gamma: state.gamma().to_vec(),
-        gamma_dot: ws.gamma_dot().as_slice().to_vec(),
-        joint_actuation: input.joint_actuation.as_slice().to_vec(),
-        base_wrench: input.base_wrench.into(),
-        body_wrenches: input.body_wrenches[1..].iter().map(|&w| w.into()).collect(),
-        gamma_ddot: ws.gamma_ddot().as_slice().to_vec(),
-        base_acceleration: ws.y_dot(0).into(),
-    })
 }
 
 fn describe(model: &Model) -> ModelOut {
@@ -335,21 +343,24 @@ fn describe(model: &Model) -> ModelOut {
 fn run() -> Result<(), String> {
     let args = parse_args()?;
     let mut rng = Rng(smm_testkit::SplitMix64::new(args.seed));
-    let (name, model) = match &args.model {
-        ModelSource::File(path) => {
-            let file = smm::model_file::load_model(std::path::Path::new(path))
-                .map_err(|e| format!("{path}: {e}"))?;
-            (file.name, file.model)
+    let (file, toml): (ModelFile, _) = match &args.model {
+        ModelSource::File(path) => (
+            load_model(std::path::Path::new(path)).map_err(|e| format!("{path}: {e}"))?,
+            None,
+        ),
+        ModelSource::RandomTree(n) => {
+            let text = random_tree(&mut rng, *n);
+            let file = parse_model(&text, "random tree").map_err(|e| e.to_string())?;
+            (file, Some(text))
         }
-        ModelSource::RandomTree(n) => (format!("random-tree-{n}"), random_tree(&mut rng, *n)?),
     };
-    let mut ws = Workspace::new(&model);
     let samples = (0..args.samples)
-        .map(|_| random_sample(&model, &mut ws, &mut rng, args.rest))
-        .collect::<Result<_, _>>()?;
+        .map(|_| random_sample(&file.model, &mut rng))
+        .collect();
     let out = Output {
-        name,
-        model: describe(&model),
+        name: file.name,
+        model: describe(&file.model),
+        toml,
         samples,
     };
     let json = serde_json::to_string(&out).map_err(|e| e.to_string())?;

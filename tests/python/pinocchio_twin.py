@@ -1,4 +1,5 @@
-"""Pinocchio twins of smm models, built from the JSON of `examples/dynamics_oracle.rs`.
+"""Pinocchio twins of smm models, built from the JSON of `examples/dynamics_oracle.rs`, and
+the same samples evaluated by our wheel `pydq` (`ours`).
 
 Conventions mapped here (see DESIGN.md and the example's docs):
 
@@ -9,7 +10,8 @@ Conventions mapped here (see DESIGN.md and the example's docs):
   own joint frame (that joint's `pose_child_joint`, identity for the base) composed with the
   joint's `pose_joint_parent`; each body's inertia is attached at `pose_child_joint`.
 - Our base dual velocity `ω + ε v` (body axes) is Pinocchio's LOCAL free-flyer `[v; ω]`, and
-  its dual acceleration the free flyer's `ddq`.
+  its dual acceleration the free flyer's `ddq`. A pydq 8-vector is `[real; dual]`, each
+  `[w, x, y, z]`: a pose `q + ε ½ r q`, a velocity or acceleration `ω + ε v`, a wrench `f + ε τ`.
 - Joints: R -> RZ, P -> PZ, S -> SphericalZYX with q = [ψ, θ, φ] (our Γ = [φ, θ, ψ] reversed),
   C -> composite RZ + PZ with q = [θ, z] (our Γ order), U -> Translation.
 - Our reduced actuation (Table 2.11) is a wrench in joint axes: R τ_z, P f_z, S τ (3),
@@ -23,8 +25,13 @@ Conventions mapped here (see DESIGN.md and the example's docs):
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import pinocchio as pin
+
+if TYPE_CHECKING:
+    import pydq
 
 MISTAKES = ("s_angle_order", "c_actuation_order", "s_torque_as_rates")
 
@@ -160,17 +167,38 @@ class Twin:
         return self._coords(ddq[6:], mistakes), np.array(ddq[:6])
 
 
-def ours(sample: dict):
-    """Our results: (Γ̈, base [v̇; ω̇])."""
-    acc = sample["base_acceleration"]
-    return np.asarray(sample["gamma_ddot"]), np.concatenate([acc["linear"], acc["angular"]])
+def ours(model: pydq.Model, sample: dict):
+    """Our results through the wheel: (Γ̈, base [v̇; ω̇]) of `model` on `sample`."""
+    import pydq  # here, so that the twin alone (benches/pinocchio_aba.py) needs no wheel
+
+    pose = sample["base_pose"]
+    twist = sample["base_velocity"]
+    x = model.initial_state(
+        sample["gamma"],
+        sample["gamma_dot"],
+        base_pose=pydq.DualQuaternion.from_rotation_translation(
+            pose["rotation"], pose["translation"]
+        ),
+        base_velocity=pydq.DualQuaternion.pure(twist["angular"], twist["linear"]),
+    )
+    wrenches = np.zeros((model.n_bodies, 8))
+    for b, wrench in enumerate(sample["body_wrenches"], start=1):
+        wrenches[b] = pydq.DualQuaternion.pure(wrench["force"], wrench["torque"]).to_array()
+    base = sample["base_wrench"]
+    acc, gamma_ddot = model.joint_accelerations(
+        x,
+        sample["joint_actuation"],
+        wrenches,
+        pydq.DualQuaternion.pure(base["force"], base["torque"]),
+    )
+    return np.asarray(gamma_ddot), np.concatenate([acc[5:8], acc[1:4]])
 
 
-def relative_errors(twin: Twin, sample: dict, mistakes=frozenset()):
+def relative_errors(twin: Twin, model: pydq.Model, sample: dict, mistakes=frozenset()):
     """Max-abs differences of the arm and base accelerations, each over the norm of
     Pinocchio's vector (returns the raw difference where that norm is zero)."""
     arm_pin, base_pin = twin.aba(sample, mistakes)
-    arm_ours, base_ours = ours(sample)
+    arm_ours, base_ours = ours(model, sample)
 
     def rel(a, b):
         scale = np.linalg.norm(b)

@@ -1,17 +1,21 @@
-"""Our forward dynamics against Pinocchio's ABA, an independent rigid-body library.
+"""Our forward dynamics, through the wheel `pydq`, against Pinocchio's ABA, an independent
+rigid-body library.
 
-`examples/dynamics_oracle.rs` prints a model, random consistent states and inputs, and our
-accelerations; `pinocchio_twin.Twin` builds the same model in Pinocchio and runs `pin.aba` on
-the same states. Every model in models/ is checked, and random trees with every joint type
-(branched, declared out of depth-first order, with exogenous body wrenches).
+`examples/dynamics_oracle.rs` describes each model as the Pinocchio twin needs it (masses,
+body-axes inertias, joint poses in our depth-first order); `pinocchio_twin.Twin` builds the same
+model in Pinocchio. Our side is the wheel: each model file is loaded with `pydq.Model.load`, each
+random tree (every joint type, branched, declared out of depth-first order), drawn by the
+example as a model file, with `pydq.Model.from_toml`. Random consistent states and inputs (with
+exogenous body wrenches) are drawn here with a seeded numpy generator; `pydq`'s
+`joint_accelerations` and `pin.aba` evaluate them. Every model in models/ is checked.
 
 Tolerances: 1e-8 for both, relative as `max |ours − Pinocchio| / ‖Pinocchio‖`, taken over the
 arm-acceleration vector `Γ̈` and over the base dual acceleration `[v̇; ω̇]` separately. Both
 libraries solve the same well-posed problem in double precision by O(N) recursions (ABA; our
 leaves-first tree elimination), whose rounding grows with the spread of masses and lengths, not
 with the condition number of the whole mass matrix (≈ 4e15 on the 1e12 kg rail base). Measured
-over 1000 samples per model: arm ≤ 2e-13, base ≤ 6e-13. 1e-8 leaves four orders of headroom and
-sits five orders below the smallest error a wrong convention produced (3e-3, sensitivity test).
+over 1000 samples per model: arm ≤ 3e-13, base ≤ 6e-13. 1e-8 leaves four orders of headroom and
+sits five orders below the smallest error a wrong convention produced (2e-3, sensitivity test).
 The base's scale is set by its wrench and velocity-product terms; on the 1e12 kg rail base the
 arm's reaction is ~1e-11 of it, so there the arm check is the one that tests the coupling.
 """
@@ -23,6 +27,7 @@ import subprocess
 from pathlib import Path
 
 import numpy as np
+import pydq
 import pytest
 
 import pinocchio_twin as pt
@@ -38,7 +43,8 @@ TOLERANCE_BASE = 1e-8
 
 @pytest.fixture(scope="session")
 def oracle():
-    """Builds the example once per session, then runs it (results cached by arguments)."""
+    """Builds the example once per session; `oracle(source)` is (its JSON, our `pydq.Model`,
+    the Pinocchio twin), cached by source."""
     build = subprocess.run(
         ["cargo", "build", "--release", "--locked", "--example", "dynamics_oracle"],
         cwd=ROOT,
@@ -49,22 +55,68 @@ def oracle():
         pytest.fail(f"cargo build of the example failed:\n{build.stderr}", pytrace=False)
     cache = {}
 
-    def run(*args: str) -> dict:
-        if args not in cache:
+    def run(source):
+        if source not in cache:
+            if isinstance(source, Path):
+                args = (str(source),)
+            else:
+                bodies, seed = source
+                args = ("--random-tree", str(bodies), "--seed", str(seed))
             out = subprocess.run(
                 [str(BINARY), *args], cwd=ROOT, check=True, capture_output=True, text=True
             )
-            cache[args] = json.loads(out.stdout)
-        return cache[args]
+            data = json.loads(out.stdout)
+            if isinstance(source, Path):
+                model = pydq.Model.load(source)
+            else:
+                model = pydq.Model.from_toml(data["toml"], data["name"])
+            described = data["model"]
+            # The twin is built from the example's description, the dynamics come from the
+            # wheel: both must be the same model, in the same body and joint order.
+            assert model.name == data["name"]
+            assert model.dof == described["dof"]
+            assert model.body_names == [b["name"] for b in described["bodies"]]
+            assert model.joint_names == [j["name"] for j in described["joints"]]
+            assert model.joint_types == [j["type"] for j in described["joints"]]
+            cache[source] = (data, model, pt.Twin(described))
+        return cache[source]
 
     return run
 
 
-def model_args(source) -> tuple[str, ...]:
-    if isinstance(source, Path):
-        return (str(source),)
-    bodies, seed = source
-    return ("--random-tree", str(bodies), "--seed", str(seed))
+def random_samples(model: pydq.Model, count: int, seed: int, rest: bool = False) -> list:
+    """`count` random states and inputs: base pose (uniform attitude, position in ±2 m) and
+    base dual velocity in ±1, `Γ` in ±1.2 (the S joints' pitch stays 0.37 rad away from gimbal
+    lock), `Γ̇` in ±1, joint actuation (Table 2.11 order, joint axes) and base wrench in ±10,
+    exogenous wrenches on bodies 1.. in ±2. `rest` zeroes velocities, actuation and wrenches,
+    so both libraries must answer zero accelerations."""
+    rng = np.random.default_rng(seed)
+    scale = 0.0 if rest else 1.0
+    d, n = model.dof, model.n_bodies
+
+    def sym(a, size=3):
+        return (a * rng.uniform(-1.0, 1.0, size)).tolist()
+
+    samples = []
+    for _ in range(count):
+        rotation = rng.normal(size=4)  # uniform on the unit sphere of quaternions
+        samples.append(
+            {
+                "base_pose": {
+                    "rotation": (rotation / np.linalg.norm(rotation)).tolist(),
+                    "translation": sym(2.0),
+                },
+                "base_velocity": {"angular": sym(scale), "linear": sym(scale)},
+                "gamma": sym(1.2, d),
+                "gamma_dot": sym(scale, d),
+                "joint_actuation": sym(10.0 * scale, d),
+                "base_wrench": {"force": sym(10.0 * scale), "torque": sym(10.0 * scale)},
+                "body_wrenches": [
+                    {"force": sym(2.0 * scale), "torque": sym(2.0 * scale)} for _ in range(n - 1)
+                ],
+            }
+        )
+    return samples
 
 
 SOURCES = [pytest.param(m, id=m.stem) for m in MODELS] + [
@@ -72,8 +124,8 @@ SOURCES = [pytest.param(m, id=m.stem) for m in MODELS] + [
 ]
 
 
-def max_errors(twin: pt.Twin, samples: list, mistakes=frozenset()):
-    errors = np.array([pt.relative_errors(twin, s, mistakes) for s in samples])
+def max_errors(twin: pt.Twin, model: pydq.Model, samples: list, mistakes=frozenset()):
+    errors = np.array([pt.relative_errors(twin, model, s, mistakes) for s in samples])
     return errors.max(axis=0)
 
 
@@ -81,11 +133,16 @@ def test_there_are_models_to_check():
     assert MODELS, "models/ holds no *.toml model"
 
 
+def test_random_trees_have_every_joint_type(oracle):
+    for tree in RANDOM_TREES:
+        _, model, _ = oracle(tree)
+        assert set(model.joint_types) == set("RPSCU")
+
+
 @pytest.mark.parametrize("source", SOURCES)
 def test_accelerations_match_pinocchio(oracle, source):
-    data = oracle(*model_args(source), "--samples", str(SAMPLES), "--seed", "7")
-    twin = pt.Twin(data["model"])
-    arm, base = max_errors(twin, data["samples"])
+    data, model, twin = oracle(source)
+    arm, base = max_errors(twin, model, random_samples(model, SAMPLES, 7))
     print(f"\n{data['name']}: max relative error arm {arm:.1e}, base {base:.1e}")
     assert arm <= TOLERANCE_ARM
     assert base <= TOLERANCE_BASE
@@ -93,18 +150,13 @@ def test_accelerations_match_pinocchio(oracle, source):
 
 @pytest.mark.parametrize("source", SOURCES)
 def test_rest_without_input_does_not_accelerate(oracle, source):
-    data = oracle(*model_args(source), "--samples", "5", "--seed", "3", "--rest")
-    twin = pt.Twin(data["model"])
-    for sample in data["samples"]:
+    _, model, twin = oracle(source)
+    for sample in random_samples(model, 5, 3, rest=True):
         assert not any(sample["gamma_dot"]) and not any(sample["joint_actuation"])
         arm_pin, base_pin = twin.aba(sample)
-        arm_ours, base_ours = pt.ours(sample)
+        arm_ours, base_ours = pt.ours(model, sample)
         for a in (arm_pin, base_pin, arm_ours, base_ours):
             assert np.all(np.abs(a) <= 1e-12)
-
-
-def _kinds(data: dict) -> set[str]:
-    return {j["type"] for j in data["model"]["joints"]}
 
 
 NEEDS = {"s_angle_order": "S", "s_torque_as_rates": "S", "c_actuation_order": "C"}
@@ -115,10 +167,9 @@ NEEDS = {"s_angle_order": "S", "s_torque_as_rates": "S", "c_actuation_order": "C
 def test_comparison_detects_a_wrong_convention(oracle, source, mistake):
     """The same comparison, with one convention of the mapping deliberately wrong, must fail
     by far: the agreement above is not an artefact of a lenient check."""
-    data = oracle(*model_args(source), "--samples", str(SAMPLES), "--seed", "7")
-    if NEEDS[mistake] not in _kinds(data):
+    data, model, twin = oracle(source)
+    if NEEDS[mistake] not in model.joint_types:
         pytest.skip(f"no {NEEDS[mistake]} joint in {data['name']}")
-    twin = pt.Twin(data["model"])
-    arm, base = max_errors(twin, data["samples"], {mistake})
+    arm, base = max_errors(twin, model, random_samples(model, SAMPLES, 7), {mistake})
     print(f"\n{data['name']} with {mistake}: arm {arm:.1e}, base {base:.1e}")
     assert max(arm / TOLERANCE_ARM, base / TOLERANCE_BASE) > 1e4
