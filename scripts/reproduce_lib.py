@@ -625,7 +625,11 @@ def tracking_table(runs: dict, w_t: dict) -> tuple[str, dict]:
             f"end-effector position error, max for t > {TRANSIENT:.0f} s",
             "SDA clearly larger than the others (Fig. 5.54)",
             "; ".join(f"{k}: {fmt(m[k]['pe_late'])} m" for k in TRACKING if m[k]["pe_late"] is not None),
-            "agrees: SDA is the least accurate",
+            ("agrees: SDA is the least accurate"
+             if max(done, key=lambda k: m[k]["pe_late"]) == "SDA"
+             else f"partly: SDA's error is {m['SDA']['pe_late'] / m['pinv']['pe_late']:.0f}× "
+             "pinv's, but the recommended CBF's is larger still (its w_T barrier is active on "
+             "the circle, which costs accuracy)"),
         )
     )
     rows.append(
