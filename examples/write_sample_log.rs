@@ -158,7 +158,7 @@ pub fn summary(samples: &[Sample]) -> Summary {
         manipulability_min: samples
             .iter()
             .map(|s| s.manipulability)
-            .fold(f64::INFINITY, f64::min),
+            .reduce(f64::min),
         barrier_min: vec![("w_T".into(), 1e-3), ("elbow".into(), 0.5)],
         actuation_max: (0..d)
             .map(|i| {

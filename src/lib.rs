@@ -9,6 +9,9 @@
 //! - [`run`]: the simulation runner; [`sample`]: one logged instant of a run; [`summary`]: the
 //!   figures of a run; [`topology`]: a model's topology as `smm check` prints it.
 
+/// This crate's version, as Cargo knows it (written into every log).
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
 pub mod free_response;
 pub mod log;
 pub mod model_file;

@@ -4,8 +4,9 @@
 //!   prints the summary.
 //! - `smm check FILE.toml`: validates a scenario or a model and prints its topology.
 //! - `smm summary run.mcap`: the summary stored in a log.
-//! - `smm` alone runs the bundled default scenario (`scenarios/tracking_cbf.toml`: the thesis's
-//!   circle with the recommended CLF-CBF-QP) and logs it to `runs/tracking_cbf.mcap`.
+//! - `smm` alone runs the bundled default scenario (`scenarios/tracking_cbf.toml` of the working
+//!   directory, else of the source tree it was built from: the thesis's circle with the
+//!   recommended CLF-CBF-QP) and logs it to `runs/tracking_cbf.mcap`.
 //!
 //! Exit codes: 0 done, 1 the run failed (diverged, a controller or log error), 2 bad input,
 //! 130 interrupted (Ctrl-C; the log is finished and readable).
@@ -18,9 +19,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
-use smm::log::{LogMeta, McapLog, read_log};
+use smm::log::read_log_topics;
 use smm::model_file::load_model;
-use smm::run::simulate;
+use smm::run::simulate_logged;
 use smm::scenario::load_scenario;
 use smm::topology::describe;
 
@@ -109,18 +110,18 @@ fn main() -> ExitCode {
         Some(Command::Check { file }) => check(&file),
         Some(Command::Summary { log }) => summary(&log),
         None => {
-            let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+            // The bundled scenario: in the working directory (a checkout), else where the
+            // binary was built from.
+            let bundled = Path::new("scenarios/tracking_cbf.toml");
+            let scenario = if bundled.exists() {
+                bundled.to_path_buf()
+            } else {
+                Path::new(env!("CARGO_MANIFEST_DIR")).join(bundled)
+            };
             let output = PathBuf::from("runs/tracking_cbf.mcap");
             std::fs::create_dir_all("runs")
                 .map_err(|e| failed(format!("runs/: {e}")))
-                .and_then(|()| {
-                    run(
-                        &root.join("scenarios/tracking_cbf.toml"),
-                        Some(&output),
-                        false,
-                        None,
-                    )
-                })
+                .and_then(|()| run(&scenario, Some(&output), false, None))
         }
     };
     match result {
@@ -141,30 +142,14 @@ fn run(
 ) -> Result<u8, Failure> {
     let mut scenario = load_scenario(path).map_err(bad_input)?;
     if let Some(d) = duration {
-        if !(d.is_finite() && d > 0.0) {
-            return Err(bad_input(format!(
-                "--duration {d}: must be a positive number of seconds"
-            )));
-        }
-        scenario.duration = d;
+        scenario
+            .set_duration(d)
+            .map_err(|e| bad_input(format!("--{e}")))?;
     }
     let interrupt = Arc::new(AtomicBool::new(false));
     let flag = Arc::clone(&interrupt);
     // A second handler cannot be set (only in tests that call this twice): Ctrl-C then kills.
     let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
-    let mut log = match output {
-        Some(p) => {
-            let meta = LogMeta {
-                scenario_name: &scenario.name,
-                scenario_origin: &scenario.origin,
-                scenario_text: &scenario.source,
-                model: &scenario.model.model,
-                smm_version: env!("CARGO_PKG_VERSION"),
-            };
-            Some(McapLog::create(p, &meta, &scenario.log.channels).map_err(failed)?)
-        }
-        None => None,
-    };
     let bar = if quiet || !std::io::stdout().is_terminal() {
         ProgressBar::hidden()
     } else {
@@ -177,21 +162,17 @@ fn run(
         bar.set_message(scenario.name.clone());
         bar
     };
-    let out = simulate(
+    let out = simulate_logged(
         &scenario,
+        output,
         &interrupt,
-        &mut |sample| match log.as_mut() {
-            Some(l) => l.write(sample).map_err(|e| e.to_string()),
-            None => Ok(()),
-        },
+        &mut |_| Ok(()),
         &mut |fraction| bar.set_position((fraction * 1000.0) as u64),
-    );
+    )
+    .map_err(failed)?;
     bar.finish_and_clear();
-    if let Some(mut l) = log {
-        l.finish(&out.summary).map_err(failed)?;
-        if let Some(p) = output {
-            println!("log: {}", p.display());
-        }
+    if let Some(p) = output {
+        println!("log: {}", p.display());
     }
     print!("{}", out.summary.table());
     match out.error {
@@ -253,7 +234,7 @@ fn controller_name(c: &smm::scenario::Controller) -> String {
 
 /// `smm summary`: the summary a log holds.
 fn summary(path: &Path) -> Result<u8, Failure> {
-    let contents = read_log(path).map_err(bad_input)?;
+    let contents = read_log_topics(path, &[]).map_err(bad_input)?;
     match contents.summary {
         Some(s) => {
             print!("{}", s.table());

@@ -26,8 +26,9 @@ pub struct Summary {
     pub attitude_error_max: Option<f64>,
     /// See `attitude_error_max`.
     pub attitude_error_final: Option<f64>,
-    /// The smallest manipulability index (5.4) seen.
-    pub manipulability_min: f64,
+    /// The smallest manipulability index (5.4) seen (none if the run stopped before its first
+    /// sample).
+    pub manipulability_min: Option<f64>,
     /// The smallest h of each barrier, by name, in row order (barriers never evaluated left out).
     pub barrier_min: Vec<(String, f64)>,
     /// The largest |actuation| of each joint coordinate [N·m or N].
@@ -71,10 +72,9 @@ impl Summary {
                 rows.push((name.into(), format!("{v:.3e} {unit}")));
             }
         }
-        rows.push((
-            "min manipulability (5.4)".into(),
-            format!("{:.4e}", self.manipulability_min),
-        ));
+        if let Some(w) = self.manipulability_min {
+            rows.push(("min manipulability (5.4)".into(), format!("{w:.4e}")));
+        }
         for (name, h) in &self.barrier_min {
             rows.push((format!("min h of barrier `{name}`"), format!("{h:.4e}")));
         }

@@ -781,3 +781,33 @@ fn the_documented_example_parses() {
     };
     assert!(matches!(&t.allocation, Allocation::Qp { barriers, .. } if barriers.len() == 3));
 }
+
+#[test]
+fn controller_requirements_are_checked_before_the_run() {
+    // The QP's rows: the CLF, 2 barriers and 2 × 9 torque bounds = 21 > 20.
+    let nine = with(
+        GOOD,
+        "p_delta = 1e-5",
+        "p_delta = 1e-5\nactuated_base = [\"fx\", \"fy\"]\ntorque_bounds = [1, 1, 1, 1, 1, 1, 1, 1, 1]",
+    );
+    refused(
+        &nine,
+        "[1, 1, 1, 1, 1, 1, 1, 1, 1]",
+        &["21 rows", "more than the 20"],
+    );
+    // relocate_and_track's relocation phase has no base inputs.
+    let relocate = with(
+        &with(
+            GOOD,
+            "controller = \"tracking\"",
+            "controller = \"relocate_and_track\"\ncenter = [2, 1, -0.08]",
+        ),
+        "p_delta = 1e-5",
+        "p_delta = 1e-5\nactuated_base = [\"fx\"]",
+    );
+    let relocate = relocate.replace(
+        "[control.end_effector_reference]\ntype = \"circle\"\ncenter = [0.5, 1.0, -0.08]\n",
+        "",
+    );
+    refused(&relocate, "[\"fx\"]", &["joint actuators only"]);
+}

@@ -389,7 +389,7 @@ pub(crate) fn summary() -> Value {
             "position_error_final": opt("The end effector's final position error [m]; null when not tracking."),
             "attitude_error_max": opt("The end effector's largest attitude error [rad]; null when not tracking."),
             "attitude_error_final": opt("The end effector's final attitude error [rad]; null when not tracking."),
-            "manipulability_min": number("The smallest manipulability index (5.4) seen [as /manipulability]."),
+            "manipulability_min": opt("The smallest manipulability index (5.4) seen [as /manipulability]; null when the run stopped before its first sample."),
             "barrier_min": {
                 "type": "array",
                 "description": "The smallest h of each barrier, in row order, as [name, h_min] pairs [text, unit of h].",

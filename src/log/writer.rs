@@ -595,7 +595,7 @@ fn check_summary(s: &Summary) -> Result<(), LogError> {
         ("position_error_final", s.position_error_final),
         ("attitude_error_max", s.attitude_error_max),
         ("attitude_error_final", s.attitude_error_final),
-        ("manipulability_min", Some(s.manipulability_min)),
+        ("manipulability_min", s.manipulability_min),
         ("energy_drift", s.energy_drift),
         ("momentum_drift", s.momentum_drift),
     ];

@@ -5,6 +5,7 @@
 //! diverges or is interrupted.
 
 mod controller;
+mod logged;
 mod record;
 
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -23,6 +24,7 @@ use crate::scenario::{Integrator, Scenario};
 use crate::summary::Summary;
 
 use controller::Active;
+pub use logged::simulate_logged;
 use record::Recorder;
 
 /// Why a run stopped before its end.
@@ -260,16 +262,7 @@ impl<'a> Simulation<'a> {
         let (model, ws, held, evaluated) =
             (self.model, &mut self.ws, &self.held, &mut self.evaluated);
         let mut f = |time: f64, s: &State, dx: &mut DVector<f64>| -> Result<(), DynamicsError> {
-            evaluated.base_wrench = held.base_wrench;
-            evaluated.joint_actuation.copy_from(&held.joint_actuation);
-            evaluated.body_wrenches.copy_from_slice(&held.body_wrenches);
-            if !scenario.disturbances.is_empty() {
-                smm_dynamics::forward_kinematics(model, ws, s);
-                for d in &scenario.disturbances {
-                    let w = d.body_wrench(&ws.body_pose(d.body()), time);
-                    evaluated.body_wrenches[d.body()] = evaluated.body_wrenches[d.body()] + w;
-                }
-            }
+            disturbed_input(model, ws, s, held, &scenario.disturbances, time, evaluated)?;
             state_derivative(model, ws, s, evaluated, dx)
         };
         let failed = |source| RunError::Integration { t, source };
@@ -293,4 +286,31 @@ impl<'a> Simulation<'a> {
             }
         }
     }
+}
+
+/// `evaluated` ← the held command `held` plus the disturbances (5.14) at `t`
+/// ([`smm_control::disturbance::apply_all`], after the kinematics of `state` in `ws`).
+fn disturbed_input(
+    model: &Model,
+    ws: &mut Workspace,
+    state: &State,
+    held: &Input,
+    disturbances: &[smm_control::disturbance::Disturbance],
+    t: f64,
+    evaluated: &mut Input,
+) -> Result<(), DynamicsError> {
+    evaluated.base_wrench = held.base_wrench;
+    evaluated.joint_actuation.copy_from(&held.joint_actuation);
+    evaluated.body_wrenches.copy_from_slice(&held.body_wrenches);
+    if disturbances.is_empty() {
+        return Ok(());
+    }
+    smm_dynamics::forward_kinematics(model, ws, state);
+    // The scenario validated the disturbances against the model; a refusal here is a
+    // non-finite time.
+    smm_control::disturbance::apply_all(disturbances, model, ws, t, evaluated).map_err(|_| {
+        DynamicsError::NonFinite {
+            what: "a disturbance",
+        }
+    })
 }

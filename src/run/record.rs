@@ -19,24 +19,23 @@ impl Simulation<'_> {
     /// and QP report.
     pub(super) fn sample(&mut self, scenario: &Scenario, t: f64) -> Result<Sample, RunError> {
         let (model, state) = (self.model, &self.state);
-        self.evaluated.base_wrench = self.held.base_wrench;
-        self.evaluated
-            .joint_actuation
-            .copy_from(&self.held.joint_actuation);
-        self.evaluated
-            .body_wrenches
-            .copy_from_slice(&self.held.body_wrenches);
+        let failed = |e: smm_dynamics::DynamicsError| RunError::Integration {
+            t,
+            source: e.into(),
+        };
+        super::disturbed_input(
+            model,
+            &mut self.ws,
+            state,
+            &self.held,
+            &scenario.disturbances,
+            t,
+            &mut self.evaluated,
+        )
+        .map_err(failed)?;
+        state_derivative(model, &mut self.ws, state, &self.evaluated, &mut self.x_dot)
+            .map_err(failed)?;
         forward_kinematics(model, &mut self.ws, state);
-        for d in &scenario.disturbances {
-            let w = d.body_wrench(&self.ws.body_pose(d.body()), t);
-            self.evaluated.body_wrenches[d.body()] = self.evaluated.body_wrenches[d.body()] + w;
-        }
-        state_derivative(model, &mut self.ws, state, &self.evaluated, &mut self.x_dot).map_err(
-            |e| RunError::Integration {
-                t,
-                source: e.into(),
-            },
-        )?;
         let gamma_dot: Vec<f64> = self.ws.gamma_dot().iter().copied().collect();
         let end_effector = end_effector(scenario).unwrap_or(model.n_bodies() - 1);
         body_jacobian(
@@ -151,7 +150,6 @@ impl Recorder {
         Self {
             summary: Summary {
                 scenario: scenario.name.clone(),
-                manipulability_min: f64::INFINITY,
                 barrier_min: barrier_names(scenario)
                     .map(|n| (n.to_owned(), f64::INFINITY))
                     .collect(),
@@ -204,7 +202,10 @@ impl Recorder {
     pub(super) fn sample(&mut self, sample: &Sample) {
         let s = &mut self.summary;
         s.simulated_time = sample.t;
-        s.manipulability_min = s.manipulability_min.min(sample.manipulability);
+        s.manipulability_min = Some(
+            s.manipulability_min
+                .map_or(sample.manipulability, |w| w.min(sample.manipulability)),
+        );
         if !self.uncontrolled {
             return;
         }

@@ -654,7 +654,7 @@ fn control(c: &Spanned<ControlToml>, ctx: &Context<'_>) -> Result<Control> {
     Ok(Control { rate, controller })
 }
 
-/// The joint coordinates named by `actuated` (default: all of them), in Γ order of the names.
+/// The joint coordinates named by `actuated` (default: all of them), in the order the names are listed.
 fn actuated_coordinates(t: &ControlToml, ctx: &Context<'_>) -> Result<Vec<usize>> {
     let Some(names) = &t.actuated else {
         return Ok((0..ctx.model.dof()).collect());
@@ -905,6 +905,27 @@ fn allocation(
                     Some(v.clone())
                 }
             };
+            // The QP (4.53) has the CLF row, one row per barrier and 2m torque-bound rows.
+            let rows = 1 + barriers.len() + torque_bounds.as_ref().map_or(0, |b| 2 * b.len());
+            if rows > smm_control::qp::MAX_ROWS {
+                let at = span(&t.torque_bounds)
+                    .or_else(|| span(&t.allocator))
+                    .unwrap_or_else(|| t.controller.span());
+                return Err(src.invalid(
+                    &at,
+                    format!(
+                        "the QP would have {rows} rows (the CLF, {} barrier(s){}), more than the \
+                         {} its exact fallback handles",
+                        barriers.len(),
+                        if torque_bounds.is_some() {
+                            format!(", {} torque bounds", 2 * n_actuators)
+                        } else {
+                            String::new()
+                        },
+                        smm_control::qp::MAX_ROWS
+                    ),
+                ));
+            }
             Ok(Allocation::Qp {
                 p_delta,
                 barriers,
@@ -1291,6 +1312,13 @@ fn relocate_and_track(t: &ControlToml, ctx: &Context<'_>) -> Result<Controller> 
             ));
         }
     };
+    if let Some(at) = span(&t.actuated_base) {
+        return Err(src.invalid(
+            &at,
+            "controller `relocate_and_track` takes joint actuators only: its relocation phase \
+             is the joint-space stabilization (3.82), which has no base inputs",
+        ));
+    }
     let tracking = tracking(t, ctx, Some(center))?;
     let rest = opt_positive(&t.rest, "rest", thesis.rest, src)?;
     let nonneg = |v: &Option<Spanned<f64>>, key: &str, default: f64| {

@@ -36,6 +36,20 @@ pub struct Scenario {
     pub log: LogSettings,
 }
 
+impl Scenario {
+    /// Simulates `duration` seconds instead of the file's (`smm run --duration`,
+    /// `pydq.simulate(duration=…)`); refuses a duration that is not positive and finite.
+    pub fn set_duration(&mut self, duration: f64) -> Result<(), String> {
+        if !(duration.is_finite() && duration > 0.0) {
+            return Err(format!(
+                "duration {duration}: must be a positive number of seconds"
+            ));
+        }
+        self.duration = duration;
+        Ok(())
+    }
+}
+
 /// The initial state (2.97).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Initial {
@@ -233,7 +247,8 @@ pub enum ReferenceSpec {
         /// r̄₀ [m].
         center: Vector3<f64>,
     },
-    /// A minimum-jerk ScLERP from the body's pose at `start` to `pose`, lasting `duration`.
+    /// A minimum-jerk ScLERP from the body's pose at t = 0 to `pose`, starting at `start` and lasting
+    /// `duration`.
     PointToPoint {
         /// The final pose.
         pose: DualQuaternion,

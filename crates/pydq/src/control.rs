@@ -245,13 +245,29 @@ impl PyPoseTracker {
         let m = self.model.get();
         let model = m.model();
         let state = m.state(x)?;
+        // Python references are sampled without the tracker's lock held: a callable may read
+        // the tracker (its errors, V) and would otherwise lock it again.
+        let objects: [Option<Py<PyAny>>; 2] = {
+            let s = self.inner();
+            [0, 1].map(|k| match &s.refs[k] {
+                RefSpec::Object(obj) => Some(obj.clone_ref(py)),
+                RefSpec::Hold => None,
+            })
+        };
+        let mut sampled = [None, None];
+        for (k, obj) in objects.iter().enumerate() {
+            if let Some(obj) = obj {
+                sampled[k] = Some(sample_ref(obj.bind(py), t, ["base", "end_effector"][k])?);
+            }
+        }
         let mut guard = self.inner();
         let s = &mut *guard;
         let bodies = [s.tracker.base, s.tracker.end_effector];
         let mut samples = Vec::with_capacity(2);
         for k in 0..2 {
-            samples.push(match &s.refs[k] {
-                RefSpec::Hold => {
+            samples.push(match sampled[k] {
+                Some(sample) => sample,
+                None => {
                     let pose = match s.held[k] {
                         Some(p) => p,
                         None => {
@@ -264,7 +280,6 @@ impl PyPoseTracker {
                     };
                     ConstantPose::new(pose).map_err(smm_err)?.sample(t)
                 }
-                RefSpec::Object(obj) => sample_ref(obj.bind(py), t, ["base", "end_effector"][k])?,
             });
         }
         let command = s

@@ -15,7 +15,7 @@ use pyo3::exceptions::{PyAttributeError, PyKeyError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use serde_json::Value;
-use smm::log::{LogMeta, McapLog, read_log};
+use smm::log::read_log;
 use smm::sample::Sample;
 use smm::scenario::load_scenario;
 use smm::summary::Summary;
@@ -473,31 +473,13 @@ fn run_scenario(
     interrupt: &AtomicBool,
     poll: &mut dyn FnMut() -> bool,
 ) -> Result<Outcome, Error> {
-    let mut log = match out {
-        Some(p) => {
-            let meta = LogMeta {
-                scenario_name: &scenario.name,
-                scenario_origin: &scenario.origin,
-                scenario_text: &scenario.source,
-                model: &scenario.model.model,
-                smm_version: smm_version(),
-            };
-            Some(McapLog::create(p, &meta, &scenario.log.channels).map_err(Error::new)?)
-        }
-        None => None,
-    };
     let mut columns = Columns::default();
     let mut last_poll = Instant::now();
-    let result = smm::run::simulate(
+    let result = smm::run::simulate_logged(
         scenario,
+        out,
         interrupt,
-        &mut |sample| {
-            columns.push_sample(sample).map_err(|e| e.0)?;
-            match log.as_mut() {
-                Some(l) => l.write(sample).map_err(|e| e.to_string()),
-                None => Ok(()),
-            }
-        },
+        &mut |sample| columns.push_sample(sample).map_err(|e| e.0),
         &mut |_| {
             if last_poll.elapsed() > Duration::from_millis(100) {
                 last_poll = Instant::now();
@@ -506,20 +488,13 @@ fn run_scenario(
                 }
             }
         },
-    );
-    if let Some(mut l) = log {
-        l.finish(&result.summary).map_err(Error::new)?;
-    }
+    )
+    .map_err(Error::new)?;
     Ok(Outcome {
         columns,
         summary: result.summary,
         error: result.error.map(|e| e.to_string()),
     })
-}
-
-/// The version the CLI writes into its logs (the root package's).
-fn smm_version() -> &'static str {
-    env!("CARGO_PKG_VERSION")
 }
 
 /// Runs a scenario file (`docs/scenarios.md`) as `smm run` does, for `duration` seconds
@@ -537,12 +512,9 @@ fn simulate(
 ) -> PyResult<PyRun> {
     let mut scenario = load_scenario(&scenario_path).map_err(smm_err)?;
     if let Some(d) = duration {
-        if !(d.is_finite() && d > 0.0) {
-            return Err(pyo3::exceptions::PyValueError::new_err(format!(
-                "duration {d}: must be a positive number of seconds"
-            )));
-        }
-        scenario.duration = d;
+        scenario
+            .set_duration(d)
+            .map_err(pyo3::exceptions::PyValueError::new_err)?;
     }
     let interrupt = AtomicBool::new(false);
     let mut signal: Option<PyErr> = None;

@@ -29,7 +29,7 @@ const CURVATURE_STEP: f64 = 1e-5;
 /// singularity of the arm — shoulder, elbow, wrist — even where the rail keeps (5.4) of the
 /// end effector alone well away from zero. On the thesis's circle with the thesis's barriers,
 /// the cart drifts along the rail and the arm runs into a singularity that neither `h_e` nor
-/// `h_w` sees, while (5.4) stays at 0.44 (`tests/cbf_tracking.rs`).
+/// `h_w` sees, while (5.4) stays at 0.44 (`tests/circle_tracking.rs`).
 ///
 /// The Jacobians are in body axes, so `w_T` does not depend on the base pose.
 ///
