@@ -155,10 +155,7 @@ pub fn summary(samples: &[Sample]) -> Summary {
         attitude_error_final: last
             .and_then(|s| s.tracking.as_ref())
             .map(|tr| tr.attitude_error[1]),
-        manipulability_min: samples
-            .iter()
-            .map(|s| s.manipulability)
-            .reduce(f64::min),
+        manipulability_min: samples.iter().map(|s| s.manipulability).reduce(f64::min),
         barrier_min: vec![("w_T".into(), 1e-3), ("elbow".into(), 0.5)],
         actuation_max: (0..d)
             .map(|i| {
