@@ -81,7 +81,7 @@ impl Channel {
     ];
 
     /// The name a scenario selects the group by.
-    pub fn name(self) -> &'static str {
+    pub const fn name(self) -> &'static str {
         match self {
             Self::Joints => "joints",
             Self::Actuation => "actuation",

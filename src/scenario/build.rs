@@ -9,7 +9,10 @@ use dq::{DualQuaternion, Quaternion};
 use nalgebra::{DVector, Vector3};
 use smm_control::disturbance::Disturbance;
 use smm_control::maneuver::ManeuverSettings;
-use smm_control::{Actuator, TrackingGains};
+use smm_control::{
+    Actuator, THESIS_BASE_GAINS, THESIS_END_EFFECTOR_GAINS, THESIS_P_DELTA, THESIS_SDA_ALPHA0,
+    THESIS_SDA_K_SIGMA, TrackingGains,
+};
 use smm_dynamics::{JointType, Model, State, Workspace, forward_kinematics};
 use toml::Spanned;
 
@@ -25,19 +28,17 @@ use super::spec::{
 };
 use crate::model_file::{ModelFile, parse_model};
 
-/// The log's channel groups (`docs/mcap.md`), in the order they are written.
-pub const CHANNELS: [&str; 10] = [
-    "joints",
-    "actuation",
-    "reactions",
-    "tracking",
-    "energy",
-    "manipulability",
-    "barriers",
-    "qp",
-    "phase",
-    "frames",
-];
+/// The log's channel groups (`docs/mcap.md`), in the order they are written: the names of
+/// [`crate::log::Channel::ALL`].
+pub const CHANNELS: [&str; crate::log::Channel::ALL.len()] = {
+    let mut names = [""; crate::log::Channel::ALL.len()];
+    let mut k = 0;
+    while k < names.len() {
+        names[k] = crate::log::Channel::ALL[k].name();
+        k += 1;
+    }
+    names
+};
 
 /// Default RK4 step [s].
 pub const DEFAULT_STEP: f64 = 1e-3;
@@ -776,8 +777,13 @@ fn tracking(
         return Err(src.invalid(&at, "the tracker needs at least one actuated input"));
     }
     // Table 5.13.
-    let base_gains = gains(&t.base_gains, "base_gains", (1.0, 1.0), src)?;
-    let end_effector_gains = gains(&t.end_effector_gains, "end_effector_gains", (3.0, 3.0), src)?;
+    let base_gains = gains(&t.base_gains, "base_gains", THESIS_BASE_GAINS, src)?;
+    let end_effector_gains = gains(
+        &t.end_effector_gains,
+        "end_effector_gains",
+        THESIS_END_EFFECTOR_GAINS,
+        src,
+    )?;
     let allocation = allocation(t, ctx, (base, end_effector), actuators.len())?;
     // E of (3.104) is 12 × m: with more inputs than rows EᵀE is singular, which the
     // pseudoinverse refuses and SDA's single regularized direction does not repair.
@@ -856,11 +862,11 @@ fn allocation(
                 src,
             )?;
             // Table 5.14.
-            let alpha0 = opt_positive(&t.alpha0, "alpha0", 1e-3, src)?;
+            let alpha0 = opt_positive(&t.alpha0, "alpha0", THESIS_SDA_ALPHA0, src)?;
             let k_sigma = t
                 .k_sigma
                 .as_ref()
-                .map_or(Ok(10.0), |k| non_negative(k, "k_sigma", src))?;
+                .map_or(Ok(THESIS_SDA_K_SIGMA), |k| non_negative(k, "k_sigma", src))?;
             Ok(Allocation::Sda { alpha0, k_sigma })
         }
         AllocatorKind::Qp => {
@@ -870,7 +876,7 @@ fn allocation(
                 src,
             )?;
             // Table 5.15's H_δ.
-            let p_delta = opt_positive(&t.p_delta, "p_delta", 1e-5, src)?;
+            let p_delta = opt_positive(&t.p_delta, "p_delta", THESIS_P_DELTA, src)?;
             let mut barriers: Vec<BarrierSpec> = Vec::with_capacity(t.barrier.len());
             for b in &t.barrier {
                 let spec = barrier(b, ctx, tracked)?;
@@ -1293,9 +1299,10 @@ fn joint_stabilization(t: &ControlToml, ctx: &Context<'_>) -> Result<Controller>
     Ok(Controller::JointStabilization {
         actuated,
         target,
-        kp: opt_positive(&t.kp, "kp", 5.0, src)?,
-        kv: opt_positive(&t.kv, "kv", 5.0, src)?,
-        ks: opt_positive(&t.ks, "ks", 5.0, src)?,
+        // Table 5.17's K_p = K_v = K_s.
+        kp: opt_positive(&t.kp, "kp", ManeuverSettings::thesis().arm_kp, src)?,
+        kv: opt_positive(&t.kv, "kv", ManeuverSettings::thesis().arm_kv, src)?,
+        ks: opt_positive(&t.ks, "ks", ManeuverSettings::thesis().arm_ks, src)?,
     })
 }
 

@@ -162,8 +162,11 @@ impl PyPoseTracker {
     #[new]
     #[pyo3(signature = (
         model, base, end_effector, base_reference = None, end_effector_reference = None,
-        allocator = "pinv", actuated = None, base_actuated = None, base_gains = (1.0, 1.0),
-        end_effector_gains = (3.0, 3.0), alpha0 = 1e-3, k_sigma = 10.0, p_delta = 1e-5
+        allocator = "pinv", actuated = None, base_actuated = None,
+        base_gains = smm_control::THESIS_BASE_GAINS,
+        end_effector_gains = smm_control::THESIS_END_EFFECTOR_GAINS,
+        alpha0 = smm_control::THESIS_SDA_ALPHA0, k_sigma = smm_control::THESIS_SDA_K_SIGMA,
+        p_delta = smm_control::THESIS_P_DELTA
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(

@@ -36,12 +36,12 @@ pub mod reference;
 pub mod stabilization;
 pub mod tracking;
 
-pub use allocation::{Allocation, Allocator};
+pub use allocation::{Allocation, Allocator, THESIS_SDA_ALPHA0, THESIS_SDA_K_SIGMA};
 pub use barrier::{
     Barrier, BarrierError, Configuration, Exponential, JointFunction, Reciprocal,
     TaskManipulability,
 };
-pub use clf_cbf::{ClfCbfQp, QpReport};
+pub use clf_cbf::{ClfCbfQp, QpReport, THESIS_P_DELTA};
 pub use disturbance::{Disturbance, DisturbanceError};
 pub use error::ControlError;
 pub use linearization::{Actuator, Linearization, write_command};
@@ -51,7 +51,10 @@ pub use reference::{
     Circle, ConstantPose, PointToPoint, Reference, ReferenceError, ReferenceSample,
 };
 pub use stabilization::{JointStabilizer, StabilizationGains};
-pub use tracking::{Command, PoseTracker, TrackingError, TrackingGains};
+pub use tracking::{
+    Command, PoseTracker, THESIS_BASE_GAINS, THESIS_END_EFFECTOR_GAINS, TrackingError,
+    TrackingGains,
+};
 
 /// This crate's version, as Cargo knows it.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

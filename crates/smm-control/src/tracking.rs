@@ -48,6 +48,12 @@ impl TrackingGains {
     }
 }
 
+/// Table 5.13's `(k, p)` of the base (the cart).
+pub const THESIS_BASE_GAINS: (f64, f64) = (1.0, 1.0);
+
+/// Table 5.13's `(k, p)` of the end effector.
+pub const THESIS_END_EFFECTOR_GAINS: (f64, f64) = (3.0, 3.0);
+
 /// The pose and velocity errors of one tracked body, (3.86)–(3.88).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrackingError {
