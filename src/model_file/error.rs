@@ -19,7 +19,7 @@ pub struct Location {
 
 impl Location {
     /// The location of byte `offset` of `text` (clamped to the text).
-    pub(super) fn of(origin: &str, text: &str, offset: usize) -> Self {
+    pub(crate) fn of(origin: &str, text: &str, offset: usize) -> Self {
         let before = text
             .char_indices()
             .take_while(|&(i, _)| i < offset)

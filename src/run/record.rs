@@ -3,9 +3,7 @@
 
 use smm_control::QpSource;
 use smm_dynamics::diagnostics::{center_of_mass, dual_momentum, kinetic_energy};
-use smm_dynamics::{
-    Input, State, body_jacobian, forward_kinematics, manipulability, state_derivative,
-};
+use smm_dynamics::{Input, State, body_jacobian, manipulability, state_derivative};
 
 use super::controller::Active;
 use super::{RunError, Simulation};
@@ -33,9 +31,9 @@ impl Simulation<'_> {
             &mut self.evaluated,
         )
         .map_err(failed)?;
+        // The dynamics leave the kinematics of `state` in `ws` (its poses, Γ̇, reactions).
         state_derivative(model, &mut self.ws, state, &self.evaluated, &mut self.x_dot)
             .map_err(failed)?;
-        forward_kinematics(model, &mut self.ws, state);
         let gamma_dot: Vec<f64> = self.ws.gamma_dot().iter().copied().collect();
         let end_effector = end_effector(scenario).unwrap_or(model.n_bodies() - 1);
         body_jacobian(

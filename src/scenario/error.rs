@@ -76,25 +76,6 @@ impl ScenarioError {
     }
 }
 
-/// The location of byte `offset` of `text` (clamped to the text): line and column from 1, the
-/// column counted in characters.
-pub(super) fn location(origin: &str, text: &str, offset: usize) -> Location {
-    let (mut line, mut column) = (1, 1);
-    for (_, c) in text.char_indices().take_while(|&(i, _)| i < offset) {
-        if c == '\n' {
-            line += 1;
-            column = 1;
-        } else {
-            column += 1;
-        }
-    }
-    Location {
-        origin: origin.to_owned(),
-        line,
-        column,
-    }
-}
-
 /// The text being read and its name, to turn byte spans into [`ScenarioError`]s.
 #[derive(Clone, Copy)]
 pub(super) struct Source<'a> {
@@ -105,7 +86,7 @@ pub(super) struct Source<'a> {
 impl Source<'_> {
     /// The [`Location`] where `span` starts.
     pub fn at(&self, span: &Range<usize>) -> Location {
-        location(self.origin, self.text, span.start)
+        Location::of(self.origin, self.text, span.start)
     }
 
     /// A [`ScenarioError::Invalid`] at `span`.

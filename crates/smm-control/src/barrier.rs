@@ -282,21 +282,29 @@ impl JointFunction {
     }
 }
 
-impl Configuration for JointFunction {
-    fn coordinates(&self) -> &[usize] {
-        &self.index
-    }
-    fn h(&self, gamma: &[f64]) -> f64 {
-        self.eval(gamma)[0]
-    }
-    fn gradient(&self, gamma: &[f64], f: &mut dyn FnMut(usize, f64)) {
-        f(self.index[0], self.eval(gamma)[1]);
-    }
-    fn curvature(&self, gamma: &[f64], v: &[f64]) -> f64 {
-        let w = v.get(self.index[0]).copied().unwrap_or(f64::NAN);
-        self.eval(gamma)[2] * w * w
-    }
+/// `Configuration` for a function of one coordinate θ = `Γ[index[0]]` whose `eval(Γ)` gives
+/// `[h(θ), h'(θ), h''(θ)]`: `∇h` has the one entry `h'`, and `vᵀ∇²h v = h'' v_k²`.
+macro_rules! one_coordinate_configuration {
+    ($($generics:tt)*) => {
+        $($generics)* {
+            fn coordinates(&self) -> &[usize] {
+                &self.index
+            }
+            fn h(&self, gamma: &[f64]) -> f64 {
+                self.eval(gamma)[0]
+            }
+            fn gradient(&self, gamma: &[f64], f: &mut dyn FnMut(usize, f64)) {
+                f(self.index[0], self.eval(gamma)[1]);
+            }
+            fn curvature(&self, gamma: &[f64], v: &[f64]) -> f64 {
+                let w = v.get(self.index[0]).copied().unwrap_or(f64::NAN);
+                self.eval(gamma)[2] * w * w
+            }
+        }
+    };
 }
+
+one_coordinate_configuration!(impl Configuration for JointFunction);
 
 /// A configuration function of one coordinate θ = `Γ[index]` from a closure returning
 /// `[h(θ), h'(θ), h''(θ)]`, for any `h` of the kind (4.34) that the built-ins do not cover.
@@ -328,21 +336,7 @@ impl<F> std::fmt::Debug for FnConfiguration<F> {
     }
 }
 
-impl<F: Fn(f64) -> [f64; 3]> Configuration for FnConfiguration<F> {
-    fn coordinates(&self) -> &[usize] {
-        &self.index
-    }
-    fn h(&self, gamma: &[f64]) -> f64 {
-        self.eval(gamma)[0]
-    }
-    fn gradient(&self, gamma: &[f64], f: &mut dyn FnMut(usize, f64)) {
-        f(self.index[0], self.eval(gamma)[1]);
-    }
-    fn curvature(&self, gamma: &[f64], v: &[f64]) -> f64 {
-        let w = v.get(self.index[0]).copied().unwrap_or(f64::NAN);
-        self.eval(gamma)[2] * w * w
-    }
-}
+one_coordinate_configuration!(impl<F: Fn(f64) -> [f64; 3]> Configuration for FnConfiguration<F>);
 
 /// A barrier of relative degree 2 on the joint coordinates: it turns the state into one row
 /// `a ũ ≤ b` of the CLF-CBF-QP (4.48) (the rows of (4.44)). Object safe, so a controller can
