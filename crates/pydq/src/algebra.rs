@@ -3,11 +3,16 @@
 // PyO3 methods cannot take `self` by value, so `to_array(&self)` it is.
 #![allow(clippy::wrong_self_convention)]
 
+use std::ops::{Add, Div, Mul, Sub};
+
 use dq::{DualQuaternion, Quaternion, Vector8};
 use nalgebra::{Matrix4, Vector3};
 use numpy::{PyArray1, PyArray2};
+use pyo3::PyClass;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::pyclass::boolean_struct::True;
+use pyo3::pyclass_init::PyClassInitializer;
 
 use crate::arrays::{matrix, out_matrix, out1, vector};
 use crate::smm_err;
@@ -44,20 +49,104 @@ fn q_array(q: &Quaternion) -> [f64; 4] {
 #[derive(Clone, Copy)]
 pub struct PyQuaternion(pub Quaternion);
 
-/// Either operand of a binary operator: a quaternion or a number.
-enum QOperand {
-    Q(Quaternion),
-    S(f64),
+/// `Quaternion` and `DualQuaternion`: a frozen class wrapping a value of the `dq` crate, which
+/// the operators below share.
+trait Wrapper: PyClass<Frozen = True> + Sync + Into<PyClassInitializer<Self>> {
+    type Value: Copy
+        + PartialEq
+        + Mul<Output = Self::Value>
+        + Mul<f64, Output = Self::Value>
+        + Div<f64, Output = Self::Value>
+        + Add<Output = Self::Value>
+        + Sub<Output = Self::Value>;
+    fn value(&self) -> Self::Value;
+    fn wrap(v: Self::Value) -> Self;
+}
+
+impl Wrapper for PyQuaternion {
+    type Value = Quaternion;
+    fn value(&self) -> Quaternion {
+        self.0
+    }
+    fn wrap(v: Quaternion) -> Self {
+        Self(v)
+    }
+}
+
+impl Wrapper for PyDualQuaternion {
+    type Value = DualQuaternion;
+    fn value(&self) -> DualQuaternion {
+        self.0
+    }
+    fn wrap(v: DualQuaternion) -> Self {
+        Self(v)
+    }
+}
+
+/// The other operand of a binary operator on a `C`: a `C`'s value or a number.
+enum Operand<T> {
+    Value(T),
+    Scalar(f64),
     Other,
 }
 
-fn q_operand(obj: &Bound<'_, PyAny>) -> QOperand {
-    if let Ok(q) = obj.cast::<PyQuaternion>() {
-        QOperand::Q(q.get().0)
+fn operand<C: Wrapper>(obj: &Bound<'_, PyAny>) -> Operand<C::Value> {
+    if let Ok(q) = obj.cast::<C>() {
+        Operand::Value(q.get().value())
     } else if let Ok(s) = obj.extract::<f64>() {
-        QOperand::S(s)
+        Operand::Scalar(s)
     } else {
-        QOperand::Other
+        Operand::Other
+    }
+}
+
+/// The binary operators, each with the operands it takes: `*` a `C` or a number on either side,
+/// `/` a number, `+` and `-` a `C`.
+#[derive(Clone, Copy)]
+enum BinOp {
+    Mul,
+    RMul,
+    Div,
+    Add,
+    Sub,
+}
+
+/// `a op other` as a new `C`, or `NotImplemented` if `op` does not take `other`.
+fn binary<C: Wrapper>(
+    py: Python<'_>,
+    a: &C,
+    op: BinOp,
+    other: &Bound<'_, PyAny>,
+) -> PyResult<Py<PyAny>> {
+    let a = a.value();
+    let v = match (op, operand::<C>(other)) {
+        (BinOp::Mul, Operand::Value(b)) => a * b,
+        (BinOp::RMul, Operand::Value(b)) => b * a,
+        (BinOp::Mul | BinOp::RMul, Operand::Scalar(s)) => a * s,
+        (BinOp::Div, Operand::Scalar(s)) => a / s,
+        (BinOp::Add, Operand::Value(b)) => a + b,
+        (BinOp::Sub, Operand::Value(b)) => a - b,
+        _ => return Ok(py.NotImplemented()),
+    };
+    Ok(Py::new(py, C::wrap(v))?.into_any())
+}
+
+/// `a == other`: false unless `other` is a `C`.
+fn op_eq<C: Wrapper>(a: &C, other: &Bound<'_, PyAny>) -> bool {
+    other
+        .cast::<C>()
+        .is_ok_and(|o| o.get().value() == a.value())
+}
+
+/// `__array__`'s result: `a`, cast to `dtype` if given.
+fn array_as<'py>(
+    a: Bound<'py, PyArray1<f64>>,
+    dtype: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let a = a.into_any();
+    match dtype {
+        Some(d) => a.call_method1("astype", (d,)),
+        None => Ok(a),
     }
 }
 
@@ -181,40 +270,23 @@ impl PyQuaternion {
     }
 
     fn __mul__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
-        match q_operand(other) {
-            QOperand::Q(b) => Ok(Py::new(py, Self(self.0 * b))?.into_any()),
-            QOperand::S(s) => Ok(Py::new(py, Self(self.0 * s))?.into_any()),
-            QOperand::Other => Ok(py.NotImplemented()),
-        }
+        binary(py, self, BinOp::Mul, other)
     }
 
     fn __rmul__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
-        match q_operand(other) {
-            QOperand::Q(b) => Ok(Py::new(py, Self(b * self.0))?.into_any()),
-            QOperand::S(s) => Ok(Py::new(py, Self(self.0 * s))?.into_any()),
-            QOperand::Other => Ok(py.NotImplemented()),
-        }
+        binary(py, self, BinOp::RMul, other)
     }
 
     fn __truediv__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
-        match q_operand(other) {
-            QOperand::S(s) => Ok(Py::new(py, Self(self.0 / s))?.into_any()),
-            _ => Ok(py.NotImplemented()),
-        }
+        binary(py, self, BinOp::Div, other)
     }
 
     fn __add__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
-        match q_operand(other) {
-            QOperand::Q(b) => Ok(Py::new(py, Self(self.0 + b))?.into_any()),
-            _ => Ok(py.NotImplemented()),
-        }
+        binary(py, self, BinOp::Add, other)
     }
 
     fn __sub__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
-        match q_operand(other) {
-            QOperand::Q(b) => Ok(Py::new(py, Self(self.0 - b))?.into_any()),
-            _ => Ok(py.NotImplemented()),
-        }
+        binary(py, self, BinOp::Sub, other)
     }
 
     fn __neg__(&self) -> Self {
@@ -222,9 +294,7 @@ impl PyQuaternion {
     }
 
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
-        other
-            .cast::<PyQuaternion>()
-            .is_ok_and(|o| o.get().0 == self.0)
+        op_eq(self, other)
     }
 
     #[pyo3(signature = (dtype = None, copy = None))]
@@ -235,11 +305,7 @@ impl PyQuaternion {
         copy: Option<bool>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let _ = copy;
-        let a = out1(py, &q_array(&self.0)).into_any();
-        match dtype {
-            Some(d) => a.call_method1("astype", (d,)),
-            None => Ok(a),
-        }
+        array_as(out1(py, &q_array(&self.0)), dtype)
     }
 
     fn __repr__(&self) -> String {
@@ -252,22 +318,6 @@ impl PyQuaternion {
 #[pyclass(name = "DualQuaternion", module = "pydq", frozen)]
 #[derive(Clone, Copy)]
 pub struct PyDualQuaternion(pub DualQuaternion);
-
-enum DqOperand {
-    D(DualQuaternion),
-    S(f64),
-    Other,
-}
-
-fn dq_operand(obj: &Bound<'_, PyAny>) -> DqOperand {
-    if let Ok(q) = obj.cast::<PyDualQuaternion>() {
-        DqOperand::D(q.get().0)
-    } else if let Ok(s) = obj.extract::<f64>() {
-        DqOperand::S(s)
-    } else {
-        DqOperand::Other
-    }
-}
 
 #[pymethods]
 impl PyDualQuaternion {
@@ -473,40 +523,23 @@ impl PyDualQuaternion {
     }
 
     fn __mul__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
-        match dq_operand(other) {
-            DqOperand::D(b) => Ok(Py::new(py, Self(self.0 * b))?.into_any()),
-            DqOperand::S(s) => Ok(Py::new(py, Self(self.0 * s))?.into_any()),
-            DqOperand::Other => Ok(py.NotImplemented()),
-        }
+        binary(py, self, BinOp::Mul, other)
     }
 
     fn __rmul__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
-        match dq_operand(other) {
-            DqOperand::D(b) => Ok(Py::new(py, Self(b * self.0))?.into_any()),
-            DqOperand::S(s) => Ok(Py::new(py, Self(self.0 * s))?.into_any()),
-            DqOperand::Other => Ok(py.NotImplemented()),
-        }
+        binary(py, self, BinOp::RMul, other)
     }
 
     fn __truediv__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
-        match dq_operand(other) {
-            DqOperand::S(s) => Ok(Py::new(py, Self(self.0 / s))?.into_any()),
-            _ => Ok(py.NotImplemented()),
-        }
+        binary(py, self, BinOp::Div, other)
     }
 
     fn __add__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
-        match dq_operand(other) {
-            DqOperand::D(b) => Ok(Py::new(py, Self(self.0 + b))?.into_any()),
-            _ => Ok(py.NotImplemented()),
-        }
+        binary(py, self, BinOp::Add, other)
     }
 
     fn __sub__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
-        match dq_operand(other) {
-            DqOperand::D(b) => Ok(Py::new(py, Self(self.0 - b))?.into_any()),
-            _ => Ok(py.NotImplemented()),
-        }
+        binary(py, self, BinOp::Sub, other)
     }
 
     fn __neg__(&self) -> Self {
@@ -514,9 +547,7 @@ impl PyDualQuaternion {
     }
 
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
-        other
-            .cast::<PyDualQuaternion>()
-            .is_ok_and(|o| o.get().0 == self.0)
+        op_eq(self, other)
     }
 
     #[pyo3(signature = (dtype = None, copy = None))]
@@ -527,11 +558,7 @@ impl PyDualQuaternion {
         copy: Option<bool>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let _ = copy;
-        let a = out1(py, self.0.to_vec8().as_slice()).into_any();
-        match dtype {
-            Some(d) => a.call_method1("astype", (d,)),
-            None => Ok(a),
-        }
+        array_as(out1(py, self.0.to_vec8().as_slice()), dtype)
     }
 
     fn __repr__(&self) -> String {

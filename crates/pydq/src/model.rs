@@ -54,6 +54,14 @@ impl PyModel {
         Ok(state)
     }
 
+    /// The state `x` and the workspace with its forward kinematics (every body's pose).
+    fn kinematics(&self, x: &Bound<'_, PyAny>) -> PyResult<(State, MutexGuard<'_, Workspace>)> {
+        let state = self.state(x)?;
+        let mut ws = self.ws();
+        forward_kinematics(self.model(), &mut ws, &state);
+        Ok((state, ws))
+    }
+
     /// A body index from an int or a body name.
     pub fn body_arg(&self, body: &Bound<'_, PyAny>) -> PyResult<usize> {
         let model = self.model();
@@ -298,9 +306,7 @@ impl PyModel {
         x: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let model = self.model();
-        let state = self.state(x)?;
-        let mut ws = self.ws();
-        forward_kinematics(model, &mut ws, &state);
+        let (_, ws) = self.kinematics(x)?;
         let n = model.n_bodies();
         let v = (0..n)
             .flat_map(|i| {
@@ -356,9 +362,7 @@ impl PyModel {
         x: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let model = self.model();
-        let state = self.state(x)?;
-        let mut ws = self.ws();
-        forward_kinematics(model, &mut ws, &state);
+        let (state, ws) = self.kinematics(x)?;
         Ok(out1(
             py,
             dual_momentum(model, &ws, &state).to_vec8().as_slice(),
@@ -372,9 +376,7 @@ impl PyModel {
         x: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let model = self.model();
-        let state = self.state(x)?;
-        let mut ws = self.ws();
-        forward_kinematics(model, &mut ws, &state);
+        let (_, ws) = self.kinematics(x)?;
         Ok(out1(py, center_of_mass(model, &ws).as_slice()))
     }
 
