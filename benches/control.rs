@@ -4,8 +4,10 @@
 //! closed loop with the CLF-CBF-QP), for the pseudoinverse, SDA (Table 5.14) and the
 //! CLF-CBF-QP (Table 5.15's barriers and p_δ), also with the torque bounds of
 //! `tests/torque_bounds.rs` (17 rows), and the recommended QP (the thesis's barriers plus the
-//! exponential CBF `w_T ≥ 5e-3` of `tests/circle_tracking.rs`); beside them, in the same run, the forward
-//! dynamics alone and the QP's Clarabel update + solve alone on the same problems.
+//! exponential CBF `w_T ≥ 5e-3` of `tests/circle_tracking.rs`), the QP steps also with the
+//! reuse of the previous active set off (`_no_reuse`: Clarabel at every step); beside them, in
+//! the same run, the forward dynamics alone and the QP's Clarabel update + solve alone on the
+//! same problems.
 //!
 //! criterion reports medians; for p50 / p99 the bench also times every step one by one
 //! (`Instant` around each call, all recorded states, several passes) and prints the
@@ -62,14 +64,16 @@ fn tracker(model: &Model, name: &str) -> PoseTracker {
         Box::new(Reciprocal::thesis_elbow(THESIS_ELBOW_COORDINATE)),
         Box::new(Reciprocal::thesis_wrist(THESIS_WRIST_COORDINATE)),
     ];
-    if name == "qp_recommended" {
+    if name.starts_with("qp_recommended") {
         let w_t = TaskManipulability::new(model, &[cart, hand]).expect("the tracked bodies");
         let margin = Exponential::critically_damped(w_t, 5e-3, 2.0).expect("valid gains");
         barriers.push(Box::new(margin));
     }
-    let qp = ClfCbfQp::new(7, 1e-5, barriers).expect("Table 5.15's QP");
+    let qp = ClfCbfQp::new(7, 1e-5, barriers)
+        .expect("Table 5.15's QP")
+        .with_active_set_reuse(!name.ends_with("_no_reuse"));
     match name {
-        "qp" | "qp_recommended" => tracker.with_qp(qp),
+        "qp" | "qp_no_reuse" | "qp_recommended" | "qp_recommended_no_reuse" => tracker.with_qp(qp),
         // The bounds of tests/torque_bounds.rs: 17 rows, some binding along the run.
         "qp_torque_bounds" => tracker.with_qp(
             qp.with_torque_bounds(&[3.0, 3.0, 1.0, 1.0, 0.2, 0.1, 0.1])
@@ -150,7 +154,7 @@ fn percentiles(name: &str, mut f: impl FnMut(usize)) {
     best.sort_by(f64::total_cmp);
     let pct = |v: &[f64], p: f64| v[((v.len() - 1) as f64 * p).round() as usize];
     REPORT.lock().unwrap().push(format!(
-        "{name:<17} p50 {:6.2} µs  p90 {:6.2}  p99 {:6.2}  max {:7.1}  ({} calls) | best of \
+        "{name:<24} p50 {:6.2} µs  p90 {:6.2}  p99 {:6.2}  max {:7.1}  ({} calls) | best of \
          {PASSES} per state: p99 {:6.2}, max {:6.1} at step {worst_state}",
         pct(&times, 0.5),
         pct(&times, 0.9),
@@ -195,7 +199,9 @@ fn control(c: &mut Criterion) {
     percentiles("forward_dynamics", &mut dynamics);
     g.bench_function("forward_dynamics", |b| cycling(b, &mut dynamics));
 
-    let mut solver = ClarabelSolver::new(8, 3).expect("3 rows");
+    let mut solver = ClarabelSolver::new(8, 3)
+        .expect("3 rows")
+        .with_active_set_reuse(false);
     let mut qp_alone = |k: usize| {
         black_box(
             solver
@@ -206,7 +212,15 @@ fn control(c: &mut Criterion) {
     percentiles("qp_solve_alone", &mut qp_alone);
     g.bench_function("qp_solve_alone", |b| cycling(b, &mut qp_alone));
 
-    for name in ["pinv", "sda", "qp", "qp_torque_bounds", "qp_recommended"] {
+    for name in [
+        "pinv",
+        "sda",
+        "qp",
+        "qp_no_reuse",
+        "qp_torque_bounds",
+        "qp_recommended",
+        "qp_recommended_no_reuse",
+    ] {
         let mut tracker = tracker(model, name);
         let mut step = |k: usize| {
             let (t, state, _) = &samples[k];

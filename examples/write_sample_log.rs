@@ -168,6 +168,7 @@ pub fn summary(samples: &[Sample]) -> Summary {
         energy_drift: None,
         momentum_drift: None,
         qp_fallbacks: 0,
+        qp_clarabel: 3,
         qp_relaxed: samples
             .iter()
             .filter(|s| s.qp.as_ref().is_some_and(|q| q.delta > 0.0))

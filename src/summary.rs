@@ -37,8 +37,11 @@ pub struct Summary {
     pub energy_drift: Option<f64>,
     /// See `energy_drift`.
     pub momentum_drift: Option<f64>,
-    /// QP steps answered by a fallback (not Clarabel's polished or raw solution).
+    /// QP steps answered by a fallback (not Clarabel's polished or raw solution, nor the
+    /// previous active set reused).
     pub qp_fallbacks: u64,
+    /// QP steps on which Clarabel ran (the others reused the previous active set).
+    pub qp_clarabel: u64,
     /// QP steps that relaxed the CLF (δ > 0).
     pub qp_relaxed: u64,
 }
@@ -91,6 +94,10 @@ impl Summary {
             rows.push(("momentum drift |ΔH|/|H₀|".into(), format!("{d:.2e}")));
         }
         if self.qp_fallbacks > 0 || self.qp_relaxed > 0 || !self.barrier_min.is_empty() {
+            rows.push((
+                "QP steps solved by Clarabel".into(),
+                self.qp_clarabel.to_string(),
+            ));
             rows.push(("QP fallbacks".into(), self.qp_fallbacks.to_string()));
             rows.push(("QP steps with δ > 0".into(), self.qp_relaxed.to_string()));
         }

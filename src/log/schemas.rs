@@ -412,6 +412,11 @@ pub(crate) fn summary() -> Value {
                 "minimum": 0,
                 "description": "QP steps answered by a fallback [count].",
             },
+            "qp_clarabel": {
+                "type": "integer",
+                "minimum": 0,
+                "description": "QP steps on which Clarabel ran; the others reused the previous active set [count].",
+            },
             "qp_relaxed": {
                 "type": "integer",
                 "minimum": 0,

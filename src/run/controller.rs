@@ -3,8 +3,9 @@
 use smm_control::barrier::{Barrier, Configuration, JointFunction, ReciprocalGains};
 use smm_control::maneuver::{Phase, RelocateAndTrack};
 use smm_control::{
-    Circle, ClfCbfQp, ConstantPose, ControlError, Exponential, JointStabilizer, PointToPoint,
-    PoseTracker, Reciprocal, Reference, ReferenceSample, StabilizationGains, TaskManipulability,
+    Circle, ClfCbfQp, ConstantPose, ControlError, Exponential, JointStabilizer, Linearization,
+    PointToPoint, PoseTracker, Reciprocal, Reference, ReferenceSample, StabilizationGains,
+    TaskManipulability,
 };
 use smm_dynamics::{Input, Model, State, Workspace, forward_kinematics};
 
@@ -136,6 +137,16 @@ impl Active {
     }
 
     /// The pose tracker, while it is the one in charge.
+    /// The linearization the last step factorized at its state, if the controller keeps one
+    /// (the maneuver switches between two and is left out).
+    pub(super) fn linearization_mut(&mut self) -> Option<&mut Linearization> {
+        match self {
+            Self::Stabilizer(s) => Some(s.linearization_mut()),
+            Self::Tracker { tracker, .. } => Some(tracker.linearization_mut()),
+            Self::Maneuver { .. } => None,
+        }
+    }
+
     pub(super) fn tracker(&self) -> Option<&PoseTracker> {
         match self {
             Self::Tracker { tracker, .. } => Some(tracker),
@@ -177,6 +188,7 @@ fn tracker(model: &Model, spec: &Tracking) -> Result<PoseTracker, String> {
     .map_err(|e| e.to_string())?;
     let Allocation::Qp {
         p_delta,
+        reuse_active_set,
         barriers,
         torque_bounds,
     } = &spec.allocation
@@ -187,7 +199,9 @@ fn tracker(model: &Model, spec: &Tracking) -> Result<PoseTracker, String> {
         .iter()
         .map(|b| barrier(model, b))
         .collect::<Result<Vec<_>, _>>()?;
-    let mut qp = ClfCbfQp::new(spec.actuators.len(), *p_delta, rows).map_err(|e| e.to_string())?;
+    let mut qp = ClfCbfQp::new(spec.actuators.len(), *p_delta, rows)
+        .map_err(|e| e.to_string())?
+        .with_active_set_reuse(*reuse_active_set);
     if let Some(bounds) = torque_bounds {
         qp = qp.with_torque_bounds(bounds).map_err(|e| e.to_string())?;
     }

@@ -257,12 +257,21 @@ impl<'a> Simulation<'a> {
         Ok(())
     }
 
-    /// Integrates from `t` to `t_end` with the command held; returns the steps taken.
+    /// Integrates from `t` to `t_end` with the command held; returns the steps taken. The
+    /// first evaluation, at the state the controller has just linearized, reuses that
+    /// linearization's factorization
+    /// ([`smm_control::Linearization::state_derivative`]).
     fn advance(&mut self, scenario: &Scenario, t: f64, t_end: f64) -> Result<u64, RunError> {
         let (model, ws, held, evaluated) =
             (self.model, &mut self.ws, &self.held, &mut self.evaluated);
+        let mut factorized = self.controller.as_mut().and_then(|c| c.linearization_mut());
         let mut f = |time: f64, s: &State, dx: &mut DVector<f64>| -> Result<(), DynamicsError> {
             disturbed_input(model, ws, s, held, &scenario.disturbances, time, evaluated)?;
+            if let Some(lin) = factorized.take()
+                && lin.state_derivative(model, s, evaluated, dx)?
+            {
+                return Ok(());
+            }
             state_derivative(model, ws, s, evaluated, dx)
         };
         let failed = |source| RunError::Integration { t, source };

@@ -182,8 +182,14 @@ impl Recorder {
             }
         }
         if let Some(report) = tracker.command().qp {
-            if !matches!(report.source, QpSource::Polished | QpSource::Clarabel) {
+            if !matches!(
+                report.source,
+                QpSource::Polished | QpSource::Clarabel | QpSource::Reused
+            ) {
                 s.qp_fallbacks += 1;
+            }
+            if report.source != QpSource::Reused {
+                s.qp_clarabel += 1;
             }
             if report.delta > 1e-9 {
                 s.qp_relaxed += 1;

@@ -598,6 +598,7 @@ fn control(c: &Spanned<ControlToml>, ctx: &Context<'_>) -> Result<Control> {
         ("alpha0", span(&t.alpha0)),
         ("k_sigma", span(&t.k_sigma)),
         ("p_delta", span(&t.p_delta)),
+        ("reuse_active_set", span(&t.reuse_active_set)),
         ("torque_bounds", span(&t.torque_bounds)),
         ("barrier", t.barrier.first().map(Spanned::span)),
     ];
@@ -838,6 +839,7 @@ fn allocation(
     let sda_keys = [("alpha0", span(&t.alpha0)), ("k_sigma", span(&t.k_sigma))];
     let qp_keys = [
         ("p_delta", span(&t.p_delta)),
+        ("reuse_active_set", span(&t.reuse_active_set)),
         ("torque_bounds", span(&t.torque_bounds)),
         ("barrier", t.barrier.first().map(Spanned::span)),
     ];
@@ -850,7 +852,7 @@ fn allocation(
             )?;
             refuse(
                 &qp_keys,
-                "allocator `pinv` (`p_delta`, `torque_bounds`, barriers are the QP's)",
+                "allocator `pinv` (`p_delta`, `reuse_active_set`, `torque_bounds`, barriers are the QP's)",
                 src,
             )?;
             Ok(Allocation::Pseudoinverse)
@@ -858,7 +860,7 @@ fn allocation(
         AllocatorKind::Sda => {
             refuse(
                 &qp_keys,
-                "allocator `sda` (`p_delta`, `torque_bounds`, barriers are the QP's)",
+                "allocator `sda` (`p_delta`, `reuse_active_set`, `torque_bounds`, barriers are the QP's)",
                 src,
             )?;
             // Table 5.14.
@@ -877,6 +879,7 @@ fn allocation(
             )?;
             // Table 5.15's H_δ.
             let p_delta = opt_positive(&t.p_delta, "p_delta", THESIS_P_DELTA, src)?;
+            let reuse_active_set = t.reuse_active_set.as_ref().is_none_or(|r| *r.get_ref());
             let mut barriers: Vec<BarrierSpec> = Vec::with_capacity(t.barrier.len());
             for b in &t.barrier {
                 let spec = barrier(b, ctx, tracked)?;
@@ -934,6 +937,7 @@ fn allocation(
             }
             Ok(Allocation::Qp {
                 p_delta,
+                reuse_active_set,
                 barriers,
                 torque_bounds,
             })

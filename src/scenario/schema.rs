@@ -97,6 +97,7 @@ pub(super) struct ControlToml {
     pub alpha0: Option<Spanned<f64>>,
     pub k_sigma: Option<Spanned<f64>>,
     pub p_delta: Option<Spanned<f64>>,
+    pub reuse_active_set: Option<Spanned<bool>>,
     pub torque_bounds: Option<Spanned<Vec<f64>>>,
     #[serde(default)]
     pub barrier: Vec<Spanned<BarrierToml>>,

@@ -157,6 +157,8 @@ pub enum Allocation {
     Qp {
         /// p_δ (Table 5.15's H_δ).
         p_delta: f64,
+        /// Whether the QP tries the previous step's active set before calling Clarabel.
+        reuse_active_set: bool,
         /// The barrier rows, in order.
         barriers: Vec<BarrierSpec>,
         /// |ũ_j| ≤ τ_j, one per actuator, if given.

@@ -24,8 +24,13 @@ fn qp(c: &mut Criterion) {
             break qp;
         }
     };
-    let mut clarabel = ClarabelSolver::new(M + 1, 3).unwrap();
-    let mut raw = ClarabelSolver::new(M + 1, 3).unwrap().with_polish(false);
+    let mut clarabel = ClarabelSolver::new(M + 1, 3)
+        .unwrap()
+        .with_active_set_reuse(false);
+    let mut raw = ClarabelSolver::new(M + 1, 3)
+        .unwrap()
+        .with_active_set_reuse(false)
+        .with_polish(false);
     let solved = clarabel.solve(&qp).unwrap();
     assert_eq!(
         (solved.status, solved.source),

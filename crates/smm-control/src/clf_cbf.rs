@@ -58,6 +58,8 @@ pub struct ClfCbfQp {
     psi1: DVector<f64>,
     /// `τ_j` of the torque bounds `|ũ_j| ≤ τ_j`; empty without them.
     torque_bounds: Vec<f64>,
+    /// Whether the solver tries the previous active set before Clarabel.
+    reuse: bool,
     report: Option<QpReport>,
 }
 
@@ -93,8 +95,22 @@ impl ClfCbfQp {
             solver,
             psi1: DVector::zeros(m),
             torque_bounds: Vec::new(),
+            reuse: true,
             report: None,
         })
+    }
+
+    /// The same QP with the reuse of the previous step's active set on (the default) or off
+    /// (Clarabel at every step): see [`ClarabelSolver::solve`]. Either way the answer is the
+    /// optimum of (4.53) to the exact solver's tolerance; off, it costs an interior-point run
+    /// per step.
+    pub fn with_active_set_reuse(self, reuse: bool) -> Self {
+        Self {
+            solver: self.solver.with_active_set_reuse(reuse),
+            reuse,
+            report: None,
+            ..self
+        }
     }
 
     /// The same QP with the torque bounds `|ũ_j| ≤ τ_j`, `bounds[j] = τ_j` for each of the m
@@ -129,7 +145,7 @@ impl ClfCbfQp {
         if rows > MAX_ROWS {
             return Err(QpError::Size { n: m + 1, rows }.into());
         }
-        self.solver = ClarabelSolver::new(m + 1, rows)?;
+        self.solver = ClarabelSolver::new(m + 1, rows)?.with_active_set_reuse(self.reuse);
         self.qp = DenseQp::zeros(m + 1, rows);
         self.torque_bounds = bounds.to_vec();
         self.report = None;

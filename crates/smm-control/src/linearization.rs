@@ -8,7 +8,9 @@
 
 use dq::DualQuaternion;
 use nalgebra::{DMatrix, DVector};
-use smm_dynamics::{Input, Model, Response, State, Workspace, factorize, solve};
+use smm_dynamics::{
+    Input, Model, Response, State, Workspace, factorize, solve, state_derivative_factorized,
+};
 
 use crate::error::ControlError;
 
@@ -38,6 +40,9 @@ pub struct Linearization {
     psi: DMatrix<f64>,
     /// `H(x) V_map`: `Γ̈` per unit input (D × m).
     h: DMatrix<f64>,
+    /// The state of the last successful update, if any.
+    at: DVector<f64>,
+    updated: bool,
 }
 
 impl Linearization {
@@ -65,6 +70,8 @@ impl Linearization {
             delta: DVector::zeros(d),
             psi: DMatrix::zeros(6 * n, m),
             h: DMatrix::zeros(d, m),
+            at: DVector::zeros(model.state_len()),
+            updated: false,
         })
     }
 
@@ -82,6 +89,7 @@ impl Linearization {
         state: &State,
         exogenous: &[DualQuaternion],
     ) -> Result<(), ControlError> {
+        self.updated = false;
         factorize(model, &mut self.ws, state)?;
         self.input.base_wrench = DualQuaternion::ZERO;
         self.input.joint_actuation.fill(0.0);
@@ -118,7 +126,29 @@ impl Linearization {
             self.input.joint_actuation.fill(0.0);
             self.input.base_wrench = DualQuaternion::ZERO;
         }
+        self.at.copy_from(&state.x);
+        self.updated = true;
         Ok(())
+    }
+
+    /// The state equation (2.96) for any `input` at the state of the last [`Self::update`],
+    /// from the factorization that update made: one solve, no factorization
+    /// ([`smm_dynamics::state_derivative_factorized`]) — the first stage of an RK4 step taken
+    /// at a control instant, with the command just computed and any disturbance. Equal to
+    /// [`smm_dynamics::state_derivative`] bit for bit. `Ok(false)`, nothing written, if `state`
+    /// is not that state (or no update succeeded).
+    pub fn state_derivative(
+        &mut self,
+        model: &Model,
+        state: &State,
+        input: &Input,
+        x_dot: &mut DVector<f64>,
+    ) -> Result<bool, smm_dynamics::DynamicsError> {
+        if !self.updated || self.at != state.x {
+            return Ok(false);
+        }
+        state_derivative_factorized(model, &mut self.ws, state, input, x_dot)?;
+        Ok(true)
     }
 
     /// `q_{o_i/I}`, body `i`'s pose at the last [`Self::update`]'s state.

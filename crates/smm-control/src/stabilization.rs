@@ -116,6 +116,12 @@ impl JointStabilizer {
         crate::linearization::write_command(self.lin.actuators(), &self.command, input);
     }
 
+    /// The linearization of the last [`Self::step`], factorized at its state (see
+    /// [`PoseTracker::linearization_mut`](crate::PoseTracker::linearization_mut)).
+    pub fn linearization_mut(&mut self) -> &mut Linearization {
+        &mut self.lin
+    }
+
     /// The Lyapunov function (3.75) at the last [`Self::step`]'s state.
     pub fn lyapunov(&self, state: &State) -> f64 {
         let (gamma, rates) = (state.gamma(), self.lin.joint_rates());

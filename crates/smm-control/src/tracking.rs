@@ -261,6 +261,13 @@ impl PoseTracker {
         &self.command
     }
 
+    /// The linearization of the last [`Self::step`], factorized at its state: its
+    /// [`Linearization::state_derivative`] gives the state equation there without a new
+    /// factorization.
+    pub fn linearization_mut(&mut self) -> &mut Linearization {
+        &mut self.lin
+    }
+
     /// The base's and the end effector's errors at the last [`Self::step`].
     pub fn errors(&self) -> &[TrackingError; 2] {
         &self.errors

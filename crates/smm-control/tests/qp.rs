@@ -1,6 +1,8 @@
 //! The CLF-CBF-QP (4.53): Clarabel against the exact active-set enumeration on random
 //! thesis-shaped instances, both checked against the KKT conditions; the fallbacks on
-//! infeasible data; refusal of non-finite data; allocations per solve.
+//! infeasible data; refusal of non-finite data; allocations per solve. Clarabel runs with the
+//! reuse of the previous active set off, so that every solve is Clarabel's (`qp_reuse.rs`
+//! tests the reuse).
 
 mod qp_common;
 
@@ -56,8 +58,13 @@ fn relative_difference(a: &DVector<f64>, b: &DVector<f64>) -> f64 {
 fn clarabel_agrees_with_the_exact_solution_on_thesis_shaped_instances() {
     const INSTANCES: usize = 5000;
     let mut rng = Rng::new(20_240_453);
-    let mut clarabel = ClarabelSolver::new(M + 1, 3).unwrap();
-    let mut raw = ClarabelSolver::new(M + 1, 3).unwrap().with_polish(false);
+    let mut clarabel = ClarabelSolver::new(M + 1, 3)
+        .unwrap()
+        .with_active_set_reuse(false);
+    let mut raw = ClarabelSolver::new(M + 1, 3)
+        .unwrap()
+        .with_active_set_reuse(false)
+        .with_polish(false);
     let mut exact = ActiveSetSolver::new(M + 1, 3).unwrap();
     let (mut not_solved, mut not_polished, mut max_iterations) = (0, 0, 0);
     let (mut worst_diff, mut worst_kkt_c, mut worst_kkt_e) = (0.0_f64, 0.0_f64, 0.0_f64);
@@ -176,7 +183,9 @@ fn infeasible_rows_fall_back_to_the_leading_feasible_rows() {
         .clone();
     assert_eq!(reference.status, QpStatus::Solved);
 
-    let mut clarabel = ClarabelSolver::new(M + 1, 3).unwrap();
+    let mut clarabel = ClarabelSolver::new(M + 1, 3)
+        .unwrap()
+        .with_active_set_reuse(false);
     let c = clarabel.solve(&qp).unwrap().clone();
     println!(
         "contradictory rows: Clarabel {:?} after {} iterations",
@@ -220,7 +229,9 @@ fn infeasible_rows_fall_back_to_the_leading_feasible_rows() {
 fn no_fallback_without_a_positive_definite_h() {
     let mut qp = contradictory_instance();
     qp.h.fill(0.0);
-    let mut clarabel = ClarabelSolver::new(M + 1, 3).unwrap();
+    let mut clarabel = ClarabelSolver::new(M + 1, 3)
+        .unwrap()
+        .with_active_set_reuse(false);
     match clarabel.solve(&qp) {
         Err(QpError::Unsolved { status }) => assert_ne!(status, QpStatus::Solved),
         other => panic!("expected Unsolved, got {other:?}"),
@@ -241,7 +252,9 @@ fn no_fallback_without_a_positive_definite_h() {
 #[test]
 fn non_finite_or_misshapen_data_are_refused() {
     let good = thesis_instance(&mut Rng::new(11));
-    let mut clarabel = ClarabelSolver::new(M + 1, 3).unwrap();
+    let mut clarabel = ClarabelSolver::new(M + 1, 3)
+        .unwrap()
+        .with_active_set_reuse(false);
     let mut exact = ActiveSetSolver::new(M + 1, 3).unwrap();
     let cases = [
         ("H", 2, 5, f64::NAN),
@@ -291,7 +304,9 @@ fn rows_can_be_added_torque_bounds() {
     // The thesis's three rows plus |ũⱼ| ≤ τ for the seven inputs: 17 rows.
     let mut rng = Rng::new(13);
     let (mut clarabel, mut exact) = (
-        ClarabelSolver::new(M + 1, 17).unwrap(),
+        ClarabelSolver::new(M + 1, 17)
+            .unwrap()
+            .with_active_set_reuse(false),
         ActiveSetSolver::new(M + 1, 17).unwrap(),
     );
     let (mut worst, mut compared, mut bounds_active) = (0.0_f64, 0, 0);
@@ -338,7 +353,9 @@ fn rows_can_be_added_torque_bounds() {
 fn allocations_per_solve() {
     let feasible = thesis_instance(&mut Rng::new(17));
     let infeasible = contradictory_instance();
-    let mut clarabel = ClarabelSolver::new(M + 1, 3).unwrap();
+    let mut clarabel = ClarabelSolver::new(M + 1, 3)
+        .unwrap()
+        .with_active_set_reuse(false);
     let mut exact = ActiveSetSolver::new(M + 1, 3).unwrap();
     assert!(allocations_in(|| drop(vec![1.0_f64; 16])) > 0);
     // One solve of each kind first, then count.

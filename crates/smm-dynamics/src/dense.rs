@@ -78,9 +78,9 @@ pub fn forward_dynamics_dense(
         for k in 0..r {
             // The blocks come in tilde coordinates; the scalar rows 0 and 4 stay zero.
             for (t, row) in [1, 2, 3, 5, 6, 7].into_iter().enumerate() {
-                dense.s12[(8 * joint.child + row, o + k)] = ws.s12_child[j][(t, k)];
+                dense.s12[(8 * joint.child + row, o + k)] = model.child_blocks(j).s12[(t, k)];
                 dense.s12[(8 * joint.parent + row, o + k)] = ws.s12_parent[j][(t, k)];
-                dense.s21[(o + k, 8 * joint.child + row)] = ws.s21_child[j][(k, t)];
+                dense.s21[(o + k, 8 * joint.child + row)] = model.child_blocks(j).s21[(k, t)];
                 dense.s21[(o + k, 8 * joint.parent + row)] = ws.s21_parent[j][(k, t)];
             }
             dense.b2[o + k] = ws.rhs_joint[j][k];

@@ -15,7 +15,7 @@ use nalgebra::Matrix3;
 use crate::error::DynamicsError;
 use crate::inverse6::invert6;
 use crate::workspace::{Matrix6, Vector6};
-use crate::{Input, Model, State, Workspace, forward_kinematics, joint_rates};
+use crate::{Input, Joint, Model, State, Workspace, forward_kinematics, joint_rates};
 
 /// Position in the tilde 6-vector `[r1, r2, r3, d1, d2, d3]` of row `k` of an 8-vector (the
 /// scalar rows 0 and 4 have none).
@@ -91,36 +91,67 @@ pub enum Response {
     InputOnly,
 }
 
-/// Kinematics, velocities and the matrix blocks of (2.79) in tilde coordinates (the scalar
-/// rows of every 8-vector block are zero): per joint the blocks of 𝒮₁₂ (2.82) and 𝒮₂₁ (2.83),
-/// padded to 6 reaction components; per body `H(M)` (2.80).
+/// The blocks of (2.79) that depend on a joint's constant `q_c = q_{o_{i+1}/i}` only, made
+/// once per model: `Ad(q_c)` and `Ad(q_c*)`, and the child-body blocks of 𝒮₁₂ (2.82) and 𝒮₂₁
+/// (2.83), padded to 6 reaction components.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct ChildBlocks {
+    /// `Ad(q_c)`: child-body axes to joint axes.
+    pub(crate) ad: Matrix6,
+    /// `Ad(q_c*)`: joint axes to child-body axes.
+    pub(crate) ad_conj: Matrix6,
+    /// (𝒮₁₂) on the child body.
+    pub(crate) s12: Matrix6,
+    /// (𝒮₂₁) on the child body.
+    pub(crate) s21: Matrix6,
+}
+
+impl ChildBlocks {
+    pub(crate) fn of(joint: &Joint) -> Self {
+        let q_c = joint.pose_child_joint;
+        let (ad, ad_conj) = (adjoint(&q_c), adjoint(&q_c.conj()));
+        let (mut s12, mut s21) = (Matrix6::zeros(), Matrix6::zeros());
+        for (k, &row) in joint.kind.reaction_rows().iter().enumerate() {
+            s12.set_column(k, &(-ad_conj.column(tilde_index(row))));
+        }
+        for (k, &row) in joint.kind.constrained_rows().iter().enumerate() {
+            s21.set_row(k, &ad.row(tilde_index(row)));
+        }
+        Self {
+            ad,
+            ad_conj,
+            s12,
+            s21,
+        }
+    }
+}
+
+/// Kinematics, velocities and the state-dependent matrix blocks of (2.79) in tilde
+/// coordinates (the scalar rows of every 8-vector block are zero): per joint `Ad(q_j)`,
+/// `Ad(q_j*)` of its pose `q_j = q_{i/o_k}(Γ)` and the parent-body blocks of 𝒮₁₂ (2.82) and
+/// 𝒮₂₁ (2.83), padded to 6 reaction components; per body `H(M)` (2.80). The child-body blocks
+/// are the model's [`ChildBlocks`].
 pub(crate) fn assemble_matrices(model: &Model, ws: &mut Workspace, state: &State) {
     forward_kinematics(model, ws, state);
     joint_rates(model, ws, state);
-    for (i, body) in model.bodies().iter().enumerate() {
-        ws.d_body[i] = h_block(body.mass, &body.inertia);
+    for i in 0..model.n_bodies() {
+        ws.d_body[i] = *model.h_block(i);
     }
     for (j, joint) in model.joints().iter().enumerate() {
         let kind = joint.kind;
         let q_j = ws.pose_joint[j];
-        let q_c = joint.pose_child_joint;
         let (ad_j, ad_j_conj) = (adjoint(&q_j), adjoint(&q_j.conj()));
-        let (ad_c, ad_c_conj) = (adjoint(&q_c), adjoint(&q_c.conj()));
-        let (mut s12_c, mut s12_p) = (Matrix6::zeros(), Matrix6::zeros());
+        let mut s12_p = Matrix6::zeros();
         for (k, &row) in kind.reaction_rows().iter().enumerate() {
-            let col = tilde_index(row);
-            s12_c.set_column(k, &(-ad_c_conj.column(col)));
-            s12_p.set_column(k, &ad_j.column(col));
+            s12_p.set_column(k, &ad_j.column(tilde_index(row)));
         }
-        let (mut s21_c, mut s21_p) = (Matrix6::zeros(), Matrix6::zeros());
+        let mut s21_p = Matrix6::zeros();
         for (k, &row) in kind.constrained_rows().iter().enumerate() {
-            let r = tilde_index(row);
-            s21_c.set_row(k, &ad_c.row(r));
-            s21_p.set_row(k, &(-ad_j_conj.row(r)));
+            s21_p.set_row(k, &(-ad_j_conj.row(tilde_index(row))));
         }
-        ws.s12_child[j] = s12_c;
+        ws.ad_joint[j] = ad_j;
+        ws.ad_joint_conj[j] = ad_j_conj;
         ws.s12_parent[j] = s12_p;
-        ws.s21_child[j] = s21_c;
         ws.s21_parent[j] = s21_p;
     }
 }
@@ -159,14 +190,18 @@ pub(crate) fn assemble_rhs(
             }
         }
         ws.rhs_joint[j] = b2;
-        // (2.86): the actuation acts on the child and, reversed, on the parent.
-        let mut w_act = dq::Vector8::zeros();
+        // (2.86): the actuation, a wrench in joint axes, acts on the child (in its axes,
+        // q_c* w q_c) and, reversed, on the parent (q_j w q_j*): one adjoint column per
+        // actuated component.
+        let ad_c_conj = &model.child_blocks(j).ad_conj;
         for (k, &row) in kind.actuation_rows().iter().enumerate() {
-            w_act[row] = actuation[joint.gamma_offset + k];
+            let a = actuation[joint.gamma_offset + k];
+            if a != 0.0 {
+                let col = tilde_index(row);
+                ws.rhs_body[joint.parent] -= ws.ad_joint[j].column(col) * a;
+                ws.rhs_body[joint.child] += ad_c_conj.column(col) * a;
+            }
         }
-        let w_act = DualQuaternion::from_vec8(&w_act);
-        ws.rhs_body[joint.parent] -= ws.pose_joint[j].to_reference(w_act).to_vec6();
-        ws.rhs_body[joint.child] += joint.pose_child_joint.to_local(w_act).to_vec6();
     }
 }
 
@@ -211,8 +246,9 @@ pub fn factorize(model: &Model, ws: &mut Workspace, state: &State) -> Result<(),
         for k in 0..model.joints()[j].kind.reactions() {
             d_j[(k, k)] = 0.0;
         }
-        ws.g_body[b] = ws.s21_child[j] * d_inv;
-        d_j -= ws.g_body[b] * ws.s12_child[j];
+        let child = model.child_blocks(j);
+        ws.g_body[b] = child.s21 * d_inv;
+        d_j -= ws.g_body[b] * child.s12;
         let d_j_inv = invert6(&d_j).ok_or(DynamicsError::Singular)?;
         ws.d_joint[j] = d_j_inv;
         ws.g_joint[j] = ws.s12_parent[j] * d_j_inv;
@@ -261,7 +297,7 @@ fn solve_checked(
         let joint = &model.joints()[j];
         let t = ws.d_joint[j] * (ws.rhs_joint[j] - ws.s21_parent[j] * ws.rhs_body[joint.parent]);
         ws.rhs_joint[j] = t;
-        ws.rhs_body[b] = ws.d_body[b] * (ws.rhs_body[b] - ws.s12_child[j] * t);
+        ws.rhs_body[b] = ws.d_body[b] * (ws.rhs_body[b] - model.child_blocks(j).s12 * t);
     }
     for b in 0..model.n_bodies() {
         ws.y_dot[b] = DualQuaternion::from_vec6(&ws.rhs_body[b]);
@@ -275,8 +311,8 @@ fn solve_checked(
 }
 
 /// `Γ̈` from `𝒴̇`: the joint dual acceleration of (2.77),
-/// `ω̇^i_{i/o_k} = q_{o_{i+1}/i} ω̇^{o_{i+1}} q* − q*_{i/o_k} ω̇^{o_k} q_{i/o_k} − ω^i_{o_k} × ω^i_{i/o_k}`,
-/// through the rate map of (2.58), `Γ̈ = L ω̇^i + L̇ ω^i`.
+/// `ω̇^i_{i/o_k} = q_{o_{i+1}/i} ω̇^{o_{i+1}} q* − q*_{i/o_k} ω̇^{o_k} q_{i/o_k} − ω^i_{o_k} × ω^i_{i/o_k}`
+/// (the two frame changes as the adjoints `Ad(q_c)`, `Ad(q_j*)`), through the rate map of (2.58), `Γ̈ = L ω̇^i + L̇ ω^i`.
 pub(crate) fn joint_accelerations(
     model: &Model,
     ws: &mut Workspace,
@@ -287,8 +323,9 @@ pub(crate) fn joint_accelerations(
     let gamma = state.gamma();
     for (j, joint) in model.joints().iter().enumerate() {
         let range = joint.gamma_offset..joint.gamma_offset + joint.dof();
-        let mut w_dot = joint.pose_child_joint.to_reference(ws.y_dot[joint.child])
-            - ws.pose_joint[j].to_local(ws.y_dot[joint.parent]);
+        let w_dot6 = model.child_blocks(j).ad * ws.y_dot[joint.child].to_vec6()
+            - ws.ad_joint_conj[j] * ws.y_dot[joint.parent].to_vec6();
+        let mut w_dot = DualQuaternion::from_vec6(&w_dot6);
         let g = &gamma[range.clone()];
         let mut l_dot_w = [0.0; 3];
         if full {

@@ -6,7 +6,7 @@ use nalgebra::DVector;
 use thiserror::Error;
 
 use crate::error::DynamicsError;
-use crate::{Input, Model, State, Workspace, forward_dynamics};
+use crate::{Input, Model, Response, State, Workspace, forward_dynamics, solve};
 
 /// `ẋ = f(x, u, w)` (2.96): `[q̇_{o_1/I} = ½ q_{o_1/I} ω^{o_1} (2.43), Γ̇ (2.58), 𝒴̇ (2.95)]`,
 /// written into `x_dot` (length of the state).
@@ -18,6 +18,28 @@ pub fn state_derivative(
     x_dot: &mut DVector<f64>,
 ) -> Result<(), DynamicsError> {
     forward_dynamics(model, ws, state, input)?;
+    write_state_derivative(model, ws, state, x_dot);
+    Ok(())
+}
+
+/// [`state_derivative`] from the last [`factorize`](crate::factorize) of `ws`, which must
+/// have been at `state`: one [`solve`], no factorization. For a controller that has just
+/// factorized the dynamics at the state the integrator starts from (RK4's first stage at a
+/// control instant).
+pub fn state_derivative_factorized(
+    model: &Model,
+    ws: &mut Workspace,
+    state: &State,
+    input: &Input,
+    x_dot: &mut DVector<f64>,
+) -> Result<(), DynamicsError> {
+    solve(model, ws, state, input, Response::Full)?;
+    write_state_derivative(model, ws, state, x_dot);
+    Ok(())
+}
+
+/// Packs (2.96) from the dynamics just solved in `ws`.
+fn write_state_derivative(model: &Model, ws: &Workspace, state: &State, x_dot: &mut DVector<f64>) {
     let q_dot = state.q_base().derivative_local(state.y(0));
     x_dot.fixed_rows_mut::<8>(0).copy_from(&q_dot.to_vec8());
     let d = model.dof();
@@ -27,7 +49,6 @@ pub fn state_derivative(
             .fixed_rows_mut::<8>(8 + d + 8 * i)
             .copy_from(&ws.y_dot(i).to_vec8());
     }
-    Ok(())
 }
 
 /// Why integration stopped.

@@ -66,4 +66,27 @@ mod tests {
         assert!((inv * m - Matrix6::identity()).norm() < 1e-14);
         assert!(invert6(&Matrix6::zeros()).is_none());
     }
+
+    #[test]
+    fn agrees_with_nalgebra_on_matrices_that_need_row_interchanges() {
+        // Pseudo-random entries with a large entry below the diagonal of most columns, so
+        // that most steps interchange rows.
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for _ in 0..200 {
+            let mut m = Matrix6::from_fn(|_, _| next());
+            for c in 0..5 {
+                m[(5 - c % 3, c)] += 4.0;
+            }
+            let inv = invert6(&m).expect("invertible");
+            let reference = m.try_inverse().expect("invertible");
+            assert!((inv - reference).norm() < 1e-12 * reference.norm());
+            assert!((inv * m - Matrix6::identity()).norm() < 1e-12);
+        }
+    }
 }

@@ -32,7 +32,9 @@ mod workspace;
 
 pub use dynamics::{Response, factorize, forward_dynamics, solve};
 pub use error::{DynamicsError, ModelError};
-pub use integrate::{DormandPrince, IntegrationError, Rk4, StepStats, state_derivative};
+pub use integrate::{
+    DormandPrince, IntegrationError, Rk4, StepStats, state_derivative, state_derivative_factorized,
+};
 pub use joint::{JointType, UnknownJointType, euler_rate_inverse, euler_rate_matrix};
 pub use kinematics::{
     body_jacobian, forward_kinematics, joint_rates, manipulability, project_velocities,

@@ -4,8 +4,10 @@
 use dq::{DualQuaternion, Quaternion};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
+use crate::dynamics::{ChildBlocks, h_block};
 use crate::error::ModelError;
 use crate::joint::JointType;
+use crate::workspace::Matrix6;
 
 /// Tolerance on `|q| − 1` for the joint orientations a model is given.
 pub const UNIT_TOLERANCE: f64 = 1e-9;
@@ -88,9 +90,22 @@ pub struct Model {
     joints: Vec<Joint>,
     dof: usize,
     reactions: usize,
+    /// Per body, `H(M)` (2.80) in tilde coordinates; per joint, its constant blocks.
+    h_blocks: Vec<Matrix6>,
+    child_blocks: Vec<ChildBlocks>,
 }
 
 impl Model {
+    /// `H(M)` (2.80) of body `i` in tilde coordinates.
+    pub(crate) fn h_block(&self, i: usize) -> &Matrix6 {
+        &self.h_blocks[i]
+    }
+
+    /// The blocks of joint `j` that depend on its constant `q_{o_{i+1}/i}` only.
+    pub(crate) fn child_blocks(&self, j: usize) -> &ChildBlocks {
+        &self.child_blocks[j]
+    }
+
     /// The bodies, base first, in depth-first order.
     pub fn bodies(&self) -> &[Body] {
         &self.bodies
@@ -321,7 +336,10 @@ impl ModelBuilder {
             gamma_offset += spec.kind.dof();
             reaction_offset += spec.kind.reactions();
         }
+        let bodies: Vec<Body> = bodies;
         Ok(Model {
+            h_blocks: bodies.iter().map(|b| h_block(b.mass, &b.inertia)).collect(),
+            child_blocks: joints.iter().map(ChildBlocks::of).collect(),
             bodies,
             joints,
             dof: gamma_offset,

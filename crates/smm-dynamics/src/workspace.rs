@@ -47,12 +47,11 @@ pub struct Workspace {
     pub(crate) g_body: Vec<Matrix6>,
     /// Per joint: `(𝒮₁₂)_parent D_j⁻¹`, folding the joint into its parent body.
     pub(crate) g_joint: Vec<Matrix6>,
-    /// Per joint: `(𝒮₁₂)` block on its child body.
-    pub(crate) s12_child: Vec<Matrix6>,
-    /// Per joint: `(𝒮₁₂)` block on its parent body.
+    /// Per joint: `Ad(q_{i/o_k})` and `Ad(q_{i/o_k}*)` of its pose, in tilde coordinates.
+    pub(crate) ad_joint: Vec<Matrix6>,
+    pub(crate) ad_joint_conj: Vec<Matrix6>,
+    /// Per joint: `(𝒮₁₂)` block on its parent body (the child's are the model's).
     pub(crate) s12_parent: Vec<Matrix6>,
-    /// Per joint: `(𝒮₂₁)` block on its child body.
-    pub(crate) s21_child: Vec<Matrix6>,
     /// Per joint: `(𝒮₂₁)` block on its parent body.
     pub(crate) s21_parent: Vec<Matrix6>,
 }
@@ -77,9 +76,9 @@ impl Workspace {
             d_joint: vec![Matrix6::zeros(); j],
             g_body: vec![Matrix6::zeros(); n],
             g_joint: vec![Matrix6::zeros(); j],
-            s12_child: vec![Matrix6::zeros(); j],
+            ad_joint: vec![Matrix6::zeros(); j],
+            ad_joint_conj: vec![Matrix6::zeros(); j],
             s12_parent: vec![Matrix6::zeros(); j],
-            s21_child: vec![Matrix6::zeros(); j],
             s21_parent: vec![Matrix6::zeros(); j],
         }
     }

@@ -15,9 +15,10 @@ use super::{BarrierError, Configuration, parameter};
 /// (≈ 1e-13), lose two orders of accuracy.
 const GRADIENT_STEP: f64 = 1e-6;
 
-/// Step [rad or m] of the central difference of the analytic gradient along Γ̇ (the curvature
-/// term of ḧ).
-const CURVATURE_STEP: f64 = 1e-5;
+/// Step [rad or m] of the forward difference of the analytic gradient along Γ̇ (the curvature
+/// term of ḧ): its truncation error, ½ step · ∂³w_T, and its round-off, ≈ 1e-14 / step, are
+/// both near 1e-8 relative at this step.
+const CURVATURE_STEP: f64 = 1e-6;
 
 /// The manipulability of the tracking task, `w_T(Γ) = √det(J_Tᵀ J_T)` (or `√det(J_T J_Tᵀ)`
 /// when `J_T` has fewer rows than columns), with `J_T` the body Jacobians (2.54) of the
@@ -43,10 +44,10 @@ const CURVATURE_STEP: f64 = 1e-5;
 /// coordinates only for S, whose `M(φ, θ)` of (2.51) is differentiated in closed form; R, P, C
 /// and U have constant columns in their moved frames. Where the Gram matrix is singular
 /// (`w_T = 0`, a kink of the square root), the gradient falls back to central differences
-/// (step 1e-6, 2D evaluations). The curvature along Γ̇ is a central difference of the analytic
-/// gradient (step 1e-5): two more evaluations. The value and the gradient at Γ are kept
-/// between the calls, so one barrier row costs three evaluations of the kinematics and the
-/// Jacobians (about 1.4 µs each on the thesis model) and three gradients. The model is cloned
+/// (step 1e-6, 2D evaluations). The curvature along Γ̇ is a forward difference of the analytic
+/// gradient from Γ (step 1e-6): one more evaluation. The value and the gradient at Γ are kept
+/// between the calls, so one barrier row costs two evaluations of the kinematics and the
+/// Jacobians (about 1.4 µs each on the thesis model) and two gradients. The model is cloned
 /// and the evaluations use buffers made once, so nothing is allocated per row.
 #[derive(Debug)]
 pub struct TaskManipulability {
@@ -401,11 +402,13 @@ impl Configuration for TaskManipulability {
         if norm == 0.0 {
             return 0.0;
         }
-        // vᵀ∇²h v = d/ds (∇h(Γ + s v) · v), by a central difference with |s v| = CURVATURE_STEP.
+        // vᵀ∇²h v = d/ds (∇h(Γ + s v) · v), by a forward difference with |s v| = CURVATURE_STEP
+        // from the gradient at Γ, which the barrier row has already asked for.
         let step = CURVATURE_STEP / norm;
         let mut s = self.scratch.borrow_mut();
-        let up = self.slope_along(&mut s, gamma, v, step);
-        let down = self.slope_along(&mut s, gamma, v, -step);
-        (up - down) / (2.0 * step)
+        self.centre_gradient(&mut s, gamma);
+        let here: f64 = s.centre_gradient.iter().zip(v).map(|(g, dv)| g * dv).sum();
+        let ahead = self.slope_along(&mut s, gamma, v, step);
+        (ahead - here) / step
     }
 }

@@ -39,9 +39,11 @@ pub(super) struct Enumeration {
     /// Polishing: the rows by decreasing multiplier-to-slack ratio, and the ratios.
     order: Vec<usize>,
     ratio: Vec<f64>,
-    /// The best candidate so far: u, all multipliers (zero off the set) and its score.
+    /// The best candidate so far: u, all multipliers (zero off the set), its active set (bit r
+    /// for row r) and its score.
     best_u: Vec<f64>,
     best_lambda: Vec<f64>,
+    best_set: u32,
     best_score: f64,
 }
 
@@ -78,6 +80,7 @@ impl Enumeration {
             ratio: vec![0.0; rows],
             best_u: vec![0.0; n],
             best_lambda: vec![0.0; rows],
+            best_set: 0,
             best_score: f64::INFINITY,
         })
     }
@@ -92,6 +95,11 @@ impl Enumeration {
 
     pub(super) fn set_tolerance(&mut self, tolerance: f64) {
         self.tolerance = tolerance;
+    }
+
+    /// The active set (bit r for row r) of the last answer written into a [`QpSolution`].
+    pub(super) fn active_set(&self) -> u32 {
+        self.best_set
     }
 
     /// Solves validated data: the full problem if it is feasible, else the longest feasible
@@ -325,9 +333,30 @@ impl Enumeration {
             self.best_score = score;
             self.best_u.copy_from_slice(u);
             self.best_lambda.fill(0.0);
+            self.best_set = 0;
             for (p, &r) in self.set[..k].iter().enumerate() {
                 self.best_lambda[r] = lambda[p];
+                self.best_set |= 1 << r;
             }
         }
+    }
+
+    /// Solves the KKT system on the first `k` entries of `set` and, if its solution satisfies
+    /// the KKT conditions of the full problem to the tolerance, writes it into `out` (u and
+    /// multipliers) and returns true. Needs [`load`](Self::load) and [`factor`](Self::factor).
+    fn accept_set(&mut self, k: usize, out: &mut QpSolution) -> bool {
+        self.best_score = f64::INFINITY;
+        if !self.solve_kkt(k) {
+            return false;
+        }
+        self.score(k, self.rows);
+        if self.best_score > self.tolerance {
+            return false;
+        }
+        out.u.as_mut_slice().copy_from_slice(&self.best_u);
+        out.multipliers
+            .as_mut_slice()
+            .copy_from_slice(&self.best_lambda);
+        true
     }
 }

@@ -33,6 +33,10 @@ pub struct ClarabelSolver {
     b: Vec<f64>,
     exact: Enumeration,
     polish: bool,
+    /// Whether [`solve`](Self::solve) first tries the previous active set.
+    reuse: bool,
+    /// The active set (bit r for row r) of the last exact answer, if the last solve gave one.
+    previous: Option<u32>,
     solution: QpSolution,
 }
 
@@ -94,8 +98,18 @@ impl ClarabelSolver {
             b,
             exact,
             polish: true,
+            reuse: true,
+            previous: None,
             solution: QpSolution::new(n, rows),
         })
+    }
+
+    /// The same solver with the reuse of the previous active set on (default) or off; off,
+    /// every [`solve`](Self::solve) calls Clarabel.
+    pub fn with_active_set_reuse(mut self, reuse: bool) -> Self {
+        self.reuse = reuse;
+        self.previous = None;
+        self
     }
 
     /// The same solver with polishing of Clarabel's answers on (default) or off; off, a
@@ -108,8 +122,15 @@ impl ClarabelSolver {
     /// Solves (4.53) for new data with the same (n, rows).
     ///
     /// Data of the wrong shape, or with a NaN or ±∞ in an entry that is read, are refused with
-    /// an error before Clarabel sees them. Otherwise the result carries Clarabel's status and
-    /// iteration count, and u is chosen as follows ([`QpSolution::source`] says which):
+    /// an error before Clarabel sees them. Then, with active-set reuse on (the default) and an
+    /// exact answer from the previous solve, the KKT system is solved exactly on that answer's
+    /// active set; if the solution satisfies the KKT conditions of this problem to the exact
+    /// solver's tolerance it is the optimum (H positive definite) and is returned at once,
+    /// status `Solved`, 0 iterations ([`QpSource::Reused`]): one small solve instead of an
+    /// interior-point run, and the same answer as the polished one below whenever Clarabel
+    /// finds the same active set. At a control rate the active set rarely changes from one
+    /// step to the next. Otherwise Clarabel runs; the result carries its status and iteration
+    /// count, and u is chosen as follows ([`QpSolution::source`] says which):
     ///
     /// 1. `Solved`: Clarabel's answer, polished: the KKT system of (4.53) solved exactly on
     ///    the rows Clarabel found active (ranked by multiplier over slack; usually one
@@ -134,6 +155,16 @@ impl ClarabelSolver {
     pub fn solve(&mut self, qp: &DenseQp) -> Result<&QpSolution, QpError> {
         let (n, rows) = (self.n, self.rows);
         qp.validate(n, rows)?;
+        if let Some(guess) = self.previous.filter(|_| self.reuse) {
+            let out = &mut self.solution;
+            if self.exact.certify(qp, guess, out) {
+                out.status = QpStatus::Solved;
+                out.iterations = 0;
+                out.source = QpSource::Reused;
+                self.previous = Some(self.exact.active_set());
+                return Ok(&self.solution);
+            }
+        }
         let mut k = 0;
         for j in 0..n {
             for i in 0..=j {
@@ -192,6 +223,10 @@ impl ClarabelSolver {
         }
         out.status = status;
         out.iterations = iterations;
+        self.previous = match out.source {
+            QpSource::Polished | QpSource::ActiveSet => Some(self.exact.active_set()),
+            _ => None,
+        };
         Ok(&self.solution)
     }
 }

@@ -14,7 +14,10 @@
 //! - [`ClarabelSolver`], the real-time path: one Clarabel interior-point solver set up once for
 //!   a fixed dense sparsity pattern, then updated with new values and re-solved at every step,
 //!   its answer polished by one exact KKT solve on the active set it found; any status other
-//!   than `Solved` goes through the documented fallback of [`ClarabelSolver::solve`].
+//!   than `Solved` goes through the documented fallback of [`ClarabelSolver::solve`]. Before
+//!   calling Clarabel it tries the previous solve's active set, kept if it passes the KKT
+//!   conditions of the new data: at a control rate Clarabel then runs only when the active
+//!   set changes.
 //! - [`ActiveSetSolver`], exact: it enumerates the active sets (at most 2^rows of them) and
 //!   keeps the one satisfying the KKT conditions. It is the cross-check of the tests and
 //!   Clarabel's fallback.
@@ -163,6 +166,11 @@ pub enum QpSource {
     /// Clarabel identified (the rows whose multiplier exceeds their slack), kept because it
     /// satisfies the KKT conditions of (4.53) to the exact solver's tolerance.
     Polished,
+    /// The active set of the previous solve's exact answer, kept because the exact solution
+    /// of the KKT system on it satisfies the KKT conditions of this problem to the exact
+    /// solver's tolerance: the optimum, found without calling Clarabel (see
+    /// [`ClarabelSolver::solve`]).
+    Reused,
     /// The exact active-set enumeration of the full problem (4.53): the answer of
     /// [`ActiveSetSolver`]; from [`ClarabelSolver`], the fallback when Clarabel did not report
     /// `Solved` but the problem is feasible, or when polishing failed on a problem of few rows.

@@ -1,4 +1,5 @@
-//! Polishing of an interior-point answer by one exact KKT solve on its active set.
+//! Polishing of an interior-point answer by one exact KKT solve on its active set, and the
+//! certification of a guessed active set the same way.
 
 use super::Enumeration;
 use crate::qp::{DenseQp, QpSolution};
@@ -46,18 +47,37 @@ impl Enumeration {
             }
             self.set[..k].copy_from_slice(&self.order[..k]);
             self.set[..k].sort_unstable();
-            self.best_score = f64::INFINITY;
-            if self.solve_kkt(k) {
-                self.score(k, rows);
-                if self.best_score <= self.tolerance {
-                    out.u.as_mut_slice().copy_from_slice(&self.best_u);
-                    out.multipliers
-                        .as_mut_slice()
-                        .copy_from_slice(&self.best_lambda);
-                    return true;
-                }
+            if self.accept_set(k, out) {
+                return true;
             }
         }
         false
+    }
+
+    /// Certification of a guessed active set `guess` (bit r for row r), the active set of the
+    /// previous solve: the KKT system of (4.53) solved exactly on those rows, its solution
+    /// written into `out` (u and multipliers) if it satisfies the KKT conditions of the full
+    /// problem to the tolerance — then it is the optimum, H being positive definite. False if
+    /// it does not, if the guess has more than n rows, or if H is not positive definite. One
+    /// (n + |guess|)-square solve.
+    pub(in crate::qp) fn certify(
+        &mut self,
+        qp: &DenseQp,
+        guess: u32,
+        out: &mut QpSolution,
+    ) -> bool {
+        self.load(qp);
+        if self.factor().is_err() {
+            return false;
+        }
+        let mut k = 0;
+        for r in (0..self.rows).filter(|r| guess & (1 << r) != 0) {
+            if k == self.n {
+                return false;
+            }
+            self.set[k] = r;
+            k += 1;
+        }
+        self.accept_set(k, out)
     }
 }

@@ -1,0 +1,119 @@
+//! Reuse of the previous active set by `ClarabelSolver` (its default): along slowly varying
+//! sequences of thesis-shaped QPs (4.53), as at a control rate, every answer must be the exact
+//! optimum — the enumeration's — whether it was reused or came from Clarabel, Clarabel must run
+//! at every change of the active set (a stale set is never kept), and the reused answers must
+//! be the ones Clarabel itself gives with reuse off.
+
+mod qp_common;
+
+use nalgebra::DVector;
+use qp_common::{M, Rng, thesis_instance};
+use smm_control::{ActiveSetSolver, ClarabelSolver, DenseQp, QpSource, QpStatus};
+
+/// `(1 − s) a + s b`, entrywise: H stays positive definite (a convex combination of
+/// positive-definite matrices), the rest moves continuously.
+fn blend(a: &DenseQp, b: &DenseQp, s: f64) -> DenseQp {
+    DenseQp {
+        h: &a.h * (1.0 - s) + &b.h * s,
+        f: &a.f * (1.0 - s) + &b.f * s,
+        a: &a.a * (1.0 - s) + &b.a * s,
+        b: &a.b * (1.0 - s) + &b.b * s,
+    }
+}
+
+/// The rows with a positive multiplier, as a bit set.
+fn active(multipliers: &DVector<f64>) -> u32 {
+    (0..multipliers.len())
+        .filter(|&r| multipliers[r] > 0.0)
+        .fold(0, |set, r| set | 1 << r)
+}
+
+#[test]
+fn reused_active_sets_give_the_exact_optimum_and_stale_ones_are_refused() {
+    const PATHS: usize = 40;
+    const STEPS: usize = 500;
+    let mut rng = Rng::new(4_530_001);
+    let mut reusing = ClarabelSolver::new(M + 1, 3).unwrap();
+    let mut always = ClarabelSolver::new(M + 1, 3)
+        .unwrap()
+        .with_active_set_reuse(false);
+    let mut exact = ActiveSetSolver::new(M + 1, 3).unwrap();
+    let (mut reused, mut changes, mut clarabel_at_changes, mut solves) = (0, 0, 0, 0);
+    let (mut worst_exact, mut worst_clarabel) = (0.0_f64, 0.0_f64);
+    for _ in 0..PATHS {
+        // Two instances with different exact active sets, and the path between them.
+        let (start, end) = loop {
+            let (a, b) = (thesis_instance(&mut rng), thesis_instance(&mut rng));
+            let set_a = active(&exact.solve(&a).unwrap().multipliers);
+            let set_b = active(&exact.solve(&b).unwrap().multipliers);
+            if set_a != set_b {
+                break (a, b);
+            }
+        };
+        let mut previous_set = None;
+        for k in 0..=STEPS {
+            let qp = blend(&start, &end, k as f64 / STEPS as f64);
+            let e = exact.solve(&qp).unwrap().clone();
+            if e.status != QpStatus::Solved {
+                previous_set = None;
+                continue;
+            }
+            let r = reusing.solve(&qp).unwrap().clone();
+            let c = always.solve(&qp).unwrap().clone();
+            assert_eq!(r.status, QpStatus::Solved);
+            assert_ne!(c.source, QpSource::Reused, "reuse off, yet reused");
+            solves += 1;
+            let scale = e.u.amax() + 1.0;
+            worst_exact = worst_exact.max((&r.u - &e.u).amax() / scale);
+            if c.source == QpSource::Polished {
+                worst_clarabel = worst_clarabel.max((&r.u - &c.u).amax() / scale);
+            }
+            let set = active(&e.multipliers);
+            if r.source == QpSource::Reused {
+                reused += 1;
+                assert_eq!(r.iterations, 0);
+            }
+            if previous_set.is_some_and(|p| p != set) {
+                changes += 1;
+                if r.source != QpSource::Reused {
+                    clarabel_at_changes += 1;
+                }
+            }
+            previous_set = Some(set);
+        }
+    }
+    println!(
+        "{solves} solves on {PATHS} paths: {reused} reused, {changes} active-set changes \
+         ({clarabel_at_changes} went to Clarabel); max |u − u_exact| / (|u_exact| + 1) = \
+         {worst_exact:.1e}, against Clarabel without reuse {worst_clarabel:.1e}"
+    );
+    assert!(worst_exact < 1e-9, "{worst_exact:e}");
+    assert!(worst_clarabel < 1e-9, "{worst_clarabel:e}");
+    // Every path changes its active set at least once; the change can only be found by
+    // Clarabel (a reused set is the previous one, which no longer satisfies the KKT
+    // conditions).
+    assert!(changes >= PATHS, "{changes} changes");
+    assert_eq!(clarabel_at_changes, changes);
+    // At 500 steps per path the set changes rarely: nearly every solve is a reuse.
+    assert!(reused as f64 > 0.9 * solves as f64, "{reused} of {solves}");
+}
+
+#[test]
+fn reuse_starts_after_an_exact_answer_and_can_be_turned_off() {
+    let mut rng = Rng::new(4_530_002);
+    let qp = thesis_instance(&mut rng);
+    let mut solver = ClarabelSolver::new(M + 1, 3).unwrap();
+    let first = solver.solve(&qp).unwrap().clone();
+    assert_ne!(first.source, QpSource::Reused, "nothing to reuse yet");
+    let second = solver.solve(&qp).unwrap().clone();
+    assert_eq!(second.source, QpSource::Reused);
+    assert_eq!(second.u, first.u, "the same data, the same exact KKT solve");
+    let mut off = ClarabelSolver::new(M + 1, 3)
+        .unwrap()
+        .with_active_set_reuse(false);
+    for _ in 0..3 {
+        let s = off.solve(&qp).unwrap();
+        assert_ne!(s.source, QpSource::Reused);
+        assert!(s.iterations > 0);
+    }
+}
