@@ -9,7 +9,7 @@ mod write_sample_log;
 use std::path::PathBuf;
 
 use serde_json::Value;
-use smm::log::{Channel, LogError, LogMeta, McapLog, read_log, read_log_topics};
+use smm::log::{Channel, LogError, LogMeta, LogThread, McapLog, read_log, read_log_topics};
 use smm::sample::Sample;
 use write_sample_log::{SCENARIO_TEXT, model, summary, synthetic_samples, write_log};
 
@@ -454,4 +454,69 @@ fn write_throughput_40_s_at_100_hz() {
     assert_eq!(messages, 40_001);
     let read = read_log(&path).unwrap();
     assert_eq!(read.statistics.unwrap().message_count, 40_001);
+}
+
+#[test]
+fn the_log_thread_writes_the_same_file_and_refuses_bad_samples_at_once() {
+    let (model, samples) = samples(2.0, 50.0);
+    let meta = |name| LogMeta {
+        scenario_name: name,
+        scenario_origin: "examples/write_sample_log.rs",
+        scenario_text: SCENARIO_TEXT,
+        model: &model,
+        smm_version: env!("CARGO_PKG_VERSION"),
+    };
+    let direct = temp("direct.mcap");
+    write_log(&direct, &model, &samples, &[]).expect("the log writes");
+    let threaded = temp("threaded.mcap");
+    let mut log = LogThread::spawn(McapLog::create(&threaded, &meta("synthetic"), &[]).unwrap())
+        .expect("the writer thread starts");
+    for (k, s) in samples.iter().enumerate() {
+        log.write(s).unwrap();
+        if k == 10 {
+            // Refused by the caller's check, before the queue: nothing of it is written.
+            let mut bad = s.clone();
+            bad.reactions[4] = f64::NAN;
+            let err = log.write(&bad).unwrap_err();
+            assert!(
+                matches!(&err, LogError::NonFinite { channel: "reactions", field, t }
+                    if field == "reactions[4]" && *t == s.t),
+                "{err:?}"
+            );
+            bad = s.clone();
+            bad.joint_frame_poses.pop();
+            assert!(matches!(
+                log.write(&bad),
+                Err(LogError::Shape {
+                    field: "joint_frame_poses",
+                    ..
+                })
+            ));
+        }
+    }
+    log.finish(&summary(&samples)).expect("finished");
+    let (a, b) = (
+        std::fs::read(&direct).unwrap(),
+        std::fs::read(&threaded).unwrap(),
+    );
+    assert_eq!(a.len(), b.len());
+    assert!(
+        a == b,
+        "the same samples give the same bytes on either path"
+    );
+
+    // Dropped unfinished: every queued sample is in the file, which ends with its summary
+    // section but without /summary.
+    let dropped = temp("thread_dropped.mcap");
+    {
+        let mut log =
+            LogThread::spawn(McapLog::create(&dropped, &meta("dropped"), &[]).unwrap()).unwrap();
+        for s in &samples[..30] {
+            log.write(s).unwrap();
+        }
+    }
+    let read = read_log(&dropped).unwrap();
+    assert_eq!(read.statistics.as_ref().unwrap().message_count, 300);
+    assert!(read.summary.is_none());
+    assert_eq!(read.topic("/joints").len(), 30);
 }

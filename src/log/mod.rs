@@ -30,10 +30,12 @@ use std::path::PathBuf;
 
 mod reader;
 mod schemas;
+mod thread;
 mod writer;
 
 pub use reader::{ChannelInfo, LogContents, Statistics, read_log, read_log_topics};
-pub use writer::{LogMeta, McapLog};
+pub use thread::LogThread;
+pub use writer::{LogMeta, McapLog, SampleCheck};
 
 /// The topic of the run summary, written once by [`McapLog::finish`].
 pub const SUMMARY_TOPIC: &str = "/summary";
@@ -204,4 +206,7 @@ pub enum LogError {
     /// Serializing a message failed (should not happen on our types).
     #[error("JSON: {0}")]
     Json(#[from] serde_json::Error),
+    /// The writer thread of a [`LogThread`] panicked (a bug), with its message.
+    #[error("the log writer thread stopped: {0}")]
+    Writer(String),
 }

@@ -51,8 +51,7 @@ pub struct McapLog {
     body_frames: Vec<String>,
     joint_frames: Vec<String>,
     body_names: Vec<String>,
-    dof: usize,
-    n_reactions: usize,
+    check: SampleCheck,
     last_log_time: u64,
 }
 
@@ -200,10 +199,14 @@ impl McapLog {
             body_frames,
             joint_frames,
             body_names: model.bodies().iter().map(|b| b.name.clone()).collect(),
-            dof: model.dof(),
-            n_reactions: model.n_reactions(),
+            check: SampleCheck::new(model),
             last_log_time: 0,
         })
+    }
+
+    /// What [`Self::write`] checks of a sample.
+    pub fn sample_check(&self) -> SampleCheck {
+        self.check
     }
 
     /// The log's path.
@@ -230,7 +233,7 @@ impl McapLog {
         if self.out.writer.is_none() {
             return Err(LogError::Finished);
         }
-        self.check(sample)?;
+        self.check.check(sample)?;
         let ns = to_ns(sample.t)?;
         let t = sample.t;
         let s = sample;
@@ -444,10 +447,35 @@ impl McapLog {
             source,
         })
     }
+}
 
-    /// Sizes and finiteness of everything in `s`, before anything is written.
-    fn check(&self, s: &Sample) -> Result<(), LogError> {
+/// What [`McapLog::write`] checks of a sample before writing it, for the model the log was
+/// created for: also usable apart from the log (the log thread checks on the caller's side).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SampleCheck {
+    dof: usize,
+    n_reactions: usize,
+    n_bodies: usize,
+    n_joints: usize,
+}
+
+impl SampleCheck {
+    /// The sizes of `model`.
+    pub fn new(model: &Model) -> Self {
+        Self {
+            dof: model.dof(),
+            n_reactions: model.n_reactions(),
+            n_bodies: model.n_bodies(),
+            n_joints: model.n_joints(),
+        }
+    }
+
+    /// Sizes and finiteness of everything in `s`, before anything is written: a non-finite
+    /// number is [`LogError::NonFinite`], a negative time [`LogError::NegativeTime`], a vector
+    /// of the wrong size [`LogError::Shape`].
+    pub fn check(&self, s: &Sample) -> Result<(), LogError> {
         let t = s.t;
+        to_ns(t)?;
         let bad = |channel: &'static str, field: String| LogError::NonFinite { channel, field, t };
         if !t.is_finite() {
             return Err(bad("time", "t".into()));
@@ -467,15 +495,10 @@ impl McapLog {
         shape("gamma_dot", self.dof, s.gamma_dot.len(), false)?;
         shape("joint_actuation", self.dof, s.joint_actuation.len(), true)?;
         shape("reactions", self.n_reactions, s.reactions.len(), true)?;
-        shape(
-            "body_poses",
-            self.body_frames.len(),
-            s.body_poses.len(),
-            true,
-        )?;
+        shape("body_poses", self.n_bodies, s.body_poses.len(), true)?;
         shape(
             "joint_frame_poses",
-            self.joint_frames.len(),
+            self.n_joints,
             s.joint_frame_poses.len(),
             true,
         )?;
@@ -509,7 +532,7 @@ impl McapLog {
         vector("energy", "center_of_mass", &s.center_of_mass)?;
         scalar("manipulability", "manipulability", s.manipulability)?;
         if let Some(tr) = &s.tracking {
-            let n = self.body_names.len();
+            let n = self.n_bodies;
             for (k, &b) in tr.bodies.iter().enumerate() {
                 if b >= n {
                     return Err(LogError::Shape {

@@ -4,14 +4,15 @@ use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
 use super::{RunError, RunOutput, simulate};
-use crate::log::{LogError, LogMeta, McapLog};
+use crate::log::{LogError, LogMeta, LogThread, McapLog};
 use crate::sample::Sample;
 use crate::scenario::Scenario;
 
 /// [`simulate`], every sample also written to the MCAP log `out` if given, and the log
 /// finished with the summary whatever the outcome (completed, interrupted, failed). `Err` only
 /// if the log cannot be created; a log that fails later stops the run (its error is the run's),
-/// and a failure to finish it becomes the run's error unless the run already has one.
+/// and a failure to finish it becomes the run's error unless the run already has one. The log
+/// is written on its own thread ([`LogThread`]), the samples checked on the run's.
 pub fn simulate_logged(
     scenario: &Scenario,
     out: Option<&Path>,
@@ -28,7 +29,11 @@ pub fn simulate_logged(
                 model: &scenario.model.model,
                 smm_version: crate::VERSION,
             };
-            Some(McapLog::create(path, &meta, &scenario.log.channels)?)
+            Some(LogThread::spawn(McapLog::create(
+                path,
+                &meta,
+                &scenario.log.channels,
+            )?)?)
         }
         None => None,
     };
@@ -44,7 +49,7 @@ pub fn simulate_logged(
         },
         progress,
     );
-    if let Some(mut l) = log
+    if let Some(l) = log
         && let Err(e) = l.finish(&output.summary)
         && output.error.is_none()
     {

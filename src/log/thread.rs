@@ -1,0 +1,102 @@
+//! A [`McapLog`] written on a thread of its own, so that a run pays only for checking and
+//! copying its samples while the JSON serialization and the zstd compression — about 45 µs a
+//! sample of the thesis model, as much as a control step — run on another core.
+
+use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
+use std::thread::JoinHandle;
+
+use super::writer::SampleCheck;
+use super::{LogError, McapLog};
+use crate::sample::Sample;
+use crate::summary::Summary;
+
+/// Samples queued at most before [`LogThread::write`] waits for the writer (10 s of a 100 Hz
+/// log).
+const QUEUE: usize = 1000;
+
+/// A [`McapLog`] moved to a writer thread. [`Self::write`] checks a sample as
+/// [`McapLog::write`] does — a non-finite number or a wrong size is refused at once, for the
+/// sample that has it — and queues a copy; the thread writes the samples in order, so the file
+/// is the one [`McapLog`] alone would write. An error of the writer itself (a full disk) stops
+/// the thread and is returned by the next [`Self::write`] or by [`Self::finish`]. Dropped
+/// unfinished, it waits for the queued samples and finishes the file without `/summary`, as
+/// [`McapLog`] does.
+#[derive(Debug)]
+pub struct LogThread {
+    check: SampleCheck,
+    queue: Option<SyncSender<Sample>>,
+    worker: Option<JoinHandle<Result<McapLog, LogError>>>,
+}
+
+impl LogThread {
+    /// Moves `log` to a new thread. Errors: the thread cannot be started.
+    pub fn spawn(log: McapLog) -> Result<Self, LogError> {
+        let check = log.sample_check();
+        let path = log.path().to_path_buf();
+        let (queue, samples) = sync_channel(QUEUE);
+        let worker = std::thread::Builder::new()
+            .name("smm-log".into())
+            .spawn(move || write_all(log, samples))
+            .map_err(|source| LogError::Io { path, source })?;
+        Ok(Self {
+            check,
+            queue: Some(queue),
+            worker: Some(worker),
+        })
+    }
+
+    /// Checks `sample` and queues it for writing; waits only if the queue is full.
+    pub fn write(&mut self, sample: &Sample) -> Result<(), LogError> {
+        self.check.check(sample)?;
+        let Some(queue) = &self.queue else {
+            return Err(LogError::Finished);
+        };
+        if queue.send(sample.clone()).is_ok() {
+            return Ok(());
+        }
+        // The writer stopped on an error: report it.
+        match self.stop() {
+            Ok(_) => Err(LogError::Finished),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// Writes every queued sample, then `/summary` and the MCAP summary section
+    /// ([`McapLog::finish`]).
+    pub fn finish(mut self, summary: &Summary) -> Result<(), LogError> {
+        self.stop()?.finish(summary)
+    }
+
+    /// Closes the queue and waits for the writer: the log, once every queued sample is in it,
+    /// or the writer's error (the log then already finished without `/summary`).
+    fn stop(&mut self) -> Result<McapLog, LogError> {
+        self.queue = None;
+        let worker = self.worker.take().ok_or(LogError::Finished)?;
+        worker.join().unwrap_or_else(|panic| {
+            let what = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_default();
+            Err(LogError::Writer(what))
+        })
+    }
+}
+
+impl Drop for LogThread {
+    /// Waits for the queued samples; the log's own drop then finishes the file without
+    /// `/summary`. Errors are lost: call [`LogThread::finish`] to see them.
+    fn drop(&mut self) {
+        if self.worker.is_some() {
+            let _ = self.stop();
+        }
+    }
+}
+
+/// The writer thread: every sample in order, until the queue closes or a write fails.
+fn write_all(mut log: McapLog, samples: Receiver<Sample>) -> Result<McapLog, LogError> {
+    for sample in samples {
+        log.write(&sample)?;
+    }
+    Ok(log)
+}
