@@ -14,7 +14,9 @@ static GLOBAL: smm_testkit::Counting = smm_testkit::Counting;
 
 /// With the CLF-CBF-QP, our code still allocates nothing; Clarabel's update + solve makes its
 /// own (its timers): counted here along 200 steps of the thesis circle, with and without
-/// torque bounds, against 0 for the pseudoinverse on the same states.
+/// torque bounds, against 0 for the pseudoinverse on the same states. With the reuse of the
+/// previous active set (the default) Clarabel runs only where the set changes; without it,
+/// at every step: exactly one allocation per step.
 #[test]
 fn pose_tracker_step_with_the_qp_allocates_at_most_once() {
     use smm_control::barrier::{THESIS_ELBOW_COORDINATE, THESIS_WRIST_COORDINATE};
@@ -33,6 +35,9 @@ fn pose_tracker_step_with_the_qp_allocates_at_most_once() {
         ]
     };
     let qp = ClfCbfQp::new(7, 1e-5, barriers()).unwrap();
+    let no_reuse = ClfCbfQp::new(7, 1e-5, barriers())
+        .unwrap()
+        .with_active_set_reuse(false);
     let bounded = ClfCbfQp::new(7, 1e-5, barriers())
         .unwrap()
         .with_torque_bounds(&[3.0, 3.0, 1.0, 1.0, 0.2, 0.1, 0.1])
@@ -42,6 +47,7 @@ fn pose_tracker_step_with_the_qp_allocates_at_most_once() {
     for (name, qp) in [
         ("pinv", None),
         ("qp", Some(qp)),
+        ("qp, reuse off", Some(no_reuse)),
         ("qp + torque bounds", Some(bounded)),
     ] {
         let mut tracker = common::thesis_tracker(&model, Allocator::Pseudoinverse);
@@ -79,4 +85,5 @@ fn pose_tracker_step_with_the_qp_allocates_at_most_once() {
     for (name, _, worst) in &counts[1..] {
         assert!(*worst <= 1, "{name}: {worst} allocations in one step");
     }
+    assert_eq!(counts[2].1, steps, "reuse off: Clarabel's one allocation at every step");
 }

@@ -1,6 +1,8 @@
 //! The CLF-CBF-QP (4.53) on one thesis-shaped instance (8 variables, 3 rows), in one run:
-//! Clarabel's update + solve (as `ClarabelSolver` does it at every control step, polished and
-//! not) against the exact active-set enumeration.
+//! Clarabel's update + solve (as `ClarabelSolver` does it at every control step with the reuse
+//! of the previous active set off, polished and not), the reuse itself (the previous active
+//! set certified on the same data: what a control step costs while the set does not change),
+//! and the exact active-set enumeration.
 
 use std::hint::black_box;
 
@@ -36,6 +38,9 @@ fn qp(c: &mut Criterion) {
         (solved.status, solved.source),
         (QpStatus::Solved, QpSource::Polished)
     );
+    let mut reusing = ClarabelSolver::new(M + 1, 3).unwrap();
+    reusing.solve(&qp).unwrap();
+    assert_eq!(reusing.solve(&qp).unwrap().source, QpSource::Reused);
 
     let mut group = c.benchmark_group("clf_cbf_qp");
     group.bench_function("clarabel_update_solve_polish", |b| {
@@ -43,6 +48,9 @@ fn qp(c: &mut Criterion) {
     });
     group.bench_function("clarabel_update_solve_raw", |b| {
         b.iter(|| raw.solve(black_box(&qp)).unwrap().u[0])
+    });
+    group.bench_function("reused_active_set", |b| {
+        b.iter(|| reusing.solve(black_box(&qp)).unwrap().u[0])
     });
     group.bench_function("active_set_exact", |b| {
         b.iter(|| exact.solve(black_box(&qp)).unwrap().u[0])
