@@ -85,5 +85,8 @@ fn pose_tracker_step_with_the_qp_allocates_at_most_once() {
     for (name, _, worst) in &counts[1..] {
         assert!(*worst <= 1, "{name}: {worst} allocations in one step");
     }
-    assert_eq!(counts[2].1, steps, "reuse off: Clarabel's one allocation at every step");
+    assert_eq!(
+        counts[2].1, steps,
+        "reuse off: Clarabel's one allocation at every step"
+    );
 }
