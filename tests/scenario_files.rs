@@ -132,12 +132,19 @@ fn good_text_parses() {
     assert_eq!((t.end_effector_gains.k, t.end_effector_gains.p), (3.0, 3.0));
     assert_eq!(t.base_reference, ReferenceSpec::Hold);
     let Allocation::Qp {
-        p_delta, barriers, ..
+        p_delta,
+        reuse_active_set,
+        barriers,
+        ..
     } = &t.allocation
     else {
         panic!("not the QP");
     };
     assert_eq!(*p_delta, 1e-5);
+    assert!(
+        *reuse_active_set,
+        "the reuse of the QP's active set is on by default"
+    );
     assert_eq!(barriers[0].function, FunctionSpec::Elbow { index: 3 });
     // Table 5.15's elbow values by default.
     assert_eq!(
@@ -600,6 +607,25 @@ fn allocator_parameters_of_another_allocator_are_refused() {
         &pinv,
         "1e-5",
         &["`p_delta` does not apply to allocator `pinv`"],
+    );
+    let pinv_reuse = with(
+        &GOOD.replace("p_delta = 1e-5", "reuse_active_set = false"),
+        "allocator = \"qp\"",
+        "allocator = \"pinv\"",
+    );
+    refused(
+        &pinv_reuse,
+        "false",
+        &["`reuse_active_set` does not apply to allocator `pinv`"],
+    );
+    refused(
+        &with(
+            GOOD,
+            "p_delta = 1e-5",
+            "p_delta = 1e-5\nreuse_active_set = 1",
+        ),
+        "1\n",
+        &["invalid type: integer `1`, expected a boolean"],
     );
     let sda = with(
         &GOOD.replace("p_delta = 1e-5", "k_sigma = 10"),
