@@ -40,7 +40,9 @@ pub struct Summary {
     /// QP steps answered by a fallback (not Clarabel's polished or raw solution, nor the
     /// previous active set reused).
     pub qp_fallbacks: u64,
-    /// QP steps on which Clarabel ran (the others reused the previous active set).
+    /// QP steps on which Clarabel ran (the others reused the previous active set). Absent
+    /// from logs written before it existed: read back as 0.
+    #[serde(default)]
     pub qp_clarabel: u64,
     /// QP steps that relaxed the CLF (δ > 0).
     pub qp_relaxed: u64,
@@ -94,10 +96,7 @@ impl Summary {
             rows.push(("momentum drift |ΔH|/|H₀|".into(), format!("{d:.2e}")));
         }
         if self.qp_fallbacks > 0 || self.qp_relaxed > 0 || !self.barrier_min.is_empty() {
-            rows.push((
-                "QP steps solved by Clarabel".into(),
-                self.qp_clarabel.to_string(),
-            ));
+            rows.push(("QP steps Clarabel ran".into(), self.qp_clarabel.to_string()));
             rows.push(("QP fallbacks".into(), self.qp_fallbacks.to_string()));
             rows.push(("QP steps with δ > 0".into(), self.qp_relaxed.to_string()));
         }

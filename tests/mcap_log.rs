@@ -520,3 +520,14 @@ fn the_log_thread_writes_the_same_file_and_refuses_bad_samples_at_once() {
     assert!(read.summary.is_none());
     assert_eq!(read.topic("/joints").len(), 30);
 }
+
+#[test]
+fn a_summary_from_before_qp_clarabel_reads_back_with_zero() {
+    let (_, samples) = samples(0.2, 20.0);
+    let mut written = summary(&samples);
+    let mut json = serde_json::to_value(&written).unwrap();
+    json.as_object_mut().unwrap().remove("qp_clarabel");
+    let read: smm::summary::Summary = serde_json::from_value(json).unwrap();
+    written.qp_clarabel = 0;
+    assert_eq!(read, written);
+}

@@ -89,4 +89,8 @@ fn pose_tracker_step_with_the_qp_allocates_at_most_once() {
         counts[2].1, steps,
         "reuse off: Clarabel's one allocation at every step"
     );
+    assert!(
+        counts[1].1 < steps / 10,
+        "reuse on: Clarabel should run at few steps"
+    );
 }

@@ -100,7 +100,7 @@ fn gradient_and_curvature_agree_with_differences_along_curves() {
     let w_t = TaskManipulability::new(&model, &[1, model.n_bodies() - 1]).unwrap();
     let d = model.dof();
     let mut rng = SplitMix64::new(11);
-    let (mut worst_slope, mut worst_curvature) = (0.0_f64, 0.0_f64);
+    let (mut worst_slope, mut worst_curvature, mut worst_central) = (0.0_f64, 0.0_f64, 0.0_f64);
     for _ in 0..50 {
         let gamma = DVector::from_vec(random_gamma(&mut rng, d));
         let v = DVector::from_fn(d, |_, _| rng.range(-1.0, 1.0));
@@ -115,13 +115,27 @@ fn gradient_and_curvature_agree_with_differences_along_curves() {
         let mut grad_v = 0.0;
         w_t.gradient(gamma.as_slice(), &mut |k, g| grad_v += g * v[k]);
         let c = w_t.curvature(gamma.as_slice(), v.as_slice());
+        // A sharper reference for the curvature: the central difference of the analytic
+        // gradient along v (error ≈ 1e-10 · ∂³w_T), against which the configuration's forward
+        // difference shows its first-order error.
+        let slope_at = |s: f64| {
+            let mut g = 0.0;
+            w_t.gradient((&gamma + &v * s).as_slice(), &mut |k, d| g += d * v[k]);
+            g
+        };
+        let central = (slope_at(1e-5) - slope_at(-1e-5)) / 2e-5;
         let scale = 1.0 + h_at(0.0).abs();
         worst_slope = worst_slope.max((grad_v - slope).abs() / scale);
         worst_curvature = worst_curvature.max((c - curvature).abs() / scale);
+        worst_central = worst_central.max((c - central).abs() / scale);
     }
-    println!("∇w_T·v: {worst_slope:.1e}, vᵀ∇²w_T v: {worst_curvature:.1e}");
+    println!(
+        "∇w_T·v: {worst_slope:.1e}, vᵀ∇²w_T v: {worst_curvature:.1e} (against the central \
+         difference of the gradient: {worst_central:.1e})"
+    );
     assert!(worst_slope < 1e-7, "{worst_slope:e}");
     assert!(worst_curvature < 1e-4, "{worst_curvature:e}");
+    assert!(worst_central < 1e-5, "{worst_central:e}");
 }
 
 #[test]

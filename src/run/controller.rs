@@ -136,7 +136,6 @@ impl Active {
         }
     }
 
-    /// The pose tracker, while it is the one in charge.
     /// The linearization the last step factorized at its state, if the controller keeps one
     /// (the maneuver switches between two and is left out).
     pub(super) fn linearization_mut(&mut self) -> Option<&mut Linearization> {
@@ -147,6 +146,7 @@ impl Active {
         }
     }
 
+    /// The pose tracker, while it is the one in charge.
     pub(super) fn tracker(&self) -> Option<&PoseTracker> {
         match self {
             Self::Tracker { tracker, .. } => Some(tracker),

@@ -158,7 +158,9 @@ impl PyPoseTracker {
     /// (default none). References: a `pydq.Reference`, a constant pose, a callable
     /// `t -> (pose, velocity, acceleration)`, or None to hold the body's pose at the first step.
     /// Gains `(k, p)` of (3.92); defaults Table 5.13's. `alpha0`, `k_sigma`: SDA (Table 5.14);
-    /// `p_delta`: the QP's weight of the CLF relaxation (Table 5.15).
+    /// `p_delta`: the QP's weight of the CLF relaxation (Table 5.15); `reuse_active_set`: the QP
+    /// first tries the previous step's active set, Clarabel running only when it changes (as the
+    /// scenario key of the same name).
     #[new]
     #[pyo3(signature = (
         model, base, end_effector, base_reference = None, end_effector_reference = None,
@@ -166,7 +168,7 @@ impl PyPoseTracker {
         base_gains = smm_control::THESIS_BASE_GAINS,
         end_effector_gains = smm_control::THESIS_END_EFFECTOR_GAINS,
         alpha0 = smm_control::THESIS_SDA_ALPHA0, k_sigma = smm_control::THESIS_SDA_K_SIGMA,
-        p_delta = smm_control::THESIS_P_DELTA
+        p_delta = smm_control::THESIS_P_DELTA, reuse_active_set = true
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -183,6 +185,7 @@ impl PyPoseTracker {
         alpha0: f64,
         k_sigma: f64,
         p_delta: f64,
+        reuse_active_set: bool,
     ) -> PyResult<Self> {
         let m = model.get();
         let dynamics = m.model();
@@ -218,8 +221,10 @@ impl PyPoseTracker {
         )
         .map_err(smm_err)?;
         if allocator == "qp" {
-            tracker = tracker
-                .with_qp(ClfCbfQp::new(actuators.len(), p_delta, Vec::new()).map_err(smm_err)?);
+            let qp = ClfCbfQp::new(actuators.len(), p_delta, Vec::new())
+                .map_err(smm_err)?
+                .with_active_set_reuse(reuse_active_set);
+            tracker = tracker.with_qp(qp);
         }
         let refs = [
             ref_spec(base_reference, "base_reference")?,
@@ -326,6 +331,14 @@ impl PyPoseTracker {
     #[getter]
     fn lyapunov(&self) -> f64 {
         self.inner().tracker.lyapunov()
+    }
+
+    /// What produced the last QP answer (`"Reused"`, `"Polished"`, …, as the log's
+    /// `qp.source`); None without the QP or before the first step.
+    #[getter]
+    fn qp_source(&self) -> Option<String> {
+        let s = self.inner();
+        s.tracker.command().qp.map(|r| format!("{:?}", r.source))
     }
 }
 

@@ -45,6 +45,31 @@ def test_closed_loop_in_python_matches_simulate(model, allocator):
     assert tracker.lyapunov == pytest.approx(run.lyapunov[-1], rel=1e-6)
 
 
+def test_qp_reuses_its_active_set_without_changing_the_command(model):
+    """The QP with and without the reuse of the previous active set, on the same states."""
+    trackers = [
+        pydq.PoseTracker(
+            model, "cart", "wrist_3", end_effector_reference=pydq.Reference.circle(CENTER),
+            allocator="qp", reuse_active_set=reuse,
+        )
+        for reuse in (True, False)
+    ]
+    assert trackers[0].qp_source is None
+    x = model.initial_state(model.reference_gamma)
+    h = 1e-3
+    sources = [[], []]
+    for k in range(300):
+        u = [tr.step(x, k * h) for tr in trackers]
+        assert np.allclose(u[0], u[1], atol=1e-9, rtol=0)
+        for s, tr in zip(sources, trackers):
+            s.append(tr.qp_source)
+        tau, base_wrench = trackers[0].input()
+        x = rk4(model, x, h, tau, base_wrench)
+    assert sources[0].count("Reused") > 290
+    assert "Reused" not in sources[1]
+    assert pydq.PoseTracker(model, 1, 7).qp_source is None
+
+
 def test_references():
     c = pydq.Reference.circle(CENTER)
     pose, velocity, acceleration = c.sample(0.0)

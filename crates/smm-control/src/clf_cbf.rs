@@ -38,7 +38,7 @@ pub const THESIS_P_DELTA: f64 = 1e-5;
 pub struct QpReport {
     /// The CLF relaxation `δ`.
     pub delta: f64,
-    /// Clarabel's status.
+    /// The QP's status: Clarabel's when it ran, `Solved` for a reused active set.
     pub status: QpStatus,
     /// What produced the answer (Clarabel, polished, or a fallback).
     pub source: QpSource,
@@ -182,7 +182,7 @@ impl ClfCbfQp {
     /// Solves (4.53) for `ũ` given the tracking system `E ũ = b`, the CLF terms `ψ₀` and
     /// `clf_weights = [K̃_B ω̃_{e,B}; K̃_8 ω̃_{e,8}]` (so `ψ₁ = Eᵀ clf_weights`), and the joint
     /// state and maps the barriers need; writes `ũ` into `u`. No allocation in our code
-    /// (Clarabel's own timer makes one small allocation per solve).
+    /// (Clarabel's own timer makes one small allocation whenever it runs).
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn solve(
         &mut self,

@@ -108,6 +108,29 @@ fn reuse_starts_after_an_exact_answer_and_can_be_turned_off() {
     let second = solver.solve(&qp).unwrap().clone();
     assert_eq!(second.source, QpSource::Reused);
     assert_eq!(second.u, first.u, "the same data, the same exact KKT solve");
+    // An infeasible problem (u₀ ≤ −1 and u₀ ≥ 1) ends with a fallback, not an exact answer of
+    // the full problem: the next solve has nothing to reuse and goes to Clarabel.
+    let mut infeasible = qp.clone();
+    for (r, sign) in [(1, 1.0), (2, -1.0)] {
+        infeasible.a.row_mut(r).fill(0.0);
+        infeasible.a[(r, 0)] = sign;
+        infeasible.b[r] = -1.0;
+    }
+    let fallback = solver.solve(&infeasible).unwrap().clone();
+    assert_eq!(fallback.status, QpStatus::PrimalInfeasible);
+    assert!(
+        matches!(fallback.source, QpSource::LeadingRows { kept: 2 }),
+        "{:?}",
+        fallback.source
+    );
+    let after = solver.solve(&qp).unwrap().clone();
+    assert_ne!(
+        after.source,
+        QpSource::Reused,
+        "nothing to reuse after a fallback"
+    );
+    assert_eq!(after.u, first.u);
+    assert_eq!(solver.solve(&qp).unwrap().source, QpSource::Reused);
     let mut off = ClarabelSolver::new(M + 1, 3)
         .unwrap()
         .with_active_set_reuse(false);

@@ -311,7 +311,7 @@ impl ModelBuilder {
         for (new, &old) in order.iter().enumerate() {
             new_index[old] = new;
         }
-        let bodies = order.iter().map(|&b| self.bodies[b].clone()).collect();
+        let bodies: Vec<Body> = order.iter().map(|&b| self.bodies[b].clone()).collect();
         let (mut gamma_offset, mut reaction_offset) = (0, 0);
         let mut joints = Vec::with_capacity(self.joints.len());
         for &b in &order[1..] {
@@ -336,7 +336,6 @@ impl ModelBuilder {
             gamma_offset += spec.kind.dof();
             reaction_offset += spec.kind.reactions();
         }
-        let bodies: Vec<Body> = bodies;
         Ok(Model {
             h_blocks: bodies.iter().map(|b| h_block(b.mass, &b.inertia)).collect(),
             child_blocks: joints.iter().map(ChildBlocks::of).collect(),

@@ -1,15 +1,19 @@
 //! Free response of random trees with every joint type: with no input, kinetic energy (2.72) and
 //! dual momentum (2.71) stay constant, the center of mass moves on a straight line at the
-//! momentum's velocity, and the velocity constraints stay satisfied.
+//! momentum's velocity, and the velocity constraints stay satisfied. With inputs, the energy
+//! changes at the power they put in.
 
 mod common;
 
-use common::{ALL_KINDS, Rng, random_state, random_tree};
+use common::{ALL_KINDS, Rng, random_input, random_state, random_tree};
+use dq::DualQuaternion;
+use nalgebra::DVector;
 use smm_dynamics::diagnostics::{
     center_of_mass, constraint_residual, dual_momentum, kinetic_energy,
 };
 use smm_dynamics::{
-    DormandPrince, Input, Rk4, Workspace, forward_kinematics, project_velocities, state_derivative,
+    DormandPrince, Input, JointType, Rk4, Workspace, forward_kinematics, project_velocities,
+    state_derivative,
 };
 
 #[test]
@@ -115,4 +119,50 @@ fn projection_restores_the_velocity_constraints() {
     project_velocities(&model, &mut ws, &mut state);
     let residual = constraint_residual(&model, &mut ws, &state);
     assert!(residual < 1e-14, "residual after projection {residual:e}");
+}
+
+/// With inputs, the kinetic energy (2.72) changes at the rate of the power the inputs put in:
+/// `dE/dt = Σ τ_k Γ̇_k` over the R and P joints' actuation, plus `f · v + τ · ω` of every body
+/// wrench and of the base wrench (`f + ε τ` on the body whose dual velocity is `ω + ε v`, both in
+/// body axes). The reactions and the velocity-product terms do no work. E is quadratic in the
+/// body velocities, so the central difference of E along ẋ is its exact rate. An actuation or
+/// wrench mapped into the wrong frame, or a velocity term that works, breaks the balance.
+#[test]
+fn inputs_change_the_energy_at_the_power_they_put_in() {
+    let mut rng = Rng::new(23);
+    let kinds = [JointType::Revolute, JointType::Prismatic];
+    let mut worst = 0.0_f64;
+    for trial in 0..20 {
+        let model = random_tree(&mut rng, 3 + trial % 6, &kinds, 5.0);
+        let mut ws = Workspace::new(&model);
+        let state = random_state(&mut rng, &model, &mut ws);
+        let input = random_input(&mut rng, &model);
+        let mut x_dot = DVector::zeros(model.state_len());
+        state_derivative(&model, &mut ws, &state, &input, &mut x_dot).unwrap();
+        let energy_along = |h: f64| {
+            let mut s = state.clone();
+            s.x.axpy(h, &x_dot, 1.0);
+            kinetic_energy(&model, &s)
+        };
+        let h = 1e-3;
+        let rate = (energy_along(h) - energy_along(-h)) / (2.0 * h);
+        let d = model.dof();
+        let wrench_power = |w: &DualQuaternion, y: &DualQuaternion| {
+            w.r.vector().dot(&y.d.vector()) + w.d.vector().dot(&y.r.vector())
+        };
+        let mut power: f64 = (0..d)
+            .map(|k| input.joint_actuation[k] * x_dot[8 + k])
+            .sum();
+        for i in 0..model.n_bodies() {
+            power += wrench_power(&input.body_wrenches[i], &state.y(i));
+        }
+        power += wrench_power(&input.base_wrench, &state.y(0));
+        let error = (rate - power).abs() / (1.0 + power.abs());
+        worst = worst.max(error);
+        assert!(
+            error < 1e-9,
+            "trial {trial}: dE/dt {rate:e}, power {power:e}"
+        );
+    }
+    println!("dE/dt against the inputs' power over 20 R/P trees: worst {worst:.1e}");
 }

@@ -16,9 +16,12 @@ use super::{BarrierError, Configuration, parameter};
 const GRADIENT_STEP: f64 = 1e-6;
 
 /// Step [rad or m] of the forward difference of the analytic gradient along Γ̇ (the curvature
-/// term of ḧ): its truncation error, ½ step · ∂³w_T, and its round-off, ≈ 1e-14 / step, are
-/// both near 1e-8 relative at this step.
-const CURVATURE_STEP: f64 = 1e-6;
+/// term of ḧ). The gradient's own round-off, up to ≈ 1e-10 where `w_T` is small, bounds any
+/// difference of it: at 1e-7 the error is 8e-4, at 1e-6 1e-5, at this step 4e-6 (relative to
+/// 1 + w_T, against a central difference of the gradient and against Richardson differences
+/// of `w_T`, `tests/task_manipulability.rs`); the central difference of step 1e-5 this
+/// replaced, one evaluation dearer, agreed with the latter to 7.5e-5.
+const CURVATURE_STEP: f64 = 3e-6;
 
 /// The manipulability of the tracking task, `w_T(Γ) = √det(J_Tᵀ J_T)` (or `√det(J_T J_Tᵀ)`
 /// when `J_T` has fewer rows than columns), with `J_T` the body Jacobians (2.54) of the
@@ -45,7 +48,7 @@ const CURVATURE_STEP: f64 = 1e-6;
 /// and U have constant columns in their moved frames. Where the Gram matrix is singular
 /// (`w_T = 0`, a kink of the square root), the gradient falls back to central differences
 /// (step 1e-6, 2D evaluations). The curvature along Γ̇ is a forward difference of the analytic
-/// gradient from Γ (step 1e-6): one more evaluation. The value and the gradient at Γ are kept
+/// gradient from Γ (step 3e-6): one more evaluation. The value and the gradient at Γ are kept
 /// between the calls, so one barrier row costs two evaluations of the kinematics and the
 /// Jacobians (about 1.4 µs each on the thesis model) and two gradients. The model is cloned
 /// and the evaluations use buffers made once, so nothing is allocated per row.

@@ -1,5 +1,5 @@
 //! The real-time solver of (4.53): one Clarabel interior-point solver, set up once for a dense
-//! pattern and updated in place at every step.
+//! pattern and updated in place whenever it runs, after a try of the previous active set.
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
@@ -16,8 +16,8 @@ use super::{DenseQp, QpError, QpSolution, QpSource, QpStatus};
 ///
 /// Built once for (n, rows): P is stored as a dense upper triangle and A as a dense matrix,
 /// both in compressed-column form with explicit zeros, so the sparsity pattern never changes;
-/// each [`solve`](Self::solve) copies the new values in and calls Clarabel's `update_P`,
-/// `update_q`, `update_A`, `update_b` and `solve`. Settings (measured on this QP): static
+/// each [`solve`](Self::solve) that does not reuse the previous active set copies the new
+/// values in and calls Clarabel's `update_P`, `update_q`, `update_A`, `update_b` and `solve`. Settings (measured on this QP): static
 /// regularization 1e-12, maximum step fraction 0.95, at most 50 iterations, no presolve (it
 /// would forbid updates), no time limit (it misbehaves after updates), silent. The setup data
 /// are all zero, so Clarabel's equilibration is the identity and stays valid for any update.
@@ -154,8 +154,10 @@ impl ClarabelSolver {
     ///    the error [`QpError::Unsolved`].
     pub fn solve(&mut self, qp: &DenseQp) -> Result<&QpSolution, QpError> {
         let (n, rows) = (self.n, self.rows);
+        // Kept again only if this solve ends with an exact answer.
+        let previous = self.previous.take();
         qp.validate(n, rows)?;
-        if let Some(guess) = self.previous.filter(|_| self.reuse) {
+        if let Some(guess) = previous.filter(|_| self.reuse) {
             let out = &mut self.solution;
             if self.exact.certify(qp, guess, out) {
                 out.status = QpStatus::Solved;

@@ -12,8 +12,8 @@
 //! Two solvers share one problem type, [`DenseQp`], and one result type, [`QpSolution`]:
 //!
 //! - [`ClarabelSolver`], the real-time path: one Clarabel interior-point solver set up once for
-//!   a fixed dense sparsity pattern, then updated with new values and re-solved at every step,
-//!   its answer polished by one exact KKT solve on the active set it found; any status other
+//!   a fixed dense sparsity pattern, then updated with new values and re-solved whenever it
+//!   runs, its answer polished by one exact KKT solve on the active set it found; any status other
 //!   than `Solved` goes through the documented fallback of [`ClarabelSolver::solve`]. Before
 //!   calling Clarabel it tries the previous solve's active set, kept if it passes the KKT
 //!   conditions of the new data: at a control rate Clarabel then runs only when the active
@@ -195,7 +195,8 @@ pub struct QpSolution {
     pub multipliers: DVector<f64>,
     /// The primary solver's status.
     pub status: QpStatus,
-    /// Clarabel's interior-point iterations (0 from [`ActiveSetSolver`]).
+    /// Clarabel's interior-point iterations (0 from [`ActiveSetSolver`], and for
+    /// [`QpSource::Reused`], when Clarabel did not run).
     pub iterations: u32,
     /// What produced u.
     pub source: QpSource,
