@@ -3,7 +3,7 @@
 
 use smm_control::QpSource;
 use smm_dynamics::diagnostics::{center_of_mass, dual_momentum, kinetic_energy};
-use smm_dynamics::{Input, State, body_jacobian, manipulability, state_derivative};
+use smm_dynamics::{Input, State, Workspace, body_jacobian, manipulability, state_derivative};
 
 use super::controller::Active;
 use super::{RunError, Simulation};
@@ -14,7 +14,9 @@ use crate::summary::Summary;
 impl Simulation<'_> {
     /// The sample at `t`: kinematics, the dynamics at the held command (for Γ̇ and the
     /// reactions), the diagnostics (2.71)–(2.72), (5.4), and the controller's errors, barriers
-    /// and QP report.
+    /// and QP report. At a control instant the dynamics reuse the controller's factorization of
+    /// the same state ([`smm_control::Linearization::state_derivative`]) and the sample reads
+    /// that workspace.
     pub(super) fn sample(&mut self, scenario: &Scenario, t: f64) -> Result<Sample, RunError> {
         let (model, state) = (self.model, &self.state);
         let failed = |e: smm_dynamics::DynamicsError| RunError::Integration {
@@ -31,37 +33,43 @@ impl Simulation<'_> {
             &mut self.evaluated,
         )
         .map_err(failed)?;
-        // The dynamics leave the kinematics of `state` in `ws` (its poses, Γ̇, reactions).
-        state_derivative(model, &mut self.ws, state, &self.evaluated, &mut self.x_dot)
-            .map_err(failed)?;
-        let gamma_dot: Vec<f64> = self.ws.gamma_dot().iter().copied().collect();
+        // The dynamics leave the kinematics of `state` in the workspace they ran in (its poses,
+        // Γ̇, reactions).
+        let mut lin = self.controller.as_mut().and_then(Active::linearization_mut);
+        let reused = match lin.as_deref_mut() {
+            Some(l) => l
+                .state_derivative(model, state, &self.evaluated, &mut self.x_dot)
+                .map_err(failed)?,
+            None => false,
+        };
+        let ws: &Workspace = match lin {
+            Some(l) if reused => l.workspace(),
+            _ => {
+                state_derivative(model, &mut self.ws, state, &self.evaluated, &mut self.x_dot)
+                    .map_err(failed)?;
+                &self.ws
+            }
+        };
+        let gamma_dot: Vec<f64> = ws.gamma_dot().iter().copied().collect();
         let end_effector = end_effector(scenario).unwrap_or(model.n_bodies() - 1);
-        body_jacobian(
-            model,
-            &self.ws,
-            state.gamma(),
-            end_effector,
-            &mut self.jacobian,
-        );
+        body_jacobian(model, ws, state.gamma(), end_effector, &mut self.jacobian);
         let mut sample = Sample {
             t,
             gamma: state.gamma().to_vec(),
             joint_actuation: self.held.joint_actuation.iter().copied().collect(),
             base_wrench: array(self.held.base_wrench.to_vec6().as_slice()),
-            reactions: self.ws.reactions().iter().copied().collect(),
-            body_poses: (0..model.n_bodies())
-                .map(|i| self.ws.body_pose(i))
-                .collect(),
+            reactions: ws.reactions().iter().copied().collect(),
+            body_poses: (0..model.n_bodies()).map(|i| ws.body_pose(i)).collect(),
             joint_frame_poses: (0..model.n_joints())
-                .map(|j| self.ws.joint_frame_pose(j))
+                .map(|j| ws.joint_frame_pose(j))
                 .collect(),
             kinetic_energy: kinetic_energy(model, state),
-            dual_momentum: array(dual_momentum(model, &self.ws, state).to_vec8().as_slice()),
-            center_of_mass: array(center_of_mass(model, &self.ws).as_slice()),
+            dual_momentum: array(dual_momentum(model, ws, state).to_vec8().as_slice()),
+            center_of_mass: array(center_of_mass(model, ws).as_slice()),
             manipulability: manipulability(&self.jacobian),
-            phase: self.controller.as_ref().and_then(Active::phase),
             ..Sample::default()
         };
+        sample.phase = self.controller.as_ref().and_then(Active::phase);
         if let Some(tracker) = self.controller.as_ref().and_then(Active::tracker) {
             let [base, hand] = *tracker.errors();
             sample.tracking = Some(TrackingSample {

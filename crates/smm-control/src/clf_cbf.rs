@@ -58,8 +58,6 @@ pub struct ClfCbfQp {
     psi1: DVector<f64>,
     /// `τ_j` of the torque bounds `|ũ_j| ≤ τ_j`; empty without them.
     torque_bounds: Vec<f64>,
-    /// Whether the solver tries the previous active set before Clarabel.
-    reuse: bool,
     report: Option<QpReport>,
 }
 
@@ -95,7 +93,6 @@ impl ClfCbfQp {
             solver,
             psi1: DVector::zeros(m),
             torque_bounds: Vec::new(),
-            reuse: true,
             report: None,
         })
     }
@@ -107,7 +104,6 @@ impl ClfCbfQp {
     pub fn with_active_set_reuse(self, reuse: bool) -> Self {
         Self {
             solver: self.solver.with_active_set_reuse(reuse),
-            reuse,
             report: None,
             ..self
         }
@@ -145,7 +141,8 @@ impl ClfCbfQp {
         if rows > MAX_ROWS {
             return Err(QpError::Size { n: m + 1, rows }.into());
         }
-        self.solver = ClarabelSolver::new(m + 1, rows)?.with_active_set_reuse(self.reuse);
+        let reuse = self.solver.reuses_active_set();
+        self.solver = ClarabelSolver::new(m + 1, rows)?.with_active_set_reuse(reuse);
         self.qp = DenseQp::zeros(m + 1, rows);
         self.torque_bounds = bounds.to_vec();
         self.report = None;

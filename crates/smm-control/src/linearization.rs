@@ -151,6 +151,12 @@ impl Linearization {
         Ok(true)
     }
 
+    /// The workspace of the last [`Self::update`]: the kinematics of its state and, after
+    /// [`Self::state_derivative`], that solve's results (`Γ̇`, `𝒴̇`, reactions).
+    pub fn workspace(&self) -> &Workspace {
+        &self.ws
+    }
+
     /// `q_{o_i/I}`, body `i`'s pose at the last [`Self::update`]'s state.
     pub fn body_pose(&self, body: usize) -> DualQuaternion {
         self.ws.body_pose(body)

@@ -312,7 +312,8 @@ fn solve_checked(
 
 /// `Γ̈` from `𝒴̇`: the joint dual acceleration of (2.77),
 /// `ω̇^i_{i/o_k} = q_{o_{i+1}/i} ω̇^{o_{i+1}} q* − q*_{i/o_k} ω̇^{o_k} q_{i/o_k} − ω^i_{o_k} × ω^i_{i/o_k}`
-/// (the two frame changes as the adjoints `Ad(q_c)`, `Ad(q_j*)`), through the rate map of (2.58), `Γ̈ = L ω̇^i + L̇ ω^i`.
+/// (the two frame changes as the adjoints `Ad(q_c)`, `Ad(q_j*)`), through the rate map of
+/// (2.58), `Γ̈ = L ω̇^i + L̇ ω^i`.
 pub(crate) fn joint_accelerations(
     model: &Model,
     ws: &mut Workspace,

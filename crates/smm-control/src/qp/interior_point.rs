@@ -17,9 +17,10 @@ use super::{DenseQp, QpError, QpSolution, QpSource, QpStatus};
 /// Built once for (n, rows): P is stored as a dense upper triangle and A as a dense matrix,
 /// both in compressed-column form with explicit zeros, so the sparsity pattern never changes;
 /// each [`solve`](Self::solve) that does not reuse the previous active set copies the new
-/// values in and calls Clarabel's `update_P`, `update_q`, `update_A`, `update_b` and `solve`. Settings (measured on this QP): static
-/// regularization 1e-12, maximum step fraction 0.95, at most 50 iterations, no presolve (it
-/// would forbid updates), no time limit (it misbehaves after updates), silent. The setup data
+/// values in and calls Clarabel's `update_P`, `update_q`, `update_A`, `update_b` and `solve`.
+/// Settings (measured on this QP): static regularization 1e-12, maximum step fraction 0.95, at
+/// most 50 iterations, no presolve (it would forbid updates), no time limit (it misbehaves
+/// after updates), silent. The setup data
 /// are all zero, so Clarabel's equilibration is the identity and stays valid for any update.
 pub struct ClarabelSolver {
     n: usize,
@@ -112,6 +113,11 @@ impl ClarabelSolver {
         self
     }
 
+    /// Whether [`solve`](Self::solve) tries the previous active set first.
+    pub fn reuses_active_set(&self) -> bool {
+        self.reuse
+    }
+
     /// The same solver with polishing of Clarabel's answers on (default) or off; off, a
     /// `Solved` status returns Clarabel's iterate as it stopped ([`QpSource::Clarabel`]).
     pub fn with_polish(mut self, polish: bool) -> Self {
@@ -163,7 +169,7 @@ impl ClarabelSolver {
                 out.status = QpStatus::Solved;
                 out.iterations = 0;
                 out.source = QpSource::Reused;
-                self.previous = Some(self.exact.active_set());
+                self.previous = Some(guess);
                 return Ok(&self.solution);
             }
         }

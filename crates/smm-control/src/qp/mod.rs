@@ -13,11 +13,11 @@
 //!
 //! - [`ClarabelSolver`], the real-time path: one Clarabel interior-point solver set up once for
 //!   a fixed dense sparsity pattern, then updated with new values and re-solved whenever it
-//!   runs, its answer polished by one exact KKT solve on the active set it found; any status other
-//!   than `Solved` goes through the documented fallback of [`ClarabelSolver::solve`]. Before
-//!   calling Clarabel it tries the previous solve's active set, kept if it passes the KKT
-//!   conditions of the new data: at a control rate Clarabel then runs only when the active
-//!   set changes.
+//!   runs, its answer polished by one exact KKT solve on the active set it found; any status
+//!   other than `Solved` goes through the documented fallback of [`ClarabelSolver::solve`].
+//!   Before calling Clarabel it tries the previous solve's active set, kept if it passes the
+//!   KKT conditions of the new data: at a control rate Clarabel then runs only when the
+//!   active set changes.
 //! - [`ActiveSetSolver`], exact: it enumerates the active sets (at most 2^rows of them) and
 //!   keeps the one satisfying the KKT conditions. It is the cross-check of the tests and
 //!   Clarabel's fallback.
