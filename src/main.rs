@@ -8,14 +8,15 @@
 //!   directory, else of the source tree it was built from: the thesis's circle with the
 //!   recommended CLF-CBF-QP) and logs it to `runs/tracking_cbf.mcap`.
 //!
-//! Exit codes: 0 done, 1 the run failed (diverged, a controller or log error), 2 bad input,
-//! 130 interrupted (Ctrl-C; the log is finished and readable).
+//! Exit codes: 0 done, 1 the run failed (diverged, a controller or log error, a full disk),
+//! 2 bad input, 128 + the signal when a signal stopped the run (130 SIGINT, 143 SIGTERM, 129
+//! SIGHUP; the log is finished and readable). A closed standard output (`smm … | head`) ends
+//! the output quietly.
 
-use std::io::IsTerminal;
+use std::fmt::Display;
+use std::io::{ErrorKind, IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -23,6 +24,7 @@ use smm::log::read_log_topics;
 use smm::model_file::load_model;
 use smm::run::simulate_logged;
 use smm::scenario::load_scenario;
+use smm::signals::Signals;
 use smm::topology::describe;
 
 #[derive(Parser)]
@@ -49,7 +51,7 @@ enum Command {
         #[arg(short, long)]
         quiet: bool,
         /// Simulate this long [s] instead of the scenario's duration.
-        #[arg(long, allow_negative_numbers = true)]
+        #[arg(long, allow_hyphen_values = true)]
         duration: Option<f64>,
     },
     /// Validates a scenario or a model file and prints its topology.
@@ -81,6 +83,18 @@ fn failed(message: impl ToString) -> Failure {
     Failure {
         code: 1,
         message: message.to_string(),
+    }
+}
+
+/// Writes `text` to standard output. A closed pipe (`smm … | head`) is not an error: the rest
+/// of the output is dropped quietly. Any other error (a full disk) is a failure.
+fn print(text: impl Display) -> Result<(), Failure> {
+    let mut out = std::io::stdout().lock();
+    match write!(out, "{text}").and_then(|()| out.flush()) {
+        Err(e) if e.kind() != ErrorKind::BrokenPipe => {
+            Err(failed(format!("writing to standard output: {e}")))
+        }
+        _ => Ok(()),
     }
 }
 
@@ -127,13 +141,14 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => ExitCode::from(code),
         Err(f) => {
-            eprintln!("error: {}", f.message);
+            // Nothing is left to tell if standard error cannot be written.
+            let _ = writeln!(std::io::stderr(), "error: {}", f.message);
             ExitCode::from(f.code)
         }
     }
 }
 
-/// `smm run`: 0 when the run completed, 130 when interrupted.
+/// `smm run`: 0 when the run completed, 128 + the signal when one stopped it.
 fn run(
     path: &Path,
     output: Option<&Path>,
@@ -146,11 +161,8 @@ fn run(
             .set_duration(d)
             .map_err(|e| bad_input(format!("--{e}")))?;
     }
-    let interrupt = Arc::new(AtomicBool::new(false));
-    let flag = Arc::clone(&interrupt);
-    // A second handler cannot be set (only in tests that call this twice): Ctrl-C then kills.
-    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
-    let bar = if quiet || !std::io::stdout().is_terminal() {
+    let signals = Signals::install().map_err(|e| failed(format!("signal handlers: {e}")))?;
+    let bar = if quiet || !std::io::stderr().is_terminal() {
         ProgressBar::hidden()
     } else {
         let bar = ProgressBar::new(1000);
@@ -165,19 +177,19 @@ fn run(
     let out = simulate_logged(
         &scenario,
         output,
-        &interrupt,
+        signals.flag(),
         &mut |_| Ok(()),
         &mut |fraction| bar.set_position((fraction * 1000.0) as u64),
     )
     .map_err(failed)?;
     bar.finish_and_clear();
     if let Some(p) = output {
-        println!("log: {}", p.display());
+        print(format_args!("log: {}\n", p.display()))?;
     }
-    print!("{}", out.summary.table());
+    print(out.summary.table())?;
     match out.error {
         Some(e) => Err(failed(e)),
-        None if out.summary.outcome == "interrupted" => Ok(130),
+        None if out.summary.outcome == "interrupted" => Ok(signals.exit_code().unwrap_or(130)),
         None => Ok(0),
     }
 }
@@ -191,27 +203,39 @@ fn check(path: &Path) -> Result<u8, Failure> {
         .is_ok_and(|t| t.contains_key("body") || t.contains_key("joint"));
     if is_model {
         let file = load_model(path).map_err(bad_input)?;
-        println!("model `{}`: valid", file.name);
-        print!("{}", describe(&file.model));
+        print(format_args!("model `{}`: valid\n", file.name))?;
+        print(describe(&file.model))?;
     } else {
         let s = load_scenario(path).map_err(bad_input)?;
-        println!("scenario `{}`: valid", s.name);
-        println!("  duration {} s, {:?}", s.duration, s.integrator);
-        match &s.control {
-            Some(c) => println!(
-                "  control at {} Hz: {}",
+        let mut text = format!("scenario `{}`: valid\n", s.name);
+        text += &format!("  duration {} s, {:?}\n", s.duration, s.integrator);
+        text += &match &s.control {
+            Some(c) => format!(
+                "  control at {} Hz: {}\n",
                 c.rate,
                 controller_name(&c.controller)
             ),
-            None => println!("  no control (free response)"),
-        }
-        println!(
-            "  {} disturbance(s), log at {} Hz",
+            None => "  no control (free response)\n".to_owned(),
+        };
+        text += &format!(
+            "  {} disturbance(s), log at {} Hz\n",
             s.disturbances.len(),
             s.log.rate
         );
-        println!("model `{}`:", s.model.name);
-        print!("{}", describe(&s.model.model));
+        let e = s.estimate();
+        text += &format!(
+            "  estimated: {}{:.3e} integration steps (limit {:.3e}), {:.3e} control steps, \
+             {:.3e} log messages (limit {:.3e})\n",
+            if e.steps_exact { "" } else { "at least " },
+            e.steps,
+            s.limits.steps,
+            e.control_steps,
+            e.log_messages,
+            s.limits.log_messages
+        );
+        text += &format!("model `{}`:\n", s.model.name);
+        text += &describe(&s.model.model);
+        print(text)?;
     }
     Ok(0)
 }
@@ -237,7 +261,7 @@ fn summary(path: &Path) -> Result<u8, Failure> {
     let contents = read_log_topics(path, &[]).map_err(bad_input)?;
     match contents.summary {
         Some(s) => {
-            print!("{}", s.table());
+            print(s.table())?;
             Ok(0)
         }
         None => Err(failed(format!(

@@ -14,8 +14,8 @@ use smm::model_file::load_model;
 use smm::run::{RunOutput, simulate};
 use smm::sample::Sample;
 use smm::scenario::{
-    Allocation, Control, Controller, Initial, Integrator, LogSettings, ReferenceSpec, Scenario,
-    Tracking,
+    Allocation, Control, Controller, Initial, Integrator, Limits, LogSettings, ReferenceSpec,
+    Scenario, Tracking,
 };
 use smm_control::disturbance::Disturbance;
 use smm_control::{Actuator, Circle, ConstantPose, TrackingGains};
@@ -49,6 +49,7 @@ fn scenario(model: &str, duration: f64) -> Scenario {
             rate: 100.0,
             channels: Vec::new(),
         },
+        limits: Limits::default(),
     }
 }
 

@@ -7,8 +7,9 @@
 mod controller;
 mod logged;
 mod record;
+mod watch;
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 use nalgebra::{DMatrix, DVector};
@@ -26,6 +27,7 @@ use crate::summary::Summary;
 use controller::Active;
 pub use logged::simulate_logged;
 use record::Recorder;
+use watch::Watch;
 
 /// Why a run stopped before its end.
 #[derive(Debug, Error)]
@@ -56,6 +58,15 @@ pub enum RunError {
         t: f64,
         /// "the state" or "the command".
         what: &'static str,
+    },
+    /// The run took more integration steps than `[limits] steps` allows (an adaptive step
+    /// that collapsed).
+    #[error("t = {t:.4} s: {steps} integration steps, the limit of `[limits] steps`")]
+    Budget {
+        /// Simulated time [s].
+        t: f64,
+        /// Steps taken.
+        steps: f64,
     },
     /// The caller's sink (the log) refused a sample.
     #[error("t = {t:.4} s: {message}")]
@@ -97,7 +108,9 @@ pub fn initial_state(scenario: &Scenario) -> State {
 }
 
 /// Runs `scenario` to its end, or until `interrupt` is set, handing every log instant's
-/// sample to `sink` and the fraction of the run done to `progress`.
+/// sample to `sink` and the fraction of the run done to `progress`. `interrupt` is read before
+/// every integration step (RK4) or attempted step (Dormand–Prince), and `progress` is called at
+/// every log instant and at least every 50 ms of wall time in between (it may set `interrupt`).
 pub fn simulate(
     scenario: &Scenario,
     interrupt: &AtomicBool,
@@ -106,8 +119,9 @@ pub fn simulate(
 ) -> RunOutput {
     let wall = Instant::now();
     let mut recorder = Recorder::new(scenario);
+    let mut watch = Watch::new(interrupt, progress, scenario.duration);
     let result = Simulation::new(scenario)
-        .and_then(|mut sim| sim.run(scenario, interrupt, &mut recorder, sink, progress));
+        .and_then(|mut sim| sim.run(scenario, &mut watch, &mut recorder, sink));
     let (outcome, error) = match result {
         Ok(true) => ("completed".to_owned(), None),
         Ok(false) => ("interrupted".to_owned(), None),
@@ -134,6 +148,16 @@ struct Simulation<'a> {
     jacobian: DMatrix<f64>,
     /// Wall time of the last controller step [µs].
     step_time: f64,
+    /// Integration steps taken (RK4 steps, Dormand–Prince attempts), against `[limits] steps`.
+    steps: f64,
+}
+
+/// How an integration interval ended.
+enum Advanced {
+    /// At its end, after this many steps.
+    Reached(u64),
+    /// Stopped by the interrupt.
+    Interrupted,
 }
 
 enum Stepper {
@@ -154,7 +178,9 @@ impl<'a> Simulation<'a> {
         let integrator = match scenario.integrator {
             Integrator::Rk4 { step } => Stepper::Rk4(Rk4::new(model), step),
             Integrator::DormandPrince { rtol, atol } => {
-                Stepper::DormandPrince(Box::new(DormandPrince::new(model, rtol, atol)))
+                let mut dopri = DormandPrince::new(model, rtol, atol);
+                dopri.h_min = scenario.min_adaptive_step();
+                Stepper::DormandPrince(Box::new(dopri))
             }
         };
         Ok(Self {
@@ -168,6 +194,7 @@ impl<'a> Simulation<'a> {
             x_dot: DVector::zeros(model.state_len()),
             jacobian: DMatrix::zeros(8, model.dof()),
             step_time: 0.0,
+            steps: 0.0,
         })
     }
 
@@ -175,10 +202,9 @@ impl<'a> Simulation<'a> {
     fn run(
         &mut self,
         scenario: &Scenario,
-        interrupt: &AtomicBool,
+        watch: &mut Watch,
         recorder: &mut Recorder,
         sink: &mut dyn FnMut(&Sample) -> Result<(), String>,
-        progress: &mut dyn FnMut(f64),
     ) -> Result<bool, RunError> {
         let duration = scenario.duration;
         let control_period = scenario.control.as_ref().map(|c| 1.0 / c.rate);
@@ -202,18 +228,21 @@ impl<'a> Simulation<'a> {
                     k_log += 1;
                 }
             }
-            progress(t / duration);
+            watch.report(t);
             if close(t, duration) || t > duration {
                 return Ok(true);
             }
-            if interrupt.load(Ordering::Relaxed) {
+            if watch.interrupted() {
                 return Ok(false);
             }
             let mut next = duration.min(at(k_log, log_period));
             if let Some(period) = control_period {
                 next = next.min(at(k_control, period));
             }
-            let steps = self.advance(scenario, t, next)?;
+            let steps = match self.advance(scenario, watch, t, next)? {
+                Advanced::Reached(steps) => steps,
+                Advanced::Interrupted => return Ok(false),
+            };
             if control_period.is_none() {
                 recorder.integrator_steps(steps);
             }
@@ -257,11 +286,18 @@ impl<'a> Simulation<'a> {
         Ok(())
     }
 
-    /// Integrates from `t` to `t_end` with the command held; returns the steps taken. The
-    /// first evaluation, at the state the controller has just linearized, reuses that
-    /// linearization's factorization
-    /// ([`smm_control::Linearization::state_derivative`]).
-    fn advance(&mut self, scenario: &Scenario, t: f64, t_end: f64) -> Result<u64, RunError> {
+    /// Integrates from `t` to `t_end` with the command held; returns the steps taken, or
+    /// [`Advanced::Interrupted`]. The first evaluation, at the state the controller has
+    /// just linearized, reuses that linearization's factorization
+    /// ([`smm_control::Linearization::state_derivative`]). The interrupt and the step budget
+    /// are checked before every step.
+    fn advance(
+        &mut self,
+        scenario: &Scenario,
+        watch: &mut Watch,
+        t: f64,
+        t_end: f64,
+    ) -> Result<Advanced, RunError> {
         let (model, ws, held, evaluated) =
             (self.model, &mut self.ws, &self.held, &mut self.evaluated);
         let mut factorized = self.controller.as_mut().and_then(|c| c.linearization_mut());
@@ -275,23 +311,47 @@ impl<'a> Simulation<'a> {
             state_derivative(model, ws, s, evaluated, dx)
         };
         let failed = |source| RunError::Integration { t, source };
+        let budget = scenario.limits.steps;
+        let steps = &mut self.steps;
         match &mut self.integrator {
             Stepper::Rk4(rk4, step) => {
+                // The scenario's estimate bounds RK4's steps: only the interrupt can stop it.
                 let n = ((t_end - t) / *step - 1e-9).ceil().max(1.0);
                 let h = (t_end - t) / n;
                 for i in 0..n as u64 {
-                    rk4.step(&mut f, &mut self.state, t + i as f64 * h, h)
-                        .map_err(failed)?;
+                    let time = t + i as f64 * h;
+                    if watch.stop(time) {
+                        return Ok(Advanced::Interrupted);
+                    }
+                    rk4.step(&mut f, &mut self.state, time, h).map_err(failed)?;
                 }
-                Ok(n as u64)
+                *steps += n;
+                Ok(Advanced::Reached(n as u64))
             }
             Stepper::DormandPrince(dopri) => {
                 let before = dopri.stats().accepted;
                 let mut time = t;
-                dopri
-                    .advance(&mut f, &mut self.state, &mut time, t_end, |_, _| {})
-                    .map_err(failed)?;
-                Ok((dopri.stats().accepted - before) as u64)
+                let mut over_budget = false;
+                let result = dopri.advance_or_stop(
+                    &mut f,
+                    &mut self.state,
+                    &mut time,
+                    t_end,
+                    |_, _| {},
+                    |now| {
+                        *steps += 1.0;
+                        over_budget = *steps > budget;
+                        over_budget || watch.stop(now)
+                    },
+                );
+                match result {
+                    Ok(()) => Ok(Advanced::Reached((dopri.stats().accepted - before) as u64)),
+                    Err(IntegrationError::Stopped { t }) if over_budget => {
+                        Err(RunError::Budget { t, steps: *steps })
+                    }
+                    Err(IntegrationError::Stopped { .. }) => Ok(Advanced::Interrupted),
+                    Err(e) => Err(failed(e)),
+                }
             }
         }
     }

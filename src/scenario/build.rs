@@ -99,7 +99,7 @@ pub(super) fn build(file: ScenarioToml, src: Source<'_>, dir: &Path) -> Result<S
             .map(Spanned::span);
         multiple_of_step(1.0 / log.rate, step, "log", at.or(step_at), src)?;
     }
-    Ok(Scenario {
+    let scenario = Scenario {
         name: file.name,
         description: file.description,
         source: src.text.to_owned(),
@@ -111,7 +111,13 @@ pub(super) fn build(file: ScenarioToml, src: Source<'_>, dir: &Path) -> Result<S
         control,
         disturbances,
         log,
-    })
+        limits: super::limits::limits(file.limits.as_ref(), src)?,
+    };
+    // Located at `duration`: the budget is what the duration multiplies.
+    scenario
+        .check_limits()
+        .map_err(|e| src.invalid(&file.duration.span(), e))?;
+    Ok(scenario)
 }
 
 /// What the checks of the control and the disturbances need.

@@ -24,6 +24,7 @@
 
 mod build;
 mod error;
+mod limits;
 mod schema;
 mod spec;
 
@@ -34,6 +35,7 @@ pub use build::{
     QUATERNION_TOLERANCE, TABLE_5_12_CENTER,
 };
 pub use error::ScenarioError;
+pub use limits::{DEFAULT_MAX_LOG_MESSAGES, DEFAULT_MAX_STEPS, Estimate, Limits};
 pub use spec::{
     Allocation, BarrierSpec, ConditionSpec, Control, Controller, FunctionSpec, Initial, Integrator,
     LogSettings, ReferenceSpec, Scenario, Tracking,

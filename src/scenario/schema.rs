@@ -30,6 +30,7 @@ pub(super) struct ScenarioToml {
     #[serde(default)]
     pub disturbance: Vec<Spanned<DisturbanceToml>>,
     pub log: Option<LogToml>,
+    pub limits: Option<LimitsToml>,
 }
 
 /// `[initial]`: the state at t = 0.
@@ -241,6 +242,16 @@ pub(super) struct DisturbanceToml {
 pub(super) enum DisturbanceKind {
     Sinusoid,
     Constant,
+}
+
+/// `[limits]`: the run's budget (`super::limits`).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct LimitsToml {
+    /// Integration steps at most.
+    pub steps: Option<Spanned<f64>>,
+    /// Log messages at most.
+    pub log_messages: Option<Spanned<f64>>,
 }
 
 /// `[log]`.

@@ -7,6 +7,7 @@ use smm_control::disturbance::Disturbance;
 use smm_control::maneuver::ManeuverSettings;
 use smm_control::{Actuator, TrackingGains};
 
+use super::limits::Limits;
 use crate::model_file::ModelFile;
 
 /// A scenario (`docs/scenarios.md`).
@@ -34,18 +35,26 @@ pub struct Scenario {
     pub disturbances: Vec<Disturbance>,
     /// What is logged, and how often.
     pub log: LogSettings,
+    /// The run's budget of steps and log messages.
+    pub limits: Limits,
 }
 
 impl Scenario {
     /// Simulates `duration` seconds instead of the file's (`smm run --duration`,
-    /// `pydq.simulate(duration=…)`); refuses a duration that is not positive and finite.
+    /// `pydq.simulate(duration=…)`); refuses a duration that is not positive and finite, or
+    /// that exceeds the scenario's [`Limits`] ([`Self::check_limits`]).
     pub fn set_duration(&mut self, duration: f64) -> Result<(), String> {
         if !(duration.is_finite() && duration > 0.0) {
             return Err(format!(
                 "duration {duration}: must be a positive number of seconds"
             ));
         }
+        let before = self.duration;
         self.duration = duration;
+        if let Err(e) = self.check_limits() {
+            self.duration = before;
+            return Err(format!("duration {duration}: {e}"));
+        }
         Ok(())
     }
 }

@@ -67,6 +67,23 @@ pub enum IntegrationError {
         /// The minimum.
         h_min: f64,
     },
+    /// The adaptive step was rejected `rejected` times in a row without one accepted: the
+    /// state equation is too stiff or not smooth for the tolerances.
+    #[error("{rejected} steps rejected in a row at t = {t} s (step size {h:e} s)")]
+    TooManyRejections {
+        /// Time reached.
+        t: f64,
+        /// The last step size tried.
+        h: f64,
+        /// Consecutive rejections.
+        rejected: usize,
+    },
+    /// The caller's `stop` asked to end the integration (a signal, a step budget).
+    #[error("stopped at t = {t} s")]
+    Stopped {
+        /// Time reached: the state is the one at this time.
+        t: f64,
+    },
     /// A bad setting.
     #[error("{0}")]
     Settings(&'static str),
@@ -175,6 +192,11 @@ const E: [f64; 7] = [
     -1.0 / 40.0,
 ];
 
+/// Smallest step [`DormandPrince`] takes by default [s].
+pub const DEFAULT_H_MIN: f64 = 1e-12;
+/// Consecutive rejected steps after which [`DormandPrince`] gives up by default.
+pub const DEFAULT_MAX_REJECTED: usize = 100;
+
 /// Adaptive Dormand–Prince 5(4) with a mixed error test `|e_i| ≤ atol + rtol |x_i|` (RMS norm).
 #[derive(Clone, Debug)]
 pub struct DormandPrince {
@@ -182,10 +204,14 @@ pub struct DormandPrince {
     pub rtol: f64,
     /// Absolute tolerance.
     pub atol: f64,
-    /// Smallest step allowed [s].
+    /// Smallest step allowed [s]: a step the error control shrinks below it, accepted or not,
+    /// ends the integration ([`IntegrationError::StepTooSmall`]); the last step of an interval,
+    /// shortened to land on its end, is exempt.
     pub h_min: f64,
     /// Largest step allowed [s].
     pub h_max: f64,
+    /// Consecutive rejections allowed ([`IntegrationError::TooManyRejections`] beyond).
+    pub max_rejected: usize,
     h: f64,
     k: [DVector<f64>; 7],
     stage: State,
@@ -199,8 +225,9 @@ impl DormandPrince {
         Self {
             rtol,
             atol,
-            h_min: 1e-12,
+            h_min: DEFAULT_H_MIN,
             h_max: f64::INFINITY,
+            max_rejected: DEFAULT_MAX_REJECTED,
             h: 0.0,
             k: std::array::from_fn(|_| DVector::zeros(n)),
             stage: State::new(model),
@@ -221,15 +248,36 @@ impl DormandPrince {
     /// hold).
     pub fn advance<F, S>(
         &mut self,
+        f: F,
+        state: &mut State,
+        t: &mut f64,
+        t_end: f64,
+        on_step: S,
+    ) -> Result<(), IntegrationError>
+    where
+        F: FnMut(f64, &State, &mut DVector<f64>) -> Result<(), DynamicsError>,
+        S: FnMut(f64, &mut State),
+    {
+        self.advance_or_stop(f, state, t, t_end, on_step, |_| false)
+    }
+
+    /// [`Self::advance`], asking `stop(t)` before every attempted step: when it answers true the
+    /// integration ends with [`IntegrationError::Stopped`] at the last accepted step (`*t` and
+    /// `state` are that step's). So a signal or a budget ends even a step size that has
+    /// collapsed, between two attempts.
+    pub fn advance_or_stop<F, S, P>(
+        &mut self,
         mut f: F,
         state: &mut State,
         t: &mut f64,
         t_end: f64,
         mut on_step: S,
+        mut stop: P,
     ) -> Result<(), IntegrationError>
     where
         F: FnMut(f64, &State, &mut DVector<f64>) -> Result<(), DynamicsError>,
         S: FnMut(f64, &mut State),
+        P: FnMut(f64) -> bool,
     {
         if !(self.rtol > 0.0 && self.atol >= 0.0) {
             return Err(IntegrationError::Settings(
@@ -239,7 +287,11 @@ impl DormandPrince {
         if self.h <= 0.0 {
             self.h = (1e-3 * (t_end - *t)).clamp(self.h_min, 1e-2);
         }
+        let mut rejected = 0;
         while *t < t_end {
+            if stop(*t) {
+                return Err(IntegrationError::Stopped { t: *t });
+            }
             let remaining = t_end - *t;
             let last = self.h >= remaining;
             let h = if last {
@@ -256,6 +308,7 @@ impl DormandPrince {
             };
             if err <= 1.0 {
                 self.stats.accepted += 1;
+                rejected = 0;
                 *t = if last { t_end } else { *t + h };
                 std::mem::swap(&mut state.x, &mut self.stage.x);
                 state.normalize_base();
@@ -263,14 +316,34 @@ impl DormandPrince {
                 if !last {
                     self.h = (h * factor).min(self.h_max);
                 }
-            } else {
-                self.stats.rejected += 1;
-                self.h = h * factor.min(1.0);
                 if self.h < self.h_min {
                     return Err(IntegrationError::StepTooSmall {
                         t: *t,
                         h: self.h,
                         h_min: self.h_min,
+                    });
+                }
+            } else {
+                self.stats.rejected += 1;
+                rejected += 1;
+                // A NaN error norm (a diverged stage) shrinks the step like a large one.
+                self.h = h * if factor.is_nan() {
+                    0.2
+                } else {
+                    factor.min(1.0)
+                };
+                if self.h < self.h_min {
+                    return Err(IntegrationError::StepTooSmall {
+                        t: *t,
+                        h: self.h,
+                        h_min: self.h_min,
+                    });
+                }
+                if rejected >= self.max_rejected {
+                    return Err(IntegrationError::TooManyRejections {
+                        t: *t,
+                        h: self.h,
+                        rejected,
                     });
                 }
             }

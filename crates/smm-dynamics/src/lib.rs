@@ -33,7 +33,8 @@ mod workspace;
 pub use dynamics::{Response, factorize, forward_dynamics, solve};
 pub use error::{DynamicsError, ModelError};
 pub use integrate::{
-    DormandPrince, IntegrationError, Rk4, StepStats, state_derivative, state_derivative_factorized,
+    DEFAULT_H_MIN, DEFAULT_MAX_REJECTED, DormandPrince, IntegrationError, Rk4, StepStats,
+    state_derivative, state_derivative_factorized,
 };
 pub use joint::{JointType, UnknownJointType, euler_rate_inverse, euler_rate_matrix};
 pub use kinematics::{
