@@ -175,22 +175,23 @@ fn standard_output_on_a_full_disk_is_an_error_and_a_closed_pipe_ends_quietly() {
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(err.contains("writing to standard output"), "{err}");
 
-    // The reader goes away before anything is written: the pipe is closed.
-    let mut child = Command::new(env!("CARGO_BIN_EXE_smm"))
-        .args(["check", "models/two_arm_spacecraft.toml"])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    drop(child.stdout.take());
-    let status = child.wait().unwrap();
-    let mut err = String::new();
-    child
-        .stderr
-        .take()
-        .unwrap()
-        .read_to_string(&mut err)
-        .unwrap();
-    assert!(!err.contains("panicked"), "{err}");
-    assert_eq!(status.code(), Some(0), "{err}");
+    // The reader goes away before anything is written (`smm … | head -1`): the pipe is closed.
+    for args in [
+        &["check", "models/two_arm_spacecraft.toml"][..],
+        &["run", "scenarios/tracking_pinv.toml", "--duration", "0.05"],
+    ] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_smm"))
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let status = child.wait().unwrap();
+        let mut err = String::new();
+        let mut stderr = child.stderr.take().unwrap();
+        stderr.read_to_string(&mut err).unwrap();
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert_eq!(status.code(), Some(0), "{args:?}: {err}");
+    }
 }
