@@ -1,7 +1,7 @@
 """Pinocchio twins of smm models, built from the JSON of `examples/dynamics_oracle.rs`, and
 the same samples evaluated by our wheel `pydq` (`ours`).
 
-Conventions mapped here (see DESIGN.md and the example's docs):
+Conventions mapped here (see docs/design.md and the example's docs):
 
 - Body frames sit at the CoM. Body b of our depth-first order is carried by Pinocchio joint
   b + 1 (0 is the universe, 1 the free flyer at the base CoM), so our order, already

@@ -48,7 +48,7 @@ impl DualQuaternion {
         Self::new(Quaternion::pure(real), Quaternion::pure(dual))
     }
 
-    /// The 8-vector `[r0, r1, r2, r3, d0, d1, d2, d3]` (the layout of `DESIGN.md`).
+    /// The 8-vector `[r0, r1, r2, r3, d0, d1, d2, d3]` (the layout of `docs/design.md`).
     #[inline]
     pub fn to_vec8(&self) -> Vector8 {
         let (r, d) = (self.r, self.d);

@@ -11,7 +11,7 @@
 //! - [`dual_inertia`] (2.60) and [`h_operator`] (2.65)–(2.67).
 //! - Conversions to and from nalgebra's `UnitDualQuaternion`, `Isometry3` and `Matrix4`.
 //!
-//! Conventions (see `DESIGN.md`): Hamilton product; `q_{Z/X} = q_{Y/X} q_{Z/Y}` (2.26); the
+//! Conventions (`docs/design.md` of the repository): Hamilton product; `q_{Z/X} = q_{Y/X} q_{Z/Y}` (2.26); the
 //! 8-vector layout `[r0, r1, r2, r3, d0, d1, d2, d3]`; a dual velocity in a body's own frame is
 //! `ω + ε v`, `v` the velocity of the frame's origin in body axes.
 //!

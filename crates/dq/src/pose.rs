@@ -64,7 +64,7 @@ impl DualQuaternion {
     }
 
     /// Pose kinematics (2.28): `q̇_{Y/X} = ½ q_{Y/X} ω^Y_{Y/X}`, with the dual velocity in Y
-    /// coordinates `ω^Y = ω^Y + ε v^Y`, `v^Y` the velocity of Y's origin (see `DESIGN.md`).
+    /// coordinates `ω^Y = ω^Y + ε v^Y`, `v^Y` the velocity of Y's origin (`docs/design.md`).
     #[inline]
     pub fn derivative_local(&self, w_y: Self) -> Self {
         *self * w_y * 0.5

@@ -523,7 +523,7 @@ impl ReciprocalGains {
 /// ([`BarrierError::Outside`]). When `ḣ = 0`, `∂B/∂ḣ = 0` and the row is `0 ≤ γ/B`, always
 /// satisfied (the case discussed under (4.16)). In continuous time the condition keeps
 /// `h > 0`, but it lets B grow without bound (like √(2γt)) while the nominal control pushes
-/// toward the boundary, so h can come arbitrarily close to 0; see `FACTS.md` and
+/// toward the boundary, so h can come arbitrarily close to 0 (`docs/thesis-errata.md`); see
 /// [`Exponential`] for a guaranteed margin. Close to the boundary the active row gives
 /// `ũ = b/a` with `a ∝ ∂B/∂ḣ → 0` as ḣ → 0, a stiff closed loop: on the double integrator of
 /// `tests/barrier.rs` the distance reached depends on the integration step down to 1e-5 s.

@@ -4,7 +4,7 @@
 //!
 //! - CLF: `ψ₀ + ψ₁ᵀ ũ ≤ δ` (4.47). From the CLF (3.92), `V̇ = Σ_X ω̃_eᵀ K̃ (E_X ũ + Ξ_X) +
 //!   p_X ω̃_eᵀ vec~((q_e* (q_e − 1)^S)^S)` over the tracked bodies X, and the condition is
-//!   `V̇ ≤ −W` with `W = Σ_X k_X |ω̃_{e,X}|²` positive: the sign FACTS.md records — (4.45) prints
+//!   `V̇ ≤ −W` with `W = Σ_X k_X |ω̃_{e,X}|²` positive, the sign `docs/thesis-errata.md` explains — (4.45) prints
 //!   `W` negative, which with (4.46) would let V grow. So `ψ₁ᵀ = Σ ω̃_eᵀ K̃ E_X` and
 //!   `ψ₀ = Σ ω̃_eᵀ (K̃ Ξ_X + p_X pull_X) + k_X |ω̃_e|²`. With `δ = 0` and `E ũ = b` this is
 //!   (3.98) itself.

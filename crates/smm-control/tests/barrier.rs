@@ -1,7 +1,7 @@
 //! Configuration barriers (Sec. 4.3.3): the QP rows against finite differences of the barrier
-//! conditions (4.38)–(4.44) and of the exponential CBF; the double-integrator findings of
-//! `FACTS.md` reproduced with these rows and an exact 1-D QP; the wrist functions at θ = 0 and
-//! θ = π (4.34); errors; no allocation.
+//! conditions (4.38)–(4.44) and of the exponential CBF; the reciprocal condition's creep toward
+//! the boundary (`docs/thesis-errata.md`) on a double integrator with these rows and an exact
+//! 1-D QP; the wrist functions at θ = 0 and θ = π (4.34); errors; no allocation.
 
 use std::f64::consts::PI;
 
@@ -267,7 +267,7 @@ fn exponential_row_is_minus_the_exponential_condition() {
     println!("exponential rows: worst relative error {worst:.1e}");
 }
 
-/// The 1-D double integrator θ̈ = u of `FACTS.md`, with a PD nominal `u_nom = −k_p θ − k_d θ̇`
+/// A 1-D double integrator θ̈ = u with a PD nominal `u_nom = −k_p θ − k_d θ̇`
 /// driving θ to the wrist singularity θ = 0, filtered by the exact QP
 /// `min ½ (u − u_nom)²  s.t.  a u ≤ b`. The control is a function of the state, evaluated at
 /// every RK4 stage (the continuous-time closed loop).
@@ -359,7 +359,7 @@ struct Run {
     end: [f64; 2],
 }
 
-/// (b): `FACTS.md`'s double-integrator findings, with `k_p = 1`, `k_d = 2`. With Table 5.15's
+/// (b): the double integrator with `k_p = 1`, `k_d = 2`. With Table 5.15's
 /// wrist values the thesis's reciprocal condition keeps θ > 0 but lets θ come within about a
 /// milliradian of the singularity; the exponential CBF on `h − h_min` keeps its margin for the
 /// whole run.
@@ -367,7 +367,8 @@ struct Run {
 /// Near h = 0 the reciprocal closed loop is stiff (the active row gives `u = b/a` with
 /// `a ∝ ∂B/∂ḣ → 0` as ḣ → 0), so the minimum depends on the step: min θ over 10 s was
 /// 3.1e-3 rad with dt = 1e-3, 1.28e-3 with 1e-4, 8.36e-4 with 1e-5 and 8.26e-4 with 1e-6 (the
-/// continuous-time value, still falling at 10 s). `FACTS.md`'s 0.0023 rad fits a coarse step.
+/// continuous-time value, still falling at 10 s); an earlier estimate of 0.0023 rad fits a
+/// coarse step.
 /// The run from rest at π/2 (0.847 rad at 10 s) and the exponential runs do not depend on dt.
 #[test]
 fn double_integrator_reciprocal_creeps_exponential_keeps_its_margin() {
@@ -386,7 +387,7 @@ fn double_integrator_reciprocal_creeps_exponential_keeps_its_margin() {
     assert!(run.theta_min > 0.0, "the reciprocal barrier let θ cross 0");
     assert!(
         run.theta_min < 0.01,
-        "θ stayed above 0.01 rad (min {}): FACTS.md says it reaches ≈ 0.0023 rad",
+        "θ stayed above 0.01 rad (min {}): the reciprocal condition should let it creep to ~1e-3",
         run.theta_min
     );
 
@@ -399,7 +400,7 @@ fn double_integrator_reciprocal_creeps_exponential_keeps_its_margin() {
     );
     assert!(
         rest.end[0] > 0.8 && rest.end[0] < 0.9 && rest.end[1] < 0.0,
-        "FACTS.md: ≈ 0.85 rad at 10 s, still creeping toward 0"
+        "expected ≈ 0.85 rad at 10 s, still creeping toward 0"
     );
 
     let unit = Reciprocal::new(
@@ -418,7 +419,10 @@ fn double_integrator_reciprocal_creeps_exponential_keeps_its_margin() {
         "reciprocal, a = b = c = 1, from (0.5, −1): min θ = {:.3} rad",
         gentle.theta_min
     );
-    assert!(gentle.theta_min > 0.1, "FACTS.md: stays above 0.10 rad");
+    assert!(
+        gentle.theta_min > 0.1,
+        "gentle gains should stay above 0.10 rad"
+    );
 
     let theta_margin: f64 = 0.1;
     let h_min = (theta_margin / 2.0).sin().powi(2);

@@ -146,7 +146,7 @@ fn clarabel_agrees_with_the_exact_solution_on_thesis_shaped_instances() {
          {raw_worst_diff:.1e}, max KKT violation {raw_worst_kkt:.1e}, max relative objective \
          excess {raw_worst_obj:.1e}; rows active (exact) {active_rows:?}; δ > 0 in {delta_used}"
     );
-    assert_eq!(not_solved, 0, "FACTS: none fails with these settings");
+    assert_eq!(not_solved, 0, "none may fail with these settings");
     // The generator does exercise every row, active and inactive, and the relaxation.
     for count in active_rows {
         assert!(count > INSTANCES / 10 && count < INSTANCES * 9 / 10);
@@ -380,6 +380,6 @@ fn allocations_per_solve() {
     );
     assert_eq!(exact_feasible, 0);
     assert_eq!(exact_infeasible, 0);
-    // Clarabel's own timers allocate once per solve (FACTS); our wrapper adds nothing.
+    // Clarabel's own timers allocate once per solve; our wrapper adds nothing.
     assert!(clarabel_solved <= 1 && clarabel_fallback <= 1);
 }

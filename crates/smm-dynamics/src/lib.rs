@@ -13,7 +13,7 @@
 //!   and [`dense::forward_dynamics_dense`] (the thesis's Algorithm 1), [`state_derivative`],
 //!   the integrators [`Rk4`] and [`DormandPrince`], and the diagnostics of [`diagnostics`].
 //!
-//! Conventions (`DESIGN.md`): a body frame sits at its center of mass; its dual velocity is
+//! Conventions (`docs/design.md`): a body frame sits at its center of mass; its dual velocity is
 //! `ω + ε v` in its own axes, `v` the velocity of its origin.
 
 pub mod dense;

@@ -55,8 +55,9 @@ impl std::fmt::Debug for ClarabelSolver {
 /// (at most 2^6 = 64 small solves, a few microseconds); above, Clarabel's iterate stays.
 const ENUMERATED_AFTER_POLISH: usize = 6;
 
-/// Clarabel settings for the real-time QP (see FACTS: none of 10k ill-conditioned instances
-/// failed with them).
+/// Clarabel settings for the real-time QP: with them none of the ill-conditioned instances of
+/// `tests/qp.rs` (`clarabel_agrees_with_the_exact_solution_on_thesis_shaped_instances`) fails
+/// (the static regularization 1e-12 instead of the default 1e-8, a shorter step fraction).
 fn settings() -> Result<DefaultSettings<f64>, QpError> {
     DefaultSettingsBuilder::default()
         .verbose(false)

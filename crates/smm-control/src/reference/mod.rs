@@ -6,7 +6,7 @@
 //!
 //! - pose `q_{E/I} = q + ε ½ r^I q` (3.84), (5.8);
 //! - dual velocity `ω^I = ω + ε (v + r × ω)` (3.84), (5.11): the one with `q̇ = ½ ω^I q` (2.28),
-//!   as `DESIGN.md` fixes it (Table 2.5 and (2.27) print `ω + ε(v + ω × r)`, which does not
+//!   as `docs/design.md` fixes it (Table 2.5 and (2.27) print `ω + ε(v + ω × r)`, which does not
 //!   satisfy (2.28));
 //! - dual acceleration `ω̇^I`, the time derivative of `ω^I`:
 //!   `d/dt (ω + ε(v + r × ω)) = ω̇ + ε (v̇ + v × ω + r × ω̇)`, since `ṙ = v`. (3.83)–(3.84)
