@@ -52,8 +52,9 @@ pub const DEFAULT_CONTROL_RATE: f64 = 1000.0;
 pub const DEFAULT_LOG_RATE: f64 = 100.0;
 /// Table 5.12's circle centre [m].
 pub const TABLE_5_12_CENTER: Vector = [0.5, 1.0, -0.08];
-/// How far from unit a quaternion may be (it is then normalized).
-pub const QUATERNION_TOLERANCE: f64 = 1e-6;
+/// How far from unit a quaternion may be (it is then normalized): the tolerance of every pose
+/// the library requires unit, `smm_dynamics::POSE_TOLERANCE`.
+pub const QUATERNION_TOLERANCE: f64 = smm_dynamics::POSE_TOLERANCE;
 
 /// The base wrench components `Actuator::Base(k)`, in the base's tilde layout.
 const BASE_COMPONENTS: [&str; 6] = ["fx", "fy", "fz", "tx", "ty", "tz"];

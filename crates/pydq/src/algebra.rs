@@ -1,4 +1,10 @@
 //! `pydq.Quaternion` and `pydq.DualQuaternion`: the `dq` crate's types, numpy in and out.
+//!
+//! Every value is finite: NaN or infinite inputs are refused (`SmmError`, see [`crate::arrays`])
+//! and so is a result that overflows. The operations that assume a unit quaternion (a rotation)
+//! or a unit dual quaternion (a pose) refuse one farther than `smm_dynamics::POSE_TOLERANCE`
+//! (1e-6, in `|‖q_r‖ − 1|` and `|q_r · q_d|`) from the unit set, with `SmmError`; `normalize`
+//! refuses a zero real part. Division by zero is Python's `ZeroDivisionError`.
 
 // PyO3 methods cannot take `self` by value, so `to_array(&self)` it is.
 #![allow(clippy::wrong_self_convention)]
@@ -9,13 +15,42 @@ use dq::{DualQuaternion, Quaternion, Vector8};
 use nalgebra::{Matrix4, Vector3};
 use numpy::{PyArray1, PyArray2};
 use pyo3::PyClass;
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyValueError, PyZeroDivisionError};
 use pyo3::prelude::*;
 use pyo3::pyclass::boolean_struct::True;
 use pyo3::pyclass_init::PyClassInitializer;
 
-use crate::arrays::{matrix, out_matrix, out1, vector};
+use crate::arrays::{finite, finite_output, matrix, out_matrix, out1, vector};
 use crate::smm_err;
+
+/// Refuses (`SmmError`) a `q` farther than [`POSE_TOLERANCE`](smm_dynamics::POSE_TOLERANCE)
+/// from the unit set, for the operations that assume a unit `kind`.
+fn require_unit(q: &DualQuaternion, what: &str, kind: &str) -> PyResult<()> {
+    let deviation = smm_dynamics::unit_deviation(q);
+    if deviation <= smm_dynamics::POSE_TOLERANCE {
+        Ok(())
+    } else {
+        Err(smm_err(format!(
+            "{what}: expected a unit {kind}, got one {deviation:e} from the unit set (tolerance \
+             {:e}; normalize it first)",
+            smm_dynamics::POSE_TOLERANCE
+        )))
+    }
+}
+
+/// Refuses a quaternion that is not a unit one (a rotation), see [`require_unit`].
+fn unit_rotation(q: &Quaternion, what: &str) -> PyResult<()> {
+    require_unit(
+        &DualQuaternion::new(*q, Quaternion::ZERO),
+        what,
+        "quaternion",
+    )
+}
+
+/// Refuses a dual quaternion that is not a unit one (a pose), see [`require_unit`].
+fn unit_pose(q: &DualQuaternion, what: &str) -> PyResult<()> {
+    require_unit(q, what, "dual quaternion (a pose)")
+}
 
 /// A quaternion from an array-like of 4 (`[w, x, y, z]`) or a `Quaternion`.
 pub fn quaternion_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Quaternion> {
@@ -61,6 +96,14 @@ trait Wrapper: PyClass<Frozen = True> + Sync + Into<PyClassInitializer<Self>> {
         + Sub<Output = Self::Value>;
     fn value(&self) -> Self::Value;
     fn wrap(v: Self::Value) -> Self;
+    /// The value's entries, for the finiteness check of [`checked`].
+    fn entries(v: &Self::Value) -> Vector8;
+}
+
+/// `v` wrapped, refused (`SmmError`) if an entry overflowed to ±∞ or NaN in `what`.
+fn checked<C: Wrapper>(v: C::Value, what: &str) -> PyResult<C> {
+    finite_output(C::entries(&v).as_slice(), what)?;
+    Ok(C::wrap(v))
 }
 
 impl Wrapper for PyQuaternion {
@@ -71,6 +114,9 @@ impl Wrapper for PyQuaternion {
     fn wrap(v: Quaternion) -> Self {
         Self(v)
     }
+    fn entries(v: &Quaternion) -> Vector8 {
+        DualQuaternion::new(*v, Quaternion::ZERO).to_vec8()
+    }
 }
 
 impl Wrapper for PyDualQuaternion {
@@ -80,6 +126,9 @@ impl Wrapper for PyDualQuaternion {
     }
     fn wrap(v: DualQuaternion) -> Self {
         Self(v)
+    }
+    fn entries(v: &DualQuaternion) -> Vector8 {
+        v.to_vec8()
     }
 }
 
@@ -111,7 +160,9 @@ enum BinOp {
     Sub,
 }
 
-/// `a op other` as a new `C`, or `NotImplemented` if `op` does not take `other`.
+/// `a op other` as a new `C`, or `NotImplemented` if `op` does not take `other`. A NaN or
+/// infinite number is refused (`SmmError`), division by zero is `ZeroDivisionError`, and so is
+/// a result that overflows (`SmmError`).
 fn binary<C: Wrapper>(
     py: Python<'_>,
     a: &C,
@@ -119,7 +170,14 @@ fn binary<C: Wrapper>(
     other: &Bound<'_, PyAny>,
 ) -> PyResult<Py<PyAny>> {
     let a = a.value();
-    let v = match (op, operand::<C>(other)) {
+    let operand = operand::<C>(other);
+    if let Operand::Scalar(s) = operand {
+        finite(s, "the number operand")?;
+        if s == 0.0 && matches!(op, BinOp::Div) {
+            return Err(PyZeroDivisionError::new_err("division by zero"));
+        }
+    }
+    let v = match (op, operand) {
         (BinOp::Mul, Operand::Value(b)) => a * b,
         (BinOp::RMul, Operand::Value(b)) => b * a,
         (BinOp::Mul | BinOp::RMul, Operand::Scalar(s)) => a * s,
@@ -128,7 +186,7 @@ fn binary<C: Wrapper>(
         (BinOp::Sub, Operand::Value(b)) => a - b,
         _ => return Ok(py.NotImplemented()),
     };
-    Ok(Py::new(py, C::wrap(v))?.into_any())
+    Ok(Py::new(py, checked::<C>(v, "the operation")?)?.into_any())
 }
 
 /// `a == other`: false unless `other` is a `C`.
@@ -178,6 +236,7 @@ impl PyQuaternion {
     #[staticmethod]
     fn from_axis_angle(axis: &Bound<'_, PyAny>, angle: f64) -> PyResult<Self> {
         let axis = vector3_arg(axis, "axis")?;
+        let angle = finite(angle, "angle")?;
         let n = axis.norm();
         if !(n.is_finite() && n > 0.0) {
             return Err(PyValueError::new_err(
@@ -210,8 +269,9 @@ impl PyQuaternion {
     }
 
     /// The 3×3 rotation matrix of a unit quaternion.
-    fn to_matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        out_matrix(py, &self.0.to_rotation_matrix())
+    fn to_matrix<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        unit_rotation(&self.0, "to_matrix")?;
+        Ok(out_matrix(py, &self.0.to_rotation_matrix()))
     }
 
     /// `[[a]]_L` (2.14): `a b = [[a]]_L b`.
@@ -230,43 +290,53 @@ impl PyQuaternion {
     }
 
     /// `|q|`.
-    fn norm(&self) -> f64 {
-        self.0.norm()
+    fn norm(&self) -> PyResult<f64> {
+        let n = self.0.norm();
+        finite_output(&[n], "norm")?;
+        Ok(n)
     }
 
-    /// `q / |q|`.
-    fn normalize(&self) -> Self {
-        Self(self.0.normalize())
+    /// `q / |q|`; `SmmError` for the zero quaternion.
+    fn normalize(&self) -> PyResult<Self> {
+        if self.0 == Quaternion::ZERO {
+            return Err(smm_err("normalize: the zero quaternion has no direction"));
+        }
+        checked(self.0.normalize(), "normalize")
     }
 
     /// The dot product of the 4-vectors (Table 2.2).
     fn dot(&self, other: &Bound<'_, PyAny>) -> PyResult<f64> {
-        Ok(self.0.dot(&quaternion_arg(other, "other")?))
+        let d = self.0.dot(&quaternion_arg(other, "other")?);
+        finite_output(&[d], "dot")?;
+        Ok(d)
     }
 
     /// The cross product of the vector parts (Table 2.2).
     fn cross(&self, other: &Bound<'_, PyAny>) -> PyResult<Self> {
-        Ok(Self(self.0.cross(&quaternion_arg(other, "other")?)))
+        checked(self.0.cross(&quaternion_arg(other, "other")?), "cross")
     }
 
     /// The exponential of the vector part `[0, φ n]`: `[cos φ, n sin φ]`.
-    fn exp(&self) -> Self {
-        Self(self.0.exp())
+    fn exp(&self) -> PyResult<Self> {
+        checked(self.0.exp(), "exp")
     }
 
     /// The logarithm of a unit quaternion, `[0, φ n]` with φ ∈ [0, π].
-    fn log(&self) -> Self {
-        Self(self.0.log())
+    fn log(&self) -> PyResult<Self> {
+        unit_rotation(&self.0, "log")?;
+        checked(self.0.log(), "log")
     }
 
-    /// `q v q*` for a 3-vector `v`.
+    /// `q v q*` for a 3-vector `v` and a unit quaternion `q`.
     fn rotate<'py>(
         &self,
         py: Python<'py>,
         v: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let v = vector3_arg(v, "v")?;
-        Ok(out1(py, (self.0.to_rotation_matrix() * v).as_slice()))
+        unit_rotation(&self.0, "rotate")?;
+        let v = self.0.to_rotation_matrix() * vector3_arg(v, "v")?;
+        finite_output(v.as_slice(), "rotate")?;
+        Ok(out1(py, v.as_slice()))
     }
 
     fn __mul__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
@@ -367,12 +437,17 @@ impl PyDualQuaternion {
         frame: &str,
     ) -> PyResult<Self> {
         let q = quaternion_arg(rotation, "rotation")?;
+        unit_rotation(&q, "rotation")?;
         let r = vector3_arg(translation, "translation")?;
         match frame {
-            "reference" => Ok(Self(DualQuaternion::from_rotation_translation_reference(
-                q, r,
-            ))),
-            "local" => Ok(Self(DualQuaternion::from_rotation_translation_local(q, r))),
+            "reference" => checked(
+                DualQuaternion::from_rotation_translation_reference(q, r),
+                "from_rotation_translation",
+            ),
+            "local" => checked(
+                DualQuaternion::from_rotation_translation_local(q, r),
+                "from_rotation_translation",
+            ),
             other => Err(PyValueError::new_err(format!(
                 "frame: expected \"reference\" or \"local\", got {other:?}"
             ))),
@@ -401,8 +476,9 @@ impl PyDualQuaternion {
     }
 
     /// The attitude of a pose (its real part).
-    fn rotation(&self) -> PyQuaternion {
-        PyQuaternion(self.0.rotation())
+    fn rotation(&self) -> PyResult<PyQuaternion> {
+        unit_pose(&self.0, "rotation")?;
+        Ok(PyQuaternion(self.0.rotation()))
     }
 
     /// The position of a pose `q_{Y/X}`: `2 q_d q_r*` in X coordinates (`frame="reference"`),
@@ -413,6 +489,7 @@ impl PyDualQuaternion {
         py: Python<'py>,
         frame: &str,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        unit_pose(&self.0, "translation")?;
         let r = match frame {
             "reference" => self.0.translation_reference(),
             "local" => self.0.translation_local(),
@@ -422,6 +499,7 @@ impl PyDualQuaternion {
                 )));
             }
         };
+        finite_output(r.as_slice(), "translation")?;
         Ok(out1(py, r.as_slice()))
     }
 
@@ -431,8 +509,10 @@ impl PyDualQuaternion {
         py: Python<'py>,
         p: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let p = vector3_arg(p, "p")?;
-        Ok(out1(py, self.0.transform_point(&p).as_slice()))
+        unit_pose(&self.0, "transform_point")?;
+        let p = self.0.transform_point(&vector3_arg(p, "p")?);
+        finite_output(p.as_slice(), "transform_point")?;
+        Ok(out1(py, p.as_slice()))
     }
 
     /// The 8-vector `[r0, r1, r2, r3, d0, d1, d2, d3]`.
@@ -441,8 +521,11 @@ impl PyDualQuaternion {
     }
 
     /// The 4×4 homogeneous transform `[[R, r^X], [0, 1]]` of a unit dual quaternion.
-    fn to_matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        out_matrix(py, &self.0.to_homogeneous())
+    fn to_matrix<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        unit_pose(&self.0, "to_matrix")?;
+        let m = self.0.to_homogeneous();
+        finite_output(m.as_slice(), "to_matrix")?;
+        Ok(out_matrix(py, &m))
     }
 
     /// `[[a]]_L` (2.20), 8×8: `a b = [[a]]_L ⋆ b`.
@@ -476,50 +559,63 @@ impl PyDualQuaternion {
     }
 
     /// `‖a‖ = √(a ∘ a)` (Table 2.4).
-    fn norm(&self) -> f64 {
-        self.0.norm()
+    fn norm(&self) -> PyResult<f64> {
+        let n = self.0.norm();
+        finite_output(&[n], "norm")?;
+        Ok(n)
     }
 
-    /// The projection onto the unit set.
-    fn normalize(&self) -> Self {
-        Self(self.0.normalize())
+    /// The projection onto the unit set; `SmmError` for a zero real part.
+    fn normalize(&self) -> PyResult<Self> {
+        if self.0.r == Quaternion::ZERO {
+            return Err(smm_err(
+                "normalize: a dual quaternion with a zero real part has no nearest pose",
+            ));
+        }
+        checked(self.0.normalize(), "normalize")
     }
 
     /// The dot product (Table 2.4), a dual scalar as a dual quaternion with zero vector parts.
     fn dot(&self, other: &Bound<'_, PyAny>) -> PyResult<Self> {
-        Ok(Self(self.0.dot(&dual_quaternion_arg(other, "other")?)))
+        checked(self.0.dot(&dual_quaternion_arg(other, "other")?), "dot")
     }
 
     /// The cross product (Table 2.4).
     fn cross(&self, other: &Bound<'_, PyAny>) -> PyResult<Self> {
-        Ok(Self(self.0.cross(&dual_quaternion_arg(other, "other")?)))
+        checked(self.0.cross(&dual_quaternion_arg(other, "other")?), "cross")
     }
 
     /// The circle product `a ∘ b` (Table 2.4): the inner product of the 8-vectors.
     fn circle(&self, other: &Bound<'_, PyAny>) -> PyResult<f64> {
-        Ok(self.0.circle(&dual_quaternion_arg(other, "other")?))
+        let c = self.0.circle(&dual_quaternion_arg(other, "other")?);
+        finite_output(&[c], "circle")?;
+        Ok(c)
     }
 
     /// The exponential of a vector dual quaternion (scalar parts ignored).
-    fn exp(&self) -> Self {
-        Self(self.0.exp())
+    fn exp(&self) -> PyResult<Self> {
+        checked(self.0.exp(), "exp")
     }
 
     /// The logarithm of a unit dual quaternion.
-    fn log(&self) -> Self {
-        Self(self.0.log())
+    fn log(&self) -> PyResult<Self> {
+        unit_pose(&self.0, "log")?;
+        checked(self.0.log(), "log")
     }
 
-    /// `self^τ = exp(τ log self)`.
-    fn powf(&self, tau: f64) -> Self {
-        Self(self.0.powf(tau))
+    /// `self^τ = exp(τ log self)` of a unit dual quaternion.
+    fn powf(&self, tau: f64) -> PyResult<Self> {
+        unit_pose(&self.0, "powf")?;
+        checked(self.0.powf(finite(tau, "tau")?), "powf")
     }
 
-    /// Screw-linear interpolation from `self` (τ = 0) to `other` (τ = 1).
+    /// Screw-linear interpolation from `self` (τ = 0) to `other` (τ = 1), both unit dual
+    /// quaternions.
     fn sclerp(&self, other: &Bound<'_, PyAny>, tau: f64) -> PyResult<Self> {
-        Ok(Self(
-            self.0.sclerp(&dual_quaternion_arg(other, "other")?, tau),
-        ))
+        let other = dual_quaternion_arg(other, "other")?;
+        unit_pose(&self.0, "sclerp (self)")?;
+        unit_pose(&other, "sclerp (other)")?;
+        checked(self.0.sclerp(&other, finite(tau, "tau")?), "sclerp")
     }
 
     fn __mul__(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {

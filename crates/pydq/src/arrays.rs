@@ -1,6 +1,9 @@
-//! numpy arrays in and out: float64 only (TypeError otherwise), shapes checked (ValueError).
-//! Python sequences of numbers are accepted too and converted with `numpy.asarray(…, float)`;
-//! numpy arrays of another dtype are refused rather than cast silently.
+//! numpy arrays in and out: float64 only (TypeError otherwise), shapes checked (ValueError),
+//! every entry finite (`SmmError` otherwise). Python sequences of numbers (ints or floats) are
+//! accepted too and converted to float64; a sequence holding anything else (`None`, a string)
+//! is a TypeError, as `float(None)` is, and numpy arrays of another dtype are refused rather
+//! than cast silently. Results go through [`finite_output`]: a NaN or infinite result (an
+//! overflow of finite inputs) is an `SmmError`, never returned.
 
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayDyn, PyArrayMethods};
@@ -8,6 +11,8 @@ use numpy::{PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyList, PyTuple};
+
+use crate::smm_err;
 
 /// The float64 values of `obj` in C order, with its shape.
 pub fn read(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<f64>, Vec<usize>)> {
@@ -22,14 +27,21 @@ pub fn read(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<f64>, Vec<usize
         )));
     } else if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
         let np = py.import("numpy")?;
-        let converted = np
-            .call_method1("asarray", (obj, np.getattr("float64")?))
-            .map_err(|e| {
-                PyTypeError::new_err(format!(
-                    "{name}: expected a float64 array or a sequence of numbers ({e})"
-                ))
-            })?;
+        let converted = np.call_method1("asarray", (obj,)).map_err(|e| {
+            PyTypeError::new_err(format!(
+                "{name}: expected a float64 array or a sequence of numbers ({e})"
+            ))
+        })?;
+        let kind: String = converted.getattr("dtype")?.getattr("kind")?.extract()?;
+        if !matches!(kind.as_str(), "i" | "u" | "f") {
+            return Err(PyTypeError::new_err(format!(
+                "{name}: expected a sequence of numbers, got one numpy reads as dtype {} \
+                 (an entry such as None, a bool or a string is not a number)",
+                converted.getattr("dtype")?
+            )));
+        }
         owned = converted
+            .call_method1("astype", (np.getattr("float64")?,))?
             .cast_into::<PyArrayDyn<f64>>()
             .map_err(|_| PyTypeError::new_err(format!("{name}: expected a float64 array")))?;
         &owned
@@ -44,7 +56,14 @@ pub fn read(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<f64>, Vec<usize
         .map_err(|e| PyValueError::new_err(format!("{name}: the array cannot be read ({e})")))?;
     let view = ro.as_array();
     let shape = view.shape().to_vec();
-    Ok((view.iter().copied().collect(), shape))
+    let values: Vec<f64> = view.iter().copied().collect();
+    if let Some(k) = values.iter().position(|x| !x.is_finite()) {
+        return Err(smm_err(format!(
+            "{name}: entry {k} (C order) is non-finite ({})",
+            values[k]
+        )));
+    }
+    Ok((values, shape))
 }
 
 fn shape_text(shape: &[usize]) -> String {
@@ -80,10 +99,26 @@ pub fn matrix(obj: &Bound<'_, PyAny>, name: &str, rows: usize, cols: usize) -> P
     Ok(v)
 }
 
-/// A float, for arguments given as numbers.
-pub fn scalar(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
-    obj.extract::<f64>()
-        .map_err(|_| PyTypeError::new_err(format!("{name}: expected a number")))
+/// `x`, a number argument, refused (`SmmError`) if NaN or infinite.
+pub fn finite(x: f64, name: &str) -> PyResult<f64> {
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(smm_err(format!("{name}: must be finite, got {x}")))
+    }
+}
+
+/// Refuses (`SmmError`) a result `v` of `what` with a NaN or infinite entry: finite inputs that
+/// overflow.
+pub fn finite_output(v: &[f64], what: &str) -> PyResult<()> {
+    match v.iter().position(|x| !x.is_finite()) {
+        None => Ok(()),
+        Some(k) => Err(smm_err(format!(
+            "{what}: the result has a non-finite entry ({} at entry {k}): the inputs overflow \
+             float64",
+            v[k]
+        ))),
+    }
 }
 
 /// A 1-D array.

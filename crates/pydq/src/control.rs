@@ -3,6 +3,13 @@
 //! tracking with pseudoinverse, SDA or CLF-QP allocation, Sec. 3.4 and Ch. 4), so a user closes
 //! the loop in their own script: `u = tracker.step(x, t)`, `tau, base_wrench = tracker.input()`,
 //! `model.dynamics(x, tau, base_wrench=base_wrench)`.
+//!
+//! What a scenario file refuses is refused here too (`SmmError`): the same body tracked twice,
+//! no actuated input, an actuator named twice, non-positive or non-finite gains and allocator
+//! settings, more than 12 inputs for the pseudoinverse or SDA; at a step, a non-finite state or
+//! time, a base pose off the unit set, a reference sample that is non-finite or whose pose is
+//! farther than `smm_dynamics::POSE_TOLERANCE` from the unit set, and a command that is not
+//! finite, which is never returned.
 
 use std::sync::{Mutex, MutexGuard};
 
@@ -18,7 +25,7 @@ use smm_control::{
 use smm_dynamics::{Input, Workspace, forward_kinematics};
 
 use crate::algebra::{PyDualQuaternion, dual_quaternion_arg, vector3_arg};
-use crate::arrays::out1;
+use crate::arrays::{finite, out1};
 use crate::model::PyModel;
 use crate::smm_err;
 
@@ -74,7 +81,8 @@ impl PyReference {
 
     /// `(pose, velocity, acceleration)` at `t` [s], as `DualQuaternion`s.
     fn sample<'py>(&self, py: Python<'py>, t: f64) -> PyResult<Bound<'py, PyTuple>> {
-        let s = self.0.sample(t);
+        let s = self.0.sample(finite(t, "t")?);
+        s.check("the reference's sample").map_err(smm_err)?;
         PyTuple::new(
             py,
             [
@@ -178,8 +186,8 @@ impl PyPoseTracker {
         base_reference: Option<&Bound<'_, PyAny>>,
         end_effector_reference: Option<&Bound<'_, PyAny>>,
         allocator: &str,
-        actuated: Option<Vec<usize>>,
-        base_actuated: Option<Vec<usize>>,
+        actuated: Option<Vec<i64>>,
+        base_actuated: Option<Vec<i64>>,
         base_gains: (f64, f64),
         end_effector_gains: (f64, f64),
         alpha0: f64,
@@ -190,20 +198,29 @@ impl PyPoseTracker {
         let m = model.get();
         let dynamics = m.model();
         let (b, e) = (m.body_arg(base)?, m.body_arg(end_effector)?);
-        let mut actuators: Vec<Actuator> = actuated
-            .unwrap_or_else(|| (0..dynamics.dof()).collect())
+        let d = dynamics.dof() as i64;
+        let mut actuators = indices(actuated.unwrap_or_else(|| (0..d).collect()), "actuated", d)?
             .into_iter()
             .map(Actuator::Joint)
-            .collect();
+            .collect::<Vec<_>>();
         actuators.extend(
-            base_actuated
-                .unwrap_or_default()
+            indices(base_actuated.unwrap_or_default(), "base_actuated", 6)?
                 .into_iter()
                 .map(Actuator::Base),
         );
+        // Checked whichever the allocator (Table 5.14), as a scenario's keys are.
+        let sda = Allocator::Sda { alpha0, k_sigma };
+        sda.check().map_err(smm_err)?;
+        if actuators.len() > 12 && allocator != "qp" {
+            return Err(smm_err(format!(
+                "{} actuated inputs, but the pseudoinverse and SDA need at most 12 (two tracked \
+                 poses): E of (3.104) is 12 × m and must keep full column rank",
+                actuators.len()
+            )));
+        }
         let alloc = match allocator {
             "pinv" | "qp" => Allocator::Pseudoinverse,
-            "sda" => Allocator::Sda { alpha0, k_sigma },
+            "sda" => sda,
             other => {
                 return Err(PyValueError::new_err(format!(
                     "allocator: expected \"pinv\", \"sda\" or \"qp\", got {other:?}"
@@ -220,10 +237,11 @@ impl PyPoseTracker {
             alloc,
         )
         .map_err(smm_err)?;
+        // Built whichever the allocator, so that p_delta is checked as a scenario's key is.
+        let qp = ClfCbfQp::new(actuators.len(), p_delta, Vec::new())
+            .map_err(smm_err)?
+            .with_active_set_reuse(reuse_active_set);
         if allocator == "qp" {
-            let qp = ClfCbfQp::new(actuators.len(), p_delta, Vec::new())
-                .map_err(smm_err)?
-                .with_active_set_reuse(reuse_active_set);
             tracker = tracker.with_qp(qp);
         }
         let refs = [
@@ -252,7 +270,8 @@ impl PyPoseTracker {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let m = self.model.get();
         let model = m.model();
-        let state = m.state(x)?;
+        let state = m.posed_state(x)?;
+        let t = finite(t, "t")?;
         // Python references are sampled without the tracker's lock held: a callable may read
         // the tracker (its errors, V) and would otherwise lock it again.
         let objects: [Option<Py<PyAny>>; 2] = {
@@ -340,6 +359,21 @@ impl PyPoseTracker {
         let s = self.inner();
         s.tracker.command().qp.map(|r| format!("{:?}", r.source))
     }
+}
+
+/// The indices `v`, each in `0..n` (ValueError otherwise), for `name`.
+fn indices(v: Vec<i64>, name: &str, n: i64) -> PyResult<Vec<usize>> {
+    v.into_iter()
+        .map(|k| {
+            if (0..n).contains(&k) {
+                Ok(k as usize)
+            } else {
+                Err(PyValueError::new_err(format!(
+                    "{name}: index {k} out of range 0..{n}"
+                )))
+            }
+        })
+        .collect()
 }
 
 /// Adds the classes to the module.

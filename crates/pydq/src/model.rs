@@ -1,5 +1,11 @@
 //! `pydq.Model`: a model file (`docs/models.md`) with its dynamics, kinematics and diagnostics
 //! on states `x = [q_{o_1/I} (8), Γ (D), 𝒴 (8N)]` (2.97).
+//!
+//! States and inputs with a NaN or infinite entry are refused (`SmmError`), and so is a result
+//! that overflows. Whatever reads the bodies' inertial poses (`body_poses`, `dual_momentum`,
+//! `center_of_mass`, and the tracker) also refuses a base pose farther than
+//! `smm_dynamics::POSE_TOLERANCE` from the unit set; `dynamics` and `joint_accelerations` do
+//! not, since an integrator's intermediate stages leave it.
 
 use std::path::PathBuf;
 use std::sync::{Mutex, MutexGuard};
@@ -18,7 +24,7 @@ use smm_dynamics::{
 };
 
 use crate::algebra::dual_quaternion_arg;
-use crate::arrays::{matrix, out1, out2, vector};
+use crate::arrays::{finite_output, matrix, out1, out2, vector};
 use crate::smm_err;
 
 /// A multibody model: bodies joined by R, P, S, C and U joints below a free-floating base.
@@ -45,18 +51,25 @@ impl PyModel {
         self.ws.lock().unwrap_or_else(|e| e.into_inner())
     }
 
-    /// The state `x`, checked against the model's state length.
+    /// The state `x`, checked against the model's state length, with finite entries.
     pub fn state(&self, x: &Bound<'_, PyAny>) -> PyResult<State> {
         let model = self.model();
         let v = vector(x, "x", model.state_len())?;
-        let mut state = State::new(model);
-        state.x.copy_from_slice(&v);
+        State::from_slice(model, &v).map_err(smm_err)
+    }
+
+    /// The state `x` as [`Self::state`], its base pose also unit within
+    /// `smm_dynamics::POSE_TOLERANCE` ([`State::check_base_pose`]).
+    pub fn posed_state(&self, x: &Bound<'_, PyAny>) -> PyResult<State> {
+        let state = self.state(x)?;
+        state.check_base_pose().map_err(smm_err)?;
         Ok(state)
     }
 
-    /// The state `x` and the workspace with its forward kinematics (every body's pose).
+    /// The state `x` ([`Self::posed_state`]) and the workspace with its forward kinematics
+    /// (every body's pose).
     fn kinematics(&self, x: &Bound<'_, PyAny>) -> PyResult<(State, MutexGuard<'_, Workspace>)> {
-        let state = self.state(x)?;
+        let state = self.posed_state(x)?;
         let mut ws = self.ws();
         forward_kinematics(self.model(), &mut ws, &state);
         Ok((state, ws))
@@ -216,8 +229,9 @@ impl PyModel {
     }
 
     /// The state (2.97) with joints at `gamma`, joint rates `gamma_dot` (default zero), the base
-    /// at `base_pose` (default the identity) moving at `base_velocity` (base axes, default
-    /// zero), every body's velocity from (5.6).
+    /// at `base_pose` (default the identity; unit within `smm_dynamics::POSE_TOLERANCE`, then
+    /// normalized, as a scenario's) moving at `base_velocity` (base axes, default zero), every
+    /// body's velocity from (5.6).
     #[pyo3(signature = (gamma, gamma_dot = None, base_pose = None, base_velocity = None))]
     fn initial_state<'py>(
         &self,
@@ -237,6 +251,8 @@ impl PyModel {
         let mut state = State::new(model);
         if let Some(p) = base_pose {
             state.set_q_base(&dual_quaternion_arg(p, "base_pose")?);
+            state.check_base_pose().map_err(smm_err)?;
+            state.normalize_base();
         }
         let w_base = match base_velocity {
             Some(w) => dual_quaternion_arg(w, "base_velocity")?,
@@ -244,6 +260,7 @@ impl PyModel {
         };
         state.gamma_mut().copy_from_slice(&gamma);
         set_body_velocities(model, &mut self.ws(), &mut state, &w_base, &rates);
+        finite_output(state.x.as_slice(), "initial_state")?;
         Ok(out1(py, state.x.as_slice()))
     }
 
@@ -265,6 +282,8 @@ impl PyModel {
         let mut x_dot = DVector::zeros(model.state_len());
         let mut ws = self.ws();
         state_derivative(model, &mut ws, &state, &input, &mut x_dot).map_err(smm_err)?;
+        finite_output(x_dot.as_slice(), "dynamics (x_dot)")?;
+        finite_output(ws.reactions().as_slice(), "dynamics (reactions)")?;
         PyTuple::new(
             py,
             [
@@ -290,10 +309,16 @@ impl PyModel {
         let input = self.input(tau, wrenches, base_wrench)?;
         let mut ws = self.ws();
         forward_dynamics(model, &mut ws, &state, &input).map_err(smm_err)?;
+        let base = ws.y_dot(0).to_vec8();
+        finite_output(base.as_slice(), "joint_accelerations (base)")?;
+        finite_output(
+            ws.gamma_ddot().as_slice(),
+            "joint_accelerations (gamma_ddot)",
+        )?;
         PyTuple::new(
             py,
             [
-                out1(py, ws.y_dot(0).to_vec8().as_slice()),
+                out1(py, base.as_slice()),
                 out1(py, ws.gamma_ddot().as_slice()),
             ],
         )
@@ -308,7 +333,7 @@ impl PyModel {
         let model = self.model();
         let (_, ws) = self.kinematics(x)?;
         let n = model.n_bodies();
-        let v = (0..n)
+        let v: Vec<f64> = (0..n)
             .flat_map(|i| {
                 ws.body_pose(i)
                     .to_vec8()
@@ -317,6 +342,7 @@ impl PyModel {
                     .collect::<Vec<_>>()
             })
             .collect();
+        finite_output(&v, "body_poses")?;
         Ok(out2(py, n, 8, v))
     }
 
@@ -345,13 +371,17 @@ impl PyModel {
                 self.jacobian_matrix(x, last.as_any())?
             }
         };
-        Ok(manipulability(&jac))
+        let w = manipulability(&jac);
+        finite_output(&[w], "manipulability")?;
+        Ok(w)
     }
 
     /// Kinetic energy (2.72) [J].
     fn kinetic_energy(&self, x: &Bound<'_, PyAny>) -> PyResult<f64> {
         let state = self.state(x)?;
-        Ok(kinetic_energy(self.model(), &state))
+        let e = kinetic_energy(self.model(), &state);
+        finite_output(&[e], "kinetic_energy")?;
+        Ok(e)
     }
 
     /// Dual momentum about the inertial origin, inertial axes (2.71), 8: linear momentum
@@ -363,10 +393,9 @@ impl PyModel {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let model = self.model();
         let (state, ws) = self.kinematics(x)?;
-        Ok(out1(
-            py,
-            dual_momentum(model, &ws, &state).to_vec8().as_slice(),
-        ))
+        let h = dual_momentum(model, &ws, &state).to_vec8();
+        finite_output(h.as_slice(), "dual_momentum")?;
+        Ok(out1(py, h.as_slice()))
     }
 
     /// The system's center of mass, inertial coordinates [m].
@@ -377,7 +406,9 @@ impl PyModel {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let model = self.model();
         let (_, ws) = self.kinematics(x)?;
-        Ok(out1(py, center_of_mass(model, &ws).as_slice()))
+        let c = center_of_mass(model, &ws);
+        finite_output(c.as_slice(), "center_of_mass")?;
+        Ok(out1(py, c.as_slice()))
     }
 
     fn __repr__(&self) -> String {
@@ -405,6 +436,7 @@ impl PyModel {
         forward_kinematics(model, &mut ws, &state);
         let mut jac = DMatrix::zeros(8, model.dof());
         body_jacobian(model, &ws, state.gamma(), b, &mut jac);
+        finite_output(jac.as_slice(), "jacobian")?;
         Ok(jac)
     }
 }

@@ -31,6 +31,26 @@ pub enum Allocator {
     },
 }
 
+impl Allocator {
+    /// Refuses SDA settings off their domain: `α₀ > 0` and `k_σ ≥ 0`, both finite (4.30).
+    pub fn check(&self) -> Result<(), ControlError> {
+        match *self {
+            Allocator::Sda { alpha0, k_sigma }
+                if !(alpha0 > 0.0
+                    && alpha0.is_finite()
+                    && k_sigma >= 0.0
+                    && k_sigma.is_finite()) =>
+            {
+                Err(ControlError::Settings(format!(
+                    "SDA needs alpha0 > 0 and k_sigma ≥ 0, both finite; got alpha0 = {alpha0}, \
+                     k_sigma = {k_sigma}"
+                )))
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
 /// Buffers of the allocation for `E` of shape `rows × m`.
 #[derive(Clone, Debug)]
 pub struct Allocation {

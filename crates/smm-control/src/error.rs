@@ -5,6 +5,7 @@ use thiserror::Error;
 
 use crate::barrier::BarrierError;
 use crate::qp::QpError;
+use crate::reference::ReferenceError;
 
 /// Why a controller could not be built or could not compute a command.
 #[derive(Clone, Debug, Error, PartialEq)]
@@ -21,6 +22,12 @@ pub enum ControlError {
     /// The CLF-CBF-QP (4.53) could not be solved.
     #[error(transparent)]
     Qp(#[from] QpError),
+    /// A reference sampled at a step was non-finite or not a unit pose.
+    #[error(transparent)]
+    Reference(#[from] ReferenceError),
+    /// The command computed has a NaN or infinite entry (it is never returned).
+    #[error("the command has a non-finite entry (entry {0})")]
+    NonFiniteCommand(usize),
     /// The square input map of (3.82) is singular at this state.
     #[error("the input map E(x) of (3.73) is singular at this state")]
     Singular,

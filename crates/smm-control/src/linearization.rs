@@ -47,9 +47,15 @@ pub struct Linearization {
 
 impl Linearization {
     /// Buffers for `model` and the inputs `actuators` (in the order of `ũ`). Refuses an
-    /// actuator that the model does not have.
+    /// actuator that the model does not have, and one given twice (two equal columns of
+    /// `V_map`, so a rank-deficient input map).
     pub fn new(model: &Model, actuators: &[Actuator]) -> Result<Self, ControlError> {
-        for a in actuators {
+        for (i, a) in actuators.iter().enumerate() {
+            if actuators[..i].contains(a) {
+                return Err(ControlError::Settings(format!(
+                    "actuator {a:?} is given twice"
+                )));
+            }
             let ok = match *a {
                 Actuator::Joint(k) => k < model.dof(),
                 Actuator::Base(k) => k < 6,

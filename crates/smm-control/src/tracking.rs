@@ -130,13 +130,20 @@ impl PoseTracker {
                 )));
             }
         }
+        if base == end_effector {
+            return Err(ControlError::Settings(format!(
+                "the base and the end effector must be different bodies (both are body {base})"
+            )));
+        }
+        if actuators.is_empty() {
+            return Err(ControlError::Settings(
+                "the tracker needs at least one actuated input".into(),
+            ));
+        }
+        allocator.check()?;
+        let positive = |x: f64| x > 0.0 && x.is_finite();
         for g in [&base_gains, &end_effector_gains] {
-            if !(g.k > 0.0
-                && g.p > 0.0
-                && g.k_tilde.iter().all(|&x| x > 0.0)
-                && g.k.is_finite()
-                && g.p.is_finite())
-            {
+            if !(positive(g.k) && positive(g.p) && g.k_tilde.iter().all(|&x| positive(x))) {
                 return Err(ControlError::Settings(
                     "tracking gains k, p and K̃ must be positive and finite".into(),
                 ));
@@ -183,6 +190,13 @@ impl PoseTracker {
     /// The command `ũ` of (3.106) at `state` and time `t`, tracking `base_ref` with the base and
     /// `end_effector_ref` with the end effector, with the QP's report when it allocates. No
     /// allocation in our code (Clarabel's timers make one small allocation per solve).
+    ///
+    /// Refused: a state with a non-finite entry or a base pose off the unit set
+    /// ([`State::check_base_pose`]), a reference sample with a non-finite entry or a pose
+    /// farther than [`POSE_TOLERANCE`](crate::reference::POSE_TOLERANCE) from the unit set
+    /// ([`ReferenceSample::check`]), and a command with a
+    /// non-finite entry ([`ControlError::NonFiniteCommand`]): a command with NaN is never
+    /// returned.
     pub fn step(
         &mut self,
         model: &Model,
@@ -191,18 +205,22 @@ impl PoseTracker {
         base_ref: &dyn Reference,
         end_effector_ref: &dyn Reference,
     ) -> Result<&Command, ControlError> {
+        state.check_finite()?;
+        state.check_base_pose()?;
+        let samples = [base_ref.sample(t), end_effector_ref.sample(t)];
+        samples[0].check("the base reference's sample")?;
+        samples[1].check("the end effector reference's sample")?;
         self.lin.update(model, state, &self.exogenous)?;
         let tracked = [
-            (self.base, base_ref, self.base_gains.clone()),
+            (self.base, samples[0], self.base_gains.clone()),
             (
                 self.end_effector,
-                end_effector_ref,
+                samples[1],
                 self.end_effector_gains.clone(),
             ),
         ];
         self.psi0 = 0.0;
-        for (slot, (body, reference, gains)) in tracked.into_iter().enumerate() {
-            let sample = reference.sample(t);
+        for (slot, (body, sample, gains)) in tracked.into_iter().enumerate() {
             let q = self.lin.body_pose(body);
             let w = state.y(body);
             let a = q.to_local(sample.velocity); // (3.85)
@@ -248,6 +266,9 @@ impl PoseTracker {
             }
         }
         self.command.qp = self.qp.as_ref().and_then(ClfCbfQp::report);
+        if let Some(k) = self.command.u.iter().position(|x| !x.is_finite()) {
+            return Err(ControlError::NonFiniteCommand(k));
+        }
         Ok(&self.command)
     }
 

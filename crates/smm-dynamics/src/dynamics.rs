@@ -65,9 +65,7 @@ pub(crate) fn check_inputs(
             });
         }
     }
-    if !state.x.iter().all(|x| x.is_finite()) {
-        return Err(DynamicsError::NonFinite { what: "state" });
-    }
+    state.check_finite()?;
     let wrenches_finite = input
         .body_wrenches
         .iter()

@@ -130,4 +130,16 @@ pub enum DynamicsError {
         /// Which input.
         what: &'static str,
     },
+    /// A pose farther than [`POSE_TOLERANCE`](crate::POSE_TOLERANCE) from the unit set.
+    #[error(
+        "{what} is not a unit dual quaternion (deviation {deviation:e} from the unit set, \
+         tolerance {tolerance:e})",
+        tolerance = crate::POSE_TOLERANCE
+    )]
+    NotUnit {
+        /// Which pose.
+        what: &'static str,
+        /// Its [`unit_deviation`](crate::unit_deviation) (NaN if non-finite).
+        deviation: f64,
+    },
 }

@@ -41,7 +41,7 @@ pub use kinematics::{
     set_body_velocities,
 };
 pub use model::{Body, Joint, JointSpec, Model, ModelBuilder, UNIT_TOLERANCE};
-pub use state::{Input, State};
+pub use state::{Input, POSE_TOLERANCE, State, unit_deviation};
 pub use workspace::Workspace;
 
 /// This crate's version, as Cargo knows it.

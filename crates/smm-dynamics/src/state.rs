@@ -4,6 +4,23 @@ use dq::DualQuaternion;
 use nalgebra::DVector;
 
 use crate::Model;
+use crate::error::DynamicsError;
+
+/// How far from the unit set a pose may be (in [`unit_deviation`]) where one is required — a
+/// state's base pose, a reference pose, a scenario's attitude — before it is refused; within
+/// it, the pose is projected onto the unit set.
+pub const POSE_TOLERANCE: f64 = 1e-6;
+
+/// How far `q` is from the unit set: the larger of `|‖q_r‖ − 1|` and `|q_r · q_d|`, the two
+/// constraints under (2.25); NaN if `q` has a NaN entry.
+pub fn unit_deviation(q: &DualQuaternion) -> f64 {
+    let (norm, dot) = ((q.r.norm() - 1.0).abs(), q.r.dot(&q.d).abs());
+    if norm.is_nan() || dot.is_nan() {
+        f64::NAN
+    } else {
+        norm.max(dot)
+    }
+}
 
 /// The state (2.97) as one vector, `[q_{o_1/I} (8), Γ (D), 𝒴 (8N)]`: the base pose, the joint
 /// coordinates and every body's dual velocity `ω^{o_i}_{o_i/I} = ω + ε v` in its own axes.
@@ -23,6 +40,48 @@ impl State {
         };
         s.set_q_base(&DualQuaternion::IDENTITY);
         s
+    }
+
+    /// The state of `model` with the packed vector `x`: refused if `x` does not have the
+    /// model's length `8 + D + 8N` or has a NaN or infinite entry.
+    pub fn from_slice(model: &Model, x: &[f64]) -> Result<Self, DynamicsError> {
+        if x.len() != model.state_len() {
+            return Err(DynamicsError::Length {
+                what: "state",
+                got: x.len(),
+                expected: model.state_len(),
+            });
+        }
+        let s = Self {
+            x: DVector::from_column_slice(x),
+            dof: model.dof(),
+        };
+        s.check_finite()?;
+        Ok(s)
+    }
+
+    /// Refuses a state with a NaN or infinite entry. No allocation.
+    pub fn check_finite(&self) -> Result<(), DynamicsError> {
+        if self.x.iter().all(|x| x.is_finite()) {
+            Ok(())
+        } else {
+            Err(DynamicsError::NonFinite { what: "state" })
+        }
+    }
+
+    /// Refuses a base pose farther than [`POSE_TOLERANCE`] from the unit set (or non-finite),
+    /// which whatever reads the bodies' inertial poses needs. The dynamics themselves do not:
+    /// an integrator's intermediate stages leave the unit set. No allocation.
+    pub fn check_base_pose(&self) -> Result<(), DynamicsError> {
+        let deviation = unit_deviation(&self.q_base());
+        if deviation <= POSE_TOLERANCE {
+            Ok(())
+        } else {
+            Err(DynamicsError::NotUnit {
+                what: "the state's base pose",
+                deviation,
+            })
+        }
     }
 
     /// Joint degrees of freedom `D` of the model this state belongs to.

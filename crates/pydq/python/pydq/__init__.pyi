@@ -14,7 +14,9 @@ Path = Union[str, PathLike[str]]
 Frame = Literal["reference", "local"]
 
 class SmmError(ValueError):
-    """An error of smm's Rust crates, with the Rust message."""
+    """An error of smm's Rust crates, with the Rust message; also what pydq refuses as the CLI
+    does: NaN or infinite inputs, non-unit poses where a pose is required, degenerate trackers,
+    results that overflow."""
 
     run: "Run"  # only on a failed `simulate`: the samples up to the failure
 

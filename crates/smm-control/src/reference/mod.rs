@@ -33,10 +33,11 @@ use dq::{DualQuaternion, Quaternion};
 use nalgebra::Vector3;
 use thiserror::Error;
 
-/// How far from unit a pose or attitude given to a constructor may be (in `|‖q_r‖ − 1|` and
-/// `|q_r · q_d|`, the two constraints under (2.25)) before it is refused; within it, the input
-/// is projected onto the unit set.
-pub const POSE_TOLERANCE: f64 = 1e-6;
+/// How far from unit a pose or attitude given to a constructor, or sampled from a reference by
+/// the tracker, may be (in `|‖q_r‖ − 1|` and `|q_r · q_d|`, the two constraints under (2.25))
+/// before it is refused; within it, the input is projected onto the unit set. The same
+/// tolerance as a state's base pose (`smm_dynamics::POSE_TOLERANCE`).
+pub use smm_dynamics::POSE_TOLERANCE;
 
 /// A reference trajectory for pose tracking (Sec. 3.4.2): what the "trajectory generator" of
 /// (3.83)–(3.84) provides at every time step. Object-safe: controllers may hold a
@@ -144,7 +145,9 @@ pub enum ReferenceError {
     #[error("reference: the duration must be positive, got {0}")]
     NonPositiveDuration(f64),
     /// A quaternion or dual quaternion farther than [`POSE_TOLERANCE`] from unit.
-    #[error("reference: {what} is not unit (deviation {deviation:e})")]
+    #[error(
+        "reference: {what} is not unit (deviation {deviation:e}, tolerance {POSE_TOLERANCE:e})"
+    )]
     NotUnit {
         /// Which parameter.
         what: &'static str,
@@ -158,14 +161,30 @@ pub(crate) fn unit_pose(
     q: &DualQuaternion,
     what: &'static str,
 ) -> Result<DualQuaternion, ReferenceError> {
-    if !q.to_vec8().iter().all(|x| x.is_finite()) {
-        return Err(ReferenceError::NonFinite(what));
+    ReferenceSample {
+        pose: *q,
+        velocity: DualQuaternion::ZERO,
+        acceleration: DualQuaternion::ZERO,
     }
-    let deviation = (q.r.norm() - 1.0).abs().max(q.r.dot(&q.d).abs());
-    if deviation > POSE_TOLERANCE {
-        return Err(ReferenceError::NotUnit { what, deviation });
-    }
+    .check(what)?;
     Ok(q.normalize())
+}
+
+impl ReferenceSample {
+    /// Refuses a sample with a NaN or infinite entry or a pose farther than [`POSE_TOLERANCE`]
+    /// from the unit set, as the tracker does at every step; `what` names the reference in the
+    /// error. A pose within the tolerance is used as it is. No allocation.
+    pub fn check(&self, what: &'static str) -> Result<(), ReferenceError> {
+        let finite = |q: &DualQuaternion| q.to_vec8().iter().all(|x| x.is_finite());
+        if !(finite(&self.pose) && finite(&self.velocity) && finite(&self.acceleration)) {
+            return Err(ReferenceError::NonFinite(what));
+        }
+        let deviation = smm_dynamics::unit_deviation(&self.pose);
+        if deviation > POSE_TOLERANCE {
+            return Err(ReferenceError::NotUnit { what, deviation });
+        }
+        Ok(())
+    }
 }
 
 /// Checks that `q` is finite and within [`POSE_TOLERANCE`] of unit norm, and normalizes it.
