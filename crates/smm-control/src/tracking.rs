@@ -194,7 +194,7 @@ impl PoseTracker {
     /// Refused: a state with a non-finite entry or a base pose off the unit set
     /// ([`State::check_base_pose`]), a reference sample with a non-finite entry or a pose
     /// farther than [`POSE_TOLERANCE`](crate::reference::POSE_TOLERANCE) from the unit set
-    /// ([`ReferenceSample::check`]), and a command with a
+    /// ([`ReferenceSample::check`](crate::ReferenceSample::check)), and a command with a
     /// non-finite entry ([`ControlError::NonFiniteCommand`]): a command with NaN is never
     /// returned.
     pub fn step(
