@@ -19,4 +19,5 @@ pub mod run;
 pub mod sample;
 pub mod scenario;
 pub mod summary;
+mod toml_input;
 pub mod topology;

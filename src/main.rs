@@ -186,10 +186,7 @@ fn run(
 fn check(path: &Path) -> Result<u8, Failure> {
     let text =
         std::fs::read_to_string(path).map_err(|e| bad_input(format!("{}: {e}", path.display())))?;
-    let is_model = text
-        .parse::<toml::Table>()
-        .is_ok_and(|t| t.contains_key("body") || t.contains_key("joint"));
-    if is_model {
+    if smm::model_file::is_model(&text) {
         let file = load_model(path).map_err(bad_input)?;
         println!("model `{}`: valid", file.name);
         print!("{}", describe(&file.model));

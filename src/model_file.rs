@@ -45,8 +45,9 @@ use smm_dynamics::Model;
 
 pub use error::{Location, ModelFileError};
 
+use crate::toml_input;
 use error::Source;
-use schema::{FileToml, Outline};
+use schema::FileToml;
 
 /// A model read from a file.
 #[derive(Clone, Debug)]
@@ -72,6 +73,14 @@ pub fn load_model(path: &Path) -> Result<ModelFile, ModelFileError> {
     parse_model(&text, &origin)
 }
 
+/// Whether `text` is a model file rather than a scenario: it has `[[body]]` or `[[joint]]`
+/// tables at the top level, as the TOML reader sees them before converting any value (so that
+/// a model with a value out of range is still reported as a model, at that value).
+pub fn is_model(text: &str) -> bool {
+    let keys = toml_input::top_level_keys(text);
+    keys.iter().any(|k| k == "body" || k == "joint")
+}
+
 /// Parses and validates a model file's `text`; `origin` names it in errors
 /// (`origin:line:column`).
 pub fn parse_model(text: &str, origin: &str) -> Result<ModelFile, ModelFileError> {
@@ -80,7 +89,11 @@ pub fn parse_model(text: &str, origin: &str) -> Result<ModelFile, ModelFileError
         let span = e.span().unwrap_or(0..0);
         ModelFileError::Syntax {
             at: src.at(&span),
-            message: format!("{}{}", Outline::context(text, span.start), e.message()),
+            message: format!(
+                "{}{}",
+                schema::context(text, span.start),
+                toml_input::message(text, &e)
+            ),
         }
     })?;
     let (model, reference_gamma) = build::build(&file, src)?;

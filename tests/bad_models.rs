@@ -339,3 +339,156 @@ fn unreadable_file() {
         other => panic!("{other:?}"),
     }
 }
+
+/// `line:column` (1-based, columns in characters) of the last `needle` in `text`.
+fn line_column(text: &str, needle: &str) -> String {
+    let at = text
+        .rfind(needle)
+        .unwrap_or_else(|| panic!("no `{needle}`"));
+    let before = &text[..at];
+    let column = before[before.rfind('\n').map_or(0, |i| i + 1)..]
+        .chars()
+        .count()
+        + 1;
+    format!("{}:{column}", line_of(text, needle))
+}
+
+/// Values the TOML reader cannot turn into a number are reported at their own column, in the
+/// body they are in, saying what the file has.
+#[test]
+fn unreadable_numbers_say_what_they_are() {
+    for (value, says) in [
+        ("1e400", "overflows a 64-bit float"),
+        (
+            "12345678901234567890123",
+            "beyond the 64-bit range, expected a number",
+        ),
+        (
+            "1979-05-27T07:32:00Z",
+            "invalid type: a date-time `1979-05-27T07:32:00Z`, expected a number",
+        ),
+        ("{ kg = 1 }", "invalid type: a table, expected a number"),
+    ] {
+        let text = edit(GOOD, "mass = 1.0", &format!("mass = {value}"));
+        let message = refused(&text, value, &["body `link`", says]);
+        let at = format!("bad.toml:{}: ", line_column(&text, value));
+        assert!(message.starts_with(&at), "expected {at}: {message}");
+    }
+}
+
+/// serde reads a struct from an array of its fields; a table written as an array
+/// (`[[reference]]`, `body = [[…]]`) is refused instead of read field by field.
+#[test]
+fn tables_written_as_arrays_are_refused() {
+    let text = edit(GOOD_INERTIAL, "[reference]\n", "[[reference]]\n");
+    refused(
+        &text,
+        "[[reference]]",
+        &["invalid type: an array, expected a table"],
+    );
+    let text = edit(
+        GOOD_INERTIAL,
+        "[reference]\n",
+        "reference = [[1.0, 0.0, 0.0, 0.0]]\n",
+    );
+    refused(
+        &text,
+        "reference = ",
+        &["invalid type: an array, expected a table"],
+    );
+}
+
+/// `smm check` tells a model from a scenario by its top-level `[[body]]` tables even when a
+/// value overflows, and reports the overflow at its location (it used to read the file as a
+/// scenario and report ``unknown field `body` ``).
+#[test]
+fn check_reports_a_model_s_overflow_at_its_location() {
+    for value in ["1e400", "12345678901234567890123"] {
+        let text = edit(GOOD, "mass = 1.0", &format!("mass = {value}"));
+        assert!(smm::model_file::is_model(&text));
+        let dir = std::env::temp_dir().join(format!("smm_bad_models_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("overflow.toml");
+        std::fs::write(&path, &text).unwrap();
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_smm"))
+            .arg("check")
+            .arg(&path)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{stderr}");
+        let at = format!(
+            "{}:{}: body `link`",
+            path.display(),
+            line_column(&text, value)
+        );
+        assert!(stderr.contains(&at), "expected {at}: {stderr}");
+        assert!(!stderr.contains("unknown field"), "{stderr}");
+    }
+    let scenario = "name = \"s\"\nmodel = \"m.toml\"\nduration = 1e400\n";
+    assert!(!smm::model_file::is_model(scenario));
+}
+
+/// Physical nonsense is refused at the key that holds it: masses whose total overflows,
+/// offsets of 1e308 m (in either offset form), reference coordinates beyond the length bound,
+/// and principal moments that break the triangle inequality.
+#[test]
+fn physical_nonsense_is_refused_at_its_key() {
+    let heavy = edit(GOOD, "mass = 100.0", "mass = 1e308");
+    let heavy = edit(&heavy, "mass = 1.0", "mass = 1e308");
+    let message = refused(
+        &heavy,
+        "mass = 1e308\ninertia = [[10.0",
+        &["body `base`", "bound"],
+    );
+    assert!(
+        message.contains(&line_column(&heavy, "1e308\ninertia = [[10.0")),
+        "{message}"
+    );
+
+    let far = edit(
+        GOOD,
+        "r_joint_parent = [0, 0, 0.5]",
+        "r_joint_parent = [0, 0, 1e308]",
+    );
+    refused(
+        &far,
+        "r_joint_parent",
+        &["joint `hinge`", "r_joint_parent", "bound"],
+    );
+    let far = edit(
+        GOOD_INERTIAL,
+        "r_child_joint_inertial = [0, 0.25, 0]",
+        "r_child_joint_inertial = [0, 1e308, 0]",
+    );
+    refused(
+        &far,
+        "r_child_joint_inertial",
+        &["joint `hinge`", "r_child_joint", "bound"],
+    );
+    let far = edit(GOOD_INERTIAL, "type = \"R\"", "type = \"P\"");
+    let far = edit(&far, "reference_deg = 90", "reference = 1e308");
+    refused(
+        &far,
+        "reference = ",
+        &["joint `hinge`", "reference", "bound"],
+    );
+
+    let triangle = edit(
+        GOOD,
+        "[[0.01, 0, 0], [0, 0.01, 0], [0, 0, 0.001]]",
+        "[[0.01, 0, 0], [0, 0.01, 0], [0, 0, 0.03]]",
+    );
+    refused(
+        &triangle,
+        "inertia = [[0.01",
+        &["body `link`", "triangle inequality"],
+    );
+    // A flat plate (I_zz = I_xx + I_yy) is a rigid body.
+    let plate = edit(
+        GOOD,
+        "[[0.01, 0, 0], [0, 0.01, 0], [0, 0, 0.001]]",
+        "[[0.01, 0, 0], [0, 0.02, 0], [0, 0, 0.03]]",
+    );
+    parse_model(&plate, "plate.toml").unwrap_or_else(|e| panic!("{e}"));
+}

@@ -392,7 +392,7 @@ fn wrong_types_are_refused() {
     refused(
         &with(GOOD, "duration = 2.0", "duration = \"long\""),
         "\"long\"",
-        &["invalid type", "expected f64"],
+        &["invalid type: string \"long\"", "expected a number"],
     );
     refused(
         &with(GOOD, "center = [0.5, 1.0, -0.08]", "center = [0.5, 1.0]"),
@@ -403,6 +403,64 @@ fn wrong_types_are_refused() {
         &with(GOOD, "actuated = [", "actuated = 7 #"),
         "7 #",
         &["\"all\" or an array of names"],
+    );
+}
+
+/// A date-time, an inline table or a number that overflows where a number is expected: the
+/// message says what the file has (the TOML reader hands a date-time over as a table).
+#[test]
+fn unreadable_numbers_say_what_they_are() {
+    for (value, says) in [
+        (
+            "1979-05-27T07:32:00Z",
+            "invalid type: a date-time `1979-05-27T07:32:00Z`",
+        ),
+        ("{ seconds = 2 }", "invalid type: a table"),
+        ("1e400", "overflows a 64-bit float"),
+        ("12345678901234567890123", "beyond the 64-bit range"),
+    ] {
+        refused(
+            &with(GOOD, "duration = 2.0", &format!("duration = {value}")),
+            value,
+            &[says],
+        );
+    }
+}
+
+/// serde reads a struct from an array of its fields: `[[control]]` used to give `invalid type:
+/// map, expected f64` and `log = [100]` was read as `rate = 100`. A table written as an array
+/// is refused where the array starts.
+#[test]
+fn tables_written_as_arrays_are_refused() {
+    refused(
+        &with(GOOD, "[control]\n", "[[control]]\n"),
+        "[[control]]",
+        &["invalid type: an array, expected a table"],
+    );
+    let log = "[log]\nrate = 100\nchannels = [\"joints\", \"tracking\"]\n";
+    let log_array = with(GOOD, log, "");
+    refused(
+        &with(
+            &log_array,
+            "duration = 2.0\n",
+            "duration = 2.0\nlog = [100.0]\n",
+        ),
+        "[100.0]",
+        &["invalid type: an array, expected a table"],
+    );
+    refused(
+        &with(GOOD, "[integrator]\n", "[[integrator]]\n"),
+        "[[integrator]]",
+        &["invalid type: an array, expected a table"],
+    );
+    refused(
+        &with(
+            GOOD,
+            "[control.end_effector_reference]",
+            "[[control.end_effector_reference]]",
+        ),
+        "[[control.end_effector_reference]]",
+        &["invalid type: an array, expected a table"],
     );
 }
 
@@ -447,6 +505,18 @@ fn unknown_channel_groups_are_refused() {
         "\"torques\"",
         &["unknown channel group `torques`", "`frames`"],
     );
+}
+
+/// docs/mcap.md: an empty `channels` selection logs every channel group, as no `channels` does.
+#[test]
+fn an_empty_channel_list_logs_them_all() {
+    let s = parse(&with(
+        GOOD,
+        "channels = [\"joints\", \"tracking\"]",
+        "channels = []",
+    ))
+    .unwrap();
+    assert_eq!(s.log.channels, smm::scenario::CHANNELS);
 }
 
 #[test]

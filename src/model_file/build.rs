@@ -6,7 +6,7 @@ use core::ops::Range;
 use dq::Quaternion;
 use nalgebra::{DVector, Matrix3, Vector3};
 use smm_dynamics::reference::{InertialOffsets, body_frame_offsets, inertia_from_cad};
-use smm_dynamics::{Body, JointSpec, JointType, Model, ModelBuilder, UNIT_TOLERANCE};
+use smm_dynamics::{Body, JointSpec, JointType, MAX_LENGTH, Model, ModelBuilder, UNIT_TOLERANCE};
 use toml::Spanned;
 
 use super::error::{ModelFileError, Source};
@@ -265,6 +265,15 @@ fn reference_coordinates(
         return Err(src.format(
             &at,
             format!("joint `{name}`: the reference coordinate has a non-finite entry"),
+        ));
+    }
+    if let Some(v) = values.iter().find(|v| v.abs() > MAX_LENGTH) {
+        return Err(src.format(
+            &at,
+            format!(
+                "joint `{name}`: the reference coordinate {v:e} exceeds the bound of \
+                 {MAX_LENGTH:e} (m or rad)"
+            ),
         ));
     }
     let to_si = |v: &f64| if degrees { v.to_radians() } else { *v };

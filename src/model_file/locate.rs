@@ -59,18 +59,22 @@ pub(super) fn locate(error: &ModelError, file: &FileToml) -> Range<usize> {
         ModelError::NoBodies => None,
         ModelError::DuplicateBody(name) => bodies(name).nth(1).map(|b| b.get_ref().name.span()),
         ModelError::DuplicateJoint(name) => joints(name).nth(1).map(|j| j.get_ref().name.span()),
-        ModelError::NonPositiveMass { body: name, .. } => body(name).map(|b| b.mass.span()),
+        ModelError::NonPositiveMass { body: name, .. }
+        | ModelError::MassTooLarge { body: name, .. } => body(name).map(|b| b.mass.span()),
         ModelError::InertiaNotSymmetric { body: name, .. }
-        | ModelError::InertiaNotPositiveDefinite { body: name } => {
+        | ModelError::InertiaNotPositiveDefinite { body: name }
+        | ModelError::InertiaNotPhysical { body: name, .. }
+        | ModelError::InertiaTooLarge { body: name, .. } => {
             body(name).and_then(BodyToml::inertia_span)
         }
         ModelError::NonUnitQuaternion {
             joint: name, what, ..
         } => joint(name).and_then(|j| j.key_span(what)),
         ModelError::NonFiniteBody { body: name, .. } => body(name).and_then(BodyToml::inertia_span),
-        ModelError::NonFiniteJoint { joint: name, what } => {
-            joint(name).and_then(|j| j.key_span(what))
-        }
+        ModelError::NonFiniteJoint { joint: name, what }
+        | ModelError::OffsetTooLong {
+            joint: name, what, ..
+        } => joint(name).and_then(|j| j.key_span(what)),
         ModelError::UnknownBody { joint: name, body } => joint(name).map(|j| {
             if j.parent.get_ref() == body {
                 j.parent.span()

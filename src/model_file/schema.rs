@@ -4,9 +4,12 @@
 use core::fmt;
 
 use serde::Deserialize;
-use serde::de::{self, Deserializer, IgnoredAny, SeqAccess, Visitor};
+use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use smm_dynamics::JointType;
 use toml::Spanned;
+use toml::de::{DeTable, DeValue};
+
+use crate::toml_input::Table;
 
 /// A 3×3 matrix, row by row [kg m²].
 pub(super) type Matrix = [[f64; 3]; 3];
@@ -29,11 +32,18 @@ pub(super) struct FileToml {
     pub joint: Vec<Spanned<JointToml>>,
 }
 
+/// `[reference]`, refused as an array ([`Table`]).
+pub(super) type ReferenceToml = Table<ReferenceFields>;
+/// `[[body]]` items, each refused as an array.
+pub(super) type BodyToml = Table<BodyFields>;
+/// `[[joint]]` items, each refused as an array.
+pub(super) type JointToml = Table<JointFields>;
+
 /// `[reference]`: the file's offsets were measured in the inertial frame at a reference
 /// configuration (Table 5.5 and (5.5)); each joint gives its coordinate there.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(super) struct ReferenceToml {
+pub(super) struct ReferenceFields {
     /// `q_{o_1/I}` at the reference configuration (default 1).
     pub q_base: Option<Spanned<Quat>>,
 }
@@ -41,7 +51,7 @@ pub(super) struct ReferenceToml {
 /// `[[body]]`: a rigid body, its frame at its center of mass (Table 5.1, Tables 5.6–5.7).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(super) struct BodyToml {
+pub(super) struct BodyFields {
     pub name: Spanned<String>,
     /// `m_{o_i}` [kg].
     pub mass: Spanned<f64>,
@@ -56,7 +66,7 @@ pub(super) struct BodyToml {
 /// `[[joint]]`: a joint between a parent and a child body (Tables 5.2, 5.8).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(super) struct JointToml {
+pub(super) struct JointFields {
     pub name: Spanned<String>,
     #[serde(rename = "type")]
     pub kind: JointKind,
@@ -131,53 +141,40 @@ impl<'de> Deserialize<'de> for Coordinates {
     }
 }
 
-/// Only the tables of a file and their names, read leniently when the strict read failed, to
-/// say which body or joint an error is in.
-#[derive(Debug, Deserialize)]
-pub(super) struct Outline {
-    pub reference: Option<Spanned<IgnoredAny>>,
-    #[serde(default)]
-    pub body: Vec<Spanned<Named>>,
-    #[serde(default)]
-    pub joint: Vec<Spanned<Named>>,
-}
-
-/// A table's `name`, if it has a string one.
-#[derive(Debug, Deserialize)]
-pub(super) struct Named {
-    #[serde(default, deserialize_with = "lenient_name")]
-    pub name: Option<String>,
-}
-
-fn lenient_name<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Option<String>, D::Error> {
-    Ok(match toml::Value::deserialize(deserializer)? {
-        toml::Value::String(s) => Some(s),
-        _ => None,
-    })
-}
-
-impl Outline {
-    /// "body `x`: ", "joint `x`: " or "[reference]: " for the table the byte `offset` lies in
-    /// (the last table header before it), or nothing for the top level.
-    pub fn context(text: &str, offset: usize) -> String {
-        let Ok(outline) = toml::from_str::<Outline>(text) else {
-            return String::new();
-        };
-        let named = |kind: &'static str| {
-            move |t: &Spanned<Named>| (t.span().start, kind, t.get_ref().name.clone())
-        };
-        let tables = outline.body.iter().map(named("body"));
-        let tables = tables.chain(outline.joint.iter().map(named("joint")));
-        let reference = outline.reference.iter().map(|r| (r.span().start, "", None));
-        tables
-            .chain(reference)
-            .filter(|&(start, _, _)| start <= offset)
-            .max_by_key(|&(start, _, _)| start)
-            .map(|(_, kind, name)| match name {
-                Some(name) => format!("{kind} `{name}`: "),
-                None if kind.is_empty() => "[reference]: ".to_owned(),
-                None => format!("unnamed {kind}: "),
-            })
-            .unwrap_or_default()
+/// "body `x`: ", "joint `x`: " or "[reference]: " for the table the byte `offset` of `text`
+/// lies in (the last table header before it), or nothing for the top level. Read from the
+/// tables as the TOML reader sees them before converting values, so that a value the strict
+/// read refuses (a number that overflows) does not hide them.
+pub(super) fn context(text: &str, offset: usize) -> String {
+    let root = DeTable::parse_recoverable(text).0;
+    let mut tables: Vec<(usize, String)> = Vec::new();
+    for (key, value) in root.get_ref() {
+        let kind = key.get_ref().as_ref();
+        match (kind, value.get_ref()) {
+            ("reference", _) => {
+                let start = key.span().start.min(value.span().start);
+                tables.push((start, "[reference]: ".to_owned()));
+            }
+            ("body" | "joint", DeValue::Array(items)) => {
+                for item in items.iter() {
+                    let DeValue::Table(table) = item.get_ref() else {
+                        continue;
+                    };
+                    let name = table.iter().find(|(k, _)| k.get_ref() == "name");
+                    let label = match name.map(|(_, v)| v.get_ref()) {
+                        Some(DeValue::String(name)) => format!("{kind} `{name}`: "),
+                        _ => format!("unnamed {kind}: "),
+                    };
+                    tables.push((item.span().start, label));
+                }
+            }
+            _ => {}
+        }
     }
+    tables
+        .into_iter()
+        .filter(|&(start, _)| start <= offset)
+        .max_by_key(|&(start, _)| start)
+        .map(|(_, label)| label)
+        .unwrap_or_default()
 }

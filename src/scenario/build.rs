@@ -484,19 +484,9 @@ fn log(t: Option<&LogToml>, src: Source<'_>) -> Result<LogSettings> {
     let rate = t
         .and_then(|t| t.rate.as_ref())
         .map_or(Ok(DEFAULT_LOG_RATE), |r| positive(r, "rate", src))?;
+    // No `channels`, or an empty list, selects them all (docs/mcap.md).
     let channels = match t.and_then(|t| t.channels.as_ref()) {
-        None => CHANNELS.iter().map(|c| (*c).to_owned()).collect(),
-        Some(list) => {
-            if list.get_ref().is_empty() {
-                return Err(src.invalid(
-                    &list.span(),
-                    format!(
-                        "`channels` is empty: name at least one of {}, or leave the key out \
-                         to log them all",
-                        quoted(&CHANNELS)
-                    ),
-                ));
-            }
+        Some(list) if !list.get_ref().is_empty() => {
             let mut names: Vec<String> = Vec::new();
             for c in list.get_ref() {
                 let name = c.get_ref();
@@ -518,6 +508,7 @@ fn log(t: Option<&LogToml>, src: Source<'_>) -> Result<LogSettings> {
             }
             names
         }
+        _ => CHANNELS.iter().map(|c| (*c).to_owned()).collect(),
     };
     Ok(LogSettings { rate, channels })
 }

@@ -8,6 +8,7 @@ use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
 use crate::model_file::{Location, ModelFileError};
+use crate::toml_input;
 
 /// Why a scenario was refused. Every variant but [`Self::Read`] starts its message with a
 /// [`Location`]: in the scenario file, or — for [`Self::Model`] — in the model file it names.
@@ -107,7 +108,7 @@ impl Source<'_> {
         };
         ScenarioError::Syntax {
             at: self.at(&span),
-            message: format!("{context}{}", error.message()),
+            message: format!("{context}{}", toml_input::message(self.text, error)),
         }
     }
 

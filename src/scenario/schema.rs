@@ -8,10 +8,22 @@ use serde::Deserialize;
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use toml::Spanned;
 
+use crate::toml_input::Table;
+
 /// A vector `[x, y, z]`.
 pub(super) type Vector = [f64; 3];
 /// A quaternion `[w, x, y, z]`, scalar first.
 pub(super) type Quat = [f64; 4];
+
+/// The tables of the file, each refused where the file has an array ([`Table`]).
+pub(super) type InitialToml = Table<InitialFields>;
+pub(super) type IntegratorToml = Table<IntegratorFields>;
+pub(super) type ControlToml = Table<ControlFields>;
+pub(super) type GainsToml = Table<GainsFields>;
+pub(super) type BarrierToml = Table<BarrierFields>;
+pub(super) type ReferenceToml = Table<ReferenceFields>;
+pub(super) type DisturbanceToml = Table<DisturbanceFields>;
+pub(super) type LogToml = Table<LogFields>;
 
 /// The whole file.
 #[derive(Debug, Deserialize)]
@@ -35,7 +47,7 @@ pub(super) struct ScenarioToml {
 /// `[initial]`: the state at t = 0.
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(super) struct InitialToml {
+pub(super) struct InitialFields {
     /// `Γ(0)`, SI (rad, m).
     pub gamma: Option<Spanned<Vec<f64>>>,
     /// `Γ(0)`, angular coordinates in degrees, linear ones in metres.
@@ -59,7 +71,7 @@ pub(super) struct InitialToml {
 /// `[integrator]`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(super) struct IntegratorToml {
+pub(super) struct IntegratorFields {
     pub method: Option<Spanned<Method>>,
     /// RK4 step [s].
     pub step: Option<Spanned<f64>>,
@@ -80,7 +92,7 @@ pub(super) enum Method {
 /// controller than the one named.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(super) struct ControlToml {
+pub(super) struct ControlFields {
     /// Control rate [Hz].
     pub rate: Option<Spanned<f64>>,
     pub controller: Spanned<ControllerKind>,
@@ -138,7 +150,7 @@ pub(super) enum AllocatorKind {
 /// `[control.base_gains]`, `[control.end_effector_gains]`, `[control.relocation_gains]`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(super) struct GainsToml {
+pub(super) struct GainsFields {
     pub k: Option<Spanned<f64>>,
     pub p: Option<Spanned<f64>>,
     /// The diagonal of `K̃`, `[ω; v]` order.
@@ -148,7 +160,7 @@ pub(super) struct GainsToml {
 /// `[[control.barrier]]`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(super) struct BarrierToml {
+pub(super) struct BarrierFields {
     pub name: Spanned<String>,
     pub function: Spanned<FunctionKind>,
     /// A coordinate of Γ: its index or the name of a one-coordinate joint.
@@ -190,7 +202,7 @@ pub(super) enum ConditionKind {
 /// `[control.base_reference]`, `[control.end_effector_reference]`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(super) struct ReferenceToml {
+pub(super) struct ReferenceFields {
     #[serde(rename = "type")]
     pub kind: Spanned<ReferenceKind>,
     /// `circle`: the centre [m].
@@ -221,7 +233,7 @@ pub(super) enum ReferenceKind {
 /// `[[disturbance]]`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(super) struct DisturbanceToml {
+pub(super) struct DisturbanceFields {
     #[serde(rename = "type")]
     pub kind: Spanned<DisturbanceKind>,
     pub body: Spanned<String>,
@@ -246,7 +258,7 @@ pub(super) enum DisturbanceKind {
 /// `[log]`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(super) struct LogToml {
+pub(super) struct LogFields {
     /// Log rate [Hz].
     pub rate: Option<Spanned<f64>>,
     pub channels: Option<Spanned<Vec<Spanned<String>>>>,

@@ -22,6 +22,16 @@ pub enum ModelError {
         /// The mass given.
         mass: f64,
     },
+    /// A mass above [`crate::MAX_MASS`].
+    #[error("body `{body}`: mass {mass:e} kg exceeds the bound of {max:e} kg")]
+    MassTooLarge {
+        /// The body.
+        body: String,
+        /// The mass given.
+        mass: f64,
+        /// [`crate::MAX_MASS`].
+        max: f64,
+    },
     /// An inertia matrix that is not symmetric.
     #[error("body `{body}`: inertia is not symmetric (largest |I − Iᵀ| entry {asymmetry:e})")]
     InertiaNotSymmetric {
@@ -35,6 +45,28 @@ pub enum ModelError {
     InertiaNotPositiveDefinite {
         /// The body.
         body: String,
+    },
+    /// An inertia whose principal moments no rigid body has: the largest exceeds the sum of
+    /// the other two (the triangle inequality `I_3 ≤ I_1 + I_2`).
+    #[error(
+        "body `{body}`: the principal moments of inertia {moments:?} kg m² violate the triangle \
+         inequality (the largest exceeds the sum of the other two, which no rigid body does)"
+    )]
+    InertiaNotPhysical {
+        /// The body.
+        body: String,
+        /// The principal moments, ascending.
+        moments: [f64; 3],
+    },
+    /// An inertia entry above [`crate::MAX_INERTIA`] in magnitude.
+    #[error("body `{body}`: inertia entry {entry:e} kg m² exceeds the bound of {max:e} kg m²")]
+    InertiaTooLarge {
+        /// The body.
+        body: String,
+        /// The largest entry in magnitude.
+        entry: f64,
+        /// [`crate::MAX_INERTIA`].
+        max: f64,
     },
     /// A joint orientation that is not a unit quaternion.
     #[error("joint `{joint}`: {what} is not a unit quaternion (norm {norm})")]
@@ -61,6 +93,18 @@ pub enum ModelError {
         joint: String,
         /// Which of its values.
         what: &'static str,
+    },
+    /// A joint offset longer than [`crate::MAX_LENGTH`].
+    #[error("joint `{joint}`: {what} is {length:e} m long, beyond the bound of {max:e} m")]
+    OffsetTooLong {
+        /// The joint.
+        joint: String,
+        /// Which of its offsets.
+        what: &'static str,
+        /// Its length.
+        length: f64,
+        /// [`crate::MAX_LENGTH`].
+        max: f64,
     },
     /// A joint names a body the model does not have.
     #[error("joint `{joint}`: no body called `{body}`")]

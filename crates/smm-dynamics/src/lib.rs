@@ -40,7 +40,10 @@ pub use kinematics::{
     body_jacobian, forward_kinematics, joint_rates, manipulability, project_velocities,
     set_body_velocities,
 };
-pub use model::{Body, Joint, JointSpec, Model, ModelBuilder, UNIT_TOLERANCE};
+pub use model::{
+    Body, Joint, JointSpec, MAX_INERTIA, MAX_LENGTH, MAX_MASS, Model, ModelBuilder,
+    TRIANGLE_TOLERANCE, UNIT_TOLERANCE,
+};
 pub use state::{Input, State};
 pub use workspace::Workspace;
 

@@ -12,6 +12,23 @@ use crate::workspace::Matrix6;
 /// Tolerance on `|q| − 1` for the joint orientations a model is given.
 pub const UNIT_TOLERANCE: f64 = 1e-9;
 
+/// The largest body mass a model accepts [kg]: a thousand times the thesis's guide of
+/// 1.02e12 kg (Table 5.1), far below where sums and products of masses overflow, so that the
+/// totals of any model are finite.
+pub const MAX_MASS: f64 = 1e15;
+
+/// The longest joint offset a model accepts [m]: a thousand kilometres.
+pub const MAX_LENGTH: f64 = 1e6;
+
+/// The largest inertia entry a model accepts [kg m²]: a body of [`MAX_MASS`] spread over
+/// [`MAX_LENGTH`], `MAX_MASS · MAX_LENGTH²`.
+pub const MAX_INERTIA: f64 = MAX_MASS * MAX_LENGTH * MAX_LENGTH;
+
+/// Relative tolerance of the triangle inequality on the principal moments: `I_3 − (I_1 + I_2)
+/// ≤ TRIANGLE_TOLERANCE · I_3`. A flat plate sits at equality, and its inertia turned from CAD
+/// axes carries rounding errors of order 1e-16.
+pub const TRIANGLE_TOLERANCE: f64 = 1e-9;
+
 /// A rigid body, its frame `o_i` at its center of mass (Sec. 2.3.3).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Body {
@@ -235,8 +252,10 @@ impl ModelBuilder {
     /// Validates the bodies and joints and orders them depth-first from the root.
     ///
     /// Refuses, naming the body or joint: no bodies; repeated names; a non-positive or
-    /// non-finite mass; an inertia that is not symmetric or not positive definite; a joint
-    /// orientation that is not a unit quaternion; non-finite offsets; a joint naming an unknown
+    /// non-finite mass, or one above [`MAX_MASS`]; an inertia with an entry above
+    /// [`MAX_INERTIA`], not symmetric, not positive definite, or whose principal moments break
+    /// the triangle inequality (to [`TRIANGLE_TOLERANCE`]); a joint orientation that is not a
+    /// unit quaternion; non-finite offsets or ones longer than [`MAX_LENGTH`]; a joint naming an unknown
     /// body; a body with two parent joints; no root (every body has a parent: a cycle), two
     /// roots (a disconnected body), and bodies on a cycle.
     pub fn build(&self) -> Result<Model, ModelError> {
@@ -347,6 +366,7 @@ impl ModelBuilder {
     }
 }
 
+/// Checks one body's mass and inertia (see [`ModelBuilder::build`]).
 fn check_body(body: &Body) -> Result<(), ModelError> {
     let name = || body.name.clone();
     if !(body.mass.is_finite() && body.mass > 0.0) {
@@ -355,11 +375,25 @@ fn check_body(body: &Body) -> Result<(), ModelError> {
             mass: body.mass,
         });
     }
+    if body.mass > MAX_MASS {
+        return Err(ModelError::MassTooLarge {
+            body: name(),
+            mass: body.mass,
+            max: MAX_MASS,
+        });
+    }
     let i = &body.inertia;
     if !i.iter().all(|x| x.is_finite()) {
         return Err(ModelError::NonFiniteBody {
             body: name(),
             what: "inertia",
+        });
+    }
+    if i.abs().max() > MAX_INERTIA {
+        return Err(ModelError::InertiaTooLarge {
+            body: name(),
+            entry: i.abs().max(),
+            max: MAX_INERTIA,
         });
     }
     let asymmetry = (i - i.transpose()).abs().max();
@@ -372,9 +406,20 @@ fn check_body(body: &Body) -> Result<(), ModelError> {
     if i.cholesky().is_none() {
         return Err(ModelError::InertiaNotPositiveDefinite { body: name() });
     }
+    let mut moments = [0.0; 3];
+    moments.copy_from_slice(i.symmetric_eigenvalues().as_slice());
+    moments.sort_by(f64::total_cmp);
+    let [i1, i2, i3] = moments;
+    if i3 - (i1 + i2) > TRIANGLE_TOLERANCE * i3 {
+        return Err(ModelError::InertiaNotPhysical {
+            body: name(),
+            moments,
+        });
+    }
     Ok(())
 }
 
+/// Checks one joint's orientations and offsets (see [`ModelBuilder::build`]).
 fn check_joint(joint: &JointSpec) -> Result<(), ModelError> {
     for (what, q) in [
         ("q_joint_parent", joint.q_joint_parent),
@@ -397,6 +442,14 @@ fn check_joint(joint: &JointSpec) -> Result<(), ModelError> {
             return Err(ModelError::NonFiniteJoint {
                 joint: joint.name.clone(),
                 what,
+            });
+        }
+        if r.norm() > MAX_LENGTH {
+            return Err(ModelError::OffsetTooLong {
+                joint: joint.name.clone(),
+                what,
+                length: r.norm(),
+                max: MAX_LENGTH,
             });
         }
     }

@@ -174,3 +174,69 @@ fn topology_of_a_two_branch_tree() {
     assert_eq!(order, ["base", "a", "b", "c"]);
     assert_eq!(model.joints()[2].gamma_offset, 2);
 }
+
+/// Physical nonsense is refused: masses, inertias and offsets beyond the documented bounds
+/// (`MAX_MASS`, `MAX_INERTIA`, `MAX_LENGTH`), and principal moments that break the triangle
+/// inequality; a flat plate (at equality) and the bounds themselves are accepted.
+#[test]
+fn physical_bounds_and_the_triangle_inequality() {
+    use smm_dynamics::{MAX_INERTIA, MAX_LENGTH, MAX_MASS};
+    let chain = || vec![body("base"), body("arm")];
+    let hinge = || vec![joint("hinge", "base", "arm")];
+
+    // Two bodies of 1e308 kg: each finite, their total not.
+    let mut b = chain();
+    b[0].mass = 1e308;
+    b[1].mass = 1e308;
+    assert!(matches!(
+        refused(b, hinge(), &["base"]),
+        ModelError::MassTooLarge { .. }
+    ));
+    let mut b = chain();
+    b[0].mass = MAX_MASS;
+    b[0].inertia = Matrix3::identity() * MAX_INERTIA;
+    let model = build(b, hinge()).unwrap();
+    assert!(model.total_mass().is_finite());
+    let mut b = chain();
+    b[1].inertia = Matrix3::identity() * (2.0 * MAX_INERTIA);
+    assert!(matches!(
+        refused(b, hinge(), &["arm"]),
+        ModelError::InertiaTooLarge { .. }
+    ));
+
+    // I_zz > I_xx + I_yy: positive definite, yet no rigid body has it.
+    let mut b = chain();
+    b[1].inertia = Matrix3::from_diagonal(&Vector3::new(0.1, 0.1, 0.3));
+    let err = refused(b, hinge(), &["arm"]);
+    assert!(
+        matches!(err, ModelError::InertiaNotPhysical { .. }),
+        "{err}"
+    );
+    assert!(err.to_string().contains("triangle inequality"), "{err}");
+    // The same, rotated about x by 30°: the test is on the principal moments.
+    let (c, s) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
+    let rot = Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c);
+    let mut b = chain();
+    b[1].inertia = rot * Matrix3::from_diagonal(&Vector3::new(0.3, 0.1, 0.1)) * rot.transpose();
+    assert!(matches!(
+        refused(b, hinge(), &["arm"]),
+        ModelError::InertiaNotPhysical { .. }
+    ));
+    // A flat plate, I_zz = I_xx + I_yy, rotated (rounding on both sides of equality): accepted.
+    let mut b = chain();
+    b[1].inertia = rot * Matrix3::from_diagonal(&Vector3::new(0.1, 0.2, 0.3)) * rot.transpose();
+    assert!(build(b, hinge()).is_ok());
+
+    // Offsets of 1e308 m, and just beyond the bound.
+    for length in [1e308, 1.5 * MAX_LENGTH] {
+        let mut j = hinge();
+        j[0].r_joint_parent = Vector3::new(length, 0.0, 0.0);
+        assert!(matches!(
+            refused(chain(), j, &["hinge"]),
+            ModelError::OffsetTooLong { .. }
+        ));
+    }
+    let mut j = hinge();
+    j[0].r_child_joint = Vector3::new(0.0, 0.0, MAX_LENGTH);
+    assert!(build(chain(), j).is_ok());
+}

@@ -47,14 +47,17 @@ impl Rng {
         }
     }
 
-    /// A symmetric positive-definite inertia with principal moments in [lo, hi), randomly turned.
+    /// The inertia of a rigid body with principal moments in [lo, hi), randomly turned: the
+    /// moments `I_x = b + c`, `I_y = a + c`, `I_z = a + b` of second moments `a, b, c` of the
+    /// mass drawn in [lo/2, hi/2), so that they satisfy the triangle inequality.
     pub fn inertia(&mut self, lo: f64, hi: f64) -> Matrix3<f64> {
         let r = self.rotation().to_rotation_matrix();
-        let d = Matrix3::from_diagonal(&Vector3::new(
-            self.uniform(lo, hi),
-            self.uniform(lo, hi),
-            self.uniform(lo, hi),
-        ));
+        let (a, b, c) = (
+            self.uniform(lo / 2.0, hi / 2.0),
+            self.uniform(lo / 2.0, hi / 2.0),
+            self.uniform(lo / 2.0, hi / 2.0),
+        );
+        let d = Matrix3::from_diagonal(&Vector3::new(b + c, a + c, a + b));
         let i = r * d * r.transpose();
         (i + i.transpose()) * 0.5
     }
