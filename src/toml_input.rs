@@ -184,6 +184,13 @@ mod tests {
         }
     }
 
+    /// The top-level keys of a file the TOML reader refuses, before and after the error.
+    #[test]
+    fn keys_of_a_broken_file() {
+        let keys = super::top_level_keys("name = = 1\nmass = 1e400\n[[body]]\nname = \"b\"\n");
+        assert!(keys.iter().any(|k| k == "body"), "{keys:?}");
+    }
+
     /// A date-time, an inline table and a huge integer where a number is expected.
     #[test]
     fn type_errors_say_what_was_found() {

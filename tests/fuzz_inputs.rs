@@ -330,9 +330,19 @@ fn binary_sandbox() -> PathBuf {
     dir
 }
 
-/// Runs `smm check` on `bytes` written as `sandbox/origin`: exit 0 or 2 (never a panic's 101),
-/// within the hang guard, a refusal located. Returns whether it hung.
-fn check_binary(bytes: &[u8], origin: &str, sandbox: &Path) -> bool {
+/// How `smm check` fared on an input, when it broke a property.
+enum BinaryFailure {
+    /// Still running after the hang guard (killed).
+    Hang,
+    /// Exit 101, or a signal.
+    Panic(String),
+    /// A refusal without a location, or another exit code.
+    Broken(String),
+}
+
+/// Runs `smm check` on `bytes` written as `sandbox/origin`: it must exit 0 or 2 within the
+/// hang guard, a refusal located.
+fn check_binary(bytes: &[u8], origin: &str, sandbox: &Path) -> Result<(), BinaryFailure> {
     let path = sandbox.join(origin);
     std::fs::write(&path, bytes).unwrap();
     let mut child = Command::new(env!("CARGO_BIN_EXE_smm"))
@@ -350,27 +360,31 @@ fn check_binary(bytes: &[u8], origin: &str, sandbox: &Path) -> bool {
         if start.elapsed() > HANG_GUARD {
             let _ = child.kill();
             let _ = child.wait();
-            return true;
+            return Err(BinaryFailure::Hang);
         }
         std::thread::sleep(Duration::from_millis(2));
     };
     let mut stderr = String::new();
     std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut stderr).unwrap();
     let text = String::from_utf8_lossy(bytes);
+    let message = stderr.trim_end().strip_prefix("error: ").unwrap_or(&stderr);
     match status.code() {
-        Some(0) => {}
-        Some(2) => {
-            let message = stderr.trim_end().strip_prefix("error: ").unwrap_or(&stderr);
-            if std::str::from_utf8(bytes).is_ok() {
-                let located = check_located(message, &path.display().to_string(), &text);
-                located.unwrap_or_else(|why| panic!("`smm check`: {why}"));
-            } else {
-                assert!(message.contains("UTF-8"), "{message}");
-            }
+        Some(0) => Ok(()),
+        Some(2) if std::str::from_utf8(bytes).is_ok() => {
+            check_located(message, &path.display().to_string(), &text)
+                .map_err(|why| BinaryFailure::Broken(format!("`smm check`: {why}")))
         }
-        other => panic!("`smm check` exited with {other:?}: {stderr}\n--- input:\n{text}"),
+        Some(2) if message.contains("UTF-8") => Ok(()),
+        Some(2) => Err(BinaryFailure::Broken(format!(
+            "`smm check` refused a non-UTF-8 file without saying so: {message}"
+        ))),
+        Some(101) | None => Err(BinaryFailure::Panic(format!(
+            "`smm check` ({status}): {stderr}\n--- input:\n{text}"
+        ))),
+        Some(code) => Err(BinaryFailure::Broken(format!(
+            "`smm check` exited with {code}: {stderr}\n--- input:\n{text}"
+        ))),
     }
-    false
 }
 
 #[test]
@@ -420,16 +434,19 @@ fn mutated_inputs_are_refused_with_a_location_never_a_panic() {
             Ok(Ok(Ok(Outcome::Refused))) => refused += 1,
             Ok(Ok(Ok(Outcome::NotUtf8))) => not_utf8 += 1,
             Ok(Ok(Err(why))) => broken.push(why),
-            Ok(Err(_)) => panics.push(shown),
+            Ok(Err(_)) => panics.push(shown.clone()),
             Err(_) => {
-                hangs.push(shown);
+                hangs.push(shown.clone());
                 break; // the worker is stuck: no further input can be read
             }
         }
         if case % BINARY_EVERY == 0 {
             binary_runs += 1;
-            if check_binary(&bytes, &original.origin, &sandbox) {
-                hangs.push(format!("(`smm check`) {}", String::from_utf8_lossy(&bytes)));
+            match check_binary(&bytes, &original.origin, &sandbox) {
+                Ok(()) => {}
+                Err(BinaryFailure::Hang) => hangs.push(format!("(`smm check`) {shown}")),
+                Err(BinaryFailure::Panic(why)) => panics.push(why),
+                Err(BinaryFailure::Broken(why)) => broken.push(why),
             }
         }
     }

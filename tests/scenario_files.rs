@@ -907,3 +907,43 @@ fn controller_requirements_are_checked_before_the_run() {
     );
     refused(&relocate, "[\"fx\"]", &["joint actuators only"]);
 }
+
+/// Numbers beyond `MAX_MAGNITUDE` (1e12) are refused at their position, floats and integers
+/// (decimal or hexadecimal) alike; digit separators are read as TOML writes them.
+#[test]
+fn huge_numbers_are_refused_anywhere() {
+    assert_eq!(smm::scenario::MAX_MAGNITUDE, 1e12);
+    refused(
+        &with(GOOD, "duration = 2.0", "duration = 1e308"),
+        "1e308",
+        &["`duration` = 1e308", "at most 1e12 in magnitude"],
+    );
+    refused(
+        &with(
+            GOOD,
+            "gamma_dot_deg = [0, 10,",
+            "gamma_dot_deg = [0, -2e12,",
+        ),
+        "-2e12",
+        &["`initial.gamma_dot_deg[1]` = -2e12", "at most 1e12"],
+    );
+    refused(
+        &with(GOOD, "rate = 1000", "rate = 9_000_000_000_000"),
+        "9_000",
+        &["`control.rate`", "at most 1e12"],
+    );
+    refused(
+        &with(GOOD, "amplitude = 0.25", "amplitude = 0x7fffffffffffffff"),
+        "0x7f",
+        &["`disturbance[0].amplitude`", "at most 1e12"],
+    );
+    refused(
+        &with(GOOD, "[0.5, 1.0, -0.08]", "[0.5, 1.0, -1e13]"),
+        "-1e13",
+        &["control.end_effector_reference.center[2]", "at most 1e12"],
+    );
+    // At the bound, and with digit separators, a number is read as written.
+    let s = parse(&with(GOOD, "duration = 2.0", "duration = 2_000.0")).unwrap();
+    assert_eq!(s.duration, 2000.0);
+    assert!(parse(&with(GOOD, "omega = 10.0", "omega = 1e12")).is_ok());
+}

@@ -10,6 +10,8 @@ use toml::de::{DeTable, DeValue};
 use crate::model_file::{Location, ModelFileError};
 use crate::toml_input;
 
+use super::MAX_MAGNITUDE;
+
 /// Why a scenario was refused. Every variant but [`Self::Read`] starts its message with a
 /// [`Location`]: in the scenario file, or — for [`Self::Model`] — in the model file it names.
 #[derive(Debug, Error)]
@@ -112,25 +114,38 @@ impl Source<'_> {
         }
     }
 
-    /// Refuses the first NaN or infinite number anywhere in the file, at its own position.
-    pub fn finite_everywhere(&self) -> Result<(), ScenarioError> {
+    /// Refuses the first NaN or infinite number anywhere in the file, or the first beyond
+    /// [`MAX_MAGNITUDE`] in magnitude, at its own position.
+    pub fn numbers_in_range(&self) -> Result<(), ScenarioError> {
         let Ok(root) = DeTable::parse(self.text) else {
             return Ok(()); // the serde read has already reported syntax errors
         };
         let mut found = None;
         walk_table(root.get_ref(), "", &mut |path, value| {
-            if found.is_none()
-                && let DeValue::Float(f) = value.get_ref()
-                && !f.as_str().parse::<f64>().is_ok_and(f64::is_finite)
-            {
-                found = Some((value.span(), path.to_owned(), f.as_str().to_owned()));
+            let (literal, number) = match value.get_ref() {
+                DeValue::Float(f) => (f.as_str(), f.as_str().replace('_', "").parse().ok()),
+                DeValue::Integer(i) => {
+                    let digits = i.as_str().replace('_', "");
+                    let number = i128::from_str_radix(&digits, i.radix()).ok();
+                    (i.as_str(), number.map(|n| n as f64))
+                }
+                _ => return,
+            };
+            // An integer or float the reader cannot convert is its own (located) error.
+            let Some(number) = number else { return };
+            let why = if !number.is_finite() {
+                "every number in a scenario must be finite".to_owned()
+            } else if number.abs() > MAX_MAGNITUDE {
+                format!("every number in a scenario must be at most {MAX_MAGNITUDE:e} in magnitude")
+            } else {
+                return;
+            };
+            if found.is_none() {
+                found = Some((value.span(), format!("`{path}` = {literal}: {why}")));
             }
         });
         match found {
-            Some((span, path, literal)) => Err(self.invalid(
-                &span,
-                format!("`{path}` = {literal}: every number in a scenario must be finite"),
-            )),
+            Some((span, message)) => Err(self.invalid(&span, message)),
             None => Ok(()),
         }
     }

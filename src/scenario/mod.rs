@@ -39,6 +39,11 @@ pub use spec::{
     LogSettings, ReferenceSpec, Scenario, Tracking,
 };
 
+/// The largest magnitude of any number in a scenario: far beyond any duration [s], rate [Hz],
+/// gain, position [m], rate of a joint or bound a scenario needs, far below where squares and
+/// products of them overflow.
+pub const MAX_MAGNITUDE: f64 = 1e12;
+
 use error::Source;
 use schema::ScenarioToml;
 
@@ -62,6 +67,6 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, ScenarioError> {
 pub fn parse_scenario(text: &str, origin: &str, dir: &Path) -> Result<Scenario, ScenarioError> {
     let src = Source { text, origin };
     let file: ScenarioToml = toml::from_str(text).map_err(|e| src.syntax(&e))?;
-    src.finite_everywhere()?;
+    src.numbers_in_range()?;
     build::build(file, src, dir)
 }

@@ -15,14 +15,22 @@ pub(super) type Vector = [f64; 3];
 /// A quaternion `[w, x, y, z]`, scalar first.
 pub(super) type Quat = [f64; 4];
 
-/// The tables of the file, each refused where the file has an array ([`Table`]).
+// The tables of the file, each refused where the file has an array ([`Table`]).
+/// `[initial]`.
 pub(super) type InitialToml = Table<InitialFields>;
+/// `[integrator]`.
 pub(super) type IntegratorToml = Table<IntegratorFields>;
+/// `[control]`.
 pub(super) type ControlToml = Table<ControlFields>;
+/// `[control.*_gains]`.
 pub(super) type GainsToml = Table<GainsFields>;
+/// `[[control.barrier]]` items.
 pub(super) type BarrierToml = Table<BarrierFields>;
+/// `[control.*_reference]`.
 pub(super) type ReferenceToml = Table<ReferenceFields>;
+/// `[[disturbance]]` items.
 pub(super) type DisturbanceToml = Table<DisturbanceFields>;
+/// `[log]`.
 pub(super) type LogToml = Table<LogFields>;
 
 /// The whole file.
