@@ -272,7 +272,7 @@ fn reference_coordinates(
             &at,
             format!(
                 "joint `{name}`: the reference coordinate {v:e} exceeds the bound of \
-                 {MAX_LENGTH:e} (m or rad)"
+                 {MAX_LENGTH:e} (m, rad or °, as written)"
             ),
         ));
     }
