@@ -424,6 +424,7 @@ fn check_reports_a_model_s_overflow_at_its_location() {
         );
         assert!(stderr.contains(&at), "expected {at}: {stderr}");
         assert!(!stderr.contains("unknown field"), "{stderr}");
+        let _ = std::fs::remove_dir_all(&dir);
     }
     let scenario = "name = \"s\"\nmodel = \"m.toml\"\nduration = 1e400\n";
     assert!(!smm::model_file::is_model(scenario));

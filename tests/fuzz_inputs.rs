@@ -455,6 +455,8 @@ fn mutated_inputs_are_refused_with_a_location_never_a_panic() {
         worker.join().unwrap();
     }
     let _ = std::fs::remove_dir_all(&sandbox);
+    let utf8_dir = std::env::temp_dir().join(format!("smm_fuzz_utf8_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(utf8_dir);
     println!(
         "fuzz_inputs: seed {seed:#x}, {cases} inputs from {} files in {:.1} s: {accepted} \
          accepted, {} refused ({not_utf8} as not UTF-8), {} unlocated or wrong, {} panics, {} \
