@@ -21,4 +21,5 @@ pub mod sample;
 pub mod scenario;
 pub mod signals;
 pub mod summary;
+mod toml_input;
 pub mod topology;
