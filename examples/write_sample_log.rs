@@ -173,6 +173,7 @@ pub fn summary(samples: &[Sample]) -> Summary {
             .iter()
             .filter(|s| s.qp.as_ref().is_some_and(|q| q.delta > 0.0))
             .count() as u64,
+        non_finite: Vec::new(),
     }
 }
 

@@ -1,9 +1,10 @@
 //! `smm`: simulation and control of spacecraft-mounted manipulators, from the command line.
 //!
-//! - `smm run SCENARIO.toml [-o run.mcap] [--quiet] [--duration S]`: simulates, logs to MCAP,
-//!   prints the summary.
+//! - `smm run SCENARIO.toml [-o run.mcap [--force]] [--quiet] [--duration S]`: simulates, logs
+//!   to MCAP, prints the summary.
 //! - `smm check FILE.toml`: validates a scenario or a model and prints its topology.
-//! - `smm summary run.mcap`: the summary stored in a log.
+//! - `smm summary run.mcap`: the summary stored in a log (recomputed if the log was cut short).
+//! - `smm recover CUT.mcap -o FIXED.mcap [--force]`: a log cut short rewritten into a finished one.
 //! - `smm` alone runs the bundled default scenario (`scenarios/tracking_cbf.toml` of the working
 //!   directory, else of the source tree it was built from: the thesis's circle with the
 //!   recommended CLF-CBF-QP) and logs it to `runs/tracking_cbf.mcap`.
@@ -19,9 +20,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
-use smm::log::read_log_topics;
+use smm::log::{LogError, read_summary};
 use smm::model_file::load_model;
-use smm::run::simulate_logged;
+use smm::run::{LogTarget, simulate_logged};
 use smm::scenario::load_scenario;
 use smm::topology::describe;
 
@@ -51,16 +52,30 @@ enum Command {
         /// Simulate this long [s] instead of the scenario's duration.
         #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
+        /// Replace an existing file at `-o` (a completed run only; docs/mcap.md).
+        #[arg(long)]
+        force: bool,
     },
     /// Validates a scenario or a model file and prints its topology.
     Check {
         /// A scenario or a model file.
         file: PathBuf,
     },
-    /// Prints the summary stored in a run's MCAP log.
+    /// Prints the summary stored in a run's MCAP log (recomputed if the log was cut short).
     Summary {
         /// The log.
         log: PathBuf,
+    },
+    /// Rewrites a log cut short (a killed run, a full disk) into a finished, indexed MCAP file.
+    Recover {
+        /// The log cut short.
+        log: PathBuf,
+        /// The file to write.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Replace an existing file at `-o`.
+        #[arg(long)]
+        force: bool,
     },
 }
 
@@ -106,9 +121,11 @@ fn main() -> ExitCode {
             output,
             quiet,
             duration,
-        }) => run(&scenario, output.as_deref(), quiet, duration),
+            force,
+        }) => run(&scenario, output.as_deref(), force, quiet, duration),
         Some(Command::Check { file }) => check(&file),
         Some(Command::Summary { log }) => summary(&log),
+        Some(Command::Recover { log, output, force }) => recover(&log, &output, force),
         None => {
             // The bundled scenario: in the working directory (a checkout), else where the
             // binary was built from.
@@ -121,7 +138,7 @@ fn main() -> ExitCode {
             let output = PathBuf::from("runs/tracking_cbf.mcap");
             std::fs::create_dir_all("runs")
                 .map_err(|e| failed(format!("runs/: {e}")))
-                .and_then(|()| run(&scenario, Some(&output), false, None))
+                .and_then(|()| run(&scenario, Some(&output), true, false, None))
         }
     };
     match result {
@@ -137,6 +154,7 @@ fn main() -> ExitCode {
 fn run(
     path: &Path,
     output: Option<&Path>,
+    force: bool,
     quiet: bool,
     duration: Option<f64>,
 ) -> Result<u8, Failure> {
@@ -162,16 +180,25 @@ fn run(
         bar.set_message(scenario.name.clone());
         bar
     };
-    let out = simulate_logged(
+    let target = output.map(|path| LogTarget {
+        path,
+        replace: force,
+        hint: "pass --force to replace it",
+    });
+    let logged = simulate_logged(
         &scenario,
-        output,
+        target,
         &interrupt,
         &mut |_| Ok(()),
         &mut |fraction| bar.set_position((fraction * 1000.0) as u64),
     )
-    .map_err(failed)?;
+    .map_err(|e| match e {
+        LogError::Output { .. } => bad_input(e),
+        e => failed(e),
+    })?;
+    let out = logged.output;
     bar.finish_and_clear();
-    if let Some(p) = output {
+    if let Some(p) = &logged.log {
         println!("log: {}", p.display());
     }
     print!("{}", out.summary.table());
@@ -232,17 +259,23 @@ fn controller_name(c: &smm::scenario::Controller) -> String {
     }
 }
 
-/// `smm summary`: the summary a log holds.
+/// `smm summary`: the summary a log holds, or for a log cut short, that it is incomplete and
+/// the summary recomputed from what was recovered (exit 0 either way).
 fn summary(path: &Path) -> Result<u8, Failure> {
-    let contents = read_log_topics(path, &[]).map_err(bad_input)?;
-    match contents.summary {
-        Some(s) => {
-            print!("{}", s.table());
-            Ok(0)
-        }
-        None => Err(failed(format!(
-            "{}: the log holds no summary",
-            path.display()
-        ))),
+    let (contents, summary, _) = read_summary(path).map_err(bad_input)?;
+    if let Some(cut) = &contents.cut {
+        println!("{}: incomplete log: {cut}", path.display());
     }
+    print!("{}", summary.table());
+    Ok(0)
+}
+
+/// `smm recover`: the log rewritten into a finished file; what was recovered.
+fn recover(log: &Path, output: &Path, force: bool) -> Result<u8, Failure> {
+    let r = smm::log::recover(log, output, force).map_err(|e| match e {
+        LogError::Output { .. } | LogError::Unreadable { .. } | LogError::Io { .. } => bad_input(e),
+        e => failed(e),
+    })?;
+    print!("{}", r.report(log, output));
+    Ok(0)
 }

@@ -1,7 +1,7 @@
 //! The summary of a run: what `smm run` prints at the end and stores in the log, and what
 //! `smm summary` reads back.
 
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize};
 
 /// The figures of one run.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -11,12 +11,15 @@ pub struct Summary {
     /// How the run ended: `completed`, `interrupted` or `failed: <why>`.
     pub outcome: String,
     /// Simulated time reached [s].
+    #[serde(deserialize_with = "nan_if_null")]
     pub simulated_time: f64,
     /// Control instants, the final one included (integrator steps when uncontrolled).
     pub steps: u64,
     /// Wall time of the simulation [s].
+    #[serde(deserialize_with = "nan_if_null")]
     pub wall_time: f64,
     /// Simulated time over wall time.
+    #[serde(deserialize_with = "nan_if_null")]
     pub real_time_factor: f64,
     /// The end effector's largest and final position error [m], when tracking.
     pub position_error_max: Option<f64>,
@@ -30,8 +33,10 @@ pub struct Summary {
     /// sample).
     pub manipulability_min: Option<f64>,
     /// The smallest h of each barrier, by name, in row order (barriers never evaluated left out).
+    #[serde(deserialize_with = "barriers_nan_if_null")]
     pub barrier_min: Vec<(String, f64)>,
     /// The largest |actuation| of each joint coordinate [N·m or N].
+    #[serde(deserialize_with = "vec_nan_if_null")]
     pub actuation_max: Vec<f64>,
     /// Uncontrolled runs: `|E − E₀| / E₀` at most, and `|H − H₀| / |H₀|` at most.
     pub energy_drift: Option<f64>,
@@ -46,9 +51,75 @@ pub struct Summary {
     pub qp_clarabel: u64,
     /// QP steps that relaxed the CLF (δ > 0).
     pub qp_relaxed: u64,
+    /// The figures that were not finite (a diverged run), as `field = value`
+    /// (`momentum_drift = inf`, `actuation_max[3] = NaN`): JSON has no NaN or ∞, so the log
+    /// holds `null` in their place and this list says why. Empty, and absent from the log,
+    /// when every figure is finite (and in logs written before it existed).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub non_finite: Vec<String>,
+}
+
+/// An `f64` that a log may hold as `null` (not finite when written): read back as NaN.
+fn nan_if_null<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
+/// [`nan_if_null`] for every entry.
+fn vec_nan_if_null<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+    let v = Vec::<Option<f64>>::deserialize(d)?;
+    Ok(v.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect())
+}
+
+/// [`nan_if_null`] for every barrier's minimum.
+fn barriers_nan_if_null<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<(String, f64)>, D::Error> {
+    let v = Vec::<(String, Option<f64>)>::deserialize(d)?;
+    Ok(v.into_iter()
+        .map(|(n, h)| (n, h.unwrap_or(f64::NAN)))
+        .collect())
 }
 
 impl Summary {
+    /// The summary with [`Self::non_finite`] listing every figure that is NaN or ±∞, as the log
+    /// stores it.
+    pub fn with_non_finite_listed(&self) -> Self {
+        let mut out = self.clone();
+        let mut listed = Vec::new();
+        let mut note = |field: String, x: f64| {
+            if !x.is_finite() {
+                listed.push(format!("{field} = {x}"));
+            }
+        };
+        let scalars = [
+            ("simulated_time", Some(self.simulated_time)),
+            ("wall_time", Some(self.wall_time)),
+            ("real_time_factor", Some(self.real_time_factor)),
+            ("position_error_max", self.position_error_max),
+            ("position_error_final", self.position_error_final),
+            ("attitude_error_max", self.attitude_error_max),
+            ("attitude_error_final", self.attitude_error_final),
+            ("manipulability_min", self.manipulability_min),
+            ("energy_drift", self.energy_drift),
+            ("momentum_drift", self.momentum_drift),
+        ];
+        for (field, x) in scalars {
+            if let Some(x) = x {
+                note(field.to_string(), x);
+            }
+        }
+        for (name, h) in &self.barrier_min {
+            note(format!("barrier_min[{name}]"), *h);
+        }
+        for (i, u) in self.actuation_max.iter().enumerate() {
+            note(format!("actuation_max[{i}]"), *u);
+        }
+        for entry in listed {
+            if !out.non_finite.contains(&entry) {
+                out.non_finite.push(entry);
+            }
+        }
+        out
+    }
+
     /// The summary as the table `smm run` and `smm summary` print: one `name  value` line per
     /// figure the run has.
     pub fn table(&self) -> String {
@@ -95,6 +166,9 @@ impl Summary {
         if let Some(d) = self.momentum_drift {
             rows.push(("momentum drift |ΔH|/|H₀|".into(), format!("{d:.2e}")));
         }
+        if !self.non_finite.is_empty() {
+            rows.push(("not finite".into(), self.non_finite.join(", ")));
+        }
         if self.qp_fallbacks > 0 || self.qp_relaxed > 0 || !self.barrier_min.is_empty() {
             rows.push(("QP steps Clarabel ran".into(), self.qp_clarabel.to_string()));
             rows.push(("QP fallbacks".into(), self.qp_fallbacks.to_string()));
@@ -108,5 +182,45 @@ impl Summary {
         rows.iter()
             .map(|(n, v)| format!("{n:<width$}  {v}\n"))
             .collect()
+    }
+}
+
+/// The drifts of an uncontrolled run: `|E − E₀| / |E₀|` and `|H − H₀| / |H₀|` at most over the
+/// instants added, E the kinetic energy (2.72) and H the dual momentum (2.71), both conserved
+/// without input. The first instant added is the reference.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Drift {
+    reference: Option<(f64, [f64; 8])>,
+    energy: Option<f64>,
+    momentum: Option<f64>,
+}
+
+impl Drift {
+    /// One more instant.
+    pub fn add(&mut self, kinetic_energy: f64, dual_momentum: &[f64; 8]) {
+        let (e0, h0) = *self
+            .reference
+            .get_or_insert((kinetic_energy, *dual_momentum));
+        let h0_norm = h0.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let dh = dual_momentum
+            .iter()
+            .zip(h0)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum::<f64>()
+            .sqrt();
+        let de = (kinetic_energy - e0).abs() / e0.abs().max(f64::MIN_POSITIVE);
+        self.energy = Some(self.energy.unwrap_or(0.0).max(de));
+        let dh = dh / h0_norm.max(f64::MIN_POSITIVE);
+        self.momentum = Some(self.momentum.unwrap_or(0.0).max(dh));
+    }
+
+    /// The energy drift so far (`None` before the first instant).
+    pub fn energy(&self) -> Option<f64> {
+        self.energy
+    }
+
+    /// The momentum drift so far (`None` before the first instant).
+    pub fn momentum(&self) -> Option<f64> {
+        self.momentum
     }
 }

@@ -199,9 +199,11 @@ fn sigint_leaves_a_finished_log() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    // Wait until the log has some content, then interrupt.
+    // Wait until the log (written to a partial file until the run ends) has some content,
+    // then interrupt.
+    let partial = dir.join(format!("interrupted.partial-{}.mcap", child.id()));
     let start = Instant::now();
-    while std::fs::metadata(&log).map_or(0, |m| m.len()) == 0 {
+    while std::fs::metadata(&partial).map_or(0, |m| m.len()) == 0 {
         assert!(start.elapsed() < Duration::from_secs(30), "no log appeared");
         std::thread::sleep(Duration::from_millis(50));
     }

@@ -248,7 +248,11 @@ fn every_schema_field_is_described_and_the_summary_schema_matches_summary() {
     assert_eq!(gamma["minItems"], 7);
 
     let keys = |v: &Value| v.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
-    let written = serde_json::to_value(smm::summary::Summary::default()).unwrap();
+    let listed = smm::summary::Summary {
+        non_finite: vec!["wall_time = inf".into()],
+        ..Default::default()
+    };
+    let written = serde_json::to_value(listed).unwrap();
     let schema = &log.channel("/summary").unwrap().schema;
     assert_eq!(keys(&schema["properties"]), keys(&written));
 }
@@ -361,14 +365,12 @@ fn non_finite_is_refused_and_the_file_stays_readable() {
         Err(LogError::NegativeTime { .. })
     ));
 
-    // A non-finite summary figure: refused, the file finished without /summary.
+    // A non-finite summary figure (a diverged run): written as null, named in `non_finite`.
     let mut s = summary(&samples[..5]);
     s.real_time_factor = f64::INFINITY;
-    let err = log.finish(&s).unwrap_err();
-    println!("{err}");
-    assert!(
-        matches!(&err, LogError::NonFinite { channel: "summary", field, .. } if field == "real_time_factor")
-    );
+    s.momentum_drift = Some(f64::NAN);
+    s.actuation_max[2] = f64::NEG_INFINITY;
+    log.finish(&s).expect("a non-finite summary is written");
     assert!(log.is_finished());
     assert!(matches!(log.write(&samples[6]), Err(LogError::Finished)));
     log.finish(&summary(&samples))
@@ -376,12 +378,27 @@ fn non_finite_is_refused_and_the_file_stays_readable() {
     drop(log);
 
     let read = read_log(&path).expect("readable after the refusals");
-    assert!(read.statistics.is_some());
-    assert!(read.summary.is_none());
+    assert!(read.statistics.is_some() && read.complete());
     for c in &read.channels {
-        let n = if c.topic == "/summary" { 0 } else { 5 };
+        let n = if c.topic == "/summary" { 1 } else { 5 };
         assert_eq!(c.message_count, n, "{}", c.topic);
     }
+    let raw = &read.topic("/summary")[0].1;
+    assert!(raw["real_time_factor"].is_null() && raw["momentum_drift"].is_null());
+    assert!(raw["actuation_max"][2].is_null());
+    let back = read.summary.expect("the summary");
+    assert_eq!(
+        back.non_finite,
+        [
+            "real_time_factor = inf",
+            "momentum_drift = NaN",
+            "actuation_max[2] = -inf"
+        ]
+    );
+    assert!(back.real_time_factor.is_nan() && back.actuation_max[2].is_nan());
+    assert_eq!(back.momentum_drift, None);
+    assert_eq!(back.actuation_max[..2], s.actuation_max[..2]);
+    assert!(back.table().contains("not finite"));
 }
 
 #[test]

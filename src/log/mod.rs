@@ -28,14 +28,22 @@
 
 use std::path::PathBuf;
 
+mod output;
 mod reader;
+mod recompute;
+mod recover;
+mod scan;
 mod schemas;
 mod thread;
 mod writer;
 
-pub use reader::{ChannelInfo, LogContents, Statistics, read_log, read_log_topics};
+pub use output::{check_output, partial_path, place};
+pub use reader::{ChannelInfo, LogContents, Statistics, read_log, read_log_topics, read_summary};
+pub use recompute::{SUMMARY_INPUTS, recompute_summary};
+pub use recover::{Recovered, recover};
+pub use scan::{Cut, Unreadable};
 pub use thread::LogThread;
-pub use writer::{LogMeta, McapLog, SampleCheck};
+pub use writer::{FLUSH_EVERY, LogMeta, McapLog, SampleCheck};
 
 /// The topic of the run summary, written once by [`McapLog::finish`].
 pub const SUMMARY_TOPIC: &str = "/summary";
@@ -155,6 +163,32 @@ pub enum LogError {
     /// The MCAP library refused a record, or the file is not valid MCAP.
     #[error("MCAP: {0}")]
     Mcap(#[from] mcap::McapError),
+    /// Writing the log failed (a full disk, a closed file system): the path and the cause,
+    /// the operating system's error when there is one.
+    #[error("{}: writing the log: {}", path.display(), write_cause(source))]
+    Write {
+        /// The file being written.
+        path: PathBuf,
+        /// The cause.
+        source: mcap::McapError,
+    },
+    /// Nothing of the file is recoverable: empty, or not MCAP at all.
+    #[error("{}: {source}", path.display())]
+    Unreadable {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: Unreadable,
+    },
+    /// An output that would destroy a file: an input of the run, the log being recovered, or
+    /// an existing file without `--force`.
+    #[error("{}: {why}", path.display())]
+    Output {
+        /// The output path given.
+        path: PathBuf,
+        /// Why it is refused.
+        why: String,
+    },
     /// A channel selection names no channel group.
     #[error("unknown log channel `{name}`; the channels are: {known}")]
     UnknownChannel {
@@ -209,4 +243,13 @@ pub enum LogError {
     /// The writer thread of a [`LogThread`] panicked (a bug), with its message.
     #[error("the log writer thread stopped: {0}")]
     Writer(String),
+}
+
+/// The cause of a [`LogError::Write`]: the operating system's error when the MCAP library
+/// wraps one (its own text, `I/O error from writing`, says nothing).
+fn write_cause(e: &mcap::McapError) -> String {
+    match e {
+        mcap::McapError::Io(io) => io.to_string(),
+        other => other.to_string(),
+    }
 }

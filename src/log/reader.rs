@@ -1,11 +1,10 @@
-//! [`read_log`]: a run log read back with the `mcap` crate's reader.
+//! [`read_log`]: a run log read back, as far as it goes when it was cut short ([`scan`]).
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use mcap::read::{LinearReader, MessageStream, Options};
-use mcap::records::Record;
-
+use super::recompute::{SUMMARY_INPUTS, recompute_summary};
+use super::scan::{Cut, Records, scan};
 use super::{LogError, SUMMARY_TOPIC};
 use crate::summary::Summary;
 
@@ -56,9 +55,18 @@ pub struct LogContents {
     pub messages: BTreeMap<String, Vec<(u64, serde_json::Value)>>,
     /// The MCAP summary section's statistics; `None` when the file has no summary section.
     pub statistics: Option<Statistics>,
+    /// Where the file stops being readable: `None` for a finished file (data end record,
+    /// summary section and footer whole), else the log was cut short (a process killed, a
+    /// full disk) and everything above is what was recovered before the cut.
+    pub cut: Option<Cut>,
 }
 
 impl LogContents {
+    /// Whether the file is a finished MCAP file ([`Self::cut`] is `None`).
+    pub fn complete(&self) -> bool {
+        self.cut.is_none()
+    }
+
     /// The channel on `topic`.
     pub fn channel(&self, topic: &str) -> Option<&ChannelInfo> {
         self.channels.iter().find(|c| c.topic == topic)
@@ -70,8 +78,10 @@ impl LogContents {
     }
 }
 
-/// Reads the whole log at `path`, chunk CRCs checked. A file without a summary section or end
-/// magic (a process killed mid-run) is read as far as it goes.
+/// Reads the whole log at `path`, chunk CRCs checked. A log cut short (SIGKILL, a full disk,
+/// a truncated copy) is read as far as it goes: every message of every whole chunk before the
+/// cut, [`LogContents::cut`] saying where. Errors: the file cannot be read, holds no MCAP
+/// record at all ([`LogError::Unreadable`]), or a recovered message is not JSON.
 pub fn read_log(path: &Path) -> Result<LogContents, LogError> {
     read(path, None)
 }
@@ -82,67 +92,100 @@ pub fn read_log_topics(path: &Path, topics: &[&str]) -> Result<LogContents, LogE
     read(path, Some(topics))
 }
 
-fn read(path: &Path, topics: Option<&[&str]>) -> Result<LogContents, LogError> {
-    let bytes = std::fs::read(path).map_err(|source| LogError::Io {
+/// The bytes of the file at `path`.
+pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>, LogError> {
+    std::fs::read(path).map_err(|source| LogError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// The records of the file at `path` ([`scan`]), refused when nothing is recoverable.
+pub(crate) fn read_records(path: &Path) -> Result<(Vec<u8>, Records), LogError> {
+    let bytes = read_bytes(path)?;
+    let records = scan(&bytes).map_err(|source| LogError::Unreadable {
         path: path.to_path_buf(),
         source,
     })?;
-    let mut out = LogContents::default();
+    Ok((bytes, records))
+}
 
-    // Top-level records: metadata (chunks are skipped whole).
-    for record in LinearReader::new_with_options(&bytes, Options::IgnoreEndMagic.into())? {
-        if let Record::Metadata(m) = record? {
-            out.metadata.insert(m.name, m.metadata);
+fn read(path: &Path, topics: Option<&[&str]>) -> Result<LogContents, LogError> {
+    let (bytes, records) = read_records(path)?;
+    contents(&bytes, &records, topics)
+}
+
+/// What `smm summary` shows of the log at `path`: its contents ([`read_log_topics`] of no
+/// topic, unless the summary has to be recomputed) and its summary — the `/summary` message,
+/// else (a log cut short, or dropped unfinished) one recomputed from the recovered messages
+/// ([`recompute_summary`], outcome `incomplete log (…)`), with `true`.
+pub fn read_summary(path: &Path) -> Result<(LogContents, Summary, bool), LogError> {
+    let (bytes, records) = read_records(path)?;
+    let stored = records
+        .channels
+        .values()
+        .filter(|c| c.topic == SUMMARY_TOPIC)
+        .any(|c| records.messages.iter().any(|(h, _)| h.channel_id == c.id));
+    let topics: &[&str] = if stored { &[] } else { &SUMMARY_INPUTS };
+    let read = contents(&bytes, &records, Some(topics))?;
+    Ok(match read.summary.clone() {
+        Some(s) => (read, s, false),
+        None => {
+            let s = recompute_summary(&read, "incomplete log");
+            (read, s, true)
         }
-    }
+    })
+}
 
-    let section = mcap::read::Summary::read(&bytes)?;
-    let mut channels: BTreeMap<u16, ChannelInfo> = BTreeMap::new();
-    let info = |c: &mcap::Channel| ChannelInfo {
-        topic: c.topic.clone(),
-        schema_name: c
-            .schema
-            .as_ref()
-            .map(|s| s.name.clone())
-            .unwrap_or_default(),
-        schema_encoding: c
-            .schema
-            .as_ref()
-            .map(|s| s.encoding.clone())
-            .unwrap_or_default(),
-        schema: c
-            .schema
-            .as_ref()
-            .and_then(|s| serde_json::from_slice(&s.data).ok())
-            .unwrap_or_default(),
-        message_encoding: c.message_encoding.clone(),
-        message_count: 0,
+/// The contents of `records`, read from `bytes`, the messages of `topics` only if given
+/// (`/summary` always parsed).
+pub(crate) fn contents(
+    bytes: &[u8],
+    records: &Records,
+    topics: Option<&[&str]>,
+) -> Result<LogContents, LogError> {
+    let mut out = LogContents {
+        cut: records.cut.clone(),
+        ..LogContents::default()
     };
-    if let Some(section) = &section {
-        for (id, c) in &section.channels {
-            channels.insert(*id, info(c));
-        }
+    for m in &records.metadata {
+        out.metadata.insert(m.name.clone(), m.metadata.clone());
     }
+    let mut channels: BTreeMap<u16, ChannelInfo> = records
+        .channels
+        .values()
+        .map(|c| {
+            let schema = records.schemas.get(&c.schema_id);
+            let info = ChannelInfo {
+                topic: c.topic.clone(),
+                schema_name: schema.map(|s| s.name.clone()).unwrap_or_default(),
+                schema_encoding: schema.map(|s| s.encoding.clone()).unwrap_or_default(),
+                schema: schema
+                    .and_then(|s| serde_json::from_slice(&s.data).ok())
+                    .unwrap_or_default(),
+                message_encoding: c.message_encoding.clone(),
+                message_count: 0,
+            };
+            (c.id, info)
+        })
+        .collect();
 
-    let options = Options::IgnoreEndMagic | Options::ValidateChunkCrcs;
-    for message in MessageStream::new_with_options(&bytes, options)? {
-        let message = message?;
-        let channel = channels
-            .entry(message.channel.id)
-            .or_insert_with(|| info(&message.channel));
+    for (header, data) in &records.messages {
+        let Some(channel) = channels.get_mut(&header.channel_id) else {
+            continue;
+        };
         channel.message_count += 1;
-        let topic = &message.channel.topic;
+        let topic = &channel.topic;
         let wanted = topic == SUMMARY_TOPIC || topics.is_none_or(|t| t.contains(&topic.as_str()));
         if !wanted {
             continue;
         }
         let parse_error = |source| LogError::Message {
             topic: topic.clone(),
-            log_time: message.log_time,
+            log_time: header.log_time,
             source,
         };
-        let value: serde_json::Value =
-            serde_json::from_slice(&message.data).map_err(parse_error)?;
+        let value: serde_json::Value = serde_json::from_slice(data).map_err(parse_error)?;
         if topic == SUMMARY_TOPIC {
             out.summary = Some(serde_json::from_value(value.clone()).map_err(parse_error)?);
             if topics.is_some_and(|t| !t.contains(&SUMMARY_TOPIC)) {
@@ -152,9 +195,14 @@ fn read(path: &Path, topics: Option<&[&str]>) -> Result<LogContents, LogError> {
         out.messages
             .entry(topic.clone())
             .or_default()
-            .push((message.log_time, value));
+            .push((header.log_time, value));
     }
 
+    let section = if out.cut.is_none() {
+        mcap::read::Summary::read(bytes)?
+    } else {
+        None
+    };
     if let Some(stats) = section.as_ref().and_then(|s| s.stats.as_ref()) {
         let topic_of = |id: &u16| {
             channels

@@ -368,7 +368,7 @@ fn frame_transforms() -> Value {
 /// `smm.Summary`, the fields of [`crate::summary::Summary`] as serde writes them.
 pub(crate) fn summary() -> Value {
     let opt = |description: &str| json!({ "type": ["number", "null"], "description": description });
-    object(
+    let mut schema = object(
         "smm.Summary",
         "The figures of the run (smm::summary::Summary), written once when the log finishes.",
         json!({
@@ -377,14 +377,14 @@ pub(crate) fn summary() -> Value {
                 "type": "string",
                 "description": "How the run ended: completed, interrupted or failed: <why> [text].",
             },
-            "simulated_time": number("Simulated time reached [s]."),
+            "simulated_time": opt("Simulated time reached [s]; null if not finite (see non_finite)."),
             "steps": {
                 "type": "integer",
                 "minimum": 0,
                 "description": "Control steps taken (integrator steps when uncontrolled) [count].",
             },
-            "wall_time": number("Wall time of the simulation [s]."),
-            "real_time_factor": number("Simulated time over wall time [-]."),
+            "wall_time": opt("Wall time of the simulation [s]; null if not finite."),
+            "real_time_factor": opt("Simulated time over wall time [-]; null if not finite."),
             "position_error_max": opt("The end effector's largest position error [m]; null when not tracking."),
             "position_error_final": opt("The end effector's final position error [m]; null when not tracking."),
             "attitude_error_max": opt("The end effector's largest attitude error [rad]; null when not tracking."),
@@ -395,15 +395,15 @@ pub(crate) fn summary() -> Value {
                 "description": "The smallest h of each barrier, in row order, as [name, h_min] pairs [text, unit of h].",
                 "items": {
                     "type": "array",
-                    "prefixItems": [{ "type": "string" }, { "type": "number" }],
+                    "prefixItems": [{ "type": "string" }, { "type": ["number", "null"] }],
                     "items": false,
                     "minItems": 2,
                 },
             },
             "actuation_max": {
                 "type": "array",
-                "items": { "type": "number" },
-                "description": "The largest |actuation| of each joint coordinate, Γ's order [N·m or N].",
+                "items": { "type": ["number", "null"] },
+                "description": "The largest |actuation| of each joint coordinate, Γ's order, null if not finite [N·m or N].",
             },
             "energy_drift": opt("Uncontrolled runs: max |E − E₀| / E₀ [-]; null otherwise."),
             "momentum_drift": opt("Uncontrolled runs: max |H − H₀| / |H₀| [-]; null otherwise."),
@@ -422,6 +422,16 @@ pub(crate) fn summary() -> Value {
                 "minimum": 0,
                 "description": "QP steps that relaxed the CLF (δ > 0) [count].",
             },
+            "non_finite": {
+                "type": "array",
+                "items": { "type": "string" },
+                "description": "The figures that were not finite, written as null, as `field = value` (`momentum_drift = inf`); absent when all are finite [text].",
+            },
         }),
-    )
+    );
+    // `non_finite` is written only when some figure is not finite.
+    if let Some(required) = schema["required"].as_array_mut() {
+        required.retain(|k| k != "non_finite");
+    }
+    schema
 }

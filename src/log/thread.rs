@@ -2,8 +2,9 @@
 //! copying its samples while the JSON serialization and the zstd compression — about 45 µs a
 //! sample of the thesis model, as much as a control step — run on another core.
 
-use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, sync_channel};
 use std::thread::JoinHandle;
+use std::time::Instant;
 
 use super::writer::SampleCheck;
 use super::{LogError, McapLog};
@@ -93,10 +94,26 @@ impl Drop for LogThread {
     }
 }
 
-/// The writer thread: every sample in order, until the queue closes or a write fails.
+/// The writer thread: every sample in order, until the queue closes or a write fails; with a
+/// flush budget ([`McapLog::set_flush_every`]) the open chunk is closed and flushed once that
+/// much wall time has passed since the last flush, also while no sample comes.
 fn write_all(mut log: McapLog, samples: Receiver<Sample>) -> Result<McapLog, LogError> {
-    for sample in samples {
-        log.write(&sample)?;
+    let Some(every) = log.flush_every() else {
+        for sample in samples {
+            log.write(&sample)?;
+        }
+        return Ok(log);
+    };
+    let mut flushed = Instant::now();
+    loop {
+        match samples.recv_timeout(every.saturating_sub(flushed.elapsed())) {
+            Ok(sample) => log.write(&sample)?,
+            Err(RecvTimeoutError::Timeout) => {}
+            Err(RecvTimeoutError::Disconnected) => return Ok(log),
+        }
+        if flushed.elapsed() >= every {
+            log.flush()?;
+            flushed = Instant::now();
+        }
     }
-    Ok(log)
 }

@@ -4,6 +4,7 @@ use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::time::Duration;
 
 use dq::DualQuaternion;
 use mcap::records::{MessageHeader, Metadata};
@@ -38,11 +39,14 @@ pub struct LogMeta<'a> {
     pub smm_version: &'a str,
 }
 
+/// Wall time after which the log thread closes and flushes the open chunk, whatever its size
+/// (`smm run`, `pydq.simulate`): what a SIGKILL can lose (`docs/mcap.md`, measured there).
+pub const FLUSH_EVERY: Duration = Duration::from_millis(100);
+
 /// A run log being written. [`McapLog::finish`] writes the `/summary` message and the MCAP
 /// summary section; dropping the log unfinished finishes the file without `/summary`, so a
 /// panic or an early return still leaves a readable file.
 pub struct McapLog {
-    path: PathBuf,
     out: Out,
     /// Channel id per [`Channel`] (index in `Channel::ALL`), when selected.
     ids: [Option<u16>; 10],
@@ -53,14 +57,19 @@ pub struct McapLog {
     body_names: Vec<String>,
     check: SampleCheck,
     last_log_time: u64,
+    /// See [`McapLog::set_flush_every`].
+    flush_every: Option<Duration>,
 }
 
 /// The MCAP writer and what serializing into it reuses.
 struct Out {
+    path: PathBuf,
     writer: Option<Writer<BufWriter<File>>>,
     /// Next sequence number per channel slot (`Channel as usize`, 10 for the summary).
     sequence: [u32; 11],
     messages: u64,
+    /// `messages` at the last flush: more since, a chunk is open.
+    flushed: u64,
     buf: Vec<u8>,
 }
 
@@ -86,16 +95,37 @@ impl Out {
             log_time: ns,
             publish_time: ns,
         };
-        writer.write_to_known_channel(&header, &self.buf)?;
+        writer
+            .write_to_known_channel(&header, &self.buf)
+            .map_err(write_error(&self.path))?;
         self.messages += 1;
         Ok(())
     }
 }
 
+/// [`LogError::Write`] of the file at `path`.
+pub(crate) fn write_error(path: &Path) -> impl Fn(mcap::McapError) -> LogError + '_ {
+    |source| LogError::Write {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// The options every log of ours is written with: zstd chunks of [`CHUNK_SIZE`] at level 1 on
+/// the writing thread, no profile.
+pub(crate) fn write_options() -> WriteOptions {
+    WriteOptions::new()
+        .compression(Some(Compression::Zstd))
+        .chunk_size(Some(CHUNK_SIZE))
+        .compression_level(1)
+        .compression_threads(0)
+        .profile("")
+}
+
 impl std::fmt::Debug for McapLog {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("McapLog")
-            .field("path", &self.path)
+            .field("path", &self.out.path)
             .field("finished", &self.out.writer.is_none())
             .field("messages", &self.out.messages)
             .finish_non_exhaustive()
@@ -128,7 +158,8 @@ fn frame_ids(model: &Model) -> (Vec<String>, Vec<String>) {
 }
 
 impl McapLog {
-    /// Creates (truncates) the file at `path` and writes the schemas, channels and metadata.
+    /// Creates (truncates) the file at `path` and writes the schemas, channels and metadata,
+    /// flushed to the file at once (a log killed before its first chunk still has them).
     /// `channels` selects groups by [`Channel::name`]; empty selects them all. An unknown
     /// name is [`LogError::UnknownChannel`].
     pub fn create(path: &Path, meta: &LogMeta, channels: &[String]) -> Result<Self, LogError> {
@@ -145,13 +176,10 @@ impl McapLog {
             source,
         };
         let file = File::create(path).map_err(io)?;
-        let mut writer = WriteOptions::new()
-            .compression(Some(Compression::Zstd))
-            .chunk_size(Some(CHUNK_SIZE))
-            .compression_level(1)
-            .compression_threads(0)
-            .profile("")
-            .create(BufWriter::with_capacity(1 << 16, file))?;
+        let mcap = write_error(path);
+        let mut writer = write_options()
+            .create(BufWriter::with_capacity(1 << 16, file))
+            .map_err(&mcap)?;
 
         let model = meta.model;
         let mut ids = [None; 10];
@@ -159,14 +187,23 @@ impl McapLog {
         for c in Channel::ALL {
             if selected[c as usize] {
                 let schema = serde_json::to_vec(&schemas::schema(c, model))?;
-                let schema_id = writer.add_schema(c.schema_name(), "jsonschema", &schema)?;
-                ids[c as usize] =
-                    Some(writer.add_channel(schema_id, c.topic(), "json", &no_metadata)?);
+                let schema_id = writer
+                    .add_schema(c.schema_name(), "jsonschema", &schema)
+                    .map_err(&mcap)?;
+                ids[c as usize] = Some(
+                    writer
+                        .add_channel(schema_id, c.topic(), "json", &no_metadata)
+                        .map_err(&mcap)?,
+                );
             }
         }
         let schema = serde_json::to_vec(&schemas::summary())?;
-        let schema_id = writer.add_schema(SUMMARY_SCHEMA, "jsonschema", &schema)?;
-        let summary_id = writer.add_channel(schema_id, SUMMARY_TOPIC, "json", &no_metadata)?;
+        let schema_id = writer
+            .add_schema(SUMMARY_SCHEMA, "jsonschema", &schema)
+            .map_err(&mcap)?;
+        let summary_id = writer
+            .add_channel(schema_id, SUMMARY_TOPIC, "json", &no_metadata)
+            .map_err(&mcap)?;
 
         let record = |name: &str, pairs: &[(&str, &str)]| Metadata {
             name: name.to_string(),
@@ -175,23 +212,29 @@ impl McapLog {
                 .map(|(k, v)| (k.to_string(), v.to_string()))
                 .collect(),
         };
-        writer.write_metadata(&record(
-            "scenario",
-            &[
-                ("name", meta.scenario_name),
-                ("origin", meta.scenario_origin),
-                ("text", meta.scenario_text),
-            ],
-        ))?;
-        writer.write_metadata(&record("smm", &[("version", meta.smm_version)]))?;
+        writer
+            .write_metadata(&record(
+                "scenario",
+                &[
+                    ("name", meta.scenario_name),
+                    ("origin", meta.scenario_origin),
+                    ("text", meta.scenario_text),
+                ],
+            ))
+            .map_err(&mcap)?;
+        writer
+            .write_metadata(&record("smm", &[("version", meta.smm_version)]))
+            .map_err(&mcap)?;
+        writer.flush().map_err(&mcap)?;
 
         let (body_frames, joint_frames) = frame_ids(model);
         Ok(Self {
-            path: path.to_path_buf(),
             out: Out {
+                path: path.to_path_buf(),
                 writer: Some(writer),
                 sequence: [0; 11],
                 messages: 0,
+                flushed: 0,
                 buf: Vec::with_capacity(1 << 14),
             },
             ids,
@@ -201,7 +244,35 @@ impl McapLog {
             body_names: model.bodies().iter().map(|b| b.name.clone()).collect(),
             check: SampleCheck::new(model),
             last_log_time: 0,
+            flush_every: None,
         })
+    }
+
+    /// Asks the [`LogThread`](super::LogThread) this log is moved to to close and flush the
+    /// open chunk every `every` of wall time ([`FLUSH_EVERY`] for `smm run`), bounding what a
+    /// SIGKILL loses; `None` (the default) closes chunks by size only, so that the same samples
+    /// give the same bytes.
+    pub fn set_flush_every(&mut self, every: Option<Duration>) {
+        self.flush_every = every;
+    }
+
+    /// See [`Self::set_flush_every`].
+    pub fn flush_every(&self) -> Option<Duration> {
+        self.flush_every
+    }
+
+    /// Closes the open chunk, if any message was written since the last flush, and flushes the
+    /// file to the operating system: what is written so far survives a SIGKILL.
+    pub fn flush(&mut self) -> Result<(), LogError> {
+        let out = &mut self.out;
+        let Some(writer) = out.writer.as_mut() else {
+            return Err(LogError::Finished);
+        };
+        if out.messages > out.flushed {
+            writer.flush().map_err(write_error(&out.path))?;
+            out.flushed = out.messages;
+        }
+        Ok(())
     }
 
     /// What [`Self::write`] checks of a sample.
@@ -211,7 +282,7 @@ impl McapLog {
 
     /// The log's path.
     pub fn path(&self) -> &Path {
-        &self.path
+        &self.out.path
     }
 
     /// Messages written so far (the summary included, once written).
@@ -412,25 +483,20 @@ impl McapLog {
 
     /// Writes the `/summary` message, then the MCAP summary section and footer, and flushes
     /// the file. A second call (or a call after a failed write finished the file) does nothing.
-    /// A non-finite figure in `summary` is [`LogError::NonFinite`] (channel `summary`): the
-    /// file is then finished without `/summary`.
+    /// A non-finite figure (a diverged run's drift) is written as `null` and named in the
+    /// summary's `non_finite` list ([`Summary::with_non_finite_listed`]).
     pub fn finish(&mut self, summary: &Summary) -> Result<(), LogError> {
         if self.out.writer.is_none() {
             return Ok(());
         }
-        let checked = check_summary(summary);
-        let written = match checked {
-            Ok(()) => {
-                let t = summary.simulated_time;
-                let ns = if t >= 0.0 {
-                    to_ns(t)?.max(self.last_log_time)
-                } else {
-                    self.last_log_time
-                };
-                self.out.put(10, self.summary_id, ns, summary)
-            }
-            Err(e) => Err(e),
+        let summary = summary.with_non_finite_listed();
+        let t = summary.simulated_time;
+        let ns = if t.is_finite() && t >= 0.0 {
+            to_ns(t)?.max(self.last_log_time)
+        } else {
+            self.last_log_time
         };
+        let written = self.out.put(10, self.summary_id, ns, &summary);
         let finished = self.close();
         written.and(finished)
     }
@@ -440,10 +506,10 @@ impl McapLog {
         let Some(mut writer) = self.out.writer.take() else {
             return Ok(());
         };
-        writer.finish()?;
+        writer.finish().map_err(write_error(&self.out.path))?;
         let mut inner = writer.into_inner();
         inner.flush().map_err(|source| LogError::Io {
-            path: self.path.clone(),
+            path: self.out.path.clone(),
             source,
         })
     }
@@ -599,43 +665,6 @@ fn to_ns(t: f64) -> Result<u64, LogError> {
         return Err(LogError::NegativeTime { t });
     }
     Ok((t * 1e9).round() as u64)
-}
-
-fn check_summary(s: &Summary) -> Result<(), LogError> {
-    let t = s.simulated_time;
-    let bad = |field: String| {
-        Err(LogError::NonFinite {
-            channel: "summary",
-            field,
-            t,
-        })
-    };
-    let scalars = [
-        ("simulated_time", Some(s.simulated_time)),
-        ("wall_time", Some(s.wall_time)),
-        ("real_time_factor", Some(s.real_time_factor)),
-        ("position_error_max", s.position_error_max),
-        ("position_error_final", s.position_error_final),
-        ("attitude_error_max", s.attitude_error_max),
-        ("attitude_error_final", s.attitude_error_final),
-        ("manipulability_min", s.manipulability_min),
-        ("energy_drift", s.energy_drift),
-        ("momentum_drift", s.momentum_drift),
-    ];
-    for (field, x) in scalars {
-        if x.is_some_and(|x| !x.is_finite()) {
-            return bad(field.to_string());
-        }
-    }
-    for (name, h) in &s.barrier_min {
-        if !h.is_finite() {
-            return bad(format!("barrier_min[{name}]"));
-        }
-    }
-    if let Some(i) = s.actuation_max.iter().position(|x| !x.is_finite()) {
-        return bad(format!("actuation_max[{i}]"));
-    }
-    Ok(())
 }
 
 /// One field of every barrier, serialized as a flat array.

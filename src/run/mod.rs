@@ -24,7 +24,7 @@ use crate::scenario::{Integrator, Scenario};
 use crate::summary::Summary;
 
 use controller::Active;
-pub use logged::simulate_logged;
+pub use logged::{LogTarget, LoggedRun, simulate_logged};
 use record::Recorder;
 
 /// Why a run stopped before its end.

@@ -9,7 +9,7 @@ use super::controller::Active;
 use super::{RunError, Simulation};
 use crate::sample::{BarrierSample, QpSample, Sample, TrackingSample};
 use crate::scenario::{Allocation, Controller, Scenario};
-use crate::summary::Summary;
+use crate::summary::{Drift, Summary};
 
 impl Simulation<'_> {
     /// The sample at `t`: kinematics, the dynamics at the held command (for Γ̇ and the
@@ -146,8 +146,7 @@ fn barrier_names(scenario: &Scenario) -> impl Iterator<Item = &str> {
 pub(super) struct Recorder {
     summary: Summary,
     uncontrolled: bool,
-    energy0: Option<f64>,
-    momentum0: Option<[f64; 8]>,
+    drift: Drift,
 }
 
 impl Recorder {
@@ -163,8 +162,7 @@ impl Recorder {
                 ..Summary::default()
             },
             uncontrolled: scenario.control.is_none() && scenario.disturbances.is_empty(),
-            energy0: None,
-            momentum0: None,
+            drift: Drift::default(),
         }
     }
 
@@ -221,20 +219,9 @@ impl Recorder {
         if !self.uncontrolled {
             return;
         }
-        let e0 = *self.energy0.get_or_insert(sample.kinetic_energy);
-        let h0 = *self.momentum0.get_or_insert(sample.dual_momentum);
-        let h0_norm = h0.iter().map(|v| v * v).sum::<f64>().sqrt();
-        let dh = sample
-            .dual_momentum
-            .iter()
-            .zip(h0)
-            .map(|(a, b)| (a - b) * (a - b))
-            .sum::<f64>()
-            .sqrt();
-        let de = (sample.kinetic_energy - e0).abs() / e0.abs().max(f64::MIN_POSITIVE);
-        s.energy_drift = Some(s.energy_drift.unwrap_or(0.0).max(de));
-        let dh = dh / h0_norm.max(f64::MIN_POSITIVE);
-        s.momentum_drift = Some(s.momentum_drift.unwrap_or(0.0).max(dh));
+        self.drift.add(sample.kinetic_energy, &sample.dual_momentum);
+        s.energy_drift = self.drift.energy();
+        s.momentum_drift = self.drift.momentum();
     }
 
     /// The summary, with how the run ended and its wall time.

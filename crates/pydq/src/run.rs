@@ -2,7 +2,7 @@
 //! per log instant, whether they come from the runner or from an MCAP log (`docs/mcap.md`).
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
@@ -344,6 +344,8 @@ pub struct PyRun {
     error: Option<String>,
     metadata: Py<PyAny>,
     barrier_names: Vec<String>,
+    complete: bool,
+    log: Option<PathBuf>,
 }
 
 impl PyRun {
@@ -353,6 +355,8 @@ impl PyRun {
         summary: Option<&Summary>,
         error: Option<String>,
         metadata: Py<PyAny>,
+        complete: bool,
+        log: Option<PathBuf>,
     ) -> PyResult<Self> {
         columns.finish();
         let rows = columns.t.len();
@@ -368,7 +372,7 @@ impl PyRun {
         }
         let summary = match summary {
             Some(s) => {
-                let text = serde_json::to_string(s).map_err(smm_err)?;
+                let text = serde_json::to_string(&s.with_non_finite_listed()).map_err(smm_err)?;
                 py.import("json")?.call_method1("loads", (text,))?.unbind()
             }
             None => py.None(),
@@ -380,6 +384,8 @@ impl PyRun {
             error,
             metadata,
             barrier_names: columns.barrier_names,
+            complete,
+            log,
         })
     }
 }
@@ -403,6 +409,22 @@ impl PyRun {
     #[getter]
     fn error(&self) -> Option<String> {
         self.error.clone()
+    }
+
+    /// Whether the log was a finished MCAP file (`read_mcap`): False for a log cut short (a
+    /// killed run, a full disk), whose run holds what was recovered and whose summary, if the
+    /// log had none, was recomputed from it. True for `simulate`.
+    #[getter]
+    fn complete(&self) -> bool {
+        self.complete
+    }
+
+    /// Where `simulate(out=…)` left the log (`out`, or `<stem>.failed.mcap` /
+    /// `<stem>.interrupted.mcap` next to it when the run did not complete and a file was
+    /// already there); the file read by `read_mcap`; None without a log.
+    #[getter]
+    fn log(&self) -> Option<PathBuf> {
+        self.log.clone()
     }
 
     /// The log's metadata records (`read_mcap`), empty for `simulate`.
@@ -465,11 +487,12 @@ struct Outcome {
     columns: Columns,
     summary: Summary,
     error: Option<String>,
+    log: Option<PathBuf>,
 }
 
 fn run_scenario(
     scenario: &smm::scenario::Scenario,
-    out: Option<&Path>,
+    out: Option<smm::run::LogTarget>,
     interrupt: &AtomicBool,
     poll: &mut dyn FnMut() -> bool,
 ) -> Result<Outcome, Error> {
@@ -492,23 +515,29 @@ fn run_scenario(
     .map_err(Error::new)?;
     Ok(Outcome {
         columns,
-        summary: result.summary,
-        error: result.error.map(|e| e.to_string()),
+        summary: result.output.summary,
+        error: result.output.error.map(|e| e.to_string()),
+        log: result.log,
     })
 }
 
 /// Runs a scenario file (`docs/scenarios.md`) as `smm run` does, for `duration` seconds
-/// instead of the scenario's if given, logging to the MCAP file `out` if given. The GIL is
-/// released while it runs; Ctrl-C stops it (the log is finished) and raises KeyboardInterrupt.
-/// A run that fails (diverges, a controller error) raises `SmmError` whose `run` attribute
-/// holds the samples up to the failure.
+/// instead of the scenario's if given, logging to the MCAP file `out` if given. The log is
+/// written to a partial file next to `out` and renamed at the end (`docs/mcap.md`): a
+/// completed run replaces a file at `out` (`overwrite=False` refuses an existing one before
+/// running), an interrupted or failed one never does (`Run.log` says where it went); `out`
+/// onto the scenario or the model file is refused. The GIL is released while it runs; Ctrl-C
+/// stops it (the log is finished) and raises KeyboardInterrupt. A run that fails (diverges, a
+/// controller error) raises `SmmError` whose `run` attribute holds the samples up to the
+/// failure.
 #[pyfunction]
-#[pyo3(signature = (scenario_path, duration = None, out = None))]
+#[pyo3(signature = (scenario_path, duration = None, out = None, overwrite = true))]
 fn simulate(
     py: Python<'_>,
     scenario_path: PathBuf,
     duration: Option<f64>,
     out: Option<PathBuf>,
+    overwrite: bool,
 ) -> PyResult<PyRun> {
     let mut scenario = load_scenario(&scenario_path).map_err(smm_err)?;
     if let Some(d) = duration {
@@ -519,7 +548,12 @@ fn simulate(
     let interrupt = AtomicBool::new(false);
     let mut signal: Option<PyErr> = None;
     let outcome = py.detach(|| {
-        run_scenario(&scenario, out.as_deref(), &interrupt, &mut || {
+        let target = out.as_deref().map(|path| smm::run::LogTarget {
+            path,
+            replace: overwrite,
+            hint: "pass overwrite=True to replace it",
+        });
+        run_scenario(&scenario, target, &interrupt, &mut || {
             Python::attach(|py| match py.check_signals() {
                 Ok(()) => false,
                 Err(e) => {
@@ -539,6 +573,8 @@ fn simulate(
         Some(&outcome.summary),
         outcome.error,
         PyDict::new(py).into_any().unbind(),
+        true,
+        outcome.log,
     )?;
     match error {
         Some(message) => {
@@ -550,7 +586,9 @@ fn simulate(
     }
 }
 
-/// Reads a run's MCAP log (`docs/mcap.md`) back into a `Run`.
+/// Reads a run's MCAP log (`docs/mcap.md`) back into a `Run`. A log cut short (a killed run,
+/// a full disk) is read as far as it goes: `Run.complete` is False, and its summary, when the
+/// log holds none, is recomputed from the recovered messages.
 #[pyfunction]
 fn read_mcap(py: Python<'_>, path: PathBuf) -> PyResult<PyRun> {
     let contents = py.detach(|| read_log(&path)).map_err(smm_err)?;
@@ -564,12 +602,18 @@ fn read_mcap(py: Python<'_>, path: PathBuf) -> PyResult<PyRun> {
         }
         metadata.set_item(name, d)?;
     }
+    let summary = match &contents.summary {
+        Some(s) => s.clone(),
+        None => smm::log::recompute_summary(&contents, "incomplete log"),
+    };
     PyRun::new(
         py,
         columns,
-        contents.summary.as_ref(),
+        Some(&summary),
         None,
         metadata.into_any().unbind(),
+        contents.complete(),
+        Some(path),
     )
 }
 
