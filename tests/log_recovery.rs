@@ -483,13 +483,13 @@ fn sigkill_at_random_instants_leaves_a_readable_log() {
 
 /// The child of [`sigkill_loses_at_most_the_flush_budget`]: `tracking_cbf` logged as `smm run`
 /// logs it ([`smm::run::simulate_logged`]), every log instant's t printed (and flushed) before
-/// the sample goes to the log. Runs only when the parent sets `SMM_KILL_CHILD` to the log path.
+/// the sample goes to the log. Run by the parent only (`--ignored`), which sets
+/// `SMM_KILL_CHILD` to the log path.
 #[test]
+#[ignore = "the child process of sigkill_loses_at_most_the_flush_budget"]
 fn sigkill_child() {
     use std::io::Write;
-    let Some(out) = std::env::var_os("SMM_KILL_CHILD") else {
-        return;
-    };
+    let out = std::env::var_os("SMM_KILL_CHILD").expect("SMM_KILL_CHILD: the log path");
     let scenario = smm::scenario::load_scenario(Path::new("scenarios/tracking_cbf.toml")).unwrap();
     let target = smm::run::LogTarget {
         path: Path::new(&out),
@@ -525,13 +525,7 @@ fn sigkill_loses_at_most_the_flush_budget() {
     for k in 0..8 {
         let log = dir.join(format!("k{k}.mcap"));
         let mut child = Command::new(std::env::current_exe().unwrap())
-            .args([
-                "--exact",
-                "sigkill_child",
-                "--nocapture",
-                "--test-threads",
-                "1",
-            ])
+            .args(["--exact", "sigkill_child", "--ignored", "--nocapture"])
             .env("SMM_KILL_CHILD", &log)
             .stdout(Stdio::piped())
             .stderr(Stdio::null())
