@@ -13,7 +13,7 @@
 //!   and [`dense::forward_dynamics_dense`] (the thesis's Algorithm 1), [`state_derivative`],
 //!   the integrators [`Rk4`] and [`DormandPrince`], and the diagnostics of [`diagnostics`].
 //!
-//! Conventions (`DESIGN.md`): a body frame sits at its center of mass; its dual velocity is
+//! Conventions (`docs/design.md`): a body frame sits at its center of mass; its dual velocity is
 //! `ω + ε v` in its own axes, `v` the velocity of its origin.
 
 pub mod dense;
@@ -33,7 +33,8 @@ mod workspace;
 pub use dynamics::{Response, factorize, forward_dynamics, solve};
 pub use error::{DynamicsError, ModelError};
 pub use integrate::{
-    DormandPrince, IntegrationError, Rk4, StepStats, state_derivative, state_derivative_factorized,
+    DEFAULT_H_MIN, DEFAULT_MAX_REJECTED, DormandPrince, IntegrationError, Rk4, StepStats,
+    state_derivative, state_derivative_factorized,
 };
 pub use joint::{JointType, UnknownJointType, euler_rate_inverse, euler_rate_matrix};
 pub use kinematics::{
