@@ -4,6 +4,9 @@
 //! 2020-12) stored in the file, so Foxglove and the official `mcap` readers decode it without
 //! our code. The log time and the publish time of a message are the simulated time `t` in
 //! nanoseconds. Channel groups ([`Channel`]) are selected by name; `/summary` is always there.
+//! A log cut short (a killed process, a full disk) is read as far as it goes ([`read_log`],
+//! [`LogContents::cut`], [`recompute_summary`]) and rewritten whole by [`recover`]; a log is
+//! written where it destroys no earlier file ([`check_output`], [`partial_path`], [`place`]).
 //!
 //! ```no_run
 //! # fn run(model: &smm_dynamics::Model, samples: &[smm::sample::Sample],

@@ -134,3 +134,24 @@ def test_simulate_out_never_destroys_an_input_and_overwrites_on_request(tmp_path
     assert run.log == out and run.complete is True
     assert pydq.read_mcap(out).complete is True
     assert not [p for p in tmp_path.iterdir() if "partial" in p.name]
+
+
+def test_a_diverged_runs_summary_validates_with_its_nulls(binary, tmp_path):
+    """Issue 12's diverging free response: its /summary is written, the infinite drift as null
+    (valid against the stored schema) and named in `non_finite`."""
+    model = ROOT / "models" / "ur10e_rail.toml"
+    scenario = tmp_path / "diverge.toml"
+    scenario.write_text(
+        f'name = "diverge"\nmodel = "{model}"\nduration = 20.0\n'
+        "[initial]\ngamma_dot = [0, 3, 3, 3, 3, 3, 3]\n"
+        '[integrator]\nmethod = "rk4"\nstep = 2.0\n[log]\nrate = 0.5\n'
+    )
+    log = tmp_path / "diverge.mcap"
+    run = smm(binary, "run", str(scenario), "-q", "-o", str(log))
+    assert run.returncode == 1, run.stderr
+    read = validate_log(log)
+    (_, summary), = read["messages"]["/summary"]
+    assert summary["outcome"].startswith("failed")
+    assert summary["momentum_drift"] is None
+    assert any(f.startswith("momentum_drift = ") for f in summary["non_finite"])
+    assert pydq.read_mcap(log).summary["non_finite"] == summary["non_finite"]
