@@ -433,6 +433,14 @@ fn a_log_dropped_unfinished_is_readable_with_its_summary_section() {
     assert_eq!(log.metadata["scenario"]["name"], "dropped");
     assert!(log.summary.is_none());
     assert_eq!(log.topic("/joints").len(), 7);
+    // `smm summary` recomputes one, saying the log is finished but has none.
+    let (_, s, recomputed) = smm::log::read_summary(&path).unwrap();
+    assert!(recomputed);
+    assert!(
+        s.outcome
+            .starts_with("log without /summary (recomputed from 7 recovered log instants")
+    );
+    assert_eq!(s.simulated_time, samples[6].t);
 }
 
 #[test]

@@ -67,6 +67,18 @@ impl LogContents {
         self.cut.is_none()
     }
 
+    /// The log's `/summary`, with `false`; or, when it has none (cut short, or dropped
+    /// unfinished), one recomputed from the messages read ([`recompute_summary`], which needs
+    /// those of [`SUMMARY_INPUTS`]), with `true`: outcome `incomplete log (…)`, or `log without
+    /// /summary (…)` for a finished file.
+    pub fn summary_or_recomputed(&self) -> (Summary, bool) {
+        match &self.summary {
+            Some(s) => (s.clone(), false),
+            None if self.complete() => (recompute_summary(self, "log without /summary"), true),
+            None => (recompute_summary(self, "incomplete log"), true),
+        }
+    }
+
     /// The channel on `topic`.
     pub fn channel(&self, topic: &str) -> Option<&ChannelInfo> {
         self.channels.iter().find(|c| c.topic == topic)
@@ -116,9 +128,7 @@ fn read(path: &Path, topics: Option<&[&str]>) -> Result<LogContents, LogError> {
 }
 
 /// What `smm summary` shows of the log at `path`: its contents ([`read_log_topics`] of no
-/// topic, unless the summary has to be recomputed) and its summary — the `/summary` message,
-/// else (a log cut short, or dropped unfinished) one recomputed from the recovered messages
-/// ([`recompute_summary`], outcome `incomplete log (…)`), with `true`.
+/// topic, unless the summary has to be recomputed) and [`LogContents::summary_or_recomputed`].
 pub fn read_summary(path: &Path) -> Result<(LogContents, Summary, bool), LogError> {
     let (bytes, records) = read_records(path)?;
     let stored = records
@@ -128,13 +138,8 @@ pub fn read_summary(path: &Path) -> Result<(LogContents, Summary, bool), LogErro
         .any(|c| records.messages.iter().any(|(h, _)| h.channel_id == c.id));
     let topics: &[&str] = if stored { &[] } else { &SUMMARY_INPUTS };
     let read = contents(&bytes, &records, Some(topics))?;
-    Ok(match read.summary.clone() {
-        Some(s) => (read, s, false),
-        None => {
-            let s = recompute_summary(&read, "incomplete log");
-            (read, s, true)
-        }
-    })
+    let (summary, recomputed) = read.summary_or_recomputed();
+    Ok((read, summary, recomputed))
 }
 
 /// The contents of `records`, read from `bytes`, the messages of `topics` only if given

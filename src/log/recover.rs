@@ -54,7 +54,8 @@ impl Recovered {
 /// schemas and channels (ids kept), metadata and messages in the same order (log times and
 /// sequence numbers kept), in chunks as `smm run` writes them, with a summary section and
 /// footer. Without a `/summary` in `input`, one is recomputed ([`recompute_summary`], outcome
-/// `recovered from an incomplete log (…)`) and written at the last message's log time.
+/// `recovered from an incomplete log (…)`, or `… from a log without /summary` for a finished
+/// file) and written at the last message's log time.
 /// `output` is refused when it is `input`, or exists and `replace` is false (`--force`); it is
 /// written to a partial file renamed at the end, removed on an error.
 pub fn recover(input: &Path, output: &Path, replace: bool) -> Result<Recovered, LogError> {
@@ -66,12 +67,14 @@ pub fn recover(input: &Path, output: &Path, replace: bool) -> Result<Recovered, 
     )?;
     let (bytes, records) = read_records(input)?;
     let read = contents(&bytes, &records, Some(&SUMMARY_INPUTS))?;
+    let outcome = if read.complete() {
+        "recovered from a log without /summary"
+    } else {
+        "recovered from an incomplete log"
+    };
     let (summary, recomputed) = match &read.summary {
         Some(s) => (s.clone(), false),
-        None => (
-            recompute_summary(&read, "recovered from an incomplete log"),
-            true,
-        ),
+        None => (recompute_summary(&read, outcome), true),
     };
     let partial = partial_path(output);
     let written = write(&partial, &records, recomputed.then_some(&summary));

@@ -602,10 +602,7 @@ fn read_mcap(py: Python<'_>, path: PathBuf) -> PyResult<PyRun> {
         }
         metadata.set_item(name, d)?;
     }
-    let summary = match &contents.summary {
-        Some(s) => s.clone(),
-        None => smm::log::recompute_summary(&contents, "incomplete log"),
-    };
+    let (summary, _) = contents.summary_or_recomputed();
     PyRun::new(
         py,
         columns,
