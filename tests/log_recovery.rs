@@ -573,3 +573,54 @@ fn sigkill_loses_at_most_the_flush_budget() {
     // ≤ 1 MiB of uncompressed JSON per chunk is ≈ 2 s of this log (100 Hz, every channel).
     assert!(worst <= 2.5, "lost {worst} s");
 }
+
+#[test]
+fn an_interrupted_run_keeps_the_earlier_log_and_logs_next_to_it() {
+    let dir = scratch("interrupted");
+    let log = dir.join("cbf.mcap");
+    std::fs::write(&log, b"an earlier log").unwrap();
+    let child = Command::new(env!("CARGO_BIN_EXE_smm"))
+        .args(["run", "scenarios/tracking_cbf.toml", "-q", "--force", "-o"])
+        .arg(&log)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(600));
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let out = child.wait_with_output().unwrap();
+    let stdout = text(&out.stdout);
+    println!("{stdout}");
+    assert_eq!(out.status.code(), Some(130), "{}", text(&out.stderr));
+    assert_eq!(std::fs::read(&log).unwrap(), b"an earlier log");
+    let next = dir.join("cbf.interrupted.mcap");
+    assert!(
+        stdout.contains(&format!("log: {}", next.display())),
+        "{stdout}"
+    );
+    let read = read_log(&next).unwrap();
+    assert!(read.complete());
+    assert_eq!(read.summary.unwrap().outcome, "interrupted");
+}
+
+#[test]
+fn the_default_output_is_replaced_by_a_completed_run() {
+    // `smm` alone, from a folder that is not a checkout: the bundled scenario of the source
+    // tree, logged to runs/tracking_cbf.mcap of the working directory, replaced each time.
+    let dir = scratch("default");
+    std::fs::create_dir_all(dir.join("runs")).unwrap();
+    let log = dir.join("runs/tracking_cbf.mcap");
+    std::fs::write(&log, b"an earlier log").unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_smm"))
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let read = read_log(&log).unwrap();
+    assert!(read.complete());
+    assert_eq!(read.summary.unwrap().outcome, "completed");
+}
