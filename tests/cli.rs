@@ -2,29 +2,21 @@
 //! panic; `check` prints the topology; `run` writes a log that `summary` reads back; Ctrl-C
 //! (SIGINT) leaves a finished, readable log.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::path::Path;
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use smm::log::read_log;
 
-fn smm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_smm"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
+mod binary;
 
-/// A fresh directory for one test's files.
-fn scratch(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("smm-cli-{}-{test}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use binary::{position, position_after, scenario_copy, scratch, smm, text};
 
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
+/// `scenarios/SCENARIO` with `from` replaced by `to`, copied into `dir`: its path.
+fn edited(dir: &Path, scenario: &str, from: &str, to: &str) -> String {
+    let name = scenario.trim_end_matches(".toml");
+    let path = scenario_copy(dir, name, &[(from, to)], "");
+    path.to_string_lossy().into_owned()
 }
 
 /// Runs `smm <args>` and checks it failed with `code` and a message containing every `needle`
@@ -44,37 +36,9 @@ fn refuses(args: &[&str], code: i32, needles: &[&str]) {
     }
 }
 
-/// A copy of a bundled scenario with `from` replaced by `to`, written into `dir` next to a
-/// copy of its model directory layout (`../models/…` resolves to the repository's models).
-fn edited(dir: &Path, scenario: &str, from: &str, to: &str) -> String {
-    let source = std::fs::read_to_string(format!("scenarios/{scenario}")).unwrap();
-    assert!(source.contains(from), "`{from}` not in {scenario}");
-    let models = std::fs::canonicalize("models").unwrap();
-    let text = source
-        .replace(from, to)
-        .replace("../models/", &format!("{}/", models.display()));
-    let path = dir.join(scenario);
-    std::fs::write(&path, text).unwrap();
-    path.to_string_lossy().into_owned()
-}
-
-/// `path:line:column` (1-based) of the first `needle` in `path`'s text.
-fn position(path: &str, needle: &str) -> String {
-    position_after(path, needle, 0)
-}
-
-/// `path:line:column` of the character `skip` bytes after the first `needle`.
-fn position_after(path: &str, needle: &str, skip: usize) -> String {
-    let text = std::fs::read_to_string(path).unwrap();
-    let offset = text.find(needle).unwrap() + skip;
-    let line = text[..offset].matches('\n').count() + 1;
-    let column = text[..offset].rsplit('\n').next().unwrap().chars().count() + 1;
-    format!("{path}:{line}:{column}")
-}
-
 #[test]
 fn bad_input_is_refused_with_a_located_message() {
-    let dir = scratch("bad");
+    let dir = scratch("cli", "bad");
     refuses(
         &["run", "no/such/scenario.toml"],
         2,
@@ -161,7 +125,7 @@ fn check_prints_the_topology() {
 
 #[test]
 fn run_logs_and_summary_reads_it_back() {
-    let dir = scratch("run");
+    let dir = scratch("cli", "run");
     let log = dir.join("pinv.mcap");
     let log_arg = log.to_string_lossy().into_owned();
     let out = smm(&[
@@ -190,7 +154,7 @@ fn run_logs_and_summary_reads_it_back() {
 
 #[test]
 fn sigint_leaves_a_finished_log() {
-    let dir = scratch("sigint");
+    let dir = scratch("cli", "sigint");
     let log = dir.join("interrupted.mcap");
     let child = Command::new(env!("CARGO_BIN_EXE_smm"))
         .args(["run", "scenarios/tracking_cbf.toml", "--quiet", "-o"])
@@ -229,7 +193,7 @@ fn sigint_leaves_a_finished_log() {
 #[test]
 fn a_diverging_run_fails_with_a_finished_log() {
     // The faithful thesis QP breaks down near t = 4.9 s (tests/circle_tracking.rs).
-    let dir = scratch("diverge");
+    let dir = scratch("cli", "diverge");
     let log = dir.join("thesis.mcap");
     let log_arg = log.to_string_lossy().into_owned();
     let out = smm(&[

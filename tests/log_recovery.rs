@@ -7,42 +7,17 @@ mod write_sample_log;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use serde_json::Value;
 use smm::log::{LogContents, LogError, LogMeta, McapLog, read_log, read_summary, recover};
+use smm_testkit::SplitMix64;
 use write_sample_log::{SCENARIO_TEXT, model, summary, synthetic_samples};
 
-fn scratch(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("smm-log-recovery-{}-{test}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch dir");
-    dir
-}
+mod binary;
 
-fn smm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_smm"))
-        .args(args)
-        .output()
-        .expect("smm runs")
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
-
-/// A deterministic stream of numbers in [0, 1) (xorshift64*).
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+use binary::{scratch, smm, text};
 
 /// A synthetic 2 s × 50 Hz log with a chunk closed every 7 samples (as the flush budget
 /// does), so that cuts fall before, inside and after many chunks.
@@ -84,7 +59,7 @@ fn count(c: &LogContents) -> usize {
 
 #[test]
 fn a_log_cut_at_any_byte_reads_back_a_prefix_of_its_messages() {
-    let dir = scratch("cut");
+    let dir = scratch("log-recovery", "cut");
     let path = dir.join("full.mcap");
     chunked_log(&path);
     let bytes = std::fs::read(&path).unwrap();
@@ -97,8 +72,8 @@ fn a_log_cut_at_any_byte_reads_back_a_prefix_of_its_messages() {
     // footer), and 300 seeded random ones.
     let n = bytes.len();
     let mut offsets: Vec<usize> = (0..1200).chain(n - 1200..n).collect();
-    let mut rng = Rng(0x5EED_1234);
-    offsets.extend((0..300).map(|_| (rng.next() * n as f64) as usize));
+    let mut rng = SplitMix64::new(0x5EED_1234);
+    offsets.extend((0..300).map(|_| (rng.unit() * n as f64) as usize));
     offsets.sort_unstable();
     offsets.dedup();
 
@@ -148,7 +123,7 @@ fn a_log_cut_at_any_byte_reads_back_a_prefix_of_its_messages() {
 
 #[test]
 fn nothing_recoverable_is_an_error_naming_the_file() {
-    let dir = scratch("nothing");
+    let dir = scratch("log-recovery", "nothing");
     for (name, bytes) in [
         ("empty.mcap", &b""[..]),
         ("short.mcap", &b"\x89MC"[..]),
@@ -165,7 +140,7 @@ fn nothing_recoverable_is_an_error_naming_the_file() {
 
 #[test]
 fn a_cut_log_gets_a_summary_recomputed_from_its_messages_and_recovers() {
-    let dir = scratch("recompute");
+    let dir = scratch("log-recovery", "recompute");
     let path = dir.join("full.mcap");
     let samples = chunked_log(&path);
     let bytes = std::fs::read(&path).unwrap();
@@ -268,7 +243,7 @@ fn diverging_scenario(dir: &Path) -> PathBuf {
 
 #[test]
 fn a_diverging_run_writes_its_summary_with_the_non_finite_figures_named() {
-    let dir = scratch("diverge");
+    let dir = scratch("log-recovery", "diverge");
     let scenario = diverging_scenario(&dir);
     let log = dir.join("diverge.mcap");
     let out = smm(&[
@@ -306,7 +281,7 @@ fn a_diverging_run_writes_its_summary_with_the_non_finite_figures_named() {
 
 #[test]
 fn run_refuses_to_write_onto_its_inputs_or_an_existing_log() {
-    let dir = scratch("inputs");
+    let dir = scratch("log-recovery", "inputs");
     let model_text = std::fs::read_to_string("models/ur10e_rail.toml").unwrap();
     std::fs::write(dir.join("model.toml"), &model_text).unwrap();
     // tracking_cbf for 0.2 s, its model next to it.
@@ -372,7 +347,7 @@ fn run_refuses_to_write_onto_its_inputs_or_an_existing_log() {
 
 #[test]
 fn a_failed_run_keeps_the_earlier_log() {
-    let dir = scratch("keep");
+    let dir = scratch("log-recovery", "keep");
     let scenario = diverging_scenario(&dir);
     let log = dir.join("diverge.mcap");
     std::fs::write(&log, b"an earlier log").unwrap();
@@ -440,10 +415,10 @@ fn a_full_disk_names_the_file_and_the_os_error() {
 /// test reads the same kind of logs with `pydq.read_mcap` and the official `mcap` package.
 #[test]
 fn sigkill_at_random_instants_leaves_a_readable_log() {
-    let dir = scratch("sigkill");
-    let mut rng = Rng(0xC0FF_EE12);
+    let dir = scratch("log-recovery", "sigkill");
+    let mut rng = SplitMix64::new(0xC0FF_EE12);
     for k in 0..5 {
-        let delay = 0.2 + rng.next() * 2.0;
+        let delay = 0.2 + rng.unit() * 2.0;
         let log = dir.join(format!("x{k}.mcap"));
         let mut child = Command::new(env!("CARGO_BIN_EXE_smm"))
             .args(["run", "scenarios/tracking_cbf.toml", "-q", "-o"])
@@ -519,8 +494,8 @@ fn sigkill_child() {
 #[test]
 fn sigkill_loses_at_most_the_flush_budget() {
     use std::io::{BufRead, BufReader};
-    let dir = scratch("loss");
-    let mut rng = Rng(0xB0D6E7);
+    let dir = scratch("log-recovery", "loss");
+    let mut rng = SplitMix64::new(0xB0D6E7);
     let mut lost = Vec::new();
     for k in 0..8 {
         let log = dir.join(format!("k{k}.mcap"));
@@ -532,7 +507,7 @@ fn sigkill_loses_at_most_the_flush_budget() {
             .spawn()
             .unwrap();
         let stdout = child.stdout.take().unwrap();
-        let delay = Duration::from_secs_f64(0.3 + rng.next() * 2.0);
+        let delay = Duration::from_secs_f64(0.3 + rng.unit() * 2.0);
         let reader = std::thread::spawn(move || {
             let mut last = f64::NAN;
             for line in BufReader::new(stdout).lines().map_while(Result::ok) {
@@ -576,7 +551,7 @@ fn sigkill_loses_at_most_the_flush_budget() {
 
 #[test]
 fn an_interrupted_run_keeps_the_earlier_log_and_logs_next_to_it() {
-    let dir = scratch("interrupted");
+    let dir = scratch("log-recovery", "interrupted");
     let log = dir.join("cbf.mcap");
     std::fs::write(&log, b"an earlier log").unwrap();
     let child = Command::new(env!("CARGO_BIN_EXE_smm"))
@@ -611,7 +586,7 @@ fn an_interrupted_run_keeps_the_earlier_log_and_logs_next_to_it() {
 fn the_default_output_is_replaced_by_a_completed_run() {
     // `smm` alone, from a folder that is not a checkout: the bundled scenario of the source
     // tree, logged to runs/tracking_cbf.mcap of the working directory, replaced each time.
-    let dir = scratch("default");
+    let dir = scratch("log-recovery", "default");
     std::fs::create_dir_all(dir.join("runs")).unwrap();
     let log = dir.join("runs/tracking_cbf.mcap");
     std::fs::write(&log, b"an earlier log").unwrap();

@@ -4,45 +4,18 @@
 //! that cannot be written is an error (a full disk) or ends quietly (a closed pipe).
 
 use std::io::Read;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-fn smm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_smm"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
+mod binary;
 
-fn scratch(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("smm-limits-{}-{test}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use binary::{position, scenario_copy, scratch, smm};
 
-/// `scenarios/NAME.toml` with `edits` applied and `extra` appended, written into `dir`.
+/// [`scenario_copy`]'s path as a string.
 fn scenario(dir: &Path, name: &str, edits: &[(&str, &str)], extra: &str) -> String {
-    let mut text = std::fs::read_to_string(format!("scenarios/{name}.toml")).unwrap();
-    for (from, to) in edits {
-        assert!(text.contains(from), "`{from}` not in {name}");
-        text = text.replace(from, to);
-    }
-    let models = std::fs::canonicalize("models").unwrap();
-    text = text.replace("../models/", &format!("{}/", models.display()));
-    let path = dir.join(format!("{name}.toml"));
-    std::fs::write(&path, text + extra).unwrap();
+    let path = scenario_copy(dir, name, edits, extra);
     path.to_string_lossy().into_owned()
-}
-
-/// `path:line:column` of the first `needle` in the file.
-fn position(path: &str, needle: &str) -> String {
-    let text = std::fs::read_to_string(path).unwrap();
-    let offset = text.find(needle).unwrap();
-    let line = text[..offset].matches('\n').count() + 1;
-    let column = text[..offset].rsplit('\n').next().unwrap().chars().count() + 1;
-    format!("{path}:{line}:{column}")
 }
 
 fn stderr(out: &Output) -> String {
@@ -53,7 +26,7 @@ fn stderr(out: &Output) -> String {
 
 #[test]
 fn a_run_over_its_step_budget_is_refused_at_its_duration() {
-    let dir = scratch("steps");
+    let dir = scratch("limits", "steps");
     let path = scenario(
         &dir,
         "tracking_pinv",
@@ -94,7 +67,7 @@ fn a_run_over_its_step_budget_is_refused_at_its_duration() {
 #[test]
 fn a_log_rate_of_1e12_is_refused_before_the_log_grows() {
     // (A rate of 1e308 is refused before that, beyond the bound on any number of a scenario.)
-    let dir = scratch("rate");
+    let dir = scratch("limits", "rate");
     let path = scenario(
         &dir,
         "free_response_2",
@@ -129,7 +102,7 @@ fn a_duration_given_on_the_command_line_is_held_to_the_budget_and_may_be_negativ
 fn a_collapsing_adaptive_step_fails_the_run_at_once() {
     // Joint rates of 1000 rad/s: Dormand–Prince's steps fall to ~1e-11 s, accepted, and the run
     // used to spin for hours at simulated time 0.
-    let dir = scratch("dopri");
+    let dir = scratch("limits", "dopri");
     let path = scenario(
         &dir,
         "free_response_2",

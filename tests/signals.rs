@@ -10,31 +10,13 @@ use std::time::{Duration, Instant};
 use smm::log::read_log;
 use smm_testkit::SplitMix64;
 
+mod binary;
+
+use binary::{scenario_copy, scratch};
+
 /// A generous guard against a run that ignores the signal (it used to spin for minutes); the
 /// time measured is printed, not asserted closer, since the machine is shared.
 const HANG_GUARD: Duration = Duration::from_secs(10);
-
-fn scratch(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("smm-signals-{}-{test}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-/// `scenarios/NAME.toml` with `edits` applied, written into `dir` (its model path made
-/// absolute).
-fn scenario(dir: &Path, name: &str, edits: &[(&str, &str)], extra: &str) -> PathBuf {
-    let mut text = std::fs::read_to_string(format!("scenarios/{name}.toml")).unwrap();
-    for (from, to) in edits {
-        assert!(text.contains(from), "`{from}` not in {name}");
-        text = text.replace(from, to);
-    }
-    let models = std::fs::canonicalize("models").unwrap();
-    text = text.replace("../models/", &format!("{}/", models.display()));
-    let path = dir.join(format!("{name}.toml"));
-    std::fs::write(&path, text + extra).unwrap();
-    path
-}
 
 fn spawn(scenario: &Path, log: &Path) -> Child {
     Command::new(env!("CARGO_BIN_EXE_smm"))
@@ -51,11 +33,7 @@ fn spawn(scenario: &Path, log: &Path) -> Child {
 /// wall time it took to exit.
 fn signal_and_wait(mut child: Child, signal: &str) -> (Option<i32>, Duration, String) {
     let sent = Instant::now();
-    let status = Command::new("kill")
-        .args([&format!("-{signal}"), &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
+    binary::signal(child.id(), signal);
     while child.try_wait().unwrap().is_none() {
         if sent.elapsed() > HANG_GUARD {
             child.kill().unwrap();
@@ -84,8 +62,8 @@ fn the_log(dir: &Path) -> smm::log::LogContents {
 #[test]
 fn every_termination_signal_stops_a_run_whose_step_is_1e_15_s() {
     for (signal, code) in [("INT", 130), ("TERM", 143), ("HUP", 129)] {
-        let dir = scratch(&format!("tiny-{signal}"));
-        let path = scenario(
+        let dir = scratch("signals", &format!("tiny-{signal}"));
+        let path = scenario_copy(
             &dir,
             "tracking_pinv",
             &[("step = 1e-3", "step = 1e-15")],
@@ -114,7 +92,7 @@ fn sigint_and_sigterm_at_random_instants_of_tracking_cbf_leave_finished_logs() {
         .take(6)
         .enumerate()
     {
-        let dir = scratch(&format!("random-{k}"));
+        let dir = scratch("signals", &format!("random-{k}"));
         let child = spawn(
             Path::new("scenarios/tracking_cbf.toml"),
             &dir.join("cbf.mcap"),
