@@ -20,7 +20,7 @@ pub const TABLE_5_11: [f64; 7] = [0.0, 0.3, 0.0, 0.3, -0.1, -0.2, 0.0];
 /// What a free response conserved, and how well.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FreeResponse {
-    /// Initial kinetic energy [J].
+    /// Initial kinetic energy \[J\].
     pub energy: f64,
     /// Initial dual momentum about the inertial origin.
     pub momentum: DualQuaternion,
@@ -28,7 +28,7 @@ pub struct FreeResponse {
     pub energy_drift: f64,
     /// `|H(T) − H(0)| / |H(0)|`.
     pub momentum_drift: f64,
-    /// Distance of the final center of mass from `c(0) + p t / m` [m].
+    /// Distance of the final center of mass from `c(0) + p t / m` \[m\].
     pub com_off_line: f64,
     /// Largest velocity-constraint residual `max |Λ_i ω^i_{i/o_k}|` seen after any step.
     pub max_residual: f64,

@@ -7,7 +7,7 @@ use dq::DualQuaternion;
 /// The state, inputs and diagnostics at one log instant.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Sample {
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub t: f64,
     /// Γ (D) [rad or m].
     pub gamma: Vec<f64>,
@@ -24,12 +24,12 @@ pub struct Sample {
     pub body_poses: Vec<DualQuaternion>,
     /// `q_{i/I}` of every joint frame (R), on the parent side.
     pub joint_frame_poses: Vec<DualQuaternion>,
-    /// Kinetic energy (2.72) [J].
+    /// Kinetic energy (2.72) \[J\].
     pub kinetic_energy: f64,
     /// Dual momentum about the inertial origin, inertial axes (2.71): real part the linear
     /// momentum [N·s], dual part the angular momentum [N·m·s].
     pub dual_momentum: [f64; 8],
-    /// The system's centre of mass [m].
+    /// The system's centre of mass \[m\].
     pub center_of_mass: [f64; 3],
     /// The manipulability index (5.4) of the end effector (the tracked one, else the last body).
     pub manipulability: f64,
@@ -52,9 +52,9 @@ pub struct TrackingSample {
     pub dual_pose_error: [[f64; 8]; 2],
     /// `ω^X_{X/R}` (8 each).
     pub dual_velocity_error: [[f64; 8]; 2],
-    /// `|r_{X/R}|` [m].
+    /// `|r_{X/R}|` \[m\].
     pub position_error: [f64; 2],
-    /// Rotation angle of `q_{X/R}` [rad].
+    /// Rotation angle of `q_{X/R}` \[rad\].
     pub attitude_error: [f64; 2],
     /// The CLF (3.92).
     pub lyapunov: f64,
@@ -83,6 +83,6 @@ pub struct QpSample {
     pub iterations: u32,
     /// The CLF relaxation δ.
     pub delta: f64,
-    /// Wall time of the whole controller step [µs].
+    /// Wall time of the whole controller step \[µs\].
     pub solve_time_us: f64,
 }

@@ -12,7 +12,8 @@ use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
 /// The handled signals.
 const SIGNALS: [i32; 3] = [SIGINT, SIGTERM, SIGHUP];
 
-/// Handlers installed for [`SIGNALS`]: the flag the runner reads and the last signal received.
+/// Handlers installed for SIGINT, SIGTERM and SIGHUP: the flag the runner reads and the last
+/// signal received.
 #[derive(Debug)]
 pub struct Signals {
     stop: Arc<AtomicBool>,

@@ -12,6 +12,35 @@ use crate::{Matrix8, Quaternion, Vector6, Vector8};
 ///
 /// As an 8-vector ([`Self::to_vec8`]) it is `[r0, r1, r2, r3, d0, d1, d2, d3]`: real part first,
 /// scalar first, the layout the thesis's 8×8 operators assume.
+///
+/// Poses compose by the product (2.26), `q_{Z/X} = q_{Y/X} q_{Z/Y}`, and a unit dual
+/// quaternion's inverse is its conjugate:
+///
+/// ```
+/// use core::f64::consts::FRAC_PI_2;
+/// use dq::{DualQuaternion, Quaternion};
+/// use nalgebra::Vector3;
+///
+/// // Y is turned 90° about X's z axis and sits 1 m along X's x axis; Z sits 2 m along Y's y.
+/// let q_y_x = DualQuaternion::from_rotation_translation_reference(
+///     Quaternion::from_axis_angle(Vector3::z(), FRAC_PI_2),
+///     Vector3::x(),
+/// );
+/// let q_z_y = DualQuaternion::from_rotation_translation_local(
+///     Quaternion::IDENTITY,
+///     Vector3::new(0.0, 2.0, 0.0),
+/// );
+/// let q_z_x = q_y_x * q_z_y;
+///
+/// // A point given in Z lands at the same place in X directly or through Y ...
+/// let p_z = Vector3::new(0.3, -0.2, 0.5);
+/// let through_y = q_y_x.transform_point(&q_z_y.transform_point(&p_z));
+/// assert!((q_z_x.transform_point(&p_z) - through_y).norm() < 1e-14);
+/// // ... Z's origin is 2 m along Y's y axis, which is X's −x: at (1 − 2, 0, 0) in X ...
+/// assert!((q_z_x.translation_reference() - Vector3::new(-1.0, 0.0, 0.0)).norm() < 1e-14);
+/// // ... and q q* = 1 for a pose.
+/// assert!((q_z_x * q_z_x.conj() - DualQuaternion::IDENTITY).norm() < 1e-15);
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[repr(C)]

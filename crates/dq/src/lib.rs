@@ -31,7 +31,6 @@
 //! The crate never allocates and builds without `std` (disable the default `std` feature and
 //! enable `libm`). The `serde` feature derives `Serialize`/`Deserialize`.
 #![cfg_attr(not(feature = "std"), no_std)]
-#![warn(missing_docs)]
 
 mod convert;
 mod dual_quaternion;

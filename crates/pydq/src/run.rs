@@ -26,7 +26,7 @@ use crate::{Error, smm_err};
 /// NaN (numbers) or `None` (text).
 #[derive(Debug, Default, Clone, PartialEq)]
 pub struct Columns {
-    /// The instants [s].
+    /// The instants \[s\].
     pub t: Vec<f64>,
     /// Per numeric field: the shape of one row, and the values of every row so far (C order).
     pub numbers: BTreeMap<String, (Vec<usize>, Vec<f64>)>,

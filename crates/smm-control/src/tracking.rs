@@ -86,6 +86,88 @@ pub struct Command {
 }
 
 /// The pose-tracking controller of (3.106), with every buffer it needs.
+///
+/// A base actuated by its six wrench components carries a hand on a Cartesian and a spherical
+/// joint: twelve inputs for the twelve tracked components, so `E ũ = b` (3.104) is solved
+/// exactly and the CLF (3.92) falls as `V̇ = −k_B|ω̃_{e,B}|² − k_8|ω̃_{e,8}|²`. The base holds
+/// its pose while the hand moves to a new one, the command held between the control instants:
+///
+/// ```
+/// use dq::{DualQuaternion, Quaternion};
+/// use nalgebra::{Matrix3, Vector3};
+/// use smm_control::{Actuator, Allocator, ConstantPose, PoseTracker, TrackingGains};
+/// use smm_dynamics::{
+///     Body, Input, JointSpec, JointType, ModelBuilder, Rk4, State, Workspace, state_derivative,
+/// };
+///
+/// let body = |name: &str, mass: f64| Body {
+///     name: name.into(),
+///     mass,
+///     inertia: Matrix3::identity() * mass * 0.05,
+/// };
+/// let joint = |name: &str, kind, parent: &str, child: &str, x: f64| JointSpec {
+///     name: name.into(),
+///     kind,
+///     parent: parent.into(),
+///     child: child.into(),
+///     q_joint_parent: Quaternion::IDENTITY,
+///     r_joint_parent: Vector3::new(x, 0.0, 0.0),
+///     q_child_joint: Quaternion::IDENTITY,
+///     r_child_joint: Vector3::new(0.1, 0.0, 0.0),
+/// };
+/// let model = ModelBuilder::new()
+///     .body(body("base", 20.0))
+///     .body(body("slider", 2.0))
+///     .body(body("hand", 1.0))
+///     .joint(joint("slide", JointType::Cartesian, "base", "slider", 0.9))
+///     .joint(joint("wrist", JointType::Spherical, "slider", "hand", 0.1))
+///     .build()?;
+/// let (base, hand) = (0, 2); // the hand starts at (1.2, 0, 0), unturned
+///
+/// let actuators: Vec<_> = (0..6)
+///     .map(Actuator::Base)
+///     .chain((0..model.dof()).map(Actuator::Joint))
+///     .collect();
+/// // Near the reference the error obeys ë ≈ −k ė − (p/2) e: critically damped at p = k²/2.
+/// let gains = TrackingGains::new(6.0, 18.0);
+/// let mut tracker = PoseTracker::new(
+///     &model, &actuators, base, hand, gains.clone(), gains, Allocator::Pseudoinverse,
+/// )?;
+/// let stay = ConstantPose::new(DualQuaternion::IDENTITY)?;
+/// let target = ConstantPose::new(DualQuaternion::from_rotation_translation_reference(
+///     Quaternion::from_axis_angle(Vector3::z(), 0.3),
+///     Vector3::new(1.4, 0.1, 0.0),
+/// ))?;
+///
+/// let (mut state, mut input) = (State::new(&model), Input::zero(&model));
+/// let (mut ws, mut rk4) = (Workspace::new(&model), Rk4::new(&model));
+/// let h = 0.01; // [s], the control period and the integration step
+/// let mut lyapunov = Vec::new();
+/// for k in 0..600 {
+///     let t = k as f64 * h;
+///     tracker.step(&model, &state, t, &stay, &target)?;
+///     if k == 0 {
+///         // The hand's position error |r_{X/R}| is its distance to the target.
+///         let start = Vector3::<f64>::new(1.4 - 1.2, 0.1, 0.0).norm();
+///         assert!((tracker.errors()[1].position() - start).abs() < 1e-12);
+///     }
+///     // V̇ + W = 0: the command linearizes the error dynamics exactly.
+///     assert!(tracker.clf_margin().abs() < 1e-9);
+///     lyapunov.push(tracker.lyapunov());
+///     tracker.apply(&mut input);
+///     let f = |_t: f64, x: &State, x_dot: &mut _| {
+///         state_derivative(&model, &mut ws, x, &input, x_dot)
+///     };
+///     rk4.step(f, &mut state, t, h)?;
+/// }
+/// // V never rises (but for the hold's error between the instants) and both bodies end on
+/// // their references: after 6 s, six time constants of 1/3 s, both errors are negligible.
+/// assert!(lyapunov.windows(2).all(|v| v[1] - v[0] < 1e-6 * lyapunov[0]));
+/// let [base_error, hand_error] = tracker.errors();
+/// assert!(base_error.position() < 1e-6 && base_error.attitude() < 1e-6);
+/// assert!(hand_error.position() < 1e-5 && hand_error.attitude() < 1e-5);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug)]
 pub struct PoseTracker {
     lin: Linearization,

@@ -6,7 +6,7 @@ use nalgebra::Vector3;
 
 use crate::{Model, State, Workspace, forward_kinematics, joint_rates};
 
-/// Kinetic energy (2.72), `½ Σ ω^S ∘ (M ⋆ ω^S) = ½ Σ (m |v|² + ωᵀ Ī ω)` [J].
+/// Kinetic energy (2.72), `½ Σ ω^S ∘ (M ⋆ ω^S) = ½ Σ (m |v|² + ωᵀ Ī ω)` \[J\].
 pub fn kinetic_energy(model: &Model, state: &State) -> f64 {
     model
         .bodies()
@@ -33,7 +33,7 @@ pub fn dual_momentum(model: &Model, ws: &Workspace, state: &State) -> DualQuater
     total
 }
 
-/// The system's center of mass in inertial coordinates [m]. Needs [`forward_kinematics`] first.
+/// The system's center of mass in inertial coordinates \[m\]. Needs [`forward_kinematics`] first.
 pub fn center_of_mass(model: &Model, ws: &Workspace) -> Vector3<f64> {
     let weighted: Vector3<f64> = model
         .bodies()

@@ -207,6 +207,63 @@ pub(crate) fn assemble_rhs(
 /// accelerations `𝒴̇` and reactions `𝒯` of (2.79), `Γ̇` (2.58) and `Γ̈`. Cost is linear in
 /// the number of bodies; nothing is allocated. Results in [`Workspace::y_dot`],
 /// [`Workspace::reactions`], [`Workspace::gamma_dot`], [`Workspace::gamma_ddot`].
+///
+/// With no external wrench, the momentum of the system stays constant: a torque on the joint
+/// of [`Model`]'s example, from rest, turns the link one way and the base the other, and the
+/// body accelerations balance.
+///
+/// ```
+/// # use dq::Quaternion;
+/// # use nalgebra::{Matrix3, Vector3};
+/// # use smm_dynamics::{Body, JointSpec, JointType, ModelBuilder};
+/// use smm_dynamics::{Input, State, Workspace, forward_dynamics};
+///
+/// # let body = |name: &str, mass: f64| Body {
+/// #     name: name.into(),
+/// #     mass,
+/// #     inertia: Matrix3::identity() * mass * 0.1,
+/// # };
+/// # let model = ModelBuilder::new()
+/// #     .body(body("base", 10.0))
+/// #     .body(body("link", 1.0))
+/// #     .joint(JointSpec {
+/// #         name: "hinge".into(),
+/// #         kind: JointType::Revolute,
+/// #         parent: "base".into(),
+/// #         child: "link".into(),
+/// #         q_joint_parent: Quaternion::IDENTITY,
+/// #         r_joint_parent: Vector3::new(0.5, 0.0, 0.0),
+/// #         q_child_joint: Quaternion::IDENTITY,
+/// #         r_child_joint: Vector3::new(0.5, 0.0, 0.0),
+/// #     })
+/// #     .build()?;
+/// // The model of `Model`'s example: a 10 kg base, a 1 kg link whose centre of mass is 1 m
+/// // along the base's x axis, the hinge about z halfway.
+/// let mut ws = Workspace::new(&model);
+/// let state = State::new(&model); // at rest, Γ = 0: every body's axes are the base's
+/// let mut input = Input::zero(&model);
+/// input.joint_actuation[0] = 2.0; // τ_z [N m]
+/// forward_dynamics(&model, &mut ws, &state, &input)?;
+///
+/// assert!(ws.gamma_ddot()[0] > 0.0); // the joint turns the way it is pushed
+/// let alpha = |i: usize| ws.y_dot(i).r.vector(); // angular accelerations
+/// let accel = |i: usize| ws.y_dot(i).d.vector(); // accelerations of the centres of mass
+/// assert!(alpha(0).z < 0.0 && alpha(1).z > 0.0);
+/// // Linear momentum: Σ m_i a_i = 0.
+/// let masses = [10.0, 1.0];
+/// let p_dot = accel(0) * masses[0] + accel(1) * masses[1];
+/// assert!(p_dot.norm() < 1e-12);
+/// // Angular momentum (about any point, as Σ m_i a_i = 0): Σ (Ī_i α_i + c_i × m_i a_i) = 0,
+/// // c_i the centres of mass.
+/// let centres = [Vector3::zeros(), Vector3::x()];
+/// let h_dot: Vector3<f64> = (0..2)
+///     .map(|i| {
+///         model.bodies()[i].inertia * alpha(i) + centres[i].cross(&(accel(i) * masses[i]))
+///     })
+///     .sum();
+/// assert!(h_dot.norm() < 1e-12);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn forward_dynamics(
     model: &Model,
     ws: &mut Workspace,

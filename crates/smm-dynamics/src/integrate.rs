@@ -192,7 +192,7 @@ const E: [f64; 7] = [
     -1.0 / 40.0,
 ];
 
-/// Smallest step [`DormandPrince`] takes by default [s].
+/// Smallest step [`DormandPrince`] takes by default \[s\].
 pub const DEFAULT_H_MIN: f64 = 1e-12;
 /// Consecutive rejected steps after which [`DormandPrince`] gives up by default.
 pub const DEFAULT_MAX_REJECTED: usize = 100;
@@ -204,11 +204,11 @@ pub struct DormandPrince {
     pub rtol: f64,
     /// Absolute tolerance.
     pub atol: f64,
-    /// Smallest step allowed [s]: a step the error control shrinks below it, accepted or not,
+    /// Smallest step allowed \[s\]: a step the error control shrinks below it, accepted or not,
     /// ends the integration ([`IntegrationError::StepTooSmall`]); the last step of an interval,
     /// shortened to land on its end, is exempt.
     pub h_min: f64,
-    /// Largest step allowed [s].
+    /// Largest step allowed \[s\].
     pub h_max: f64,
     /// Consecutive rejections allowed ([`IntegrationError::TooManyRejections`] beyond).
     pub max_rejected: usize,

@@ -17,7 +17,7 @@ pub const UNIT_TOLERANCE: f64 = 1e-9;
 pub struct Body {
     /// Name, unique in the model.
     pub name: String,
-    /// Mass `m_{o_i}` [kg].
+    /// Mass `m_{o_i}` \[kg\].
     pub mass: f64,
     /// Inertia `Ī_{o_i}` about the center of mass, in body axes [kg m²].
     pub inertia: Matrix3<f64>,
@@ -37,11 +37,11 @@ pub struct JointSpec {
     /// `q_{i/o_k}` at zero coordinates: the joint frame's attitude in the parent body frame.
     pub q_joint_parent: Quaternion,
     /// `r^{o_k}_{i/o_k}` at zero coordinates: the joint origin from the parent's CoM, in parent
-    /// axes [m].
+    /// axes \[m\].
     pub r_joint_parent: Vector3<f64>,
     /// `q_{o_{i+1}/i}`: the child body frame's attitude in the joint frame (the thesis uses 1).
     pub q_child_joint: Quaternion,
-    /// `r^{o_{i+1}}_{o_{i+1}/i}`: the child's CoM from the joint origin, in child axes [m].
+    /// `r^{o_{i+1}}_{o_{i+1}/i}`: the child's CoM from the joint origin, in child axes \[m\].
     pub r_child_joint: Vector3<f64>,
 }
 
@@ -84,6 +84,51 @@ impl Joint {
 /// Bodies and joints are stored in depth-first order from the root, children in the order
 /// their joints were declared; joint `j` has child body `j + 1`. `Γ` (2.36) and `𝒯` (2.57)
 /// follow the joint order.
+///
+/// A base with one link on a revolute joint:
+///
+/// ```
+/// use dq::Quaternion;
+/// use nalgebra::{Matrix3, Vector3};
+/// use smm_dynamics::{Body, JointSpec, JointType, ModelBuilder, ModelError};
+///
+/// let body = |name: &str, mass: f64| Body {
+///     name: name.into(),
+///     mass,
+///     inertia: Matrix3::identity() * mass * 0.1,
+/// };
+/// let hinge = JointSpec {
+///     name: "hinge".into(),
+///     kind: JointType::Revolute,
+///     parent: "base".into(),
+///     child: "link".into(),
+///     q_joint_parent: Quaternion::IDENTITY,
+///     r_joint_parent: Vector3::new(0.5, 0.0, 0.0),
+///     q_child_joint: Quaternion::IDENTITY,
+///     r_child_joint: Vector3::new(0.5, 0.0, 0.0),
+/// };
+/// // Declared child first: the model still orders the bodies from the root.
+/// let model = ModelBuilder::new()
+///     .body(body("link", 1.0))
+///     .body(body("base", 10.0))
+///     .joint(hinge.clone())
+///     .build()?;
+/// assert_eq!(model.body_index("base"), Some(0));
+/// assert_eq!((model.n_bodies(), model.dof(), model.total_mass()), (2, 1, 11.0));
+/// // The state (2.97): base pose (8), Γ (1), one dual velocity per body (8 each).
+/// assert_eq!(model.state_len(), 8 + 1 + 2 * 8);
+/// // A revolute joint reacts with 5 of its 6 wrench components.
+/// assert_eq!(model.n_reactions(), 5);
+///
+/// // Invalid input is refused, naming what is wrong.
+/// let refused = ModelBuilder::new()
+///     .body(body("base", 10.0))
+///     .body(body("link", -1.0))
+///     .joint(hinge)
+///     .build();
+/// assert!(matches!(refused, Err(ModelError::NonPositiveMass { .. })));
+/// # Ok::<(), ModelError>(())
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct Model {
     bodies: Vec<Body>,
@@ -141,7 +186,7 @@ impl Model {
         8 + self.dof + 8 * self.n_bodies()
     }
 
-    /// Total mass [kg].
+    /// Total mass \[kg\].
     pub fn total_mass(&self) -> f64 {
         self.bodies.iter().map(|b| b.mass).sum()
     }

@@ -24,9 +24,9 @@ pub fn inertia_from_cad(inertia_cad: &Matrix3<f64>, q_o_cad: &Quaternion) -> Mat
 /// Vectors measured in the inertial frame at a reference configuration, for one joint.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct InertialOffsets {
-    /// `r^I_{i/o_k}`: from the parent body's CoM to the joint origin [m].
+    /// `r^I_{i/o_k}`: from the parent body's CoM to the joint origin \[m\].
     pub joint_from_parent: Vector3<f64>,
-    /// `r^I_{o_{i+1}/i}`: from the joint origin to the child body's CoM [m].
+    /// `r^I_{o_{i+1}/i}`: from the joint origin to the child body's CoM \[m\].
     pub child_from_joint: Vector3<f64>,
 }
 

@@ -6,6 +6,9 @@
 //!   with `#[global_allocator] static GLOBAL: smm_testkit::Counting = smm_testkit::Counting;`.
 //! - [`SplitMix64`], a tiny seeded generator for reproducible random test data.
 
+// A `GlobalAlloc` implementation is `unsafe` by definition; the workspace denies it elsewhere.
+#![allow(unsafe_code)]
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
@@ -22,13 +25,16 @@ pub struct Counting;
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        // SAFETY: the caller's guarantees for `layout` are `System.alloc`'s.
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: `ptr` came from `System` (every allocation here does), with this `layout`.
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
         ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        // SAFETY: as for `dealloc`, and the caller's guarantees for `new_size` are `System`'s.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
