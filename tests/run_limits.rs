@@ -92,12 +92,13 @@ fn a_run_over_its_step_budget_is_refused_at_its_duration() {
 }
 
 #[test]
-fn a_log_rate_of_1e308_is_refused_before_the_log_grows() {
+fn a_log_rate_of_1e12_is_refused_before_the_log_grows() {
+    // (A rate of 1e308 is refused before that, beyond the bound on any number of a scenario.)
     let dir = scratch("rate");
     let path = scenario(
         &dir,
         "free_response_2",
-        &[("rate = 100 ", "rate = 1e308 ")],
+        &[("rate = 100 ", "rate = 1e12 ")],
         "",
     );
     let out = smm(&["check", &path]);

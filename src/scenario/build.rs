@@ -83,23 +83,6 @@ pub(super) fn build(file: ScenarioToml, src: Source<'_>, dir: &Path) -> Result<S
         .map(|d| disturbance(d, &ctx))
         .collect::<Result<Vec<_>>>()?;
     let log = log(file.log.as_ref(), src)?;
-    if let Integrator::Rk4 { step } = integrator {
-        let step_at = file
-            .integrator
-            .as_ref()
-            .and_then(|i| i.step.as_ref())
-            .map(Spanned::span);
-        if let (Some(c), Some(toml)) = (&control, &file.control) {
-            let at = toml.get_ref().rate.as_ref().map(Spanned::span);
-            multiple_of_step(1.0 / c.rate, step, "control", at.or(step_at.clone()), src)?;
-        }
-        let at = file
-            .log
-            .as_ref()
-            .and_then(|l| l.rate.as_ref())
-            .map(Spanned::span);
-        multiple_of_step(1.0 / log.rate, step, "log", at.or(step_at), src)?;
-    }
     let scenario = Scenario {
         name: file.name,
         description: file.description,
@@ -114,10 +97,28 @@ pub(super) fn build(file: ScenarioToml, src: Source<'_>, dir: &Path) -> Result<S
         log,
         limits: super::limits::limits(file.limits.as_ref(), src)?,
     };
-    // Located at `duration`: the budget is what the duration multiplies.
+    // Located at `duration`: the budget is what the duration multiplies. Checked first, so a
+    // step of 5e-324 s is refused for its cost, not for its ratio to the control period.
     scenario
         .check_limits()
         .map_err(|e| src.invalid(&file.duration.span(), e))?;
+    if let Integrator::Rk4 { step } = scenario.integrator {
+        let step_at = file
+            .integrator
+            .as_ref()
+            .and_then(|i| i.step.as_ref())
+            .map(Spanned::span);
+        if let (Some(c), Some(toml)) = (&scenario.control, &file.control) {
+            let at = toml.get_ref().rate.as_ref().map(Spanned::span);
+            multiple_of_step(1.0 / c.rate, step, "control", at.or(step_at.clone()), src)?;
+        }
+        let at = file
+            .log
+            .as_ref()
+            .and_then(|l| l.rate.as_ref())
+            .map(Spanned::span);
+        multiple_of_step(1.0 / scenario.log.rate, step, "log", at.or(step_at), src)?;
+    }
     Ok(scenario)
 }
 
@@ -491,19 +492,9 @@ fn log(t: Option<&LogToml>, src: Source<'_>) -> Result<LogSettings> {
     let rate = t
         .and_then(|t| t.rate.as_ref())
         .map_or(Ok(DEFAULT_LOG_RATE), |r| positive(r, "rate", src))?;
+    // No `channels`, or an empty list, selects them all (docs/mcap.md).
     let channels = match t.and_then(|t| t.channels.as_ref()) {
-        None => CHANNELS.iter().map(|c| (*c).to_owned()).collect(),
-        Some(list) => {
-            if list.get_ref().is_empty() {
-                return Err(src.invalid(
-                    &list.span(),
-                    format!(
-                        "`channels` is empty: name at least one of {}, or leave the key out \
-                         to log them all",
-                        quoted(&CHANNELS)
-                    ),
-                ));
-            }
+        Some(list) if !list.get_ref().is_empty() => {
             let mut names: Vec<String> = Vec::new();
             for c in list.get_ref() {
                 let name = c.get_ref();
@@ -525,6 +516,7 @@ fn log(t: Option<&LogToml>, src: Source<'_>) -> Result<LogSettings> {
             }
             names
         }
+        _ => CHANNELS.iter().map(|c| (*c).to_owned()).collect(),
     };
     Ok(LogSettings { rate, channels })
 }

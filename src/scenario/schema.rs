@@ -8,10 +8,32 @@ use serde::Deserialize;
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use toml::Spanned;
 
+use crate::toml_input::Table;
+
 /// A vector `[x, y, z]`.
 pub(super) type Vector = [f64; 3];
 /// A quaternion `[w, x, y, z]`, scalar first.
 pub(super) type Quat = [f64; 4];
+
+// The tables of the file, each refused where the file has an array ([`Table`]).
+/// `[initial]`.
+pub(super) type InitialToml = Table<InitialFields>;
+/// `[integrator]`.
+pub(super) type IntegratorToml = Table<IntegratorFields>;
+/// `[control]`.
+pub(super) type ControlToml = Table<ControlFields>;
+/// `[control.*_gains]`.
+pub(super) type GainsToml = Table<GainsFields>;
+/// `[[control.barrier]]` items.
+pub(super) type BarrierToml = Table<BarrierFields>;
+/// `[control.*_reference]`.
+pub(super) type ReferenceToml = Table<ReferenceFields>;
+/// `[[disturbance]]` items.
+pub(super) type DisturbanceToml = Table<DisturbanceFields>;
+/// `[log]`.
+pub(super) type LogToml = Table<LogFields>;
+/// `[limits]`.
+pub(super) type LimitsToml = Table<LimitsFields>;
 
 /// The whole file.
 #[derive(Debug, Deserialize)]
@@ -36,7 +58,7 @@ pub(super) struct ScenarioToml {
 /// `[initial]`: the state at t = 0.
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(super) struct InitialToml {
+pub(super) struct InitialFields {
     /// `Γ(0)`, SI (rad, m).
     pub gamma: Option<Spanned<Vec<f64>>>,
     /// `Γ(0)`, angular coordinates in degrees, linear ones in metres.
@@ -60,7 +82,7 @@ pub(super) struct InitialToml {
 /// `[integrator]`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(super) struct IntegratorToml {
+pub(super) struct IntegratorFields {
     pub method: Option<Spanned<Method>>,
     /// RK4 step [s].
     pub step: Option<Spanned<f64>>,
@@ -81,7 +103,7 @@ pub(super) enum Method {
 /// controller than the one named.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(super) struct ControlToml {
+pub(super) struct ControlFields {
     /// Control rate [Hz].
     pub rate: Option<Spanned<f64>>,
     pub controller: Spanned<ControllerKind>,
@@ -139,7 +161,7 @@ pub(super) enum AllocatorKind {
 /// `[control.base_gains]`, `[control.end_effector_gains]`, `[control.relocation_gains]`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(super) struct GainsToml {
+pub(super) struct GainsFields {
     pub k: Option<Spanned<f64>>,
     pub p: Option<Spanned<f64>>,
     /// The diagonal of `K̃`, `[ω; v]` order.
@@ -149,7 +171,7 @@ pub(super) struct GainsToml {
 /// `[[control.barrier]]`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(super) struct BarrierToml {
+pub(super) struct BarrierFields {
     pub name: Spanned<String>,
     pub function: Spanned<FunctionKind>,
     /// A coordinate of Γ: its index or the name of a one-coordinate joint.
@@ -191,7 +213,7 @@ pub(super) enum ConditionKind {
 /// `[control.base_reference]`, `[control.end_effector_reference]`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(super) struct ReferenceToml {
+pub(super) struct ReferenceFields {
     #[serde(rename = "type")]
     pub kind: Spanned<ReferenceKind>,
     /// `circle`: the centre [m].
@@ -222,7 +244,7 @@ pub(super) enum ReferenceKind {
 /// `[[disturbance]]`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(super) struct DisturbanceToml {
+pub(super) struct DisturbanceFields {
     #[serde(rename = "type")]
     pub kind: Spanned<DisturbanceKind>,
     pub body: Spanned<String>,
@@ -247,7 +269,7 @@ pub(super) enum DisturbanceKind {
 /// `[limits]`: the run's budget (`super::limits`).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(super) struct LimitsToml {
+pub(super) struct LimitsFields {
     /// Integration steps at most.
     pub steps: Option<Spanned<f64>>,
     /// Log messages at most.
@@ -257,7 +279,7 @@ pub(super) struct LimitsToml {
 /// `[log]`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(super) struct LogToml {
+pub(super) struct LogFields {
     /// Log rate [Hz].
     pub rate: Option<Spanned<f64>>,
     pub channels: Option<Spanned<Vec<Spanned<String>>>>,
