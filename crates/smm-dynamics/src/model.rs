@@ -12,12 +12,12 @@ use crate::workspace::Matrix6;
 /// Tolerance on `|q| − 1` for the joint orientations a model is given.
 pub const UNIT_TOLERANCE: f64 = 1e-9;
 
-/// The largest body mass a model accepts [kg]: a thousand times the thesis's guide of
+/// The largest body mass a model accepts \[kg\]: a thousand times the thesis's guide of
 /// 1.02e12 kg (Table 5.1), far below where sums and products of masses overflow, so that the
 /// totals of any model are finite.
 pub const MAX_MASS: f64 = 1e15;
 
-/// The longest joint offset a model accepts [m]: a thousand kilometres.
+/// The longest joint offset a model accepts \[m\]: a thousand kilometres.
 pub const MAX_LENGTH: f64 = 1e6;
 
 /// The largest inertia entry a model accepts [kg m²]: a body of [`MAX_MASS`] spread over
