@@ -10,22 +10,22 @@ pub struct Summary {
     pub scenario: String,
     /// How the run ended: `completed`, `interrupted` or `failed: <why>`.
     pub outcome: String,
-    /// Simulated time reached [s].
+    /// Simulated time reached \[s\].
     #[serde(deserialize_with = "nan_if_null")]
     pub simulated_time: f64,
     /// Control instants, the final one included (integrator steps when uncontrolled).
     pub steps: u64,
-    /// Wall time of the simulation [s].
+    /// Wall time of the simulation \[s\].
     #[serde(deserialize_with = "nan_if_null")]
     pub wall_time: f64,
     /// Simulated time over wall time.
     #[serde(deserialize_with = "nan_if_null")]
     pub real_time_factor: f64,
-    /// The end effector's largest and final position error [m], when tracking.
+    /// The end effector's largest and final position error \[m\], when tracking.
     pub position_error_max: Option<f64>,
     /// See `position_error_max`.
     pub position_error_final: Option<f64>,
-    /// The end effector's largest and final attitude error [rad], when tracking.
+    /// The end effector's largest and final attitude error \[rad\], when tracking.
     pub attitude_error_max: Option<f64>,
     /// See `attitude_error_max`.
     pub attitude_error_final: Option<f64>,

@@ -208,7 +208,7 @@ pub enum LogError {
         channel: &'static str,
         /// The field, with its index (`gamma[3]`, `h[w_T]`).
         field: String,
-        /// The sample's simulated time [s].
+        /// The sample's simulated time \[s\].
         t: f64,
     },
     /// A sample's vector does not fit the model the log was created for.
@@ -224,7 +224,7 @@ pub enum LogError {
     /// A negative simulated time: MCAP times are unsigned nanoseconds.
     #[error("negative simulated time t = {t} s cannot be logged")]
     NegativeTime {
-        /// The time [s].
+        /// The time \[s\].
         t: f64,
     },
     /// `write` after `finish`.
@@ -235,7 +235,7 @@ pub enum LogError {
     Message {
         /// The message's topic.
         topic: String,
-        /// Its log time [ns].
+        /// Its log time \[ns\].
         log_time: u64,
         /// The JSON error.
         source: serde_json::Error,

@@ -34,7 +34,7 @@ pub struct Statistics {
     pub chunk_count: u32,
     /// Metadata records in the file.
     pub metadata_count: u32,
-    /// Earliest and latest message log time [ns].
+    /// Earliest and latest message log time \[ns\].
     pub message_start_time: u64,
     /// See `message_start_time`.
     pub message_end_time: u64,

@@ -38,7 +38,7 @@ pub enum RunError {
     /// The controller refused a step.
     #[error("t = {t:.4} s: the controller failed: {source}")]
     Control {
-        /// Simulated time [s].
+        /// Simulated time \[s\].
         t: f64,
         /// What failed.
         source: ControlError,
@@ -46,7 +46,7 @@ pub enum RunError {
     /// The integrator or the dynamics failed.
     #[error("t = {t:.4} s: the simulation failed: {source}")]
     Integration {
-        /// Simulated time [s].
+        /// Simulated time \[s\].
         t: f64,
         /// What failed.
         source: IntegrationError,
@@ -54,7 +54,7 @@ pub enum RunError {
     /// The state or the command stopped being finite.
     #[error("t = {t:.4} s: {what} is not finite: the run diverged")]
     Diverged {
-        /// Simulated time [s].
+        /// Simulated time \[s\].
         t: f64,
         /// "the state" or "the command".
         what: &'static str,
@@ -63,7 +63,7 @@ pub enum RunError {
     /// that collapsed).
     #[error("t = {t:.4} s: {steps} integration steps, the limit of `[limits] steps`")]
     Budget {
-        /// Simulated time [s].
+        /// Simulated time \[s\].
         t: f64,
         /// Steps taken.
         steps: f64,
@@ -71,7 +71,7 @@ pub enum RunError {
     /// The caller's sink (the log) refused a sample.
     #[error("t = {t:.4} s: {message}")]
     Sink {
-        /// Simulated time [s].
+        /// Simulated time \[s\].
         t: f64,
         /// The sink's message.
         message: String,

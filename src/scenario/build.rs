@@ -40,17 +40,17 @@ pub const CHANNELS: [&str; crate::log::Channel::ALL.len()] = {
     names
 };
 
-/// Default RK4 step [s].
+/// Default RK4 step \[s\].
 pub const DEFAULT_STEP: f64 = 1e-3;
 /// Default Dormand–Prince tolerances.
 pub const DEFAULT_RTOL: f64 = 1e-9;
 /// See [`DEFAULT_RTOL`].
 pub const DEFAULT_ATOL: f64 = 1e-12;
-/// Default control rate [Hz].
+/// Default control rate \[Hz\].
 pub const DEFAULT_CONTROL_RATE: f64 = 1000.0;
-/// Default log rate [Hz].
+/// Default log rate \[Hz\].
 pub const DEFAULT_LOG_RATE: f64 = 100.0;
-/// Table 5.12's circle centre [m].
+/// Table 5.12's circle centre \[m\].
 pub const TABLE_5_12_CENTER: Vector = [0.5, 1.0, -0.08];
 /// How far from unit a quaternion may be (it is then normalized): the tolerance of every pose
 /// the library requires unit, `smm_dynamics::POSE_TOLERANCE`.

@@ -68,7 +68,7 @@ impl Scenario {
         }
     }
 
-    /// The smallest Dormand–Prince step of a run [s]: a step that stays this small would spend
+    /// The smallest Dormand–Prince step of a run \[s\]: a step that stays this small would spend
     /// the step budget a hundred times over, so a step the error control shrinks below it ends
     /// the run at once instead of after the whole budget.
     pub fn min_adaptive_step(&self) -> f64 {

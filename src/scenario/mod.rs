@@ -41,8 +41,8 @@ pub use spec::{
     LogSettings, ReferenceSpec, Scenario, Tracking,
 };
 
-/// The largest magnitude of any number in a scenario: far beyond any duration [s], rate [Hz],
-/// gain, position [m], rate of a joint or bound a scenario needs, far below where squares and
+/// The largest magnitude of any number in a scenario: far beyond any duration \[s\], rate \[Hz\],
+/// gain, position \[m\], rate of a joint or bound a scenario needs, far below where squares and
 /// products of them overflow.
 pub const MAX_MAGNITUDE: f64 = 1e12;
 

@@ -25,7 +25,7 @@ pub struct Scenario {
     pub model: ModelFile,
     /// Initial state.
     pub initial: Initial,
-    /// Simulated time [s], > 0.
+    /// Simulated time \[s\], > 0.
     pub duration: f64,
     /// How the dynamics are integrated.
     pub integrator: Integrator,
@@ -75,9 +75,9 @@ pub struct Initial {
 /// The integrator of the dynamics.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Integrator {
-    /// Classic RK4 with a fixed `step` [s]; the control period must be a multiple of it.
+    /// Classic RK4 with a fixed `step` \[s\]; the control period must be a multiple of it.
     Rk4 {
-        /// Step [s].
+        /// Step \[s\].
         step: f64,
     },
     /// Dormand–Prince 5(4), adaptive, between control and log instants.
@@ -92,7 +92,7 @@ pub enum Integrator {
 /// A controller sampled at `rate` with a zero-order hold.
 #[derive(Clone, Debug)]
 pub struct Control {
-    /// Control rate [Hz], > 0.
+    /// Control rate \[Hz\], > 0.
     pub rate: f64,
     /// What runs.
     pub controller: Controller,
@@ -122,7 +122,7 @@ pub enum Controller {
         tracking: Tracking,
         /// `Γ_d` held while relocating (D).
         hold: DVector<f64>,
-        /// The centre `r̄_0` of the target trajectory [m].
+        /// The centre `r̄_0` of the target trajectory \[m\].
         center: Vector3<f64>,
         /// δ, margin, rest threshold, Table 5.17's gains.
         settings: ManeuverSettings,
@@ -253,9 +253,9 @@ pub enum ReferenceSpec {
         /// The pose `q_{R/I}`.
         pose: DualQuaternion,
     },
-    /// The thesis's circle (5.7)–(5.11) with centre r̄₀ [m] (Tables 5.12, 5.16).
+    /// The thesis's circle (5.7)–(5.11) with centre r̄₀ \[m\] (Tables 5.12, 5.16).
     Circle {
-        /// r̄₀ [m].
+        /// r̄₀ \[m\].
         center: Vector3<f64>,
     },
     /// A minimum-jerk ScLERP from the body's pose at t = 0 to `pose`, starting at `start` and lasting
@@ -263,9 +263,9 @@ pub enum ReferenceSpec {
     PointToPoint {
         /// The final pose.
         pose: DualQuaternion,
-        /// When the move starts [s].
+        /// When the move starts \[s\].
         start: f64,
-        /// How long it lasts [s].
+        /// How long it lasts \[s\].
         duration: f64,
     },
 }
@@ -273,7 +273,7 @@ pub enum ReferenceSpec {
 /// The log: rate and channels.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LogSettings {
-    /// Log rate [Hz], > 0 (samples at multiples of 1/rate, and the final instant).
+    /// Log rate \[Hz\], > 0 (samples at multiples of 1/rate, and the final instant).
     pub rate: f64,
     /// The channel groups to write (`docs/mcap.md`); all if the file names none.
     pub channels: Vec<String>,
