@@ -21,5 +21,6 @@ pub mod sample;
 pub mod scenario;
 pub mod signals;
 pub mod summary;
+pub mod text;
 mod toml_input;
 pub mod topology;

@@ -1,13 +1,14 @@
 //! `smm`: simulation and control of spacecraft-mounted manipulators, from the command line.
 //!
-//! - `smm run SCENARIO.toml [-o run.mcap [--force]] [--quiet] [--duration S]`: simulates, logs
-//!   to MCAP, prints the summary.
+//! - `smm run [SCENARIO.toml] [-o run.mcap [--force]] [--quiet] [--duration S]`: simulates, logs
+//!   to MCAP, prints the summary. Without `SCENARIO.toml`, the bundled default scenario
+//!   (`scenarios/tracking_cbf.toml` of the working directory, else of the source tree it was
+//!   built from: the thesis's circle with the recommended CLF-CBF-QP), logged to
+//!   `runs/tracking_cbf.mcap` unless `-o` is given (a completed run replaces that log).
 //! - `smm check FILE.toml`: validates a scenario or a model and prints its topology.
 //! - `smm summary run.mcap`: the summary stored in a log (recomputed if the log was cut short).
 //! - `smm recover CUT.mcap -o FIXED.mcap [--force]`: a log cut short rewritten into a finished one.
-//! - `smm` alone runs the bundled default scenario (`scenarios/tracking_cbf.toml` of the working
-//!   directory, else of the source tree it was built from: the thesis's circle with the
-//!   recommended CLF-CBF-QP) and logs it to `runs/tracking_cbf.mcap`.
+//! - `smm` alone prints the help.
 //!
 //! Exit codes: 0 done, 1 the run failed (diverged, a controller or log error, a full disk),
 //! 2 bad input, 128 + the signal when a signal stopped the run (130 SIGINT, 143 SIGTERM, 129
@@ -20,12 +21,13 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use smm::log::{LogError, read_summary};
 use smm::model_file::load_model;
 use smm::run::{LogTarget, simulate_logged};
 use smm::scenario::load_scenario;
 use smm::signals::Signals;
+use smm::text::{count, rounded};
 use smm::topology::describe;
 
 #[derive(Parser)]
@@ -43,9 +45,11 @@ struct Cli {
 enum Command {
     /// Simulates a scenario, logs it to MCAP and prints its summary.
     Run {
-        /// The scenario file (docs/scenarios.md).
-        scenario: PathBuf,
-        /// The MCAP log to write (docs/mcap.md); none if not given.
+        /// The scenario file (docs/scenarios.md); the bundled scenarios/tracking_cbf.toml if
+        /// not given.
+        scenario: Option<PathBuf>,
+        /// The MCAP log to write (docs/mcap.md); none if not given, runs/tracking_cbf.mcap
+        /// (replaced) for the bundled scenario.
         #[arg(short, long)]
         output: Option<PathBuf>,
         /// No progress bar.
@@ -122,9 +126,8 @@ fn main() -> ExitCode {
         smm_dynamics::VERSION,
         smm_control::VERSION
     );
-    let matches = Cli::command()
-        .long_version(String::leak(long_version) as &str)
-        .get_matches();
+    let mut command = Cli::command().long_version(String::leak(long_version) as &str);
+    let matches = command.get_matches_mut();
     let cli = match Cli::from_arg_matches(&matches) {
         Ok(cli) => cli,
         Err(e) => e.exit(),
@@ -136,24 +139,15 @@ fn main() -> ExitCode {
             quiet,
             duration,
             force,
-        }) => run(&scenario, output.as_deref(), force, quiet, duration),
+        }) => match scenario {
+            Some(scenario) => run(&scenario, output.as_deref(), force, quiet, duration),
+            None => run_bundled(output.as_deref(), force, quiet, duration),
+        },
         Some(Command::Check { file }) => check(&file),
         Some(Command::Summary { log }) => summary(&log),
         Some(Command::Recover { log, output, force }) => recover(&log, &output, force),
-        None => {
-            // The bundled scenario: in the working directory (a checkout), else where the
-            // binary was built from.
-            let bundled = Path::new("scenarios/tracking_cbf.toml");
-            let scenario = if bundled.exists() {
-                bundled.to_path_buf()
-            } else {
-                Path::new(env!("CARGO_MANIFEST_DIR")).join(bundled)
-            };
-            let output = PathBuf::from("runs/tracking_cbf.mcap");
-            std::fs::create_dir_all("runs")
-                .map_err(|e| failed(format!("runs/: {e}")))
-                .and_then(|()| run(&scenario, Some(&output), true, false, None))
-        }
+        // `smm` alone: the help, on standard output, as `smm --help` prints it.
+        None => print(command.render_long_help()).map(|()| 0),
     };
     match result {
         Ok(code) => ExitCode::from(code),
@@ -161,6 +155,31 @@ fn main() -> ExitCode {
             // Nothing is left to tell if standard error cannot be written.
             let _ = writeln!(std::io::stderr(), "error: {}", f.message);
             ExitCode::from(f.code)
+        }
+    }
+}
+
+/// `smm run` without a scenario: the bundled one (in the working directory, a checkout, else
+/// where the binary was built from), logged to `output` or else to `runs/tracking_cbf.mcap`,
+/// which a completed run replaces.
+fn run_bundled(
+    output: Option<&Path>,
+    force: bool,
+    quiet: bool,
+    duration: Option<f64>,
+) -> Result<u8, Failure> {
+    let bundled = Path::new("scenarios/tracking_cbf.toml");
+    let scenario = if bundled.exists() {
+        bundled.to_path_buf()
+    } else {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(bundled)
+    };
+    match output {
+        Some(output) => run(&scenario, Some(output), force, quiet, duration),
+        None => {
+            std::fs::create_dir_all("runs").map_err(|e| failed(format!("runs/: {e}")))?;
+            let output = Path::new("runs/tracking_cbf.mcap");
+            run(&scenario, Some(output), true, quiet, duration)
         }
     }
 }
@@ -180,10 +199,11 @@ fn run(
             .map_err(|e| bad_input(format!("--{e}")))?;
     }
     let signals = Signals::install().map_err(|e| failed(format!("signal handlers: {e}")))?;
+    // Drawn on standard error, so only when standard error is a terminal.
     let bar = if quiet || !std::io::stderr().is_terminal() {
         ProgressBar::hidden()
     } else {
-        let bar = ProgressBar::new(1000);
+        let bar = ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::stderr());
         if let Ok(style) = ProgressStyle::with_template(
             "{spinner} {msg} [{bar:40}] {percent:>3}% {elapsed_precise} (ETA {eta})",
         ) {
@@ -232,28 +252,35 @@ fn check(path: &Path) -> Result<u8, Failure> {
     } else {
         let s = load_scenario(path).map_err(bad_input)?;
         let mut text = format!("scenario `{}`: valid\n", s.name);
-        text += &format!("  duration {} s, {:?}\n", s.duration, s.integrator);
+        text += &format!(
+            "  duration {} s, {}\n",
+            rounded(s.duration),
+            integrator_name(&s.integrator)
+        );
         text += &match &s.control {
             Some(c) => format!(
                 "  control at {} Hz: {}\n",
-                c.rate,
+                rounded(c.rate),
                 controller_name(&c.controller)
             ),
             None => "  no control (free response)\n".to_owned(),
         };
         text += &format!(
-            "  {} disturbance(s), log at {} Hz\n",
-            s.disturbances.len(),
-            s.log.rate
+            "  {}, log at {} Hz\n",
+            count(s.disturbances.len(), "disturbance", "disturbances"),
+            rounded(s.log.rate)
         );
         let e = s.estimate();
+        let control_steps = match s.control {
+            Some(_) => format!(", {:.3e} control steps", e.control_steps),
+            None => String::new(),
+        };
         text += &format!(
-            "  estimated: {}{:.3e} integration steps (limit {:.3e}), {:.3e} control steps, \
-             {:.3e} log messages (limit {:.3e})\n",
+            "  estimated: {}{:.3e} integration steps (limit {:.3e}){control_steps}, {:.3e} log \
+             messages (limit {:.3e})\n",
             if e.steps_exact { "" } else { "at least " },
             e.steps,
             s.limits.steps,
-            e.control_steps,
             e.log_messages,
             s.limits.log_messages
         );
@@ -264,12 +291,31 @@ fn check(path: &Path) -> Result<u8, Failure> {
     Ok(0)
 }
 
+/// The integrator and its settings, in words.
+fn integrator_name(i: &smm::scenario::Integrator) -> String {
+    use smm::scenario::Integrator;
+    match i {
+        Integrator::Rk4 { step } => format!("RK4 with a fixed step of {} s", rounded(*step)),
+        Integrator::DormandPrince { rtol, atol } => format!(
+            "Dormand–Prince 5(4), adaptive, rtol {}, atol {}",
+            rounded(*rtol),
+            rounded(*atol)
+        ),
+    }
+}
+
+/// The controller and its allocation, in words.
 fn controller_name(c: &smm::scenario::Controller) -> String {
     use smm::scenario::{Allocation, Controller};
     let allocation = |a: &Allocation| match a {
         Allocation::Pseudoinverse => "pseudoinverse".to_owned(),
         Allocation::Sda { .. } => "SDA".to_owned(),
-        Allocation::Qp { barriers, .. } => format!("CLF-CBF-QP with {} barrier(s)", barriers.len()),
+        Allocation::Qp { barriers, .. } => {
+            format!(
+                "CLF-CBF-QP with {}",
+                count(barriers.len(), "barrier", "barriers")
+            )
+        }
     };
     match c {
         Controller::JointStabilization { .. } => "joint stabilization".into(),

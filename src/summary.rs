@@ -121,8 +121,10 @@ impl Summary {
     }
 
     /// The summary as the table `smm run` and `smm summary` print: one `name  value` line per
-    /// figure the run has.
+    /// figure the run has, each name saying whose figure it is and each value its unit,
+    /// figures to 4 significant digits.
     pub fn table(&self) -> String {
+        use crate::text::rounded;
         let mut rows: Vec<(String, String)> = vec![
             ("scenario".into(), self.scenario.clone()),
             ("outcome".into(), self.outcome.clone()),
@@ -138,41 +140,70 @@ impl Summary {
             ),
         ];
         let optional = [
-            ("max position error", self.position_error_max, "m"),
-            ("final position error", self.position_error_final, "m"),
-            ("max attitude error", self.attitude_error_max, "rad"),
-            ("final attitude error", self.attitude_error_final, "rad"),
+            (
+                "end effector's max position error",
+                self.position_error_max,
+                "m",
+            ),
+            (
+                "end effector's final position error",
+                self.position_error_final,
+                "m",
+            ),
+            (
+                "end effector's max attitude error",
+                self.attitude_error_max,
+                "rad",
+            ),
+            (
+                "end effector's final attitude error",
+                self.attitude_error_final,
+                "rad",
+            ),
         ];
         for (name, value, unit) in optional {
             if let Some(v) = value {
-                rows.push((name.into(), format!("{v:.3e} {unit}")));
+                rows.push((name.into(), format!("{} {unit}", rounded(v))));
             }
         }
         if let Some(w) = self.manipulability_min {
-            rows.push(("min manipulability (5.4)".into(), format!("{w:.4e}")));
+            rows.push(("min manipulability index w (5.4)".into(), rounded(w)));
         }
         for (name, h) in &self.barrier_min {
-            rows.push((format!("min h of barrier `{name}`"), format!("{h:.4e}")));
+            rows.push((format!("min h of barrier `{name}`"), rounded(*h)));
         }
-        let joints: Vec<String> = self
+        let coordinates: Vec<String> = self
             .actuation_max
             .iter()
-            .map(|u| format!("{u:.3}"))
+            .enumerate()
+            .map(|(i, u)| format!("Γ[{i}] {}", rounded(*u)))
             .collect();
-        rows.push(("max |actuation| per joint".into(), joints.join(" ")));
+        rows.push((
+            "max |actuation| per coordinate [N·m or N]".into(),
+            coordinates.join(", "),
+        ));
         if let Some(d) = self.energy_drift {
-            rows.push(("energy drift |ΔE|/E₀".into(), format!("{d:.2e}")));
+            rows.push(("max energy drift |E − E₀|/E₀".into(), rounded(d)));
         }
         if let Some(d) = self.momentum_drift {
-            rows.push(("momentum drift |ΔH|/|H₀|".into(), format!("{d:.2e}")));
+            rows.push(("max momentum drift |H − H₀|/|H₀|".into(), rounded(d)));
         }
         if !self.non_finite.is_empty() {
             rows.push(("not finite".into(), self.non_finite.join(", ")));
         }
         if self.qp_fallbacks > 0 || self.qp_relaxed > 0 || !self.barrier_min.is_empty() {
-            rows.push(("QP steps Clarabel ran".into(), self.qp_clarabel.to_string()));
-            rows.push(("QP fallbacks".into(), self.qp_fallbacks.to_string()));
-            rows.push(("QP steps with δ > 0".into(), self.qp_relaxed.to_string()));
+            rows.push((
+                "QP steps solved by Clarabel".into(),
+                self.qp_clarabel.to_string(),
+            ));
+            rows.push((
+                "QP steps answered by a fallback".into(),
+                self.qp_fallbacks.to_string(),
+            ));
+            rows.push((
+                "QP steps relaxing the CLF (δ > 0)".into(),
+                self.qp_relaxed.to_string(),
+            ));
         }
         let width = rows
             .iter()

@@ -1,12 +1,15 @@
-//! The `smm` binary: bad input gives a located message and a non-zero exit code, never a
-//! panic; `check` prints the topology; `run` writes a log that `summary` reads back; Ctrl-C
-//! (SIGINT) leaves a finished, readable log.
+//! The `smm` binary: alone it prints its help; bad input gives a located message and a
+//! non-zero exit code, never a panic; `check` prints the topology in plain, rounded words;
+//! `run` writes a log that `summary` reads back; the summary's labels say whose figure and
+//! which unit; Ctrl-C (SIGINT) leaves a finished, readable log.
 
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use smm::log::read_log;
+use smm::model_file::load_model;
+use smm::summary::Summary;
 
 mod binary;
 
@@ -34,6 +37,27 @@ fn refuses(args: &[&str], code: i32, needles: &[&str]) {
     for needle in needles {
         assert!(stderr.contains(needle), "`{needle}` not in: {stderr}");
     }
+}
+
+#[test]
+fn smm_alone_prints_its_help_and_writes_nothing() {
+    let dir = scratch("cli", "alone");
+    let out = Command::new(env!("CARGO_BIN_EXE_smm"))
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    let stdout = text(&out.stdout);
+    println!("{stdout}");
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    assert!(stdout.contains("Usage: smm"), "{stdout}");
+    for command in ["run", "check", "summary", "recover"] {
+        assert!(
+            stdout.lines().any(|l| l.trim_start().starts_with(command)),
+            "`{command}` not listed in: {stdout}"
+        );
+    }
+    let written: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
+    assert!(written.is_empty(), "{written:?}");
 }
 
 #[test]
@@ -121,6 +145,123 @@ fn check_prints_the_topology() {
     println!("{stdout}");
     assert!(out.status.success(), "{}", text(&out.stderr));
     assert!(stdout.contains("CLF-CBF-QP"), "{stdout}");
+}
+
+/// The number of significant digits `number` is written with (`1.022e12`: 4, `0.615`: 3).
+fn significant_digits(number: &str) -> usize {
+    let mantissa = number.split('e').next().unwrap();
+    mantissa
+        .chars()
+        .filter(char::is_ascii_digit)
+        .skip_while(|&c| c == '0')
+        .count()
+}
+
+#[test]
+fn check_prints_plain_rounded_words() {
+    let mut files: Vec<_> = ["models", "scenarios"]
+        .iter()
+        .flat_map(|dir| std::fs::read_dir(dir).unwrap())
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    let mut singular = Vec::new();
+    for file in &files {
+        let out = smm(&["check", &file.to_string_lossy()]);
+        let stdout = text(&out.stdout);
+        println!("{stdout}");
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        // No Rust debug text (`Rk4 { step: 0.001 }`, `Prismatic`) and no `(s)` for a plural.
+        for debug in [
+            "{",
+            "}",
+            "Rk4",
+            "DormandPrince",
+            "Prismatic",
+            "Revolute",
+            "(s)",
+        ] {
+            assert!(
+                !stdout.contains(debug),
+                "{}: `{debug}` in {stdout}",
+                file.display()
+            );
+        }
+        // A count of one takes the singular.
+        for noun in ["bodies", "joints", "branches", "disturbances", "barriers"] {
+            assert!(!stdout.contains(&format!(" 1 {noun}")), "{stdout}");
+            assert!(!stdout.starts_with(&format!("1 {noun}")), "{stdout}");
+        }
+        singular.extend(
+            ["1 branch", "1 disturbance"]
+                .into_iter()
+                .filter(|s| stdout.contains(&format!("{s};")) || stdout.contains(&format!("{s},"))),
+        );
+        // Every mass to at most 4 significant digits, the total within rounding of the model's.
+        let masses: Vec<&str> = stdout
+            .lines()
+            .filter_map(|l| l.strip_suffix(" kg"))
+            .map(|l| l.rsplit(' ').next().unwrap())
+            .collect();
+        assert!(!masses.is_empty(), "{stdout}");
+        for mass in &masses {
+            assert!(significant_digits(mass) <= 4, "{mass} kg in {stdout}");
+        }
+        let model = if stdout.starts_with("model") {
+            load_model(file).unwrap().model
+        } else {
+            smm::scenario::load_scenario(file).unwrap().model.model
+        };
+        let total: f64 = masses[0].parse().unwrap();
+        let exact = model.total_mass();
+        assert!(
+            (total - exact).abs() <= 5e-4 * exact,
+            "total {total} kg printed for {exact} kg"
+        );
+    }
+    // The bundled files do have a single branch and a single disturbance somewhere.
+    assert!(singular.contains(&"1 branch"), "{singular:?}");
+    assert!(singular.contains(&"1 disturbance"), "{singular:?}");
+}
+
+#[test]
+fn summary_labels_say_whose_figure_and_which_unit() {
+    let summary = Summary {
+        scenario: "s".into(),
+        outcome: "completed".into(),
+        position_error_max: Some(0.25),
+        position_error_final: Some(0.125),
+        attitude_error_max: Some(0.5),
+        attitude_error_final: Some(0.0625),
+        manipulability_min: Some(0.3),
+        actuation_max: vec![1.5, 2.5, 3.5],
+        ..Summary::default()
+    };
+    let table = summary.table();
+    println!("{table}");
+    let row = |value: &str| {
+        table
+            .lines()
+            .find(|l| l.ends_with(value))
+            .unwrap_or_else(|| panic!("no row ending `{value}` in {table}"))
+    };
+    for (value, unit) in [
+        ("0.25", "m"),
+        ("0.125", "m"),
+        ("0.5", "rad"),
+        ("0.0625", "rad"),
+    ] {
+        let line = row(&format!("{value} {unit}"));
+        assert!(line.contains("end effector"), "{line}");
+    }
+    // Actuation is listed per joint coordinate Γ[i], with its units.
+    let line = row("Γ[0] 1.5, Γ[1] 2.5, Γ[2] 3.5");
+    assert!(
+        line.contains("coordinate") && !line.contains("joint "),
+        "{line}"
+    );
+    assert!(line.contains("[N·m or N]"), "{line}");
 }
 
 #[test]

@@ -584,18 +584,28 @@ fn an_interrupted_run_keeps_the_earlier_log_and_logs_next_to_it() {
 
 #[test]
 fn the_default_output_is_replaced_by_a_completed_run() {
-    // `smm` alone, from a folder that is not a checkout: the bundled scenario of the source
-    // tree, logged to runs/tracking_cbf.mcap of the working directory, replaced each time.
+    // `smm run` without a scenario, from a folder that is not a checkout: the bundled scenario
+    // of the source tree, all of its 40 s, logged to runs/tracking_cbf.mcap of the working
+    // directory, replaced each time.
     let dir = scratch("log-recovery", "default");
     std::fs::create_dir_all(dir.join("runs")).unwrap();
     let log = dir.join("runs/tracking_cbf.mcap");
     std::fs::write(&log, b"an earlier log").unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_smm"))
+        .arg("run")
         .current_dir(&dir)
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).contains("tracking_cbf"));
     let read = read_log(&log).unwrap();
     assert!(read.complete());
-    assert_eq!(read.summary.unwrap().outcome, "completed");
+    let summary = read.summary.unwrap();
+    assert_eq!(summary.outcome, "completed");
+    assert_eq!(summary.scenario, "tracking_cbf");
+    assert!(
+        (summary.simulated_time - 40.0).abs() < 1e-9,
+        "{}",
+        summary.simulated_time
+    );
 }
