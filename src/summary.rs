@@ -1,60 +1,70 @@
 //! The summary of a run: what `smm run` prints at the end and stores in the log, and what
 //! `smm summary` reads back.
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Deserializer, Serialize};
 
-/// The figures of one run.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+/// The figures of the run, written once when the log finishes (`smm.Summary`).
+///
+/// A figure that is not finite is written as `null` and listed in `non_finite`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Summary {
-    /// The scenario's name.
+    /// The scenario's name \[text\].
     pub scenario: String,
-    /// How the run ended: `completed`, `interrupted` or `failed: <why>`.
+    /// How the run ended: `completed`, `interrupted` or `failed: <why>` \[text\].
     pub outcome: String,
-    /// Simulated time reached \[s\].
+    /// Simulated time reached \[s\]; `null` in the log if not finite.
     #[serde(deserialize_with = "nan_if_null")]
+    #[schemars(with = "Option<f64>")]
     pub simulated_time: f64,
-    /// Control instants, the final one included (integrator steps when uncontrolled).
+    /// Control instants, the final one included (integrator steps when uncontrolled)
+    /// \[count\].
     pub steps: u64,
-    /// Wall time of the simulation \[s\].
+    /// Wall time of the simulation \[s\]; `null` in the log if not finite.
     #[serde(deserialize_with = "nan_if_null")]
+    #[schemars(with = "Option<f64>")]
     pub wall_time: f64,
-    /// Simulated time over wall time.
+    /// Simulated time over wall time \[-\]; `null` in the log if not finite.
     #[serde(deserialize_with = "nan_if_null")]
+    #[schemars(with = "Option<f64>")]
     pub real_time_factor: f64,
-    /// The end effector's largest and final position error \[m\], when tracking.
+    /// The end effector's largest position error \[m\]; none (`null`) when not tracking.
     pub position_error_max: Option<f64>,
-    /// See `position_error_max`.
+    /// The end effector's final position error \[m\]; none (`null`) when not tracking.
     pub position_error_final: Option<f64>,
-    /// The end effector's largest and final attitude error \[rad\], when tracking.
+    /// The end effector's largest attitude error \[rad\]; none (`null`) when not tracking.
     pub attitude_error_max: Option<f64>,
-    /// See `attitude_error_max`.
+    /// The end effector's final attitude error \[rad\]; none (`null`) when not tracking.
     pub attitude_error_final: Option<f64>,
-    /// The smallest manipulability index (5.4) seen (none if the run stopped before its first
-    /// sample).
+    /// The smallest manipulability index (5.4) seen \[as `/manipulability`\]; none (`null`) if
+    /// the run stopped before its first sample.
     pub manipulability_min: Option<f64>,
-    /// The smallest h of each barrier, by name, in row order (barriers never evaluated left out).
+    /// The smallest h of each barrier, by name, in row order, as \[name, h_min\] pairs (barriers
+    /// never evaluated left out) \[text, unit of h\].
     #[serde(deserialize_with = "barriers_nan_if_null")]
+    #[schemars(with = "Vec<(String, Option<f64>)>")]
     pub barrier_min: Vec<(String, f64)>,
-    /// The largest |actuation| of each joint coordinate [N·m or N].
+    /// The largest |actuation| of each joint coordinate, in Γ's order \[N·m or N\].
     #[serde(deserialize_with = "vec_nan_if_null")]
+    #[schemars(with = "Vec<Option<f64>>")]
     pub actuation_max: Vec<f64>,
-    /// Uncontrolled runs: `|E − E₀| / E₀` at most, and `|H − H₀| / |H₀|` at most.
+    /// Uncontrolled runs: `|E − E₀| / E₀` at most \[-\]; none (`null`) otherwise.
     pub energy_drift: Option<f64>,
-    /// See `energy_drift`.
+    /// Uncontrolled runs: `|H − H₀| / |H₀|` at most \[-\]; none (`null`) otherwise.
     pub momentum_drift: Option<f64>,
     /// QP steps answered by a fallback (not Clarabel's polished or raw solution, nor the
-    /// previous active set reused).
+    /// previous active set reused) \[count\].
     pub qp_fallbacks: u64,
-    /// QP steps on which Clarabel ran (the others reused the previous active set). Absent
-    /// from logs written before it existed: read back as 0.
+    /// QP steps on which Clarabel ran (the others reused the previous active set) \[count\].
+    /// Absent from logs written before it existed: read back as 0.
     #[serde(default)]
     pub qp_clarabel: u64,
-    /// QP steps that relaxed the CLF (δ > 0).
+    /// QP steps that relaxed the CLF (δ > 0) \[count\].
     pub qp_relaxed: u64,
     /// The figures that were not finite (a diverged run), as `field = value`
     /// (`momentum_drift = inf`, `actuation_max[3] = NaN`): JSON has no NaN or ∞, so the log
     /// holds `null` in their place and this list says why. Empty, and absent from the log,
-    /// when every figure is finite (and in logs written before it existed).
+    /// when every figure is finite (and in logs written before it existed) \[text\].
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub non_finite: Vec<String>,
 }

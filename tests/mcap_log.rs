@@ -227,6 +227,12 @@ fn every_schema_field_is_described_and_the_summary_schema_matches_summary() {
             for (name, p) in props {
                 let d = p.get("description").and_then(Value::as_str).unwrap_or("");
                 assert!(!d.is_empty(), "{topic}: {where_}.{name} has no description");
+                // Doc comments unwrapped: no rustdoc escape, no line break inside a paragraph.
+                assert!(!d.contains('\\'), "{topic}: {where_}.{name}: {d}");
+                assert!(
+                    !d.replace("\n\n", "").contains('\n'),
+                    "{topic}: {where_}.{name}: {d}"
+                );
                 check(topic, &format!("{where_}.{name}"), p);
             }
         }
@@ -235,7 +241,10 @@ fn every_schema_field_is_described_and_the_summary_schema_matches_summary() {
         }
     }
     for c in &log.channels {
-        check(&c.topic, "", &c.schema);
+        // Foxglove's official schemas leave some fields undescribed (`time`'s `sec`, `nsec`).
+        if !c.schema_name.starts_with("foxglove.") {
+            check(&c.topic, "", &c.schema);
+        }
     }
     let gamma = &log.channel("/joints").unwrap().schema["properties"]["gamma"];
     println!("/joints gamma: {}", gamma["description"]);
@@ -246,6 +255,26 @@ fn every_schema_field_is_described_and_the_summary_schema_matches_summary() {
             .contains("[0] rail [m], [1] shoulder_pan [rad]")
     );
     assert_eq!(gamma["minItems"], 7);
+    // Every array whose length is the model's is sized for it.
+    let n = [model.dof(), model.dof(), model.dof(), model.n_reactions()];
+    let sized = [
+        ("/joints", "gamma_dot"),
+        ("/joints", "gamma"),
+        ("/actuation", "joint_actuation"),
+        ("/reactions", "reactions"),
+    ];
+    for ((topic, field), n) in sized.into_iter().zip(n) {
+        let p = &log.channel(topic).unwrap().schema["properties"][field];
+        assert_eq!(
+            (p["minItems"].as_u64(), p["maxItems"].as_u64()),
+            (Some(n as u64), Some(n as u64)),
+            "{topic} {field}"
+        );
+        assert!(
+            p["description"].as_str().unwrap().contains(" Entries: "),
+            "{topic} {field}"
+        );
+    }
 
     let keys = |v: &Value| v.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
     let listed = smm::summary::Summary {
@@ -255,6 +284,132 @@ fn every_schema_field_is_described_and_the_summary_schema_matches_summary() {
     let written = serde_json::to_value(listed).unwrap();
     let schema = &log.channel("/summary").unwrap().schema;
     assert_eq!(keys(&schema["properties"]), keys(&written));
+}
+
+/// Whether `value` is what `schema` says, as far as our schemas say it: its `type`, an
+/// object's keys equal to both its `properties` (`optional` aside: the properties a message
+/// may leave out) and its `required` (when listed), an array's length within `minItems`..`maxItems`, and
+/// so on down `properties`, `items` and `prefixItems`. The mismatches, by path.
+fn mismatches(schema: &Value, value: &Value, path: &str, optional: &[&str]) -> Vec<String> {
+    let mut out = Vec::new();
+    let kind = match value {
+        Value::Null => "null",
+        Value::Bool(_) => "boolean",
+        Value::Number(n) if n.is_u64() || n.is_i64() => "integer",
+        Value::Number(_) => "number",
+        Value::String(_) => "string",
+        Value::Array(_) => "array",
+        Value::Object(_) => "object",
+    };
+    let types: Vec<&str> = match &schema["type"] {
+        Value::String(t) => vec![t.as_str()],
+        Value::Array(ts) => ts.iter().filter_map(Value::as_str).collect(),
+        _ => vec![],
+    };
+    // An integer is also a number (a float that prints without a fraction never does here:
+    // serde_json writes `1.0`).
+    if !(types.contains(&kind) || (kind == "integer" && types.contains(&"number"))) {
+        out.push(format!("{path}: {kind}, the schema says {types:?}"));
+    }
+    let names = |v: &Value| -> Vec<String> {
+        let mut k: Vec<String> = match v {
+            Value::Object(m) => m.keys().cloned().collect(),
+            Value::Array(a) => a
+                .iter()
+                .filter_map(|x| x.as_str().map(String::from))
+                .collect(),
+            _ => vec![],
+        };
+        k.sort();
+        k
+    };
+    match value {
+        Value::Object(fields) => {
+            let keys = names(value);
+            let mut properties = names(&schema["properties"]);
+            properties.retain(|p| keys.contains(p) || !optional.contains(&p.as_str()));
+            if keys != properties {
+                out.push(format!("{path}: keys {keys:?}, properties {properties:?}"));
+            }
+            // Foxglove's `time` lists no `required`: its keys are checked against `properties`.
+            if schema.get("required").is_some() && keys != names(&schema["required"]) {
+                out.push(format!(
+                    "{path}: keys {keys:?}, required {:?}",
+                    schema["required"]
+                ));
+            }
+            for (k, v) in fields {
+                let sub = &schema["properties"][k];
+                out.extend(mismatches(sub, v, &format!("{path}.{k}"), &[]));
+            }
+        }
+        Value::Array(items) => {
+            let n = items.len() as u64;
+            let min = schema["minItems"].as_u64().unwrap_or(0);
+            let max = schema["maxItems"].as_u64().unwrap_or(u64::MAX);
+            if !(min..=max).contains(&n) {
+                out.push(format!("{path}: {n} items, the schema says {min}..={max}"));
+            }
+            for (i, v) in items.iter().enumerate() {
+                let sub = match schema["prefixItems"].get(i) {
+                    Some(s) => s,
+                    None => &schema["items"],
+                };
+                out.extend(mismatches(sub, v, &format!("{path}[{i}]"), &[]));
+            }
+        }
+        _ => {}
+    }
+    out
+}
+
+#[test]
+fn every_message_has_the_fields_types_and_sizes_of_its_schema() {
+    // Every channel filled: each message written must be exactly what the schema stored
+    // beside it says, on every channel, the summary included.
+    let (model, samples) = samples(0.2, 50.0);
+    let path = temp("layout.mcap");
+    write_log(&path, &model, &samples, &[]).unwrap();
+    let log = read_log(&path).unwrap();
+    let mut checked = 0;
+    for c in &log.channels {
+        let messages = log.topic(&c.topic);
+        assert!(!messages.is_empty(), "{} has messages", c.topic);
+        for (_, m) in messages {
+            let bad = mismatches(&c.schema, m, &c.topic, &["non_finite"]);
+            assert!(bad.is_empty(), "{bad:#?}");
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 10 * samples.len() + 1);
+
+    // The summary's optional `non_finite`, and `null` where a figure is not finite.
+    let diverged = smm::summary::Summary {
+        wall_time: f64::INFINITY,
+        barrier_min: vec![("w_T".into(), f64::NAN)],
+        actuation_max: vec![1.0, f64::NAN],
+        ..Default::default()
+    }
+    .with_non_finite_listed();
+    let written = serde_json::to_value(&diverged).unwrap();
+    assert_eq!(written["non_finite"].as_array().unwrap().len(), 3);
+    let schema = &log.channel("/summary").unwrap().schema;
+    let bad = mismatches(schema, &written, "/summary", &[]);
+    // `non_finite` is present here but not required (it is left out when empty).
+    assert_eq!(bad.len(), 1, "{bad:#?}");
+    assert!(bad[0].contains("required"), "{bad:#?}");
+
+    // And the check bites: a field the schema does not know, a wrong size, a wrong type.
+    let joints = log.channel("/joints").unwrap();
+    let (_, mut m) = log.topic("/joints")[0].clone();
+    m["extra"] = 1.0.into();
+    assert!(!mismatches(&joints.schema, &m, "/joints", &[]).is_empty());
+    let (_, mut m) = log.topic("/joints")[0].clone();
+    m["gamma"].as_array_mut().unwrap().pop();
+    assert!(!mismatches(&joints.schema, &m, "/joints", &[]).is_empty());
+    let (_, mut m) = log.topic("/joints")[0].clone();
+    m["t"] = "0".into();
+    assert!(!mismatches(&joints.schema, &m, "/joints", &[]).is_empty());
 }
 
 #[test]

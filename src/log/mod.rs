@@ -31,6 +31,8 @@
 
 use std::path::PathBuf;
 
+mod foxglove;
+mod messages;
 mod output;
 mod reader;
 mod recompute;

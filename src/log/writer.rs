@@ -10,11 +10,12 @@ use dq::DualQuaternion;
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Compression, WriteOptions, Writer};
 use serde::Serialize;
-use serde::ser::{SerializeStruct, Serializer};
 use smm_dynamics::Model;
 
+use super::foxglove::{FrameTransforms, Frames};
+use super::messages::{self, Column};
 use super::{Channel, LogError, SUMMARY_SCHEMA, SUMMARY_TOPIC, schemas};
-use crate::sample::{BarrierSample, Sample};
+use crate::sample::Sample;
 use crate::summary::Summary;
 
 /// Uncompressed size at which a chunk is compressed and written [bytes]. What is in the open
@@ -310,13 +311,7 @@ impl McapLog {
         let s = sample;
 
         if let Some(id) = self.ids[Channel::Joints as usize] {
-            #[derive(Serialize)]
-            struct M<'a> {
-                t: f64,
-                gamma: &'a [f64],
-                gamma_dot: &'a [f64],
-            }
-            let m = M {
+            let m = messages::Joints {
                 t,
                 gamma: &s.gamma,
                 gamma_dot: &s.gamma_dot,
@@ -326,13 +321,7 @@ impl McapLog {
         if let Some(id) = self.ids[Channel::Actuation as usize]
             && !s.joint_actuation.is_empty()
         {
-            #[derive(Serialize)]
-            struct M<'a> {
-                t: f64,
-                joint_actuation: &'a [f64],
-                base_wrench: &'a [f64; 6],
-            }
-            let m = M {
+            let m = messages::Actuation {
                 t,
                 joint_actuation: &s.joint_actuation,
                 base_wrench: &s.base_wrench,
@@ -342,39 +331,15 @@ impl McapLog {
         if let Some(id) = self.ids[Channel::Reactions as usize]
             && !s.reactions.is_empty()
         {
-            #[derive(Serialize)]
-            struct M<'a> {
-                t: f64,
-                reactions: &'a [f64],
-            }
-            self.out.put(
-                Channel::Reactions as usize,
-                id,
-                ns,
-                &M {
-                    t,
-                    reactions: &s.reactions,
-                },
-            )?;
+            let m = messages::Reactions {
+                t,
+                reactions: &s.reactions,
+            };
+            self.out.put(Channel::Reactions as usize, id, ns, &m)?;
         }
         if let (Some(id), Some(tr)) = (self.ids[Channel::Tracking as usize], &s.tracking) {
-            #[derive(Serialize)]
-            struct M<'a> {
-                t: f64,
-                body_0: &'a str,
-                body_1: &'a str,
-                dual_pose_error_0: &'a [f64; 8],
-                dual_velocity_error_0: &'a [f64; 8],
-                position_error_0: f64,
-                attitude_error_0: f64,
-                dual_pose_error_1: &'a [f64; 8],
-                dual_velocity_error_1: &'a [f64; 8],
-                position_error_1: f64,
-                attitude_error_1: f64,
-                lyapunov: f64,
-            }
             let names = &self.body_names;
-            let m = M {
+            let m = messages::Tracking {
                 t,
                 body_0: &names[tr.bodies[0]],
                 body_1: &names[tr.bodies[1]],
@@ -391,14 +356,7 @@ impl McapLog {
             self.out.put(Channel::Tracking as usize, id, ns, &m)?;
         }
         if let Some(id) = self.ids[Channel::Energy as usize] {
-            #[derive(Serialize)]
-            struct M<'a> {
-                t: f64,
-                kinetic_energy: f64,
-                dual_momentum: &'a [f64; 8],
-                center_of_mass: &'a [f64; 3],
-            }
-            let m = M {
+            let m = messages::Energy {
                 t,
                 kinetic_energy: s.kinetic_energy,
                 dual_momentum: &s.dual_momentum,
@@ -407,12 +365,7 @@ impl McapLog {
             self.out.put(Channel::Energy as usize, id, ns, &m)?;
         }
         if let Some(id) = self.ids[Channel::Manipulability as usize] {
-            #[derive(Serialize)]
-            struct M {
-                t: f64,
-                manipulability: f64,
-            }
-            let m = M {
+            let m = messages::Manipulability {
                 t,
                 manipulability: s.manipulability,
             };
@@ -421,14 +374,7 @@ impl McapLog {
         if let Some(id) = self.ids[Channel::Barriers as usize]
             && !s.barriers.is_empty()
         {
-            #[derive(Serialize)]
-            struct M<'a> {
-                t: f64,
-                names: Column<'a, &'a str>,
-                h: Column<'a, f64>,
-                value: Column<'a, f64>,
-            }
-            let m = M {
+            let m = messages::Barriers {
                 t,
                 names: Column(&s.barriers, |b| b.name.as_str()),
                 h: Column(&s.barriers, |b| b.h),
@@ -437,16 +383,7 @@ impl McapLog {
             self.out.put(Channel::Barriers as usize, id, ns, &m)?;
         }
         if let (Some(id), Some(qp)) = (self.ids[Channel::Qp as usize], &s.qp) {
-            #[derive(Serialize)]
-            struct M<'a> {
-                t: f64,
-                status: &'a str,
-                source: &'a str,
-                iterations: u32,
-                delta: f64,
-                solve_time_us: f64,
-            }
-            let m = M {
+            let m = messages::Qp {
                 t,
                 status: &qp.status,
                 source: &qp.source,
@@ -457,23 +394,20 @@ impl McapLog {
             self.out.put(Channel::Qp as usize, id, ns, &m)?;
         }
         if let (Some(id), Some(phase)) = (self.ids[Channel::Phase as usize], s.phase) {
-            #[derive(Serialize)]
-            struct M<'a> {
-                t: f64,
-                phase: &'a str,
-            }
-            self.out
-                .put(Channel::Phase as usize, id, ns, &M { t, phase })?;
+            let m = messages::Phase { t, phase };
+            self.out.put(Channel::Phase as usize, id, ns, &m)?;
         }
         if let Some(id) = self.ids[Channel::Frames as usize]
             && !(s.body_poses.is_empty() && s.joint_frame_poses.is_empty())
         {
-            let m = Transforms {
-                ns,
-                frames: &self.body_frames,
-                poses: &s.body_poses,
-                joint_frames: &self.joint_frames,
-                joint_poses: &s.joint_frame_poses,
+            let m = FrameTransforms {
+                transforms: Frames {
+                    ns,
+                    body_frames: &self.body_frames,
+                    body_poses: &s.body_poses,
+                    joint_frames: &self.joint_frames,
+                    joint_poses: &s.joint_frame_poses,
+                },
             };
             self.out.put(Channel::Frames as usize, id, ns, &m)?;
         }
@@ -665,101 +599,4 @@ fn to_ns(t: f64) -> Result<u64, LogError> {
         return Err(LogError::NegativeTime { t });
     }
     Ok((t * 1e9).round() as u64)
-}
-
-/// One field of every barrier, serialized as a flat array.
-struct Column<'a, T>(&'a [BarrierSample], fn(&'a BarrierSample) -> T);
-
-impl<'a, T: Serialize> Serialize for Column<'a, T> {
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.collect_seq(self.0.iter().map(self.1))
-    }
-}
-
-/// A `foxglove.FrameTransforms` message, serialized straight from the poses.
-struct Transforms<'a> {
-    ns: u64,
-    frames: &'a [String],
-    poses: &'a [DualQuaternion],
-    joint_frames: &'a [String],
-    joint_poses: &'a [DualQuaternion],
-}
-
-#[derive(Serialize)]
-struct Time {
-    sec: u64,
-    nsec: u64,
-}
-
-#[derive(Serialize)]
-struct Xyz {
-    x: f64,
-    y: f64,
-    z: f64,
-}
-
-#[derive(Serialize)]
-struct Xyzw {
-    x: f64,
-    y: f64,
-    z: f64,
-    w: f64,
-}
-
-#[derive(Serialize)]
-struct Transform<'a> {
-    timestamp: Time,
-    parent_frame_id: &'static str,
-    child_frame_id: &'a str,
-    translation: Xyz,
-    rotation: Xyzw,
-}
-
-fn transform<'a>(ns: u64, id: &'a str, q: &DualQuaternion) -> Transform<'a> {
-    let r = q.translation_reference();
-    let a = q.rotation();
-    Transform {
-        timestamp: Time {
-            sec: ns / 1_000_000_000,
-            nsec: ns % 1_000_000_000,
-        },
-        parent_frame_id: "world",
-        child_frame_id: id,
-        translation: Xyz {
-            x: r.x,
-            y: r.y,
-            z: r.z,
-        },
-        rotation: Xyzw {
-            x: a.x,
-            y: a.y,
-            z: a.z,
-            w: a.w,
-        },
-    }
-}
-
-impl Serialize for Transforms<'_> {
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        struct List<'b, 'a>(&'b Transforms<'a>);
-        impl Serialize for List<'_, '_> {
-            fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-                let m = self.0;
-                let bodies = m
-                    .frames
-                    .iter()
-                    .zip(m.poses)
-                    .map(|(id, q)| transform(m.ns, id, q));
-                let joints = m
-                    .joint_frames
-                    .iter()
-                    .zip(m.joint_poses)
-                    .map(|(id, q)| transform(m.ns, id, q));
-                s.collect_seq(bodies.chain(joints))
-            }
-        }
-        let mut st = s.serialize_struct("FrameTransforms", 1)?;
-        st.serialize_field("transforms", &List(self))?;
-        st.end()
-    }
 }

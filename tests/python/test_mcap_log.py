@@ -3,9 +3,11 @@ against the JSON Schema stored in the file.
 
 `examples/write_sample_log.rs` writes a short synthetic log of the thesis's UR10e (real forward
 kinematics, every channel filled); this test reads it with `make_reader(validate_crcs=True)`,
-checks each stored schema is a valid JSON Schema with a description on every field, validates
-every message with `jsonschema`, and checks the Foxglove schema name, the metadata and the
-summary section. `validate_log` is written to be reused on the CLI's own logs.
+checks each stored schema is a valid JSON Schema with a description on every field (of the
+`smm.*` schemas: the official Foxglove ones leave some undescribed), validates every message
+with `jsonschema`, checks that the `/tf` schema is Foxglove's official `FrameTransforms.json`
+(vendored in `foxglove_schemas/`), and checks the metadata and the summary section.
+`validate_log` is written to be reused on the CLI's own logs.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import pytest
 from mcap.reader import make_reader
 
 ROOT = Path(__file__).resolve().parents[2]
+FOXGLOVE = Path(__file__).resolve().parent / "foxglove_schemas"
 BINARY = ROOT / "target" / "release" / "examples" / "write_sample_log"
 SECONDS, RATE = 2.0, 50.0
 SAMPLES = int(SECONDS * RATE)
@@ -86,7 +89,8 @@ def validate_log(path: Path) -> dict:
                 doc = json.loads(schema.data)
                 cls = jsonschema.validators.validator_for(doc)
                 cls.check_schema(doc)
-                assert undescribed(doc) == [], (channel.topic, undescribed(doc))
+                if not schema.name.startswith("foxglove."):
+                    assert undescribed(doc) == [], (channel.topic, undescribed(doc))
                 validators[channel.id] = cls(doc)
                 schemas[channel.topic] = doc
                 names[channel.topic] = schema.name
@@ -112,7 +116,28 @@ def test_every_message_validates_against_its_schema(sample_log):
     for topic in TOPICS:
         assert read["counts"][topic] == (1 if topic == "/summary" else SAMPLES), topic
     for topic, schema in read["schemas"].items():
-        assert schema["$schema"] == "https://json-schema.org/draft/2020-12/schema", topic
+        if read["names"][topic].startswith("smm."):
+            assert schema["$schema"] == "https://json-schema.org/draft/2020-12/schema", topic
+        else:
+            assert "$schema" not in schema, topic  # as Foxglove's own
+
+
+def test_frames_schema_is_foxglove_official_one(sample_log):
+    """The logged `foxglove.FrameTransforms` schema equals the official file (as JSON values,
+    key order aside), its items the official `FrameTransform.json` (but for the file's
+    `$comment`), and every `/tf` message validates against the official file itself."""
+    read = validate_log(sample_log)
+    official = json.loads((FOXGLOVE / "FrameTransforms.json").read_text())
+    assert read["schemas"]["/tf"] == official
+    item = json.loads((FOXGLOVE / "FrameTransform.json").read_text())
+    del item["$comment"]
+    assert read["schemas"]["/tf"]["properties"]["transforms"]["items"] == item
+    cls = jsonschema.validators.validator_for(official)
+    cls.check_schema(official)
+    validator = cls(official)
+    for _, tf in read["messages"]["/tf"]:
+        validator.validate(tf)
+    assert len(read["messages"]["/tf"]) == SAMPLES
 
 
 def test_frames_are_foxglove_frame_transforms(sample_log):
