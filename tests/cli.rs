@@ -313,11 +313,7 @@ fn sigint_leaves_a_finished_log() {
         std::thread::sleep(Duration::from_millis(50));
     }
     std::thread::sleep(Duration::from_millis(700));
-    let status = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
+    binary::signal(child.id(), "INT");
     let out = child.wait_with_output().unwrap();
     println!("{}", text(&out.stdout));
     assert_eq!(out.status.code(), Some(130), "{}", text(&out.stderr));

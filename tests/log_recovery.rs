@@ -562,11 +562,7 @@ fn an_interrupted_run_keeps_the_earlier_log_and_logs_next_to_it() {
         .spawn()
         .unwrap();
     std::thread::sleep(Duration::from_millis(600));
-    let status = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
+    binary::signal(child.id(), "INT");
     let out = child.wait_with_output().unwrap();
     let stdout = text(&out.stdout);
     println!("{stdout}");

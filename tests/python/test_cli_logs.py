@@ -13,7 +13,6 @@ import pytest
 from test_mcap_log import validate_log
 
 ROOT = Path(__file__).resolve().parents[2]
-BINARY = ROOT / "target" / "release" / "smm"
 SECONDS = 0.5
 
 EXPECTED = {
@@ -22,19 +21,6 @@ EXPECTED = {
     "relocate_and_track_cbf": {"/phase"},
     "two_arm_tracking": {"/tracking"},
 }
-
-
-@pytest.fixture(scope="session")
-def binary() -> Path:
-    build = subprocess.run(
-        ["cargo", "build", "--release", "--locked", "--bin", "smm"],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-    )
-    if build.returncode != 0:
-        pytest.fail(f"cargo build of smm failed:\n{build.stderr}", pytrace=False)
-    return BINARY
 
 
 @pytest.mark.parametrize("scenario", sorted(EXPECTED))

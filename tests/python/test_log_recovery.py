@@ -19,20 +19,6 @@ from mcap.reader import make_reader
 from test_mcap_log import validate_log
 
 ROOT = Path(__file__).resolve().parents[2]
-BINARY = ROOT / "target" / "release" / "smm"
-
-
-@pytest.fixture(scope="session")
-def binary() -> Path:
-    build = subprocess.run(
-        ["cargo", "build", "--release", "--locked", "--bin", "smm"],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-    )
-    if build.returncode != 0:
-        pytest.fail(f"cargo build of smm failed:\n{build.stderr}", pytrace=False)
-    return BINARY
 
 
 def smm(binary: Path, *args: str) -> subprocess.CompletedProcess:
