@@ -20,7 +20,6 @@ use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use smm::free_response::thesis_state;
 use smm::model_file::load_model;
 use smm_control::barrier::{THESIS_ELBOW_COORDINATE, THESIS_WRIST_COORDINATE};
 use smm_control::{
@@ -89,7 +88,13 @@ fn record() -> Run {
         load_model(Path::new("models/ur10e_rail.toml")).expect("models/ur10e_rail.toml loads");
     let model = file.model;
     let gamma0 = file.reference_gamma.expect("Table 5.5's configuration");
-    let mut state = thesis_state(&model, gamma0.as_slice(), &[0.0; 7]);
+    let mut state = smm_dynamics::state_from_joints(
+        &model,
+        &dq::DualQuaternion::IDENTITY,
+        &dq::DualQuaternion::ZERO,
+        gamma0.as_slice(),
+        &[0.0; 7],
+    );
     let mut ws = Workspace::new(&model);
     forward_kinematics(&model, &mut ws, &state);
     let base_ref = ConstantPose::new(ws.body_pose(1)).expect("a unit pose");

@@ -12,7 +12,6 @@
 use std::path::Path;
 use std::time::Instant;
 
-use smm::free_response::thesis_state;
 use smm::model_file::load_model;
 use smm_control::barrier::{THESIS_ELBOW_COORDINATE, THESIS_WRIST_COORDINATE};
 use smm_control::{
@@ -34,7 +33,13 @@ fn main() -> Result<(), String> {
     let gamma0 = file
         .reference_gamma
         .ok_or("the model has no reference configuration")?;
-    let mut state = thesis_state(&model, gamma0.as_slice(), &[0.0; 7]);
+    let mut state = smm_dynamics::state_from_joints(
+        &model,
+        &dq::DualQuaternion::IDENTITY,
+        &dq::DualQuaternion::ZERO,
+        gamma0.as_slice(),
+        &[0.0; 7],
+    );
     let mut ws = Workspace::new(&model);
     forward_kinematics(&model, &mut ws, &state);
     let (cart, hand) = (1, model.n_bodies() - 1);

@@ -9,10 +9,11 @@ use smm_dynamics::diagnostics::{
 };
 use smm_dynamics::{
     DormandPrince, Input, IntegrationError, Model, State, StepStats, Workspace, forward_kinematics,
-    set_body_velocities, state_derivative,
+    state_derivative,
 };
 
-/// Joint rates of Table 5.10 (rad/s; rail, J2, …, J7): the shoulder pan alone.
+/// Joint rates of Table 5.10 (rad/s; rail, J2, …, J7): the shoulder pan alone (the initial
+/// state: [`smm_dynamics::state_from_joints`]).
 pub const TABLE_5_10: [f64; 7] = [0.0, 0.3, 0.0, 0.0, 0.0, 0.0, 0.0];
 /// Joint rates of Table 5.11 (rad/s): shoulder pan, elbow, wrist 1 and wrist 2.
 pub const TABLE_5_11: [f64; 7] = [0.0, 0.3, 0.0, 0.3, -0.1, -0.2, 0.0];
@@ -34,16 +35,6 @@ pub struct FreeResponse {
     pub max_residual: f64,
     /// The integrator's counters.
     pub stats: StepStats,
-}
-
-/// The thesis's initial condition (Sec. 5.3.1): joints at `gamma0`, the base at rest, the joint
-/// rates `rates` (e.g. [`TABLE_5_10`]), every body's velocity from (5.6).
-pub fn thesis_state(model: &Model, gamma0: &[f64], rates: &[f64]) -> State {
-    let mut state = State::new(model);
-    state.gamma_mut().copy_from_slice(gamma0);
-    let mut ws = Workspace::new(model);
-    set_body_velocities(model, &mut ws, &mut state, &DualQuaternion::ZERO, rates);
-    state
 }
 
 /// Integrates the unforced motion from `state` for `duration` seconds with Dormand–Prince at

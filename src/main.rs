@@ -265,17 +265,21 @@ fn check(path: &Path) -> Result<u8, Failure> {
 }
 
 fn controller_name(c: &smm::scenario::Controller) -> String {
-    use smm::scenario::{Allocation, Controller};
+    use smm::scenario::Controller;
+    use smm_control::settings::AllocationSettings as Allocation;
     let allocation = |a: &Allocation| match a {
         Allocation::Pseudoinverse => "pseudoinverse".to_owned(),
         Allocation::Sda { .. } => "SDA".to_owned(),
-        Allocation::Qp { barriers, .. } => format!("CLF-CBF-QP with {} barrier(s)", barriers.len()),
+        Allocation::Qp(qp) => format!("CLF-CBF-QP with {} barrier(s)", qp.barriers.len()),
     };
     match c {
         Controller::JointStabilization { .. } => "joint stabilization".into(),
-        Controller::Tracking(t) => format!("pose tracking, {}", allocation(&t.allocation)),
+        Controller::Tracking(t) => format!("pose tracking, {}", allocation(&t.tracker.allocation)),
         Controller::RelocateAndTrack { tracking, .. } => {
-            format!("relocate and track, {}", allocation(&tracking.allocation))
+            format!(
+                "relocate and track, {}",
+                allocation(&tracking.tracker.allocation)
+            )
         }
     }
 }

@@ -205,7 +205,13 @@ fn thesis_disturbance_on_the_cart_pushes_the_system_along_inertial_x() {
     assert_eq!(d.body(), THESIS_DISTURBED_BODY);
     assert_eq!(model.bodies()[d.body()].name, "cart");
     let gamma0 = file.reference_gamma.unwrap();
-    let state = smm::free_response::thesis_state(&model, gamma0.as_slice(), &[0.0; 7]);
+    let state = smm_dynamics::state_from_joints(
+        &model,
+        &dq::DualQuaternion::IDENTITY,
+        &dq::DualQuaternion::ZERO,
+        gamma0.as_slice(),
+        &[0.0; 7],
+    );
     let mut ws = Workspace::new(&model);
     forward_kinematics(&model, &mut ws, &state);
     let rot = ws.body_pose(1).r.to_rotation_matrix();

@@ -8,7 +8,7 @@ use std::path::Path;
 
 use dq::DualQuaternion;
 use nalgebra::{DVector, Vector3};
-use smm::free_response::{FreeResponse, TABLE_5_10, TABLE_5_11, free_response, thesis_state};
+use smm::free_response::{FreeResponse, TABLE_5_10, TABLE_5_11, free_response};
 use smm::model_file::load_model;
 use smm_dynamics::{State, Workspace, set_body_velocities};
 
@@ -52,7 +52,13 @@ fn thesis_models_conserve_from_tables_5_10_and_5_11() {
             load_model(Path::new(&format!("models/{name}.toml"))).expect("the thesis model loads");
         let gamma0: DVector<f64> = file.reference_gamma.expect("Table 5.5's configuration");
         for (rates, table) in [(TABLE_5_10, "Table 5.10"), (TABLE_5_11, "Table 5.11")] {
-            let state = thesis_state(&file.model, gamma0.as_slice(), &rates);
+            let state = smm_dynamics::state_from_joints(
+                &file.model,
+                &dq::DualQuaternion::IDENTITY,
+                &dq::DualQuaternion::ZERO,
+                gamma0.as_slice(),
+                &rates,
+            );
             let r = free_response(&file.model, state, 20.0).expect("free response integrates");
             assert_conserved(&r, &format!("{name}, {table}"));
         }

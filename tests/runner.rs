@@ -9,15 +9,16 @@ use std::sync::atomic::AtomicBool;
 
 use dq::DualQuaternion;
 use nalgebra::{DVector, Vector3};
-use smm::free_response::{TABLE_5_10, free_response, thesis_state};
+use smm::free_response::{TABLE_5_10, free_response};
 use smm::model_file::load_model;
 use smm::run::{RunOutput, simulate};
 use smm::sample::Sample;
 use smm::scenario::{
-    Allocation, Control, Controller, Initial, Integrator, Limits, LogSettings, ReferenceSpec,
-    Scenario, Tracking,
+    Control, Controller, Initial, Integrator, Limits, LogSettings, ReferenceSpec, Scenario,
+    Tracking,
 };
 use smm_control::disturbance::Disturbance;
+use smm_control::settings::{AllocationSettings, TrackerSettings};
 use smm_control::{Actuator, Circle, ConstantPose, TrackingGains};
 use smm_dynamics::{Input, Rk4, Workspace, forward_kinematics, state_derivative};
 
@@ -79,7 +80,13 @@ fn free_response_matches_the_free_response_module() {
     assert!(out.error.is_none(), "{:?}", out.error);
     let reference = free_response(
         &s.model.model,
-        thesis_state(&s.model.model, s.initial.gamma.as_slice(), &TABLE_5_10),
+        smm_dynamics::state_from_joints(
+            &s.model.model,
+            &dq::DualQuaternion::IDENTITY,
+            &dq::DualQuaternion::ZERO,
+            s.initial.gamma.as_slice(),
+            &TABLE_5_10,
+        ),
         5.0,
     )
     .unwrap();
@@ -109,12 +116,14 @@ fn pinv_tracking_matches_a_hand_written_loop() {
     s.control = Some(Control {
         rate: 1000.0,
         controller: Controller::Tracking(Tracking {
-            base: cart,
-            end_effector: hand,
-            actuators: (0..7).map(Actuator::Joint).collect(),
-            base_gains: TrackingGains::new(1.0, 1.0),
-            end_effector_gains: TrackingGains::new(3.0, 3.0),
-            allocation: Allocation::Pseudoinverse,
+            tracker: TrackerSettings {
+                base: cart,
+                end_effector: hand,
+                actuators: (0..7).map(Actuator::Joint).collect(),
+                base_gains: TrackingGains::new(1.0, 1.0),
+                end_effector_gains: TrackingGains::new(3.0, 3.0),
+                allocation: AllocationSettings::Pseudoinverse,
+            },
             base_reference: ReferenceSpec::Hold,
             end_effector_reference: ReferenceSpec::Circle { center },
         }),

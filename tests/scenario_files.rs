@@ -6,10 +6,12 @@
 use std::path::{Path, PathBuf};
 
 use smm::scenario::{
-    Allocation, ConditionSpec, Controller, FunctionSpec, Integrator, ReferenceSpec, Scenario,
-    load_scenario, parse_scenario,
+    Controller, Integrator, ReferenceSpec, Scenario, load_scenario, parse_scenario,
 };
 use smm_control::Actuator;
+use smm_control::settings::{
+    AllocationSettings, ConditionSettings, FunctionSettings, QpSettings, StabilizerSettings,
+};
 
 /// A valid tracking scenario on the thesis model, the base of the bad-input cases.
 const GOOD: &str = r#"name = "test"
@@ -125,18 +127,23 @@ fn good_text_parses() {
     let Controller::Tracking(t) = control.controller else {
         panic!("not tracking");
     };
-    assert_eq!((t.base, t.end_effector), (1, 7));
-    assert_eq!(t.actuators, (0..7).map(Actuator::Joint).collect::<Vec<_>>());
+    let tracker = &t.tracker;
+    assert_eq!((tracker.base, tracker.end_effector), (1, 7));
+    assert_eq!(
+        tracker.actuators,
+        (0..7).map(Actuator::Joint).collect::<Vec<_>>()
+    );
     // Table 5.13.
-    assert_eq!((t.base_gains.k, t.base_gains.p), (1.0, 1.0));
-    assert_eq!((t.end_effector_gains.k, t.end_effector_gains.p), (3.0, 3.0));
+    let (base_gains, end_effector_gains) = (&tracker.base_gains, &tracker.end_effector_gains);
+    assert_eq!((base_gains.k, base_gains.p), (1.0, 1.0));
+    assert_eq!((end_effector_gains.k, end_effector_gains.p), (3.0, 3.0));
     assert_eq!(t.base_reference, ReferenceSpec::Hold);
-    let Allocation::Qp {
+    let AllocationSettings::Qp(QpSettings {
         p_delta,
         reuse_active_set,
         barriers,
         ..
-    } = &t.allocation
+    }) = &tracker.allocation
     else {
         panic!("not the QP");
     };
@@ -145,11 +152,11 @@ fn good_text_parses() {
         *reuse_active_set,
         "the reuse of the QP's active set is on by default"
     );
-    assert_eq!(barriers[0].function, FunctionSpec::Elbow { index: 3 });
+    assert_eq!(barriers[0].function, FunctionSettings::Elbow { index: 3 });
     // Table 5.15's elbow values by default.
     assert_eq!(
         barriers[0].condition,
-        ConditionSpec::Reciprocal {
+        ConditionSettings::Reciprocal {
             alpha: 1.0,
             b: 1.0,
             gamma: 1.0
@@ -157,11 +164,11 @@ fn good_text_parses() {
     );
     assert_eq!(
         barriers[1].function,
-        FunctionSpec::TaskManipulability { bodies: vec![1, 7] }
+        FunctionSettings::TaskManipulability { bodies: vec![1, 7] }
     );
     assert_eq!(
         barriers[1].condition,
-        ConditionSpec::Exponential {
+        ConditionSettings::Exponential {
             h_min: 5e-3,
             k1: 4.0,
             k0: 4.0
@@ -195,11 +202,11 @@ type = "circle"
     let Controller::Tracking(t) = control.controller else {
         panic!("not tracking");
     };
-    assert_eq!(t.actuators.len(), 7);
+    assert_eq!(t.tracker.actuators.len(), 7);
     // Table 5.14.
     assert_eq!(
-        t.allocation,
-        Allocation::Sda {
+        t.tracker.allocation,
+        AllocationSettings::Sda {
             alpha0: 1e-3,
             k_sigma: 10.0
         }
@@ -325,8 +332,8 @@ fn bundled_scenarios_are_the_thesis_experiments() {
         Some(Controller::Tracking(t)) => t,
         _ => panic!("{file} is not tracking"),
     };
-    let barriers = |t: &smm::scenario::Tracking| match &t.allocation {
-        Allocation::Qp { barriers, .. } => barriers.iter().map(|b| b.name.clone()).collect(),
+    let barriers = |t: &smm::scenario::Tracking| match &t.tracker.allocation {
+        AllocationSettings::Qp(qp) => qp.barriers.iter().map(|b| b.name.clone()).collect(),
         _ => Vec::new(),
     };
     assert_eq!(
@@ -833,13 +840,13 @@ target_deg = [90, 45]
 kp = 2.0
 "#;
     let s = parse(text).unwrap();
-    let Some(Controller::JointStabilization {
+    let Some(Controller::JointStabilization(StabilizerSettings {
         actuated,
         target,
         kp,
         kv,
         ks,
-    }) = s.control.map(|c| c.controller)
+    })) = s.control.map(|c| c.controller)
     else {
         panic!("not joint stabilization");
     };
@@ -875,7 +882,7 @@ fn the_documented_example_parses() {
     let Some(Controller::Tracking(t)) = s.control.map(|c| c.controller) else {
         panic!("not tracking");
     };
-    assert!(matches!(&t.allocation, Allocation::Qp { barriers, .. } if barriers.len() == 3));
+    assert!(matches!(&t.tracker.allocation, AllocationSettings::Qp(qp) if qp.barriers.len() == 3));
 }
 
 #[test]

@@ -9,8 +9,9 @@ use std::sync::atomic::AtomicBool;
 
 use smm::log::{LogContents, LogMeta, McapLog, read_log};
 use smm::run::simulate;
-use smm::scenario::{Allocation, Controller, load_scenario};
+use smm::scenario::{Controller, load_scenario};
 use smm::summary::Summary;
+use smm_control::settings::AllocationSettings;
 
 /// Runs `scenarios/<name>.toml` for `seconds` with a log; returns the summary and what the log
 /// holds.
@@ -117,7 +118,7 @@ fn tracking_scenarios_log_their_errors_and_barriers() {
         assert_eq!(log.topic("/tracking").len(), samples, "{name}");
         let qp = matches!(
             &s.control.as_ref().unwrap().controller,
-            Controller::Tracking(t) if matches!(t.allocation, Allocation::Qp { .. })
+            Controller::Tracking(t) if matches!(t.tracker.allocation, AllocationSettings::Qp(_))
         );
         if qp {
             assert_eq!(log.topic("/qp").len(), samples, "{name}");

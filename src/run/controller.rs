@@ -1,17 +1,14 @@
 //! The controller of a scenario, built from its [`Controller`] spec, behind one interface.
 
-use smm_control::barrier::{Barrier, Configuration, JointFunction, ReciprocalGains};
 use smm_control::maneuver::{Phase, RelocateAndTrack};
+use smm_control::settings::TrackerSettings;
 use smm_control::{
-    Circle, ClfCbfQp, ConstantPose, ControlError, Exponential, JointStabilizer, Linearization,
-    PointToPoint, PoseTracker, Reciprocal, Reference, ReferenceSample, StabilizationGains,
-    TaskManipulability,
+    Circle, ConstantPose, ControlError, JointStabilizer, Linearization, PointToPoint, PoseTracker,
+    Reference, ReferenceSample,
 };
 use smm_dynamics::{Input, Model, State, Workspace, forward_kinematics};
 
-use crate::scenario::{
-    Allocation, BarrierSpec, ConditionSpec, Controller, FunctionSpec, ReferenceSpec, Tracking,
-};
+use crate::scenario::{Controller, ReferenceSpec};
 
 /// A reference that starts `start` seconds late: `sample(t) = inner.sample(max(t − start, 0))`.
 struct Delayed<R> {
@@ -45,28 +42,20 @@ impl Active {
         let mut ws = Workspace::new(model);
         forward_kinematics(model, &mut ws, state);
         match spec {
-            Controller::JointStabilization {
-                actuated,
-                target,
-                kp,
-                kv,
-                ks,
-            } => {
-                let actuators: Vec<_> = actuated
-                    .iter()
-                    .map(|&k| smm_control::Actuator::Joint(k))
-                    .collect();
-                let gains = StabilizationGains::uniform(actuated.len(), *kp, *kv, *ks);
-                JointStabilizer::new(model, &actuators, actuated, target.clone(), gains)
+            Controller::JointStabilization(settings) => {
+                JointStabilizer::from_settings(model, settings)
                     .map(|s| Self::Stabilizer(Box::new(s)))
                     .map_err(|e| e.to_string())
             }
             Controller::Tracking(tracking) => Ok(Self::Tracker {
-                tracker: Box::new(tracker(model, tracking)?),
-                base_ref: reference(&tracking.base_reference, ws.body_pose(tracking.base))?,
+                tracker: Box::new(tracker(model, &tracking.tracker)?),
+                base_ref: reference(
+                    &tracking.base_reference,
+                    ws.body_pose(tracking.tracker.base),
+                )?,
                 end_effector_ref: reference(
                     &tracking.end_effector_reference,
-                    ws.body_pose(tracking.end_effector),
+                    ws.body_pose(tracking.tracker.end_effector),
                 )?,
             }),
             Controller::RelocateAndTrack {
@@ -78,8 +67,8 @@ impl Active {
                 let maneuver = RelocateAndTrack::new(
                     model,
                     state,
-                    tracker(model, tracking)?,
-                    &tracking.actuators,
+                    tracker(model, &tracking.tracker)?,
+                    &tracking.tracker.actuators,
                     hold.as_slice(),
                     *center,
                     settings.clone(),
@@ -89,7 +78,7 @@ impl Active {
                     maneuver: Box::new(maneuver),
                     end_effector_ref: reference(
                         &tracking.end_effector_reference,
-                        ws.body_pose(tracking.end_effector),
+                        ws.body_pose(tracking.tracker.end_effector),
                     )?,
                 })
             }
@@ -170,75 +159,9 @@ impl Active {
     }
 }
 
-/// The pose tracker of `spec`, with its QP if it allocates with one.
-fn tracker(model: &Model, spec: &Tracking) -> Result<PoseTracker, String> {
-    let allocator = match spec.allocation {
-        Allocation::Sda { alpha0, k_sigma } => smm_control::Allocator::Sda { alpha0, k_sigma },
-        _ => smm_control::Allocator::Pseudoinverse,
-    };
-    let tracker = PoseTracker::new(
-        model,
-        &spec.actuators,
-        spec.base,
-        spec.end_effector,
-        spec.base_gains.clone(),
-        spec.end_effector_gains.clone(),
-        allocator,
-    )
-    .map_err(|e| e.to_string())?;
-    let Allocation::Qp {
-        p_delta,
-        reuse_active_set,
-        barriers,
-        torque_bounds,
-    } = &spec.allocation
-    else {
-        return Ok(tracker);
-    };
-    let rows = barriers
-        .iter()
-        .map(|b| barrier(model, b))
-        .collect::<Result<Vec<_>, _>>()?;
-    let mut qp = ClfCbfQp::new(spec.actuators.len(), *p_delta, rows)
-        .map_err(|e| e.to_string())?
-        .with_active_set_reuse(*reuse_active_set);
-    if let Some(bounds) = torque_bounds {
-        qp = qp.with_torque_bounds(bounds).map_err(|e| e.to_string())?;
-    }
-    Ok(tracker.with_qp(qp))
-}
-
-/// One QP row from its spec.
-fn barrier(model: &Model, spec: &BarrierSpec) -> Result<Box<dyn Barrier + Send>, String> {
-    let named = |e: smm_control::BarrierError| format!("barrier `{}`: {e}", spec.name);
-    match &spec.function {
-        FunctionSpec::Elbow { index } => condition(JointFunction::elbow(*index), spec),
-        FunctionSpec::ThesisWrist { index } => condition(JointFunction::thesis_wrist(*index), spec),
-        FunctionSpec::Wrist { index } => condition(JointFunction::wrist(*index), spec),
-        FunctionSpec::Limits { index, min, max } => condition(
-            JointFunction::limits(*index, *min, *max).map_err(named)?,
-            spec,
-        ),
-        FunctionSpec::TaskManipulability { bodies } => {
-            condition(TaskManipulability::new(model, bodies).map_err(named)?, spec)
-        }
-    }
-}
-
-/// The barrier condition of `spec` on the configuration function `config`.
-fn condition<C: Configuration + Send + 'static>(
-    config: C,
-    spec: &BarrierSpec,
-) -> Result<Box<dyn Barrier + Send>, String> {
-    let named = |e: smm_control::BarrierError| format!("barrier `{}`: {e}", spec.name);
-    Ok(match spec.condition {
-        ConditionSpec::Reciprocal { alpha, b, gamma } => {
-            Box::new(Reciprocal::new(config, ReciprocalGains { alpha, b, gamma }).map_err(named)?)
-        }
-        ConditionSpec::Exponential { h_min, k1, k0 } => {
-            Box::new(Exponential::new(config, h_min, k1, k0).map_err(named)?)
-        }
-    })
+/// The pose tracker of `settings`.
+fn tracker(model: &Model, settings: &TrackerSettings) -> Result<PoseTracker, String> {
+    PoseTracker::from_settings(model, settings).map_err(|e| e.to_string())
 }
 
 /// The reference of `spec` for a body whose pose at t = 0 is `start`.

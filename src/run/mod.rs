@@ -16,7 +16,7 @@ use nalgebra::{DMatrix, DVector};
 use smm_control::ControlError;
 use smm_dynamics::{
     DormandPrince, DynamicsError, Input, IntegrationError, Model, Rk4, State, Workspace,
-    set_body_velocities, state_derivative,
+    state_derivative, state_from_joints,
 };
 use thiserror::Error;
 
@@ -90,21 +90,14 @@ pub struct RunOutput {
 /// The initial state (2.97) of `scenario`: base pose and velocity, Γ, and every body's
 /// velocity from the base's and Γ̇ by (5.6).
 pub fn initial_state(scenario: &Scenario) -> State {
-    let model = &scenario.model.model;
-    let mut state = State::new(model);
-    state.set_q_base(&scenario.initial.base_pose);
-    state
-        .gamma_mut()
-        .copy_from_slice(scenario.initial.gamma.as_slice());
-    let mut ws = Workspace::new(model);
-    set_body_velocities(
-        model,
-        &mut ws,
-        &mut state,
-        &scenario.initial.base_velocity,
-        scenario.initial.gamma_dot.as_slice(),
-    );
-    state
+    let initial = &scenario.initial;
+    state_from_joints(
+        &scenario.model.model,
+        &initial.base_pose,
+        &initial.base_velocity,
+        initial.gamma.as_slice(),
+        initial.gamma_dot.as_slice(),
+    )
 }
 
 /// Runs `scenario` to its end, or until `interrupt` is set, handing every log instant's

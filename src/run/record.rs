@@ -2,13 +2,14 @@
 //! control and log instants.
 
 use smm_control::QpSource;
+use smm_control::settings::AllocationSettings;
 use smm_dynamics::diagnostics::{center_of_mass, dual_momentum, kinetic_energy};
 use smm_dynamics::{Input, State, Workspace, body_jacobian, manipulability, state_derivative};
 
 use super::controller::Active;
 use super::{RunError, Simulation};
 use crate::sample::{BarrierSample, QpSample, Sample, TrackingSample};
-use crate::scenario::{Allocation, Controller, Scenario};
+use crate::scenario::{Controller, Scenario};
 use crate::summary::{Drift, Summary};
 
 impl Simulation<'_> {
@@ -123,7 +124,7 @@ fn array<const N: usize>(v: &[f64]) -> [f64; N] {
 fn end_effector(scenario: &Scenario) -> Option<usize> {
     match &scenario.control.as_ref()?.controller {
         Controller::Tracking(t) | Controller::RelocateAndTrack { tracking: t, .. } => {
-            Some(t.end_effector)
+            Some(t.tracker.end_effector)
         }
         Controller::JointStabilization { .. } => None,
     }
@@ -135,8 +136,8 @@ fn barrier_names(scenario: &Scenario) -> impl Iterator<Item = &str> {
         Controller::Tracking(t) | Controller::RelocateAndTrack { tracking: t, .. } => Some(t),
         Controller::JointStabilization { .. } => None,
     });
-    let barriers = tracking.and_then(|t| match &t.allocation {
-        Allocation::Qp { barriers, .. } => Some(barriers.as_slice()),
+    let barriers = tracking.and_then(|t| match &t.tracker.allocation {
+        AllocationSettings::Qp(qp) => Some(qp.barriers.as_slice()),
         _ => None,
     });
     barriers.unwrap_or(&[]).iter().map(|b| b.name.as_str())

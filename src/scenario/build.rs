@@ -9,6 +9,10 @@ use dq::{DualQuaternion, Quaternion};
 use nalgebra::{DVector, Vector3};
 use smm_control::disturbance::Disturbance;
 use smm_control::maneuver::ManeuverSettings;
+use smm_control::settings::{
+    AllocationSettings, BarrierSettings, ConditionSettings, FunctionSettings, QpSettings,
+    StabilizerSettings, TrackerSettings,
+};
 use smm_control::{
     Actuator, THESIS_BASE_GAINS, THESIS_END_EFFECTOR_GAINS, THESIS_P_DELTA, THESIS_SDA_ALPHA0,
     THESIS_SDA_K_SIGMA, TrackingGains,
@@ -23,8 +27,7 @@ use super::schema::{
     Method, Names, Quat, ReferenceKind, ReferenceToml, ScenarioToml, Vector,
 };
 use super::spec::{
-    Allocation, BarrierSpec, ConditionSpec, Control, Controller, FunctionSpec, Initial, Integrator,
-    LogSettings, ReferenceSpec, Scenario, Tracking,
+    Control, Controller, Initial, Integrator, LogSettings, ReferenceSpec, Scenario, Tracking,
 };
 use crate::model_file::{ModelFile, parse_model};
 
@@ -787,7 +790,7 @@ fn tracking(
     let allocation = allocation(t, ctx, (base, end_effector), actuators.len())?;
     // E of (3.104) is 12 × m: with more inputs than rows EᵀE is singular, which the
     // pseudoinverse refuses and SDA's single regularized direction does not repair.
-    if actuators.len() > 12 && !matches!(allocation, Allocation::Qp { .. }) {
+    if actuators.len() > 12 && !matches!(allocation, AllocationSettings::Qp(_)) {
         let at = span(&t.actuated_base)
             .or_else(|| span(&t.actuated))
             .unwrap_or_else(|| t.controller.span());
@@ -813,12 +816,14 @@ fn tracking(
         ),
     };
     Ok(Tracking {
-        base,
-        end_effector,
-        actuators,
-        base_gains,
-        end_effector_gains,
-        allocation,
+        tracker: TrackerSettings {
+            base,
+            end_effector,
+            actuators,
+            base_gains,
+            end_effector_gains,
+            allocation,
+        },
         base_reference,
         end_effector_reference,
     })
@@ -829,7 +834,7 @@ fn allocation(
     ctx: &Context<'_>,
     tracked: (usize, usize),
     n_actuators: usize,
-) -> Result<Allocation> {
+) -> Result<AllocationSettings> {
     let src = ctx.src;
     let kind = t
         .allocator
@@ -854,7 +859,7 @@ fn allocation(
                 "allocator `pinv` (`p_delta`, `reuse_active_set`, `torque_bounds`, barriers are the QP's)",
                 src,
             )?;
-            Ok(Allocation::Pseudoinverse)
+            Ok(AllocationSettings::Pseudoinverse)
         }
         AllocatorKind::Sda => {
             refuse(
@@ -868,7 +873,7 @@ fn allocation(
                 .k_sigma
                 .as_ref()
                 .map_or(Ok(THESIS_SDA_K_SIGMA), |k| non_negative(k, "k_sigma", src))?;
-            Ok(Allocation::Sda { alpha0, k_sigma })
+            Ok(AllocationSettings::Sda { alpha0, k_sigma })
         }
         AllocatorKind::Qp => {
             refuse(
@@ -879,7 +884,7 @@ fn allocation(
             // Table 5.15's H_δ.
             let p_delta = opt_positive(&t.p_delta, "p_delta", THESIS_P_DELTA, src)?;
             let reuse_active_set = t.reuse_active_set.as_ref().is_none_or(|r| *r.get_ref());
-            let mut barriers: Vec<BarrierSpec> = Vec::with_capacity(t.barrier.len());
+            let mut barriers: Vec<BarrierSettings> = Vec::with_capacity(t.barrier.len());
             for b in &t.barrier {
                 let spec = barrier(b, ctx, tracked)?;
                 if barriers.iter().any(|other| other.name == spec.name) {
@@ -934,12 +939,12 @@ fn allocation(
                     ),
                 ));
             }
-            Ok(Allocation::Qp {
+            Ok(AllocationSettings::Qp(QpSettings {
                 p_delta,
-                reuse_active_set,
                 barriers,
                 torque_bounds,
-            })
+                reuse_active_set,
+            }))
         }
     }
 }
@@ -948,7 +953,7 @@ fn barrier(
     b: &Spanned<BarrierToml>,
     ctx: &Context<'_>,
     tracked: (usize, usize),
-) -> Result<BarrierSpec> {
+) -> Result<BarrierSettings> {
     let src = ctx.src;
     let t = b.get_ref();
     let name = t.name.get_ref().trim().to_owned();
@@ -1021,7 +1026,7 @@ fn barrier(
                         .collect::<Result<Vec<_>>>()?
                 }
             };
-            FunctionSpec::TaskManipulability { bodies }
+            FunctionSettings::TaskManipulability { bodies }
         }
         FunctionKind::Limits => {
             refuse(
@@ -1048,7 +1053,7 @@ fn barrier(
                     format!("barrier `{name}`: `max` ({max}) must exceed `min` ({min})"),
                 ));
             }
-            FunctionSpec::Limits { index, min, max }
+            FunctionSettings::Limits { index, min, max }
         }
         FunctionKind::Elbow | FunctionKind::ThesisWrist | FunctionKind::Wrist => {
             refuse(
@@ -1062,9 +1067,9 @@ fn barrier(
             )?;
             let index = index()?;
             match kind {
-                FunctionKind::Elbow => FunctionSpec::Elbow { index },
-                FunctionKind::ThesisWrist => FunctionSpec::ThesisWrist { index },
-                _ => FunctionSpec::Wrist { index },
+                FunctionKind::Elbow => FunctionSettings::Elbow { index },
+                FunctionKind::ThesisWrist => FunctionSettings::ThesisWrist { index },
+                _ => FunctionSettings::Wrist { index },
             }
         }
     };
@@ -1098,7 +1103,7 @@ fn barrier(
                         ),
                     )),
                 };
-            ConditionSpec::Reciprocal {
+            ConditionSettings::Reciprocal {
                 alpha: value(&t.a, "a", defaults.map(|d| d.0))?,
                 b: value(&t.b, "b", defaults.map(|d| d.1))?,
                 gamma: value(&t.c, "c", defaults.map(|d| d.2))?,
@@ -1145,10 +1150,10 @@ fn barrier(
                     ));
                 }
             };
-            ConditionSpec::Exponential { h_min, k1, k0 }
+            ConditionSettings::Exponential { h_min, k1, k0 }
         }
     };
-    Ok(BarrierSpec {
+    Ok(BarrierSettings {
         name,
         function,
         condition,
@@ -1299,14 +1304,14 @@ fn joint_stabilization(t: &ControlToml, ctx: &Context<'_>) -> Result<Controller>
         }
     };
     // Table 5.17's K_p = K_v = K_s = 5.
-    Ok(Controller::JointStabilization {
+    Ok(Controller::JointStabilization(StabilizerSettings {
         actuated,
-        target,
+        target: target.as_slice().to_vec(),
         // Table 5.17's K_p = K_v = K_s.
         kp: opt_positive(&t.kp, "kp", ManeuverSettings::thesis().arm_kp, src)?,
         kv: opt_positive(&t.kv, "kv", ManeuverSettings::thesis().arm_kv, src)?,
         ks: opt_positive(&t.ks, "ks", ManeuverSettings::thesis().arm_ks, src)?,
-    })
+    }))
 }
 
 fn relocate_and_track(t: &ControlToml, ctx: &Context<'_>) -> Result<Controller> {

@@ -37,8 +37,7 @@ pub use build::{
 pub use error::ScenarioError;
 pub use limits::{DEFAULT_MAX_LOG_MESSAGES, DEFAULT_MAX_STEPS, Estimate, Limits};
 pub use spec::{
-    Allocation, BarrierSpec, ConditionSpec, Control, Controller, FunctionSpec, Initial, Integrator,
-    LogSettings, ReferenceSpec, Scenario, Tracking,
+    Control, Controller, Initial, Integrator, LogSettings, ReferenceSpec, Scenario, Tracking,
 };
 
 /// The largest magnitude of any number in a scenario: far beyond any duration \[s\], rate \[Hz\],

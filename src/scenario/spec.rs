@@ -5,7 +5,7 @@ use dq::DualQuaternion;
 use nalgebra::{DVector, Vector3};
 use smm_control::disturbance::Disturbance;
 use smm_control::maneuver::ManeuverSettings;
-use smm_control::{Actuator, TrackingGains};
+use smm_control::settings::{StabilizerSettings, TrackerSettings};
 
 use super::limits::Limits;
 use crate::model_file::ModelFile;
@@ -102,18 +102,7 @@ pub struct Control {
 #[derive(Clone, Debug)]
 pub enum Controller {
     /// Joint-space stabilization (3.75)–(3.82) of the `actuated` coordinates to `target`.
-    JointStabilization {
-        /// Actuated coordinates of Γ.
-        actuated: Vec<usize>,
-        /// `Γ_d` of the actuated coordinates.
-        target: DVector<f64>,
-        /// `K_p`, `K_v`, `K_s` (uniform).
-        kp: f64,
-        /// See `kp`.
-        kv: f64,
-        /// See `kp`.
-        ks: f64,
-    },
+    JointStabilization(StabilizerSettings),
     /// Base / end-effector pose tracking (3.83)–(3.106).
     Tracking(Tracking),
     /// Sec. 5.6: relocate the base, then track.
@@ -129,118 +118,16 @@ pub enum Controller {
     },
 }
 
-/// The pose tracker's configuration.
+/// The pose tracker's configuration: its settings, resolved against the model, and its
+/// references.
 #[derive(Clone, Debug)]
 pub struct Tracking {
-    /// The controlled base body (the thesis: the cart, 1).
-    pub base: usize,
-    /// The end-effector body.
-    pub end_effector: usize,
-    /// The actuated inputs, in the order of ũ.
-    pub actuators: Vec<Actuator>,
-    /// Gains of the base (Table 5.13).
-    pub base_gains: TrackingGains,
-    /// Gains of the end effector (Table 5.13).
-    pub end_effector_gains: TrackingGains,
-    /// How ũ is recovered.
-    pub allocation: Allocation,
+    /// Bodies, actuators, gains (Table 5.13) and allocation.
+    pub tracker: TrackerSettings,
     /// The base's reference.
     pub base_reference: ReferenceSpec,
     /// The end effector's reference.
     pub end_effector_reference: ReferenceSpec,
-}
-
-/// How ũ is recovered from E ũ = b.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Allocation {
-    /// `pinv`.
-    Pseudoinverse,
-    /// `sda`, (4.27)–(4.30).
-    Sda {
-        /// α₀.
-        alpha0: f64,
-        /// k_σ.
-        k_sigma: f64,
-    },
-    /// `qp`, the CLF-CBF-QP (4.48)–(4.53).
-    Qp {
-        /// p_δ (Table 5.15's H_δ).
-        p_delta: f64,
-        /// Whether the QP tries the previous step's active set before calling Clarabel.
-        reuse_active_set: bool,
-        /// The barrier rows, in order.
-        barriers: Vec<BarrierSpec>,
-        /// |ũ_j| ≤ τ_j, one per actuator, if given.
-        torque_bounds: Option<Vec<f64>>,
-    },
-}
-
-/// A barrier row of the QP.
-#[derive(Clone, Debug, PartialEq)]
-pub struct BarrierSpec {
-    /// A name for the log (`"elbow"`, `"wrist"`, `"w_T"`, …): unique within the scenario.
-    pub name: String,
-    /// The configuration function h.
-    pub function: FunctionSpec,
-    /// The condition on it.
-    pub condition: ConditionSpec,
-}
-
-/// A configuration function h(Γ) (4.34).
-#[derive(Clone, Debug, PartialEq)]
-pub enum FunctionSpec {
-    /// `sin²Γ[index]` (the thesis's elbow).
-    Elbow {
-        /// Coordinate of Γ.
-        index: usize,
-    },
-    /// `sin²(Γ[index]/2)` (the thesis's wrist).
-    ThesisWrist {
-        /// Coordinate of Γ.
-        index: usize,
-    },
-    /// `sin²Γ[index]` for a wrist (guards 0 and π).
-    Wrist {
-        /// Coordinate of Γ.
-        index: usize,
-    },
-    /// `(Γ[index] − min)(max − Γ[index])`.
-    Limits {
-        /// Coordinate of Γ.
-        index: usize,
-        /// Lower limit.
-        min: f64,
-        /// Upper limit.
-        max: f64,
-    },
-    /// The task manipulability w_T of the listed bodies.
-    TaskManipulability {
-        /// Bodies whose Jacobians are stacked.
-        bodies: Vec<usize>,
-    },
-}
-
-/// The barrier condition.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum ConditionSpec {
-    /// The thesis's `Ḃ ≤ γ/B` (4.44) with α, b, γ (Table 5.15's a, b, c).
-    Reciprocal {
-        /// α (a).
-        alpha: f64,
-        /// b.
-        b: f64,
-        /// γ (c).
-        gamma: f64,
-    },
-    /// `ḧ + k₁ ḣ + k₀ (h − h_min) ≥ 0`.
-    Exponential {
-        /// The margin h_min.
-        h_min: f64,
-        /// k₁.
-        k1: f64,
-        /// k₀.
-        k0: f64,
-    },
 }
 
 /// A reference trajectory.

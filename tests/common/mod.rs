@@ -4,7 +4,6 @@
 use std::path::Path;
 
 use nalgebra::DVector;
-use smm::free_response::thesis_state;
 use smm::model_file::load_model;
 use smm_control::{Actuator, Allocator, PoseTracker, TrackingGains};
 use smm_dynamics::{Model, State};
@@ -13,7 +12,13 @@ use smm_dynamics::{Model, State};
 pub fn ur10e_at_rest() -> (Model, DVector<f64>, State) {
     let file = load_model(Path::new("models/ur10e_rail.toml")).expect("the thesis model loads");
     let gamma0 = file.reference_gamma.expect("Table 5.5's configuration");
-    let state = thesis_state(&file.model, gamma0.as_slice(), &[0.0; 7]);
+    let state = smm_dynamics::state_from_joints(
+        &file.model,
+        &dq::DualQuaternion::IDENTITY,
+        &dq::DualQuaternion::ZERO,
+        gamma0.as_slice(),
+        &[0.0; 7],
+    );
     (file.model, gamma0, state)
 }
 

@@ -20,7 +20,7 @@ use smm::model_file::{ModelFile, load_model, parse_model};
 use smm_dynamics::diagnostics::{center_of_mass, dual_momentum, kinetic_energy};
 use smm_dynamics::{
     Input, Model, State, Workspace, body_jacobian, forward_dynamics, forward_kinematics,
-    manipulability, set_body_velocities, state_derivative,
+    manipulability, state_derivative, state_from_joints,
 };
 
 use crate::algebra::dual_quaternion_arg;
@@ -248,18 +248,17 @@ impl PyModel {
             Some(g) => vector(g, "gamma_dot", d)?,
             None => vec![0.0; d],
         };
-        let mut state = State::new(model);
+        let mut pose = State::new(model);
         if let Some(p) = base_pose {
-            state.set_q_base(&dual_quaternion_arg(p, "base_pose")?);
-            state.check_base_pose().map_err(smm_err)?;
-            state.normalize_base();
+            pose.set_q_base(&dual_quaternion_arg(p, "base_pose")?);
+            pose.check_base_pose().map_err(smm_err)?;
+            pose.normalize_base();
         }
         let w_base = match base_velocity {
             Some(w) => dual_quaternion_arg(w, "base_velocity")?,
             None => DualQuaternion::ZERO,
         };
-        state.gamma_mut().copy_from_slice(&gamma);
-        set_body_velocities(model, &mut self.ws(), &mut state, &w_base, &rates);
+        let state = state_from_joints(model, &pose.q_base(), &w_base, &gamma, &rates);
         finite_output(state.x.as_slice(), "initial_state")?;
         Ok(out1(py, state.x.as_slice()))
     }

@@ -13,6 +13,8 @@
 //!   (4.48)–(4.53) with the configuration barriers of [`barrier`] (the thesis's reciprocal
 //!   condition (4.35)–(4.44), or an exponential CBF with a guaranteed margin) and optional
 //!   torque bounds.
+//! - [`settings`]: the controllers' settings as plain data (serde), `Default` the thesis's
+//!   tables.
 //! - [`maneuver`]: the maneuver logic of Sec. 5.6, (5.12)–(5.13): relocate the base along its
 //!   rail while the arm holds its configuration, then switch to pose tracking.
 //! - [`disturbance`]: the sinusoidal force (5.14) of Sec. 5.6.1 and constant wrenches, in
@@ -33,6 +35,7 @@ pub mod linearization;
 pub mod maneuver;
 pub mod qp;
 pub mod reference;
+pub mod settings;
 pub mod stabilization;
 pub mod tracking;
 

@@ -15,7 +15,8 @@ use smm_dynamics::{
 use crate::error::ControlError;
 
 /// One actuated input: a column of `V_map` (3.45).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Actuator {
     /// A reduced joint actuation (Table 2.11), by its index in `Γ` (and in
     /// `Input::joint_actuation`).

@@ -42,7 +42,8 @@ pub enum Phase {
 }
 
 /// The parameters of the maneuver (Sec. 5.6, Table 5.17).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ManeuverSettings {
     /// `δ` of (5.12) \[m\]: the base stops `δ/2` from the trajectory's centre along the rail.
     pub delta: f64,

@@ -10,6 +10,7 @@ use smm_dynamics::{Input, Model, State};
 
 use crate::error::ControlError;
 use crate::linearization::{Actuator, Linearization};
+use crate::settings::StabilizerSettings;
 
 /// Diagonal gains of (3.75)–(3.81); Table 5.17 uses 5 for each.
 #[derive(Clone, Debug, PartialEq)]
@@ -88,6 +89,27 @@ impl JointStabilizer {
             command: DVector::zeros(m),
             exogenous: vec![DualQuaternion::ZERO; model.n_bodies()],
         })
+    }
+
+    /// The stabilizer of `settings` on `model`: each controlled coordinate actuated by its own
+    /// joint, with uniform gains; checked here, once.
+    pub fn from_settings(
+        model: &Model,
+        settings: &StabilizerSettings,
+    ) -> Result<Self, ControlError> {
+        let actuators: Vec<_> = settings
+            .actuated
+            .iter()
+            .map(|&k| Actuator::Joint(k))
+            .collect();
+        let gains = StabilizationGains::uniform(
+            settings.actuated.len(),
+            settings.kp,
+            settings.kv,
+            settings.ks,
+        );
+        let target = DVector::from_column_slice(&settings.target);
+        Self::new(model, &actuators, &settings.actuated, target, gains)
     }
 
     /// The command `ũ` of (3.82) at `state` (one entry per actuator). No allocation.

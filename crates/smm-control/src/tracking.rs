@@ -16,6 +16,7 @@
 
 use dq::{DualQuaternion, Vector6};
 use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
 use smm_dynamics::{Input, Model, State};
 
 use crate::allocation::{Allocation, Allocator};
@@ -23,11 +24,13 @@ use crate::clf_cbf::{ClfCbfQp, QpReport};
 use crate::error::ControlError;
 use crate::linearization::{Actuator, Linearization, write_command};
 use crate::reference::Reference;
+use crate::settings::{AllocationSettings, TrackerSettings};
 
 /// Gains of one tracked body: `k`, `p` of (3.92)–(3.103) and the diagonal of `K̃` (the thesis
 /// prints `K̃` as 3×3 identities; it is 6×6, the tilde of the 8×8 `K` of (3.92)), acting on
 /// `[ω; v]` as in (3.103).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(from = "GainsData", into = "GainsData")]
 pub struct TrackingGains {
     /// `k`, the velocity-error gain.
     pub k: f64,
@@ -44,6 +47,41 @@ impl TrackingGains {
             k,
             p,
             k_tilde: Vector6::from_element(1.0),
+        }
+    }
+}
+
+/// [`TrackingGains`] as serde reads and writes them: `K̃` as an array, `I₆` if absent.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GainsData {
+    k: f64,
+    p: f64,
+    #[serde(default = "unit_k_tilde")]
+    k_tilde: [f64; 6],
+}
+
+/// The diagonal of `K̃ = I₆`.
+fn unit_k_tilde() -> [f64; 6] {
+    [1.0; 6]
+}
+
+impl From<GainsData> for TrackingGains {
+    fn from(g: GainsData) -> Self {
+        Self {
+            k: g.k,
+            p: g.p,
+            k_tilde: Vector6::from(g.k_tilde),
+        }
+    }
+}
+
+impl From<TrackingGains> for GainsData {
+    fn from(g: TrackingGains) -> Self {
+        Self {
+            k: g.k,
+            p: g.p,
+            k_tilde: g.k_tilde.into(),
         }
     }
 }
@@ -256,6 +294,26 @@ impl PoseTracker {
             psi0: 0.0,
             qp: None,
         })
+    }
+
+    /// The tracker of `settings` on `model`, with its QP and barriers when the allocation is
+    /// [`AllocationSettings::Qp`]; every setting is checked here, once.
+    pub fn from_settings(model: &Model, settings: &TrackerSettings) -> Result<Self, ControlError> {
+        let tracker = Self::new(
+            model,
+            &settings.actuators,
+            settings.base,
+            settings.end_effector,
+            settings.base_gains.clone(),
+            settings.end_effector_gains.clone(),
+            settings.allocation.allocator(),
+        )?;
+        match &settings.allocation {
+            AllocationSettings::Qp(qp) => {
+                Ok(tracker.with_qp(qp.build(model, settings.actuators.len())?))
+            }
+            AllocationSettings::Pseudoinverse | AllocationSettings::Sda { .. } => Ok(tracker),
+        }
     }
 
     /// Allocates by the CLF-CBF-QP (4.48)–(4.53) instead of [`Self::allocator`].

@@ -60,6 +60,25 @@ pub fn set_body_velocities(
     }
 }
 
+/// The state (2.97) with the base at `base_pose` moving at `base_velocity` (its dual velocity in
+/// base axes), the joints at `gamma` with rates `gamma_dot`, and every other body's velocity
+/// from (5.6) by [`set_body_velocities`]: the thesis's initial condition (Sec. 5.3.1) with the
+/// base at the identity and at rest. Allocates the state and one workspace.
+pub fn state_from_joints(
+    model: &Model,
+    base_pose: &DualQuaternion,
+    base_velocity: &DualQuaternion,
+    gamma: &[f64],
+    gamma_dot: &[f64],
+) -> State {
+    let mut state = State::new(model);
+    state.set_q_base(base_pose);
+    state.gamma_mut().copy_from_slice(gamma);
+    let mut ws = Workspace::new(model);
+    set_body_velocities(model, &mut ws, &mut state, base_velocity, gamma_dot);
+    state
+}
+
 /// Projects the body velocities of `state` onto the velocity constraints: the joint rates of
 /// (2.58) are read from the current velocities, then every body's velocity is rebuilt from the
 /// base's by (5.6). Leaves a consistent state unchanged.

@@ -8,7 +8,7 @@
 //! - [`State`] is `x = [q_{o_1/I}, Γ, 𝒴]` of (2.97); [`Input`] holds the actuation (2.98) and
 //!   the exogenous wrenches (2.99).
 //! - Algorithms are free functions: [`forward_kinematics`], [`joint_rates`],
-//!   [`set_body_velocities`], [`body_jacobian`], [`manipulability`], [`forward_dynamics`]
+//!   [`set_body_velocities`] (and [`state_from_joints`]), [`body_jacobian`], [`manipulability`], [`forward_dynamics`]
 //!   (linear in the number of bodies; also as one [`factorize`] and any number of [`solve`]s)
 //!   and [`dense::forward_dynamics_dense`] (the thesis's Algorithm 1), [`state_derivative`],
 //!   the integrators [`Rk4`] and [`DormandPrince`], and the diagnostics of [`diagnostics`].
@@ -39,7 +39,7 @@ pub use integrate::{
 pub use joint::{JointType, UnknownJointType, euler_rate_inverse, euler_rate_matrix};
 pub use kinematics::{
     body_jacobian, forward_kinematics, joint_rates, manipulability, project_velocities,
-    set_body_velocities,
+    set_body_velocities, state_from_joints,
 };
 pub use model::{
     Body, Joint, JointSpec, MAX_INERTIA, MAX_LENGTH, MAX_MASS, Model, ModelBuilder,

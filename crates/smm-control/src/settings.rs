@@ -1,0 +1,310 @@
+//! The controllers' settings as plain data: what [`PoseTracker::from_settings`] and
+//! [`JointStabilizer::from_settings`] build from, with serde derives so that a scenario file,
+//! a JSON document or a Python dict can carry them. Nothing is checked here: each controller
+//! validates its settings once, when it is built.
+//!
+//! [`Default`] gives the thesis's configuration on `models/ur10e_rail.toml`: the cart and the
+//! last body tracked with the rail and the six revolute joints (Sec. 5.5), Table 5.13's gains,
+//! and the CLF-CBF-QP with Table 5.15's `p_δ` and its elbow and wrist barriers.
+//!
+//! ```
+//! use smm_control::settings::{AllocationSettings, TrackerSettings};
+//!
+//! let thesis = TrackerSettings::default();
+//! let AllocationSettings::Qp(qp) = &thesis.allocation else { unreachable!() };
+//! assert_eq!(qp.barriers.len(), 2); // Table 5.15: the elbow and the wrist
+//! let json = serde_json::to_string(&thesis)?;
+//! assert_eq!(serde_json::from_str::<TrackerSettings>(&json)?, thesis);
+//! # Ok::<(), serde_json::Error>(())
+//! ```
+//!
+//! [`PoseTracker::from_settings`]: crate::PoseTracker::from_settings
+//! [`JointStabilizer::from_settings`]: crate::JointStabilizer::from_settings
+
+use serde::{Deserialize, Serialize};
+use smm_dynamics::Model;
+
+use crate::allocation::{Allocator, THESIS_SDA_ALPHA0, THESIS_SDA_K_SIGMA};
+use crate::barrier::{
+    Barrier, BarrierError, Configuration, Exponential, JointFunction, Reciprocal, ReciprocalGains,
+    THESIS_ELBOW_COORDINATE, THESIS_WRIST_COORDINATE, TaskManipulability,
+};
+use crate::clf_cbf::{ClfCbfQp, THESIS_P_DELTA};
+use crate::error::ControlError;
+use crate::linearization::Actuator;
+use crate::tracking::{THESIS_BASE_GAINS, THESIS_END_EFFECTOR_GAINS, TrackingGains};
+
+/// The pose tracker's settings (Sec. 3.4.2): which bodies it tracks, with which inputs, gains
+/// and allocation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackerSettings {
+    /// Index of the controlled base `o_B` (the thesis: the cart, body 1).
+    pub base: usize,
+    /// Index of the end effector `o_8` (the thesis: the last body, 7).
+    pub end_effector: usize,
+    /// The actuated inputs, in the order of `ũ` (the thesis: the rail and the six joints).
+    pub actuators: Vec<Actuator>,
+    /// Gains of the base (Table 5.13).
+    pub base_gains: TrackingGains,
+    /// Gains of the end effector (Table 5.13).
+    pub end_effector_gains: TrackingGains,
+    /// How `ũ` is recovered from `E ũ = b` (3.104).
+    pub allocation: AllocationSettings,
+}
+
+impl Default for TrackerSettings {
+    /// Sec. 5.5 on `models/ur10e_rail.toml` with Table 5.13's gains and Table 5.15's QP.
+    fn default() -> Self {
+        Self {
+            base: 1,
+            end_effector: 7,
+            actuators: (0..7).map(Actuator::Joint).collect(),
+            base_gains: TrackingGains::new(THESIS_BASE_GAINS.0, THESIS_BASE_GAINS.1),
+            end_effector_gains: TrackingGains::new(
+                THESIS_END_EFFECTOR_GAINS.0,
+                THESIS_END_EFFECTOR_GAINS.1,
+            ),
+            allocation: AllocationSettings::Qp(QpSettings::default()),
+        }
+    }
+}
+
+/// How `ũ` is recovered from `E ũ = b` (3.104): one choice, with its own parameters.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "method", rename_all = "snake_case")]
+pub enum AllocationSettings {
+    /// `ũ = E⁺ b` (Sec. 5.5.1).
+    Pseudoinverse,
+    /// Singular Direction Avoidance (4.27)–(4.30).
+    Sda {
+        /// `α₀` of (4.30) (Table 5.14).
+        alpha0: f64,
+        /// `k_σ` of (4.30) (Table 5.14).
+        k_sigma: f64,
+    },
+    /// The CLF-CBF-QP (4.48)–(4.53).
+    Qp(QpSettings),
+}
+
+impl AllocationSettings {
+    /// SDA with Table 5.14's `α₀` and `k_σ`.
+    pub fn thesis_sda() -> Self {
+        Self::Sda {
+            alpha0: THESIS_SDA_ALPHA0,
+            k_sigma: THESIS_SDA_K_SIGMA,
+        }
+    }
+
+    /// The allocator of the pseudoinverse and SDA (the QP replaces it).
+    pub(crate) fn allocator(&self) -> Allocator {
+        match *self {
+            Self::Sda { alpha0, k_sigma } => Allocator::Sda { alpha0, k_sigma },
+            Self::Pseudoinverse | Self::Qp(_) => Allocator::Pseudoinverse,
+        }
+    }
+}
+
+/// The CLF-CBF-QP (4.53): the CLF relaxation's weight, the barrier rows, the torque bounds and
+/// the active-set reuse.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct QpSettings {
+    /// `p_δ`, the weight of the CLF relaxation `δ` (Table 5.15's `H_δ`).
+    pub p_delta: f64,
+    /// The barrier rows of (4.48), in order.
+    #[serde(default)]
+    pub barriers: Vec<BarrierSettings>,
+    /// `|ũ_j| ≤ τ_j`, one per actuator, if given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque_bounds: Option<Vec<f64>>,
+    /// Whether the QP tries the previous step's active set before calling Clarabel.
+    #[serde(default = "reuse_by_default")]
+    pub reuse_active_set: bool,
+}
+
+/// The active set is reused unless the settings say otherwise.
+fn reuse_by_default() -> bool {
+    true
+}
+
+impl Default for QpSettings {
+    /// Table 5.15: `p_δ = 10⁻⁵`, the elbow and wrist barriers with the reciprocal condition.
+    fn default() -> Self {
+        let reciprocal = |g: ReciprocalGains| ConditionSettings::Reciprocal {
+            alpha: g.alpha,
+            b: g.b,
+            gamma: g.gamma,
+        };
+        Self {
+            p_delta: THESIS_P_DELTA,
+            barriers: vec![
+                BarrierSettings {
+                    name: "elbow".into(),
+                    function: FunctionSettings::Elbow {
+                        index: THESIS_ELBOW_COORDINATE,
+                    },
+                    condition: reciprocal(ReciprocalGains::THESIS_ELBOW),
+                },
+                BarrierSettings {
+                    name: "wrist".into(),
+                    function: FunctionSettings::ThesisWrist {
+                        index: THESIS_WRIST_COORDINATE,
+                    },
+                    condition: reciprocal(ReciprocalGains::THESIS_WRIST),
+                },
+            ],
+            torque_bounds: None,
+            reuse_active_set: true,
+        }
+    }
+}
+
+impl QpSettings {
+    /// The QP for `m` inputs on `model`, its barriers built from their settings.
+    pub fn build(&self, model: &Model, m: usize) -> Result<ClfCbfQp, ControlError> {
+        let rows = self
+            .barriers
+            .iter()
+            .map(|b| b.build(model))
+            .collect::<Result<Vec<_>, _>>()?;
+        let qp = ClfCbfQp::new(m, self.p_delta, rows)?.with_active_set_reuse(self.reuse_active_set);
+        match &self.torque_bounds {
+            Some(bounds) => qp.with_torque_bounds(bounds),
+            None => Ok(qp),
+        }
+    }
+}
+
+/// One barrier row of the QP: a configuration function and the condition on it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BarrierSettings {
+    /// A name for the log (`"elbow"`, `"wrist"`, `"w_T"`, …).
+    pub name: String,
+    /// The configuration function `h` (4.34).
+    pub function: FunctionSettings,
+    /// The condition on `h`.
+    pub condition: ConditionSettings,
+}
+
+impl BarrierSettings {
+    /// The barrier on `model`; its errors name it (``barrier `elbow`: …``).
+    pub fn build(&self, model: &Model) -> Result<Box<dyn Barrier + Send>, ControlError> {
+        let named =
+            |e: BarrierError| ControlError::Settings(format!("barrier `{}`: {e}", self.name));
+        match &self.function {
+            FunctionSettings::Elbow { index } => self
+                .condition
+                .on(JointFunction::elbow(*index))
+                .map_err(named),
+            FunctionSettings::ThesisWrist { index } => self
+                .condition
+                .on(JointFunction::thesis_wrist(*index))
+                .map_err(named),
+            FunctionSettings::Wrist { index } => self
+                .condition
+                .on(JointFunction::wrist(*index))
+                .map_err(named),
+            FunctionSettings::Limits { index, min, max } => {
+                let h = JointFunction::limits(*index, *min, *max).map_err(named)?;
+                self.condition.on(h).map_err(named)
+            }
+            FunctionSettings::TaskManipulability { bodies } => {
+                let h = TaskManipulability::new(model, bodies).map_err(named)?;
+                self.condition.on(h).map_err(named)
+            }
+        }
+    }
+}
+
+/// A configuration function `h(Γ)` (4.34).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum FunctionSettings {
+    /// `sin²Γ[index]` (the thesis's elbow).
+    Elbow {
+        /// Coordinate of Γ.
+        index: usize,
+    },
+    /// `sin²(Γ[index]/2)` (the thesis's wrist).
+    ThesisWrist {
+        /// Coordinate of Γ.
+        index: usize,
+    },
+    /// `sin²Γ[index]` for a wrist (guards 0 and π).
+    Wrist {
+        /// Coordinate of Γ.
+        index: usize,
+    },
+    /// `(Γ[index] − min)(max − Γ[index])`.
+    Limits {
+        /// Coordinate of Γ.
+        index: usize,
+        /// Lower limit \[rad or m\].
+        min: f64,
+        /// Upper limit \[rad or m\].
+        max: f64,
+    },
+    /// The task manipulability `w_T` of the listed bodies.
+    TaskManipulability {
+        /// Bodies whose Jacobians are stacked.
+        bodies: Vec<usize>,
+    },
+}
+
+/// The barrier condition on `h`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ConditionSettings {
+    /// The thesis's `Ḃ ≤ γ/B` (4.44) with `α`, `b`, `γ` (Table 5.15's `a`, `b`, `c`).
+    Reciprocal {
+        /// `α` (a).
+        alpha: f64,
+        /// `b`.
+        b: f64,
+        /// `γ` (c).
+        gamma: f64,
+    },
+    /// `ḧ + k₁ ḣ + k₀ (h − h_min) ≥ 0`.
+    Exponential {
+        /// The margin `h_min`.
+        h_min: f64,
+        /// `k₁` \[1/s\].
+        k1: f64,
+        /// `k₀` \[1/s²\].
+        k0: f64,
+    },
+}
+
+impl ConditionSettings {
+    /// This condition on the configuration function `h`.
+    fn on<C: Configuration + Send + 'static>(
+        self,
+        h: C,
+    ) -> Result<Box<dyn Barrier + Send>, BarrierError> {
+        Ok(match self {
+            Self::Reciprocal { alpha, b, gamma } => {
+                Box::new(Reciprocal::new(h, ReciprocalGains { alpha, b, gamma })?)
+            }
+            Self::Exponential { h_min, k1, k0 } => Box::new(Exponential::new(h, h_min, k1, k0)?),
+        })
+    }
+}
+
+/// The joint stabilizer's settings (3.75)–(3.82): the controlled coordinates, each actuated by
+/// its own joint, their targets and uniform gains.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StabilizerSettings {
+    /// The controlled (and actuated) coordinates of Γ.
+    pub actuated: Vec<usize>,
+    /// `Γ_d` of the controlled coordinates \[rad or m\].
+    pub target: Vec<f64>,
+    /// `K_p` of every coordinate.
+    pub kp: f64,
+    /// `K_v` of every coordinate.
+    pub kv: f64,
+    /// `K_s` of every coordinate.
+    pub ks: f64,
+}
