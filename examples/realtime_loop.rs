@@ -9,92 +9,60 @@
 //! runs the arm into a singularity near t = 4.9 s (`tests/circle_tracking.rs`); `qp` adds the
 //! recommended exponential CBF on the task manipulability, `w_T ≥ 5e-3`.
 
+use std::error::Error;
 use std::path::Path;
 use std::time::Instant;
 
+use dq::DualQuaternion;
 use smm::model_file::load_model;
-use smm_control::barrier::{THESIS_ELBOW_COORDINATE, THESIS_WRIST_COORDINATE};
-use smm_control::{
-    Actuator, Allocator, Barrier, Circle, ClfCbfQp, ConstantPose, Exponential, PoseTracker,
-    Reciprocal, TaskManipulability, TrackingGains,
+use smm_control::controller::Tracking;
+use smm_control::settings::{
+    AllocationSettings, BarrierSettings, ConditionSettings, FunctionSettings, QpSettings,
+    TrackerSettings,
 };
-use smm_dynamics::{Input, Rk4, Workspace, forward_kinematics, state_derivative};
+use smm_control::{Circle, ClosedLoop, ConstantPose, Integrator, PoseTracker};
+use smm_dynamics::state_from_joints;
 
-fn main() -> Result<(), String> {
+fn main() -> Result<(), Box<dyn Error>> {
     let mut args = std::env::args().skip(1);
     let allocation = args.next().unwrap_or_else(|| "pinv".into());
-    let seconds: f64 = args
-        .next()
-        .map_or(Ok(10.0), |s| s.parse())
-        .map_err(|e| format!("seconds: {e}"))?;
+    let seconds: f64 = args.next().map_or(Ok(10.0), |s| s.parse())?;
+    let settings = settings(&allocation);
+
+    // The set-up: the model, its state at Table 5.5's configuration, the tracker holding the
+    // cart and following the circle, the closed loop.
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/ur10e_rail.toml");
-    let file = load_model(&path).map_err(|e| e.to_string())?;
-    let model = file.model;
-    let gamma0 = file
-        .reference_gamma
-        .ok_or("the model has no reference configuration")?;
-    let mut state = smm_dynamics::state_from_joints(
+    let file = load_model(&path)?;
+    let gamma0 = file.reference_gamma.ok_or("no reference configuration")?;
+    let (model, zero) = (file.model, DualQuaternion::ZERO);
+    let state = state_from_joints(
         &model,
-        &dq::DualQuaternion::IDENTITY,
-        &dq::DualQuaternion::ZERO,
+        &DualQuaternion::IDENTITY,
+        &zero,
         gamma0.as_slice(),
         &[0.0; 7],
     );
-    let mut ws = Workspace::new(&model);
-    forward_kinematics(&model, &mut ws, &state);
-    let (cart, hand) = (1, model.n_bodies() - 1);
-    let base_ref = ConstantPose::new(ws.body_pose(cart)).map_err(|e| e.to_string())?;
-    let circle = Circle::thesis();
-    let actuators: Vec<Actuator> = (0..7).map(Actuator::Joint).collect();
-    let allocator = match allocation.as_str() {
-        "sda" => Allocator::Sda {
-            alpha0: 1e-3,
-            k_sigma: 10.0,
-        }, // Table 5.14
-        _ => Allocator::Pseudoinverse,
-    };
-    let gains = (TrackingGains::new(1.0, 1.0), TrackingGains::new(3.0, 3.0)); // Table 5.13
-    let mut tracker = PoseTracker::new(&model, &actuators, cart, hand, gains.0, gains.1, allocator)
-        .map_err(|e| e.to_string())?;
-    if allocation.starts_with("qp") {
-        let mut barriers: Vec<Box<dyn Barrier + Send>> = vec![
-            Box::new(Reciprocal::thesis_elbow(THESIS_ELBOW_COORDINATE)),
-            Box::new(Reciprocal::thesis_wrist(THESIS_WRIST_COORDINATE)),
-        ];
-        if allocation == "qp" {
-            let w_t = TaskManipulability::new(&model, &[cart, hand]).map_err(|e| e.to_string())?;
-            let margin =
-                Exponential::critically_damped(w_t, 5e-3, 2.0).map_err(|e| e.to_string())?;
-            barriers.push(Box::new(margin));
-        }
-        tracker = tracker.with_qp(ClfCbfQp::new(7, 1e-5, barriers).map_err(|e| e.to_string())?);
-    }
-    let mut input = Input::zero(&model);
-    let mut rk4 = Rk4::new(&model);
-    let dt = 1e-3;
-    let steps = (seconds / dt).round() as usize;
-    let mut times = Vec::with_capacity(steps);
-    for n in 0..steps {
-        let t = n as f64 * dt;
+    let tracking = Tracking::new(
+        PoseTracker::from_settings(&model, &settings)?,
+        Box::new(ConstantPose::holding(&model, &state, settings.base)?),
+        Box::new(Circle::thesis()),
+    );
+    let mut closed = ClosedLoop::new(model, state, Integrator::Rk4 { step: 1e-3 })
+        .with_controller(Box::new(tracking), 1e3)?;
+
+    let mut times = Vec::with_capacity((seconds * 1e3) as usize + 1);
+    while closed.time() < seconds - 1e-9 {
         let start = Instant::now();
-        let stepped = tracker
-            .step(&model, &state, t, &base_ref, &circle)
-            .map(|_| ());
+        closed.control()?;
         times.push(start.elapsed().as_secs_f64() * 1e6);
-        if let Err(e) = stepped {
-            return Err(format!("controller failed at t = {t:.3} s: {e}"));
-        }
-        tracker.apply(&mut input);
-        rk4.step(
-            |_, s, dx| state_derivative(&model, &mut ws, s, &input, dx),
-            &mut state,
-            t,
-            dt,
-        )
-        .map_err(|e| format!("simulation failed at t = {t:.3} s: {e}"))?;
+        closed.advance_to(closed.next_control_time(), &mut |_| false)?;
     }
     times.sort_by(f64::total_cmp);
     let pct = |p: f64| times[((times.len() - 1) as f64 * p).round() as usize];
+    let tracker = closed
+        .controller()
+        .and_then(|c| c.tracker())
+        .ok_or("no tracker")?;
     let [base_error, hand_error] = *tracker.errors();
     println!("{allocation}: {seconds} s at 1 kHz on {}", path.display());
     println!(
@@ -112,4 +80,28 @@ fn main() -> Result<(), String> {
         times.len()
     );
     Ok(())
+}
+
+/// The thesis's tracker (Sec. 5.5, Table 5.13) with the allocation named on the command line.
+fn settings(allocation: &str) -> TrackerSettings {
+    let mut qp = QpSettings::default(); // Table 5.15
+    if allocation == "qp" {
+        qp.barriers.push(BarrierSettings {
+            name: "w_T".into(),
+            function: FunctionSettings::TaskManipulability { bodies: vec![1, 7] },
+            condition: ConditionSettings::Exponential {
+                h_min: 5e-3,
+                k1: 4.0,
+                k0: 4.0,
+            },
+        });
+    }
+    TrackerSettings {
+        allocation: match allocation {
+            "sda" => AllocationSettings::thesis_sda(), // Table 5.14
+            "qp" | "qp-thesis" => AllocationSettings::Qp(qp),
+            _ => AllocationSettings::Pseudoinverse,
+        },
+        ..TrackerSettings::default()
+    }
 }

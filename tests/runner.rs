@@ -125,7 +125,12 @@ fn pinv_tracking_matches_a_hand_written_loop() {
                 allocation: AllocationSettings::Pseudoinverse,
             },
             base_reference: ReferenceSpec::Hold,
-            end_effector_reference: ReferenceSpec::Circle { center },
+            end_effector_reference: ReferenceSpec::Circle {
+                center,
+                radius: 0.2,
+                rate: 0.2,
+                plane: dq::Quaternion::IDENTITY,
+            },
         }),
     });
     let (out, samples) = run(&s);

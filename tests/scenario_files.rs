@@ -211,12 +211,50 @@ type = "circle"
             k_sigma: 10.0
         }
     );
-    // Table 5.12's centre.
+    // Table 5.12: centre, radius 0.2 m, rate 0.2 rad/s, the inertial XY plane.
     assert_eq!(
         t.end_effector_reference,
         ReferenceSpec::Circle {
-            center: nalgebra::Vector3::new(0.5, 1.0, -0.08)
+            center: nalgebra::Vector3::new(0.5, 1.0, -0.08),
+            radius: 0.2,
+            rate: 0.2,
+            plane: dq::Quaternion::IDENTITY,
         }
+    );
+}
+
+#[test]
+fn a_circle_takes_its_radius_rate_and_plane() {
+    let text = with(
+        GOOD,
+        "center = [0.5, 1.0, -0.08]",
+        "center = [0.5, 1.0, -0.08]\nradius = 0.1\nrate = -0.5\nnormal = [0, 0, -3]",
+    );
+    let Some(Controller::Tracking(t)) = parse(&text).unwrap().control.map(|c| c.controller) else {
+        panic!("not tracking");
+    };
+    let ReferenceSpec::Circle {
+        radius,
+        rate,
+        plane,
+        ..
+    } = t.end_effector_reference
+    else {
+        panic!("not a circle");
+    };
+    assert_eq!((radius, rate), (0.1, -0.5));
+    // The plane's Z axis is the normal, whatever its length.
+    let z = plane.to_reference(dq::Quaternion::pure(nalgebra::Vector3::z()));
+    assert!((z.vector() - nalgebra::Vector3::new(0.0, 0.0, -1.0)).norm() < 1e-15);
+    refused(
+        &with(&text, "normal = [0, 0, -3]", "normal = [0, 0, 0]"),
+        "[0, 0, 0]",
+        &["`normal` must be a non-zero vector"],
+    );
+    refused(
+        &with(&text, "radius = 0.1", "radius = -0.1"),
+        "-0.1",
+        &["`radius`"],
     );
 }
 

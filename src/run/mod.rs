@@ -12,19 +12,15 @@ mod watch;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
-use nalgebra::{DMatrix, DVector};
-use smm_control::ControlError;
-use smm_dynamics::{
-    DormandPrince, DynamicsError, Input, IntegrationError, Model, Rk4, State, Workspace,
-    state_derivative, state_from_joints,
-};
+use nalgebra::DMatrix;
+use smm_control::{Advance, ClosedLoop, ControlError};
+use smm_dynamics::{IntegrationError, State, state_from_joints};
 use thiserror::Error;
 
 use crate::sample::Sample;
 use crate::scenario::{Integrator, Scenario};
 use crate::summary::Summary;
 
-use controller::Active;
 pub use logged::{LogTarget, LoggedRun, simulate_logged};
 use record::Recorder;
 use watch::Watch;
@@ -126,18 +122,9 @@ pub fn simulate(
     }
 }
 
-/// The state of a run in progress.
-struct Simulation<'a> {
-    model: &'a Model,
-    state: State,
-    ws: Workspace,
-    controller: Option<Active>,
-    /// The command held since the last control instant.
-    held: Input,
-    /// The input at one evaluation: `held` plus the disturbances.
-    evaluated: Input,
-    integrator: Stepper,
-    x_dot: DVector<f64>,
+/// The state of a run in progress: the closed loop, and what the runner measures of it.
+struct Simulation {
+    closed: ClosedLoop,
     jacobian: DMatrix<f64>,
     /// Wall time of the last controller step [µs].
     step_time: f64,
@@ -153,38 +140,29 @@ enum Advanced {
     Interrupted,
 }
 
-enum Stepper {
-    Rk4(Rk4, f64),
-    DormandPrince(Box<DormandPrince>),
-}
-
-impl<'a> Simulation<'a> {
-    fn new(scenario: &'a Scenario) -> Result<Self, RunError> {
+impl Simulation {
+    fn new(scenario: &Scenario) -> Result<Self, RunError> {
         let model = &scenario.model.model;
         let state = initial_state(scenario);
-        let controller = scenario
-            .control
-            .as_ref()
-            .map(|c| Active::new(model, &state, &c.controller))
-            .transpose()
-            .map_err(RunError::Setup)?;
         let integrator = match scenario.integrator {
-            Integrator::Rk4 { step } => Stepper::Rk4(Rk4::new(model), step),
-            Integrator::DormandPrince { rtol, atol } => {
-                let mut dopri = DormandPrince::new(model, rtol, atol);
-                dopri.h_min = scenario.min_adaptive_step();
-                Stepper::DormandPrince(Box::new(dopri))
-            }
+            Integrator::Rk4 { step } => smm_control::Integrator::Rk4 { step },
+            Integrator::DormandPrince { rtol, atol } => smm_control::Integrator::DormandPrince {
+                rtol,
+                atol,
+                h_min: scenario.min_adaptive_step(),
+            },
         };
+        let mut closed = ClosedLoop::new(model.clone(), state, integrator)
+            .with_disturbances(scenario.disturbances.clone());
+        if let Some(control) = &scenario.control {
+            let controller = controller::build(model, closed.state(), &control.controller)
+                .map_err(RunError::Setup)?;
+            closed = closed
+                .with_controller(controller, control.rate)
+                .map_err(|e| RunError::Setup(e.to_string()))?;
+        }
         Ok(Self {
-            model,
-            state,
-            ws: Workspace::new(model),
-            controller,
-            held: Input::zero(model),
-            evaluated: Input::zero(model),
-            integrator,
-            x_dot: DVector::zeros(model.state_len()),
+            closed,
             jacobian: DMatrix::zeros(8, model.dof()),
             step_time: 0.0,
             steps: 0.0,
@@ -200,19 +178,14 @@ impl<'a> Simulation<'a> {
         sink: &mut dyn FnMut(&Sample) -> Result<(), String>,
     ) -> Result<bool, RunError> {
         let duration = scenario.duration;
-        let control_period = scenario.control.as_ref().map(|c| 1.0 / c.rate);
+        let controlled = scenario.control.is_some();
         let log_period = 1.0 / scenario.log.rate;
         let at = |k: u64, period: f64| k as f64 * period;
-        let (mut k_control, mut k_log) = (0_u64, 0_u64);
-        let mut t = 0.0;
+        let mut k_log = 0_u64;
         loop {
+            let t = self.closed.time();
             let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1.0);
-            if let Some(period) = control_period
-                && close(t, at(k_control, period))
-            {
-                self.control(t, recorder)?;
-                k_control += 1;
-            }
+            self.control(t, recorder)?;
             if close(t, at(k_log, log_period)) || close(t, duration) {
                 let sample = self.sample(scenario, t)?;
                 recorder.sample(&sample);
@@ -228,62 +201,35 @@ impl<'a> Simulation<'a> {
             if watch.interrupted() {
                 return Ok(false);
             }
-            let mut next = duration.min(at(k_log, log_period));
-            if let Some(period) = control_period {
-                next = next.min(at(k_control, period));
-            }
+            let next = duration
+                .min(at(k_log, log_period))
+                .min(self.closed.next_control_time());
             let steps = match self.advance(scenario, watch, t, next)? {
                 Advanced::Reached(steps) => steps,
                 Advanced::Interrupted => return Ok(false),
             };
-            if control_period.is_none() {
+            if !controlled {
                 recorder.integrator_steps(steps);
-            }
-            t = next;
-            if !self.state.x.iter().all(|v| v.is_finite()) {
-                return Err(RunError::Diverged {
-                    t,
-                    what: "the state",
-                });
             }
         }
     }
 
     /// A control instant: the controller's step, its command held from now on.
     fn control(&mut self, t: f64, recorder: &mut Recorder) -> Result<(), RunError> {
-        let Some(controller) = self.controller.as_mut() else {
-            return Ok(());
-        };
         let start = Instant::now();
-        controller
-            .step(self.model, &self.state, t)
-            .map_err(|source| RunError::Control { t, source })?;
-        self.step_time = start.elapsed().as_secs_f64() * 1e6;
-        self.held.base_wrench = dq::DualQuaternion::ZERO;
-        self.held.joint_actuation.fill(0.0);
-        controller.apply(&mut self.held);
-        let finite = self.held.joint_actuation.iter().all(|v| v.is_finite())
-            && self
-                .held
-                .base_wrench
-                .to_vec8()
-                .iter()
-                .all(|v| v.is_finite());
-        if !finite {
-            return Err(RunError::Diverged {
-                t,
-                what: "the command",
-            });
+        if !self.closed.control().map_err(|e| run_error(t, e))? {
+            return Ok(());
         }
-        recorder.control(&self.state, controller, &self.held);
+        self.step_time = start.elapsed().as_secs_f64() * 1e6;
+        if let Some(controller) = self.closed.controller() {
+            recorder.control(self.closed.state(), controller, self.closed.held());
+        }
         Ok(())
     }
 
     /// Integrates from `t` to `t_end` with the command held; returns the steps taken, or
-    /// [`Advanced::Interrupted`]. The first evaluation, at the state the controller has
-    /// just linearized, reuses that linearization's factorization
-    /// ([`smm_control::Linearization::state_derivative`]). The interrupt and the step budget
-    /// are checked before every step.
+    /// [`Advanced::Interrupted`]. The interrupt and (Dormand–Prince) the step budget are
+    /// checked before every step.
     fn advance(
         &mut self,
         scenario: &Scenario,
@@ -291,88 +237,36 @@ impl<'a> Simulation<'a> {
         t: f64,
         t_end: f64,
     ) -> Result<Advanced, RunError> {
-        let (model, ws, held, evaluated) =
-            (self.model, &mut self.ws, &self.held, &mut self.evaluated);
-        let mut factorized = self.controller.as_mut().and_then(|c| c.linearization_mut());
-        let mut f = |time: f64, s: &State, dx: &mut DVector<f64>| -> Result<(), DynamicsError> {
-            disturbed_input(model, ws, s, held, &scenario.disturbances, time, evaluated)?;
-            if let Some(lin) = factorized.take()
-                && lin.state_derivative(model, s, evaluated, dx)?
-            {
-                return Ok(());
-            }
-            state_derivative(model, ws, s, evaluated, dx)
-        };
-        let failed = |source| RunError::Integration { t, source };
+        // The scenario's estimate bounds RK4's steps: only the interrupt can stop it.
+        let adaptive = matches!(scenario.integrator, Integrator::DormandPrince { .. });
         let budget = scenario.limits.steps;
         let steps = &mut self.steps;
-        match &mut self.integrator {
-            Stepper::Rk4(rk4, step) => {
-                // The scenario's estimate bounds RK4's steps: only the interrupt can stop it.
-                let n = ((t_end - t) / *step - 1e-9).ceil().max(1.0);
-                let h = (t_end - t) / n;
-                for i in 0..n as u64 {
-                    let time = t + i as f64 * h;
-                    if watch.stop(time) {
-                        return Ok(Advanced::Interrupted);
-                    }
-                    rk4.step(&mut f, &mut self.state, time, h).map_err(failed)?;
-                }
-                *steps += n;
-                Ok(Advanced::Reached(n as u64))
-            }
-            Stepper::DormandPrince(dopri) => {
-                let before = dopri.stats().accepted;
-                let mut time = t;
-                let mut over_budget = false;
-                let result = dopri.advance_or_stop(
-                    &mut f,
-                    &mut self.state,
-                    &mut time,
-                    t_end,
-                    |_, _| {},
-                    |now| {
-                        *steps += 1.0;
-                        over_budget = *steps > budget;
-                        over_budget || watch.stop(now)
-                    },
-                );
-                match result {
-                    Ok(()) => Ok(Advanced::Reached((dopri.stats().accepted - before) as u64)),
-                    Err(IntegrationError::Stopped { t }) if over_budget => {
-                        Err(RunError::Budget { t, steps: *steps })
-                    }
-                    Err(IntegrationError::Stopped { .. }) => Ok(Advanced::Interrupted),
-                    Err(e) => Err(failed(e)),
-                }
-            }
+        let mut over_budget = false;
+        let advanced = self.closed.advance_to(t_end, &mut |now| {
+            *steps += 1.0;
+            over_budget = adaptive && *steps > budget;
+            over_budget || watch.stop(now)
+        });
+        let at = |e: &ControlError| match e {
+            ControlError::Diverged(_) => t_end,
+            _ => t,
+        };
+        match advanced.map_err(|e| run_error(at(&e), e))? {
+            Advance::Reached(n) => Ok(Advanced::Reached(n)),
+            Advance::Stopped(t) if over_budget => Err(RunError::Budget {
+                t,
+                steps: self.steps,
+            }),
+            Advance::Stopped(_) => Ok(Advanced::Interrupted),
         }
     }
 }
 
-/// `evaluated` ← the held command `held` plus the disturbances (5.14) at `t`
-/// ([`smm_control::disturbance::apply_all`], after the kinematics of `state` in `ws`).
-fn disturbed_input(
-    model: &Model,
-    ws: &mut Workspace,
-    state: &State,
-    held: &Input,
-    disturbances: &[smm_control::disturbance::Disturbance],
-    t: f64,
-    evaluated: &mut Input,
-) -> Result<(), DynamicsError> {
-    evaluated.base_wrench = held.base_wrench;
-    evaluated.joint_actuation.copy_from(&held.joint_actuation);
-    evaluated.body_wrenches.copy_from_slice(&held.body_wrenches);
-    if disturbances.is_empty() {
-        return Ok(());
+/// The runner's error for the closed loop's `error` at `t`.
+fn run_error(t: f64, error: ControlError) -> RunError {
+    match error {
+        ControlError::Integration(source) => RunError::Integration { t, source },
+        ControlError::Diverged(what) => RunError::Diverged { t, what },
+        source => RunError::Control { t, source },
     }
-    smm_dynamics::forward_kinematics(model, ws, state);
-    // The scenario validated the disturbances against the model; a refusal here is a
-    // non-finite time.
-    smm_control::disturbance::apply_all(disturbances, model, ws, t, evaluated).map_err(|_| {
-        DynamicsError::NonFinite {
-            what: "a disturbance",
-        }
-    })
 }

@@ -2,63 +2,40 @@
 //! control and log instants.
 
 use smm_control::QpSource;
+use smm_control::maneuver::Phase;
 use smm_control::settings::AllocationSettings;
 use smm_dynamics::diagnostics::{center_of_mass, dual_momentum, kinetic_energy};
-use smm_dynamics::{Input, State, Workspace, body_jacobian, manipulability, state_derivative};
+use smm_dynamics::{Input, State, body_jacobian, manipulability};
 
-use super::controller::Active;
 use super::{RunError, Simulation};
 use crate::sample::{BarrierSample, QpSample, Sample, TrackingSample};
 use crate::scenario::{Controller, Scenario};
 use crate::summary::{Drift, Summary};
 
-impl Simulation<'_> {
+impl Simulation {
     /// The sample at `t`: kinematics, the dynamics at the held command (for Γ̇ and the
     /// reactions), the diagnostics (2.71)–(2.72), (5.4), and the controller's errors, barriers
     /// and QP report. At a control instant the dynamics reuse the controller's factorization of
-    /// the same state ([`smm_control::Linearization::state_derivative`]) and the sample reads
-    /// that workspace.
+    /// the same state ([`smm_control::ClosedLoop::evaluate`]) and the sample reads that
+    /// workspace.
     pub(super) fn sample(&mut self, scenario: &Scenario, t: f64) -> Result<Sample, RunError> {
-        let (model, state) = (self.model, &self.state);
-        let failed = |e: smm_dynamics::DynamicsError| RunError::Integration {
+        self.closed.evaluate().map_err(|e| RunError::Integration {
             t,
             source: e.into(),
-        };
-        super::disturbed_input(
-            model,
-            &mut self.ws,
-            state,
-            &self.held,
-            &scenario.disturbances,
-            t,
-            &mut self.evaluated,
-        )
-        .map_err(failed)?;
-        // The dynamics leave the kinematics of `state` in the workspace they ran in (its poses,
-        // Γ̇, reactions).
-        let mut lin = self.controller.as_mut().and_then(Active::linearization_mut);
-        let reused = match lin.as_deref_mut() {
-            Some(l) => l
-                .state_derivative(model, state, &self.evaluated, &mut self.x_dot)
-                .map_err(failed)?,
-            None => false,
-        };
-        let ws: &Workspace = match lin {
-            Some(l) if reused => l.workspace(),
-            _ => {
-                state_derivative(model, &mut self.ws, state, &self.evaluated, &mut self.x_dot)
-                    .map_err(failed)?;
-                &self.ws
-            }
-        };
+        })?;
+        let closed = &self.closed;
+        let (model, state) = (closed.model(), closed.state());
+        let (ws, _) = closed.evaluation();
+        let controller = closed.controller();
+        let held = closed.held();
         let gamma_dot: Vec<f64> = ws.gamma_dot().iter().copied().collect();
         let end_effector = end_effector(scenario).unwrap_or(model.n_bodies() - 1);
         body_jacobian(model, ws, state.gamma(), end_effector, &mut self.jacobian);
         let mut sample = Sample {
             t,
             gamma: state.gamma().to_vec(),
-            joint_actuation: self.held.joint_actuation.iter().copied().collect(),
-            base_wrench: array(self.held.base_wrench.to_vec6().as_slice()),
+            joint_actuation: held.joint_actuation.iter().copied().collect(),
+            base_wrench: array(held.base_wrench.to_vec6().as_slice()),
             reactions: ws.reactions().iter().copied().collect(),
             body_poses: (0..model.n_bodies()).map(|i| ws.body_pose(i)).collect(),
             joint_frame_poses: (0..model.n_joints())
@@ -70,8 +47,8 @@ impl Simulation<'_> {
             manipulability: manipulability(&self.jacobian),
             ..Sample::default()
         };
-        sample.phase = self.controller.as_ref().and_then(Active::phase);
-        if let Some(tracker) = self.controller.as_ref().and_then(Active::tracker) {
+        sample.phase = controller.and_then(|c| c.phase()).map(phase_name);
+        if let Some(tracker) = controller.and_then(|c| c.tracker()) {
             let [base, hand] = *tracker.errors();
             sample.tracking = Some(TrackingSample {
                 bodies: [tracker.base, tracker.end_effector],
@@ -112,6 +89,15 @@ impl Simulation<'_> {
         }
         sample.gamma_dot = gamma_dot;
         Ok(sample)
+    }
+}
+
+/// The log's name of the maneuver's `phase`.
+fn phase_name(phase: Phase) -> &'static str {
+    match phase {
+        Phase::Relocating => "Relocating",
+        Phase::Settling => "Settling",
+        Phase::Tracking => "Tracking",
     }
 }
 
@@ -168,7 +154,12 @@ impl Recorder {
     }
 
     /// After a control step at `state` with the command `held`.
-    pub(super) fn control(&mut self, state: &State, controller: &Active, held: &Input) {
+    pub(super) fn control(
+        &mut self,
+        state: &State,
+        controller: &dyn smm_control::Controller,
+        held: &Input,
+    ) {
         let s = &mut self.summary;
         s.steps += 1;
         for (max, u) in s.actuation_max.iter_mut().zip(held.joint_actuation.iter()) {

@@ -216,8 +216,12 @@ pub(super) enum ConditionKind {
 pub(super) struct ReferenceFields {
     #[serde(rename = "type")]
     pub kind: Spanned<ReferenceKind>,
-    /// `circle`: the centre [m].
+    /// `circle`: the centre [m], the radius [m], the angular rate [rad/s] and the normal of
+    /// the plane (inertial axes).
     pub center: Option<Spanned<Vector>>,
+    pub radius: Option<Spanned<f64>>,
+    pub rate: Option<Spanned<f64>>,
+    pub normal: Option<Spanned<Vector>>,
     /// `constant`, `point_to_point`: the position [m], inertial.
     pub position: Option<Spanned<Vector>>,
     /// … or the displacement from the body's position at t = 0 [m], inertial axes.

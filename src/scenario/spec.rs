@@ -1,7 +1,7 @@
 //! A validated scenario: everything the runner needs, in SI units and radians, with indices
 //! resolved against the model. Built from TOML by [`super::parse_scenario`].
 
-use dq::DualQuaternion;
+use dq::{DualQuaternion, Quaternion};
 use nalgebra::{DVector, Vector3};
 use smm_control::disturbance::Disturbance;
 use smm_control::maneuver::ManeuverSettings;
@@ -140,10 +140,17 @@ pub enum ReferenceSpec {
         /// The pose `q_{R/I}`.
         pose: DualQuaternion,
     },
-    /// The thesis's circle (5.7)–(5.11) with centre r̄₀ \[m\] (Tables 5.12, 5.16).
+    /// The circle (5.7)–(5.11) with centre r̄₀ \[m\] (Tables 5.12, 5.16), radius, rate and plane;
+    /// the attitude is the inertial frame's (5.8).
     Circle {
         /// r̄₀ \[m\].
         center: Vector3<f64>,
+        /// r \[m\] (Table 5.12: 0.2).
+        radius: f64,
+        /// ω \[rad/s\] (Table 5.12: 0.2).
+        rate: f64,
+        /// The attitude of the circle's plane (its XY plane holds the circle; Table 5.12: 1).
+        plane: Quaternion,
     },
     /// A minimum-jerk ScLERP from the body's pose at t = 0 to `pose`, starting at `start` and lasting
     /// `duration`.

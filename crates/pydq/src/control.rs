@@ -18,6 +18,7 @@ use numpy::PyArray1;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
+use smm_control::settings::TrackerSettings;
 use smm_control::{
     Actuator, Allocator, Circle, ClfCbfQp, ConstantPose, PointToPoint, PoseTracker, Reference,
     ReferenceSample, TrackingGains,
@@ -146,7 +147,7 @@ struct TrackerState {
 
 /// Base / end-effector pose tracking (3.86)–(3.92) by feedback linearization, the input
 /// allocated by the pseudoinverse (`"pinv"`), SDA (`"sda"`, (4.27)–(4.30)) or the CLF-QP
-/// (`"qp"`, without barriers).
+/// (`"qp"`, without barriers; `PoseTracker.from_settings` builds it with barriers).
 #[pyclass(name = "PoseTracker", module = "pydq", frozen)]
 pub struct PyPoseTracker {
     model: Py<PyModel>,
@@ -157,6 +158,38 @@ impl PyPoseTracker {
     fn inner(&self) -> MutexGuard<'_, TrackerState> {
         self.inner.lock().unwrap_or_else(|e| e.into_inner())
     }
+
+    /// `tracker` on `model` with its references (None: hold the body's pose at the first step).
+    fn with_tracker(
+        model: Py<PyModel>,
+        tracker: PoseTracker,
+        base_reference: Option<&Bound<'_, PyAny>>,
+        end_effector_reference: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let refs = [
+            ref_spec(base_reference, "base_reference")?,
+            ref_spec(end_effector_reference, "end_effector_reference")?,
+        ];
+        let input = Input::zero(model.get().model());
+        Ok(Self {
+            model,
+            inner: Mutex::new(TrackerState {
+                tracker,
+                refs,
+                held: [None, None],
+                input,
+            }),
+        })
+    }
+}
+
+/// The thesis's tracker settings (Sec. 5.5 on `models/ur10e_rail.toml`, Tables 5.13 and 5.15)
+/// as a dict for `PoseTracker.from_settings`.
+#[pyfunction]
+fn tracker_settings(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
+    let json = serde_json::to_string(&TrackerSettings::default())
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    py.import("json")?.call_method1("loads", (json,))
 }
 
 #[pymethods]
@@ -244,20 +277,34 @@ impl PyPoseTracker {
         if allocator == "qp" {
             tracker = tracker.with_qp(qp);
         }
-        let refs = [
-            ref_spec(base_reference, "base_reference")?,
-            ref_spec(end_effector_reference, "end_effector_reference")?,
-        ];
-        let input = Input::zero(dynamics);
-        Ok(Self {
-            model,
-            inner: Mutex::new(TrackerState {
-                tracker,
-                refs,
-                held: [None, None],
-                input,
-            }),
-        })
+        Self::with_tracker(model, tracker, base_reference, end_effector_reference)
+    }
+
+    /// The tracker of `settings`, a dict of `smm_control::settings::TrackerSettings` (bodies
+    /// and coordinates by index, actuators as `{"joint": k}` or `{"base": k}`, the allocation
+    /// with its barriers; `pydq.tracker_settings()` gives the thesis's), validated as a
+    /// scenario's. References as for the constructor.
+    #[staticmethod]
+    #[pyo3(signature = (model, settings, base_reference = None, end_effector_reference = None))]
+    fn from_settings(
+        model: Py<PyModel>,
+        settings: &Bound<'_, PyAny>,
+        base_reference: Option<&Bound<'_, PyAny>>,
+        end_effector_reference: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let py = settings.py();
+        let strict = pyo3::types::PyDict::new(py);
+        strict.set_item("allow_nan", false)?;
+        let json: String = py
+            .import("json")?
+            .call_method("dumps", (settings,), Some(&strict))
+            .map_err(|e| smm_err(format!("settings: every number must be finite ({e})")))?
+            .extract()?;
+        let settings: TrackerSettings = serde_json::from_str(&json)
+            .map_err(|e| PyValueError::new_err(format!("settings: {e}")))?;
+        let tracker =
+            PoseTracker::from_settings(model.get().model(), &settings).map_err(smm_err)?;
+        Self::with_tracker(model, tracker, base_reference, end_effector_reference)
     }
 
     /// One control step at state `x` and time `t` [s]: the command `u`, one entry per actuator
@@ -380,5 +427,6 @@ fn indices(v: Vec<i64>, name: &str, n: i64) -> PyResult<Vec<usize>> {
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyReference>()?;
     m.add_class::<PyPoseTracker>()?;
+    m.add_function(wrap_pyfunction!(tracker_settings, m)?)?;
     Ok(())
 }

@@ -119,3 +119,41 @@ def test_tracker_errors(model):
     ok = pydq.PoseTracker(model, 1, 7)
     with pytest.raises(ValueError, match="expected shape"):
         ok.step(x[:5], 0.0)
+
+
+def test_tracker_from_settings_with_barriers_matches_simulate(model):
+    """tracking_cbf for 0.3 s from the settings dict: the thesis's tracker plus its w_T row."""
+    settings = pydq.tracker_settings()
+    assert settings["allocation"]["method"] == "qp"  # Table 5.15's QP
+    assert [b["name"] for b in settings["allocation"]["barriers"]] == ["elbow", "wrist"]
+    settings["allocation"]["barriers"].append({
+        "name": "w_T",
+        "function": {"type": "task_manipulability", "bodies": [1, 7]},
+        "condition": {"type": "exponential", "h_min": 5e-3, "k1": 4.0, "k0": 4.0},
+    })
+    tracker = pydq.PoseTracker.from_settings(
+        model, settings, end_effector_reference=pydq.Reference.circle(CENTER)
+    )
+    x = model.initial_state(model.reference_gamma)
+    h = 1e-3
+    for k in range(300):
+        tracker.step(x, k * h)
+        tau, base_wrench = tracker.input()
+        x = rk4(model, x, h, tau, base_wrench)
+    tracker.step(x, 0.3)
+    run = pydq.simulate(ROOT / "scenarios" / "tracking_cbf.toml", duration=0.3)
+    assert np.allclose(x[8 : 8 + model.dof], run.gamma[-1], atol=1e-9, rtol=0)
+    assert tracker.lyapunov == pytest.approx(run.lyapunov[-1], rel=1e-6)
+
+
+def test_tracker_settings_are_refused_with_their_reason(model):
+    settings = pydq.tracker_settings()
+    settings["allocation"]["barriers"][0]["function"] = {
+        "type": "limits", "index": 3, "min": 1.0, "max": 0.0,
+    }
+    with pytest.raises(pydq.SmmError, match="barrier `elbow`"):
+        pydq.PoseTracker.from_settings(model, settings)
+    settings = pydq.tracker_settings()
+    settings["base_gainz"] = settings.pop("base_gains")
+    with pytest.raises(ValueError, match="base_gainz"):
+        pydq.PoseTracker.from_settings(model, settings)

@@ -339,6 +339,25 @@ def tracker_cases():
                 return PoseTracker(m, "cart", "wrist_3",
                                    end_effector_reference=lambda t: tuple(parts), **a).step(x, 0.0)
             cases[f"PoseTracker[{allocator}].step(callable {part})"] = call
+
+    def from_settings(m, edit):
+        settings = pydq.tracker_settings()
+        edit(settings)
+        return PoseTracker.from_settings(m, settings, end_effector_reference=circle)
+
+    def set_p_delta(s, b):
+        s["allocation"]["p_delta"] = b
+
+    def set_k(s, b):
+        s["base_gains"]["k"] = b
+
+    def set_barrier_gamma(s, b):
+        s["allocation"]["barriers"][1]["condition"]["gamma"] = b
+
+    for key, edit in (("p_delta", set_p_delta), ("base_gains k", set_k),
+                      ("barrier gamma", set_barrier_gamma)):
+        cases[f"PoseTracker.from_settings({key})"] = (
+            lambda m, x, b, edit=edit: from_settings(m, lambda s: edit(s, b)))
     return cases
 
 
@@ -388,7 +407,7 @@ def test_every_module_function_refuses_non_finite_values(name, bad):
 # The public callables that take no number (nor array), so are not in the sweep.
 TAKES_NO_NUMBER = {
     pydq: {"read_mcap", "Model", "Quaternion", "DualQuaternion", "Reference", "PoseTracker",
-           "Run", "SmmError"},
+           "Run", "SmmError", "tracker_settings"},
     Model: {"load", "from_toml"},
     Quaternion: {"identity", "to_array", "to_matrix", "left_matrix", "right_matrix", "conj",
                  "norm", "normalize", "exp", "log"},

@@ -1,6 +1,6 @@
 //! Errors of the controllers.
 
-use smm_dynamics::DynamicsError;
+use smm_dynamics::{DynamicsError, IntegrationError};
 use thiserror::Error;
 
 use crate::barrier::BarrierError;
@@ -28,6 +28,12 @@ pub enum ControlError {
     /// The command computed has a NaN or infinite entry (it is never returned).
     #[error("the command has a non-finite entry (entry {0})")]
     NonFiniteCommand(usize),
+    /// The integrator of a closed loop failed.
+    #[error(transparent)]
+    Integration(#[from] IntegrationError),
+    /// The state or the command of a closed loop stopped being finite.
+    #[error("{0} is not finite: the run diverged")]
+    Diverged(&'static str),
     /// The square input map of (3.82) is singular at this state.
     #[error("the input map E(x) of (3.73) is singular at this state")]
     Singular,

@@ -15,6 +15,9 @@
 //!   torque bounds.
 //! - [`settings`]: the controllers' settings as plain data (serde), `Default` the thesis's
 //!   tables.
+//! - [`controller`]: one [`Controller`] interface for the three controllers, and
+//!   [`closed_loop`]: a model and a controller held between its samples, integrated by RK4 or
+//!   Dormand–Prince with disturbances.
 //! - [`maneuver`]: the maneuver logic of Sec. 5.6, (5.12)–(5.13): relocate the base along its
 //!   rail while the arm holds its configuration, then switch to pose tracking.
 //! - [`disturbance`]: the sinusoidal force (5.14) of Sec. 5.6.1 and constant wrenches, in
@@ -29,6 +32,8 @@
 pub mod allocation;
 pub mod barrier;
 pub mod clf_cbf;
+pub mod closed_loop;
+pub mod controller;
 pub mod disturbance;
 mod error;
 pub mod linearization;
@@ -45,13 +50,15 @@ pub use barrier::{
     TaskManipulability,
 };
 pub use clf_cbf::{ClfCbfQp, QpReport, THESIS_P_DELTA};
+pub use closed_loop::{Advance, ClosedLoop, Integrator};
+pub use controller::Controller;
 pub use disturbance::{Disturbance, DisturbanceError};
 pub use error::ControlError;
 pub use linearization::{Actuator, Linearization, write_command};
 pub use maneuver::{ManeuverSettings, Phase, RelocateAndTrack};
 pub use qp::{ActiveSetSolver, ClarabelSolver, DenseQp, QpError, QpSolution, QpSource, QpStatus};
 pub use reference::{
-    Circle, ConstantPose, PointToPoint, Reference, ReferenceError, ReferenceSample,
+    Circle, ConstantPose, Delayed, PointToPoint, Reference, ReferenceError, ReferenceSample,
 };
 pub use stabilization::{JointStabilizer, StabilizationGains};
 pub use tracking::{

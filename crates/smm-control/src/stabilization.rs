@@ -138,6 +138,11 @@ impl JointStabilizer {
         crate::linearization::write_command(self.lin.actuators(), &self.command, input);
     }
 
+    /// The linearization of the last [`Self::step`].
+    pub fn linearization(&self) -> &Linearization {
+        &self.lin
+    }
+
     /// The linearization of the last [`Self::step`], factorized at its state (see
     /// [`PoseTracker::linearization_mut`](crate::PoseTracker::linearization_mut)).
     pub fn linearization_mut(&mut self) -> &mut Linearization {

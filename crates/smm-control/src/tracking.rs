@@ -422,6 +422,11 @@ impl PoseTracker {
         &self.command
     }
 
+    /// The linearization of the last [`Self::step`].
+    pub fn linearization(&self) -> &Linearization {
+        &self.lin
+    }
+
     /// The linearization of the last [`Self::step`], factorized at its state: its
     /// [`Linearization::state_derivative`] gives the state equation there without a new
     /// factorization.

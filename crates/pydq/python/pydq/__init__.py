@@ -4,7 +4,8 @@ manipulators (the `smm` Rust crates) from Python. numpy float64 arrays in and ou
 - ``Quaternion``, ``DualQuaternion``: the algebra of thesis Sec. 2.2.
 - ``Model``: a model file, its dynamics (2.96), kinematics and diagnostics.
 - ``simulate``, ``read_mcap``, ``Run``: scenario runs and their MCAP logs.
-- ``PoseTracker``, ``Reference``: the pose tracker one step at a time, its references.
+- ``PoseTracker``, ``Reference``: the pose tracker one step at a time, its references;
+  ``tracker_settings``: the thesis's tracker settings, for ``PoseTracker.from_settings``.
 - ``SmmError``: every error of the Rust crates (a ``ValueError``).
 """
 
@@ -19,6 +20,7 @@ from ._pydq import (
     __version__,
     read_mcap,
     simulate,
+    tracker_settings,
 )
 
 __all__ = [
@@ -32,4 +34,5 @@ __all__ = [
     "__version__",
     "read_mcap",
     "simulate",
+    "tracker_settings",
 ]

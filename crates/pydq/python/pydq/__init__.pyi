@@ -1,7 +1,7 @@
 """Type stubs of pydq (hand-written; the extension is pydq._pydq)."""
 
 from os import PathLike
-from typing import Any, Callable, Literal, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, Literal, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -259,6 +259,13 @@ class PoseTracker:
         p_delta: float = 1e-5,
         reuse_active_set: bool = True,
     ) -> None: ...
+    @staticmethod
+    def from_settings(
+        model: Model,
+        settings: Dict[str, Any],
+        base_reference: ReferenceLike = None,
+        end_effector_reference: ReferenceLike = None,
+    ) -> "PoseTracker": ...
     def step(self, x: ArrayLike, t: float) -> Array: ...
     def input(self) -> Tuple[Array, Array]: ...
     @property
@@ -269,3 +276,5 @@ class PoseTracker:
     def lyapunov(self) -> float: ...
     @property
     def qp_source(self) -> Optional[str]: ...
+
+def tracker_settings() -> Dict[str, Any]: ...

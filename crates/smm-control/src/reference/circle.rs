@@ -87,6 +87,22 @@ impl Circle {
         })
     }
 
+    /// The plane attitude whose Z axis is along `normal` (any length but zero): the shortest
+    /// rotation taking `ẑ` to `n̂` (about `x̂` by π for `n̂ = −ẑ`), for [`Self::new`]. None for a
+    /// zero or non-finite `normal`.
+    pub fn plane_normal_to(normal: Vector3<f64>) -> Option<Quaternion> {
+        let n = normal
+            .try_normalize(0.0)
+            .filter(|n| n.iter().all(|x| x.is_finite()))?;
+        let axis = Vector3::z().cross(&n);
+        let angle = axis.norm().atan2(n.z);
+        Some(match axis.try_normalize(1e-12) {
+            Some(axis) => Quaternion::from_axis_angle(axis, angle),
+            None if n.z < 0.0 => Quaternion::from_axis_angle(Vector3::x(), core::f64::consts::PI),
+            None => Quaternion::IDENTITY,
+        })
+    }
+
     /// The center `r̄_0` \[m\], inertial axes (5.7).
     pub fn center(&self) -> Vector3<f64> {
         self.center
@@ -143,5 +159,30 @@ impl Reference for Circle {
             Vector3::zeros(),
             acceleration,
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_plane_normal_to_a_vector_turns_z_onto_it() {
+        for n in [
+            Vector3::new(0.0, 0.0, 2.0),
+            Vector3::new(0.0, 0.0, -1.0),
+            Vector3::new(1.0, 0.0, 0.0),
+            Vector3::new(0.3, -0.4, 0.5),
+        ] {
+            let plane = Circle::plane_normal_to(n).unwrap();
+            let circle =
+                Circle::new(Vector3::zeros(), 0.2, 0.2, plane, Quaternion::IDENTITY).unwrap();
+            assert!((circle.normal() - n.normalize()).norm() < 1e-15, "{n}");
+        }
+        assert_eq!(Circle::plane_normal_to(Vector3::zeros()), None);
+        assert_eq!(
+            Circle::plane_normal_to(Vector3::new(f64::NAN, 0.0, 1.0)),
+            None
+        );
     }
 }

@@ -1,6 +1,7 @@
 //! A constant pose: the set-point reference.
 
 use dq::DualQuaternion;
+use smm_dynamics::{Model, State, Workspace, forward_kinematics};
 
 use super::{Reference, ReferenceError, ReferenceSample, unit_pose};
 
@@ -18,6 +19,14 @@ impl ConstantPose {
         Ok(Self {
             pose: unit_pose(&pose, "constant pose")?,
         })
+    }
+
+    /// The reference that holds `body` where it is at `state` (its pose by
+    /// [`forward_kinematics`], in a workspace of its own).
+    pub fn holding(model: &Model, state: &State, body: usize) -> Result<Self, ReferenceError> {
+        let mut ws = Workspace::new(model);
+        forward_kinematics(model, &mut ws, state);
+        Self::new(ws.body_pose(body))
     }
 
     /// The pose `q_{E/I}`.

@@ -23,10 +23,12 @@
 
 mod circle;
 mod constant;
+mod delayed;
 mod point_to_point;
 
 pub use circle::Circle;
 pub use constant::ConstantPose;
+pub use delayed::Delayed;
 pub use point_to_point::{PointToPoint, minimum_jerk};
 
 use dq::{DualQuaternion, Quaternion};

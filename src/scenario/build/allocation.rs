@@ -1,0 +1,334 @@
+//! `[control]`'s allocator and `[[control.barrier]]`: the `AllocationSettings`.
+
+use super::*;
+
+pub(super) fn allocation(
+    t: &ControlToml,
+    ctx: &Context<'_>,
+    tracked: (usize, usize),
+    n_actuators: usize,
+) -> Result<AllocationSettings> {
+    let src = ctx.src;
+    let kind = t
+        .allocator
+        .as_ref()
+        .map_or(AllocatorKind::Pinv, |a| *a.get_ref());
+    let sda_keys = [("alpha0", span(&t.alpha0)), ("k_sigma", span(&t.k_sigma))];
+    let qp_keys = [
+        ("p_delta", span(&t.p_delta)),
+        ("reuse_active_set", span(&t.reuse_active_set)),
+        ("torque_bounds", span(&t.torque_bounds)),
+        ("barrier", t.barrier.first().map(Spanned::span)),
+    ];
+    match kind {
+        AllocatorKind::Pinv => {
+            refuse(
+                &sda_keys,
+                "allocator `pinv` (`alpha0`, `k_sigma` are SDA's)",
+                src,
+            )?;
+            refuse(
+                &qp_keys,
+                "allocator `pinv` (`p_delta`, `reuse_active_set`, `torque_bounds`, barriers are the QP's)",
+                src,
+            )?;
+            Ok(AllocationSettings::Pseudoinverse)
+        }
+        AllocatorKind::Sda => {
+            refuse(
+                &qp_keys,
+                "allocator `sda` (`p_delta`, `reuse_active_set`, `torque_bounds`, barriers are the QP's)",
+                src,
+            )?;
+            // Table 5.14.
+            let alpha0 = opt_positive(&t.alpha0, "alpha0", THESIS_SDA_ALPHA0, src)?;
+            let k_sigma = t
+                .k_sigma
+                .as_ref()
+                .map_or(Ok(THESIS_SDA_K_SIGMA), |k| non_negative(k, "k_sigma", src))?;
+            Ok(AllocationSettings::Sda { alpha0, k_sigma })
+        }
+        AllocatorKind::Qp => {
+            refuse(
+                &sda_keys,
+                "allocator `qp` (`alpha0`, `k_sigma` are SDA's)",
+                src,
+            )?;
+            // Table 5.15's H_δ.
+            let p_delta = opt_positive(&t.p_delta, "p_delta", THESIS_P_DELTA, src)?;
+            let reuse_active_set = t.reuse_active_set.as_ref().is_none_or(|r| *r.get_ref());
+            let mut barriers: Vec<BarrierSettings> = Vec::with_capacity(t.barrier.len());
+            for b in &t.barrier {
+                let spec = barrier(b, ctx, tracked)?;
+                if barriers.iter().any(|other| other.name == spec.name) {
+                    return Err(src.invalid(
+                        &b.get_ref().name.span(),
+                        format!("barrier name `{}` is used twice", spec.name),
+                    ));
+                }
+                barriers.push(spec);
+            }
+            let torque_bounds = match &t.torque_bounds {
+                None => None,
+                Some(bounds) => {
+                    let v = bounds.get_ref();
+                    if v.len() != n_actuators {
+                        return Err(src.invalid(
+                            &bounds.span(),
+                            format!(
+                                "`torque_bounds` has {} value(s), but the tracker has {n_actuators} \
+                                 actuated inputs",
+                                v.len()
+                            ),
+                        ));
+                    }
+                    if !v.iter().all(|&x| x.is_finite() && x > 0.0) {
+                        return Err(src.invalid(
+                            &bounds.span(),
+                            "`torque_bounds` must hold positive finite numbers [N m or N]",
+                        ));
+                    }
+                    Some(v.clone())
+                }
+            };
+            // The QP (4.53) has the CLF row, one row per barrier and 2m torque-bound rows.
+            let rows = 1 + barriers.len() + torque_bounds.as_ref().map_or(0, |b| 2 * b.len());
+            if rows > smm_control::qp::MAX_ROWS {
+                let at = span(&t.torque_bounds)
+                    .or_else(|| span(&t.allocator))
+                    .unwrap_or_else(|| t.controller.span());
+                return Err(src.invalid(
+                    &at,
+                    format!(
+                        "the QP would have {rows} rows (the CLF, {} barrier(s){}), more than the \
+                         {} its exact fallback handles",
+                        barriers.len(),
+                        if torque_bounds.is_some() {
+                            format!(", {} torque bounds", 2 * n_actuators)
+                        } else {
+                            String::new()
+                        },
+                        smm_control::qp::MAX_ROWS
+                    ),
+                ));
+            }
+            Ok(AllocationSettings::Qp(QpSettings {
+                p_delta,
+                barriers,
+                torque_bounds,
+                reuse_active_set,
+            }))
+        }
+    }
+}
+
+pub(super) fn barrier(
+    b: &Spanned<BarrierToml>,
+    ctx: &Context<'_>,
+    tracked: (usize, usize),
+) -> Result<BarrierSettings> {
+    let src = ctx.src;
+    let t = b.get_ref();
+    let name = t.name.get_ref().trim().to_owned();
+    if name.is_empty() {
+        return Err(src.invalid(&t.name.span(), "a barrier's `name` must not be empty"));
+    }
+    let kind = *t.function.get_ref();
+    let index = || -> Result<usize> {
+        let Some(index) = &t.index else {
+            return Err(src.invalid(
+                &t.function.span(),
+                format!(
+                    "barrier `{name}`: this function needs `index`, a coordinate of Γ (from 0) or \
+                     the name of a one-coordinate joint"
+                ),
+            ));
+        };
+        let d = ctx.model.dof();
+        match index.get_ref() {
+            IndexOrName::Index(k) => usize::try_from(*k).ok().filter(|&k| k < d).ok_or_else(|| {
+                src.invalid(
+                    &index.span(),
+                    format!(
+                        "barrier `{name}`: `index` {k} is not a coordinate (0 to {})",
+                        d - 1
+                    ),
+                )
+            }),
+            IndexOrName::Name(joint) => {
+                let j = ctx.joint(joint, &index.span(), "index")?;
+                let joint = &ctx.model.joints()[j];
+                if joint.dof() != 1 {
+                    return Err(src.invalid(
+                        &index.span(),
+                        format!(
+                            "barrier `{name}`: joint `{}` has {} coordinates; give the coordinate's \
+                             index in Γ instead",
+                            joint.name,
+                            joint.dof()
+                        ),
+                    ));
+                }
+                Ok(joint.gamma_offset)
+            }
+        }
+    };
+    let function = match kind {
+        FunctionKind::TaskManipulability => {
+            refuse(
+                &[
+                    ("index", span(&t.index)),
+                    ("min", span(&t.min)),
+                    ("max", span(&t.max)),
+                ],
+                &format!("barrier `{name}`: function `task_manipulability` (it takes `bodies`)"),
+                src,
+            )?;
+            let bodies = match &t.bodies {
+                None => vec![tracked.0, tracked.1],
+                Some(list) => {
+                    if list.get_ref().is_empty() {
+                        return Err(src.invalid(
+                            &list.span(),
+                            format!("barrier `{name}`: `bodies` must name at least one body"),
+                        ));
+                    }
+                    list.get_ref()
+                        .iter()
+                        .map(|n| ctx.body(n, "bodies"))
+                        .collect::<Result<Vec<_>>>()?
+                }
+            };
+            FunctionSettings::TaskManipulability { bodies }
+        }
+        FunctionKind::Limits => {
+            refuse(
+                &[("bodies", span(&t.bodies))],
+                &format!("barrier `{name}`: function `limits` (it takes `index`, `min`, `max`)"),
+                src,
+            )?;
+            let index = index()?;
+            let bound = |v: &Option<Spanned<f64>>, key: &str| -> Result<f64> {
+                match v {
+                    Some(v) => finite(v, key, src),
+                    None => Err(src.invalid(
+                        &t.function.span(),
+                        format!("barrier `{name}`: function `limits` needs `{key}` [rad or m]"),
+                    )),
+                }
+            };
+            let (min, max) = (bound(&t.min, "min")?, bound(&t.max, "max")?);
+            if min >= max
+                && let Some(m) = &t.max
+            {
+                return Err(src.invalid(
+                    &m.span(),
+                    format!("barrier `{name}`: `max` ({max}) must exceed `min` ({min})"),
+                ));
+            }
+            FunctionSettings::Limits { index, min, max }
+        }
+        FunctionKind::Elbow | FunctionKind::ThesisWrist | FunctionKind::Wrist => {
+            refuse(
+                &[
+                    ("bodies", span(&t.bodies)),
+                    ("min", span(&t.min)),
+                    ("max", span(&t.max)),
+                ],
+                &format!("barrier `{name}`: a joint function (it takes `index`)"),
+                src,
+            )?;
+            let index = index()?;
+            match kind {
+                FunctionKind::Elbow => FunctionSettings::Elbow { index },
+                FunctionKind::ThesisWrist => FunctionSettings::ThesisWrist { index },
+                _ => FunctionSettings::Wrist { index },
+            }
+        }
+    };
+    let condition = match t.condition.get_ref() {
+        ConditionKind::Reciprocal => {
+            refuse(
+                &[
+                    ("h_min", span(&t.h_min)),
+                    ("lambda", span(&t.lambda)),
+                    ("k1", span(&t.k1)),
+                    ("k0", span(&t.k0)),
+                ],
+                &format!("barrier `{name}`: condition `reciprocal` (it takes `a`, `b`, `c`)"),
+                src,
+            )?;
+            // Table 5.15: elbow a = b = c = 1; wrist a = 150, b = 50, c = 10.
+            let defaults = match kind {
+                FunctionKind::Elbow => Some((1.0, 1.0, 1.0)),
+                FunctionKind::ThesisWrist | FunctionKind::Wrist => Some((150.0, 50.0, 10.0)),
+                FunctionKind::Limits | FunctionKind::TaskManipulability => None,
+            };
+            let value =
+                |v: &Option<Spanned<f64>>, key: &str, default: Option<f64>| match (v, default) {
+                    (Some(v), _) => positive(v, key, src),
+                    (None, Some(d)) => Ok(d),
+                    (None, None) => Err(src.invalid(
+                        &t.condition.span(),
+                        format!(
+                            "barrier `{name}`: the reciprocal condition on this function needs \
+                             `{key}` (Table 5.15 gives values for the elbow and wrist only)"
+                        ),
+                    )),
+                };
+            ConditionSettings::Reciprocal {
+                alpha: value(&t.a, "a", defaults.map(|d| d.0))?,
+                b: value(&t.b, "b", defaults.map(|d| d.1))?,
+                gamma: value(&t.c, "c", defaults.map(|d| d.2))?,
+            }
+        }
+        ConditionKind::Exponential => {
+            refuse(
+                &[("a", span(&t.a)), ("b", span(&t.b)), ("c", span(&t.c))],
+                &format!(
+                    "barrier `{name}`: condition `exponential` (it takes `h_min` and `lambda`, or \
+                     `k1` and `k0`)"
+                ),
+                src,
+            )?;
+            let Some(h_min) = &t.h_min else {
+                return Err(src.invalid(
+                    &t.condition.span(),
+                    format!("barrier `{name}`: the exponential condition needs `h_min`"),
+                ));
+            };
+            let h_min = finite(h_min, "h_min", src)?;
+            let (k1, k0) = match (&t.lambda, &t.k1, &t.k0) {
+                (Some(l), None, None) => {
+                    let l = positive(l, "lambda", src)?;
+                    (2.0 * l, l * l)
+                }
+                (None, Some(k1), Some(k0)) => (positive(k1, "k1", src)?, positive(k0, "k0", src)?),
+                (Some(_), Some(k), _) | (Some(_), None, Some(k)) => {
+                    return Err(src.invalid(
+                        &k.span(),
+                        format!(
+                            "barrier `{name}`: give `lambda` (k1 = 2λ, k0 = λ²) or `k1` and `k0`, \
+                             not both"
+                        ),
+                    ));
+                }
+                _ => {
+                    return Err(src.invalid(
+                        &t.condition.span(),
+                        format!(
+                            "barrier `{name}`: the exponential condition needs `lambda` \
+                             (critically damped: k1 = 2λ, k0 = λ²) or both `k1` and `k0`"
+                        ),
+                    ));
+                }
+            };
+            ConditionSettings::Exponential { h_min, k1, k0 }
+        }
+    };
+    Ok(BarrierSettings {
+        name,
+        function,
+        condition,
+    })
+}

@@ -1,0 +1,227 @@
+//! From the parsed file to a validated [`Scenario`]: the model loaded, names resolved to
+//! indices, degrees turned into radians, defaults filled in from the thesis's tables, and every
+//! rule of `docs/scenarios.md` checked with the position of the offending value.
+//!
+//! One module per section of the file (`initial`, `integrator`, `log`, `disturbance`,
+//! `control` with its `allocation` and `reference`), and `values` for the numbers, coordinates
+//! and poses they share; this module holds the imports they share and the model's context.
+
+mod allocation;
+mod control;
+mod disturbance;
+mod initial;
+mod integrator;
+mod log;
+mod reference;
+mod values;
+
+use core::ops::Range;
+use std::path::Path;
+
+use dq::{DualQuaternion, Quaternion};
+use nalgebra::{DVector, Vector3};
+use smm_control::Circle;
+use smm_control::disturbance::Disturbance;
+use smm_control::maneuver::ManeuverSettings;
+use smm_control::settings::{
+    AllocationSettings, BarrierSettings, ConditionSettings, FunctionSettings, QpSettings,
+    StabilizerSettings, TrackerSettings,
+};
+use smm_control::{
+    Actuator, THESIS_BASE_GAINS, THESIS_END_EFFECTOR_GAINS, THESIS_P_DELTA, THESIS_SDA_ALPHA0,
+    THESIS_SDA_K_SIGMA, TrackingGains,
+};
+use smm_dynamics::{JointType, Model, State, Workspace, forward_kinematics};
+use toml::Spanned;
+
+use self::{
+    allocation::*, control::*, disturbance::*, initial::*, integrator::*, log::*, reference::*,
+    values::*,
+};
+use super::error::{ScenarioError, Source};
+use super::schema::{
+    AllocatorKind, BarrierToml, ConditionKind, ControlToml, ControllerKind, DisturbanceKind,
+    DisturbanceToml, FunctionKind, GainsToml, IndexOrName, InitialToml, IntegratorToml, LogToml,
+    Method, Names, Quat, ReferenceKind, ReferenceToml, ScenarioToml, Vector,
+};
+use super::spec::{
+    Control, Controller, Initial, Integrator, LogSettings, ReferenceSpec, Scenario, Tracking,
+};
+use crate::model_file::{ModelFile, parse_model};
+
+/// The log's channel groups (`docs/mcap.md`), in the order they are written: the names of
+/// [`crate::log::Channel::ALL`].
+pub const CHANNELS: [&str; crate::log::Channel::ALL.len()] = {
+    let mut names = [""; crate::log::Channel::ALL.len()];
+    let mut k = 0;
+    while k < names.len() {
+        names[k] = crate::log::Channel::ALL[k].name();
+        k += 1;
+    }
+    names
+};
+
+/// Default RK4 step \[s\].
+pub const DEFAULT_STEP: f64 = 1e-3;
+/// Default Dormand–Prince tolerances.
+pub const DEFAULT_RTOL: f64 = 1e-9;
+/// See [`DEFAULT_RTOL`].
+pub const DEFAULT_ATOL: f64 = 1e-12;
+/// Default control rate \[Hz\].
+pub const DEFAULT_CONTROL_RATE: f64 = 1000.0;
+/// Default log rate \[Hz\].
+pub const DEFAULT_LOG_RATE: f64 = 100.0;
+/// Table 5.12's circle centre \[m\].
+pub const TABLE_5_12_CENTER: Vector = [0.5, 1.0, -0.08];
+/// How far from unit a quaternion may be (it is then normalized): the tolerance of every pose
+/// the library requires unit, `smm_dynamics::POSE_TOLERANCE`.
+pub const QUATERNION_TOLERANCE: f64 = smm_dynamics::POSE_TOLERANCE;
+
+/// The base wrench components `Actuator::Base(k)`, in the base's tilde layout.
+const BASE_COMPONENTS: [&str; 6] = ["fx", "fy", "fz", "tx", "ty", "tz"];
+
+type Result<T> = core::result::Result<T, ScenarioError>;
+
+/// The validated scenario of `file`, whose `model` is resolved against `dir`.
+pub(super) fn build(file: ScenarioToml, src: Source<'_>, dir: &Path) -> Result<Scenario> {
+    let model = load_model(&file.model, src, dir)?;
+    let duration = positive(&file.duration, "duration", src)?;
+    let initial = initial(file.initial.as_ref(), &model, src)?;
+    let integrator = integrator(file.integrator.as_ref(), src)?;
+    let ctx = Context {
+        src,
+        model: &model.model,
+        initial: &initial,
+    };
+    let control = file
+        .control
+        .as_ref()
+        .map(|c| control(c, &ctx))
+        .transpose()?;
+    let disturbances = file
+        .disturbance
+        .iter()
+        .map(|d| disturbance(d, &ctx))
+        .collect::<Result<Vec<_>>>()?;
+    let log = log(file.log.as_ref(), src)?;
+    let scenario = Scenario {
+        name: file.name,
+        description: file.description,
+        source: src.text.to_owned(),
+        origin: src.origin.to_owned(),
+        model,
+        initial,
+        duration,
+        integrator,
+        control,
+        disturbances,
+        log,
+        limits: super::limits::limits(file.limits.as_ref(), src)?,
+    };
+    // Located at `duration`: the budget is what the duration multiplies. Checked first, so a
+    // step of 5e-324 s is refused for its cost, not for its ratio to the control period.
+    scenario
+        .check_limits()
+        .map_err(|e| src.invalid(&file.duration.span(), e))?;
+    if let Integrator::Rk4 { step } = scenario.integrator {
+        let step_at = file
+            .integrator
+            .as_ref()
+            .and_then(|i| i.step.as_ref())
+            .map(Spanned::span);
+        if let (Some(c), Some(toml)) = (&scenario.control, &file.control) {
+            let at = toml.get_ref().rate.as_ref().map(Spanned::span);
+            multiple_of_step(1.0 / c.rate, step, "control", at.or(step_at.clone()), src)?;
+        }
+        let at = file
+            .log
+            .as_ref()
+            .and_then(|l| l.rate.as_ref())
+            .map(Spanned::span);
+        multiple_of_step(1.0 / scenario.log.rate, step, "log", at.or(step_at), src)?;
+    }
+    Ok(scenario)
+}
+
+/// What the checks of the control and the disturbances need.
+struct Context<'a> {
+    src: Source<'a>,
+    model: &'a Model,
+    initial: &'a Initial,
+}
+
+impl Context<'_> {
+    /// The body named `name`, or an error at its span that lists the model's bodies.
+    fn body(&self, name: &Spanned<String>, key: &str) -> Result<usize> {
+        self.model.body_index(name.get_ref()).ok_or_else(|| {
+            let names: Vec<&str> = self
+                .model
+                .bodies()
+                .iter()
+                .map(|b| b.name.as_str())
+                .collect();
+            self.src.invalid(
+                &name.span(),
+                format!(
+                    "`{key}`: the model has no body `{}`; its bodies are {}",
+                    name.get_ref(),
+                    quoted(&names)
+                ),
+            )
+        })
+    }
+
+    /// The joint named `name`, or an error at `span` that lists the model's joints.
+    fn joint(&self, name: &str, span: &Range<usize>, key: &str) -> Result<usize> {
+        self.model.joint_index(name).ok_or_else(|| {
+            self.src.invalid(
+                span,
+                format!(
+                    "`{key}`: the model has no joint `{name}`; its joints are {}",
+                    quoted(&joint_names(self.model))
+                ),
+            )
+        })
+    }
+
+    /// The pose of `body` at t = 0, from the initial state.
+    fn pose_at_start(&self, body: usize) -> DualQuaternion {
+        let mut state = State::new(self.model);
+        state
+            .gamma_mut()
+            .copy_from_slice(self.initial.gamma.as_slice());
+        state.set_q_base(&self.initial.base_pose);
+        let mut ws = Workspace::new(self.model);
+        forward_kinematics(self.model, &mut ws, &state);
+        ws.body_pose(body)
+    }
+}
+
+pub(super) fn joint_names(model: &Model) -> Vec<&str> {
+    model.joints().iter().map(|j| j.name.as_str()).collect()
+}
+
+pub(super) fn quoted(names: &[&str]) -> String {
+    let quoted: Vec<String> = names.iter().map(|n| format!("`{n}`")).collect();
+    quoted.join(", ")
+}
+
+/// Reads and validates the model file `model` names, relative to `dir`.
+pub(super) fn load_model(
+    model: &Spanned<String>,
+    src: Source<'_>,
+    dir: &Path,
+) -> Result<ModelFile> {
+    let path = dir.join(model.get_ref());
+    let tried = path.display().to_string();
+    let text = std::fs::read_to_string(&path).map_err(|error| ScenarioError::ModelRead {
+        at: src.at(&model.span()),
+        model: model.get_ref().clone(),
+        tried: tried.clone(),
+        error,
+    })?;
+    parse_model(&text, &tried).map_err(|error| ScenarioError::Model {
+        at: src.at(&model.span()),
+        error: Box::new(error),
+    })
+}
