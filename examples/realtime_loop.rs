@@ -20,7 +20,7 @@ use smm_control::settings::{
     AllocationSettings, BarrierSettings, ConditionSettings, FunctionSettings, QpSettings,
     TrackerSettings,
 };
-use smm_control::{Circle, ClosedLoop, ConstantPose, Integrator, PoseTracker};
+use smm_control::{Circle, ClosedLoop, Integrator};
 use smm_dynamics::state_from_joints;
 
 fn main() -> Result<(), Box<dyn Error>> {
@@ -31,22 +31,12 @@ fn main() -> Result<(), Box<dyn Error>> {
 
     // The set-up: the model, its state at Table 5.5's configuration, the tracker holding the
     // cart and following the circle, the closed loop.
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/ur10e_rail.toml");
-    let file = load_model(&path)?;
+    let file = load_model(&Path::new(env!("CARGO_MANIFEST_DIR")).join("models/ur10e_rail.toml"))?;
     let gamma0 = file.reference_gamma.ok_or("no reference configuration")?;
-    let (model, zero) = (file.model, DualQuaternion::ZERO);
-    let state = state_from_joints(
-        &model,
-        &DualQuaternion::IDENTITY,
-        &zero,
-        gamma0.as_slice(),
-        &[0.0; 7],
-    );
-    let tracking = Tracking::new(
-        PoseTracker::from_settings(&model, &settings)?,
-        Box::new(ConstantPose::holding(&model, &state, settings.base)?),
-        Box::new(Circle::thesis()),
-    );
+    let (model, rest) = (file.model, [0.0; 7]);
+    let (at_rest, unmoved) = (DualQuaternion::ZERO, DualQuaternion::IDENTITY);
+    let state = state_from_joints(&model, &unmoved, &at_rest, gamma0.as_slice(), &rest);
+    let tracking = Tracking::holding_base(&model, &state, &settings, Box::new(Circle::thesis()))?;
     let mut closed = ClosedLoop::new(model, state, Integrator::Rk4 { step: 1e-3 })
         .with_controller(Box::new(tracking), 1e3)?;
 
@@ -64,7 +54,7 @@ fn main() -> Result<(), Box<dyn Error>> {
         .and_then(|c| c.tracker())
         .ok_or("no tracker")?;
     let [base_error, hand_error] = *tracker.errors();
-    println!("{allocation}: {seconds} s at 1 kHz on {}", path.display());
+    println!("{allocation}: {seconds} s at 1 kHz on models/ur10e_rail.toml");
     println!(
         "end effector {:.2e} m / {:.2e} rad off the circle, cart {:.2e} m off its pose",
         hand_error.position(),

@@ -6,11 +6,12 @@ mod common;
 
 use dq::{DualQuaternion, Quaternion};
 use nalgebra::Vector3;
-use smm_control::{Allocator, ConstantPose};
-use smm_dynamics::{Input, Rk4, Workspace, forward_kinematics, state_derivative};
+use smm_control::controller::Tracking;
+use smm_control::{Allocator, ClosedLoop, ConstantPose, Integrator};
+use smm_dynamics::{Workspace, forward_kinematics};
 
 fn run(allocator: Allocator) -> (f64, f64, f64, f64) {
-    let (model, _, mut state) = common::ur10e_at_rest();
+    let (model, _, state) = common::ur10e_at_rest();
     let mut ws = Workspace::new(&model);
     forward_kinematics(&model, &mut ws, &state);
     let (cart, hand) = (1, model.n_bodies() - 1);
@@ -21,30 +22,26 @@ fn run(allocator: Allocator) -> (f64, f64, f64, f64) {
     );
     let target = offset * ws.body_pose(hand);
     let hand_ref = ConstantPose::new(target.normalize()).unwrap();
-    let mut tracker = common::thesis_tracker(&model, allocator);
-    let mut input = Input::zero(&model);
-    let mut rk4 = Rk4::new(&model);
-    let dt = 1e-3;
+    let tracking = Tracking::new(
+        common::thesis_tracker(&model, allocator),
+        Box::new(base_ref),
+        Box::new(hand_ref),
+    );
+    // The tracker at 1 kHz, its command held, RK4 at the control period.
+    let mut closed = ClosedLoop::new(model, state, Integrator::Rk4 { step: 1e-3 })
+        .with_controller(Box::new(tracking), 1e3)
+        .unwrap();
     let (mut v0, mut v_end, mut start_error) = (0.0, 0.0, 0.0);
     for n in 0..25_000 {
-        let t = n as f64 * dt;
-        tracker
-            .step(&model, &state, t, &base_ref, &hand_ref)
-            .unwrap();
-        tracker.apply(&mut input);
+        closed.step(1e-3).unwrap();
+        let tracker = closed.controller().and_then(|c| c.tracker()).unwrap();
         if n == 0 {
             v0 = tracker.lyapunov();
             start_error = tracker.errors()[1].position();
         }
         v_end = tracker.lyapunov();
-        rk4.step(
-            |_, s, dx| state_derivative(&model, &mut ws, s, &input, dx),
-            &mut state,
-            t,
-            dt,
-        )
-        .unwrap();
     }
+    let tracker = closed.controller().and_then(|c| c.tracker()).unwrap();
     let [base_error, hand_error] = *tracker.errors();
     (
         start_error,

@@ -8,7 +8,8 @@ use smm_dynamics::{Input, Model, State};
 use crate::error::ControlError;
 use crate::linearization::Linearization;
 use crate::maneuver::{Phase, RelocateAndTrack};
-use crate::reference::Reference;
+use crate::reference::{ConstantPose, Reference};
+use crate::settings::TrackerSettings;
 use crate::stabilization::JointStabilizer;
 use crate::tracking::PoseTracker;
 
@@ -81,6 +82,22 @@ impl Tracking {
             base_reference,
             end_effector_reference,
         }
+    }
+
+    /// The tracker of `settings` on `model` with the base held where it is at `state`
+    /// ([`ConstantPose::holding`], as Sec. 5.5 holds the cart) and the end effector following
+    /// `end_effector_reference`.
+    pub fn holding_base(
+        model: &Model,
+        state: &State,
+        settings: &TrackerSettings,
+        end_effector_reference: BoxedReference,
+    ) -> Result<Self, ControlError> {
+        Ok(Self::new(
+            PoseTracker::from_settings(model, settings)?,
+            Box::new(ConstantPose::holding(model, state, settings.base)?),
+            end_effector_reference,
+        ))
     }
 }
 
