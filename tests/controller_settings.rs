@@ -75,17 +75,19 @@ fn every_bundled_controller_builds_from_its_settings_after_a_round_trip() {
                 settings,
             } => {
                 let tracker_settings = round_trip(&tracking.tracker);
-                let maneuver = round_trip(settings);
-                RelocateAndTrack::new(
+                let rows = tracker(&scenario, &tracker_settings)
+                    .qp()
+                    .map(|qp| qp.barriers().len());
+                let maneuver = RelocateAndTrack::from_settings(
                     model,
                     &initial_state(&scenario),
-                    tracker(&scenario, &tracker_settings),
-                    &tracker_settings.actuators,
+                    &tracker_settings,
                     hold.as_slice(),
                     *center,
-                    maneuver,
+                    round_trip(settings),
                 )
                 .unwrap();
+                assert_eq!(maneuver.tracker().qp().map(|qp| qp.barriers().len()), rows);
             }
             Controller::JointStabilization(settings) => {
                 JointStabilizer::from_settings(model, &round_trip(settings)).unwrap();

@@ -43,11 +43,10 @@ pub(super) fn build(
             settings,
         } => {
             let tracker = &tracking.tracker;
-            let maneuver = RelocateAndTrack::new(
+            let maneuver = RelocateAndTrack::from_settings(
                 model,
                 state,
-                PoseTracker::from_settings(model, tracker).map_err(error)?,
-                &tracker.actuators,
+                tracker,
                 hold.as_slice(),
                 *center,
                 settings.clone(),

@@ -144,15 +144,8 @@ impl Simulation {
     fn new(scenario: &Scenario) -> Result<Self, RunError> {
         let model = &scenario.model.model;
         let state = initial_state(scenario);
-        let integrator = match scenario.integrator {
-            Integrator::Rk4 { step } => smm_control::Integrator::Rk4 { step },
-            Integrator::DormandPrince { rtol, atol } => smm_control::Integrator::DormandPrince {
-                rtol,
-                atol,
-                h_min: scenario.min_adaptive_step(),
-            },
-        };
-        let mut closed = ClosedLoop::new(model.clone(), state, integrator)
+        let mut closed = ClosedLoop::new(model.clone(), state, scenario.integrator)
+            .with_min_step(scenario.min_adaptive_step())
             .with_disturbances(scenario.disturbances.clone());
         if let Some(control) = &scenario.control {
             let controller = controller::build(model, closed.state(), &control.controller)

@@ -3,6 +3,7 @@
 
 use dq::{DualQuaternion, Quaternion};
 use nalgebra::{DVector, Vector3};
+pub use smm_control::Integrator;
 use smm_control::disturbance::Disturbance;
 use smm_control::maneuver::ManeuverSettings;
 use smm_control::settings::{StabilizerSettings, TrackerSettings};
@@ -70,23 +71,6 @@ pub struct Initial {
     pub base_pose: DualQuaternion,
     /// The base's dual velocity in body axes, `ω + ε v` [rad/s, m/s].
     pub base_velocity: DualQuaternion,
-}
-
-/// The integrator of the dynamics.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Integrator {
-    /// Classic RK4 with a fixed `step` \[s\]; the control period must be a multiple of it.
-    Rk4 {
-        /// Step \[s\].
-        step: f64,
-    },
-    /// Dormand–Prince 5(4), adaptive, between control and log instants.
-    DormandPrince {
-        /// Relative tolerance.
-        rtol: f64,
-        /// Absolute tolerance.
-        atol: f64,
-    },
 }
 
 /// A controller sampled at `rate` with a zero-order hold.

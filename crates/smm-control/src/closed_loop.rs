@@ -73,14 +73,13 @@ pub enum Integrator {
         /// The largest step \[s\].
         step: f64,
     },
-    /// Dormand–Prince 5(4), adaptive, with these tolerances and smallest step \[s\].
+    /// Dormand–Prince 5(4), adaptive, between control instants (its smallest step:
+    /// [`ClosedLoop::with_min_step`]).
     DormandPrince {
         /// Relative tolerance.
         rtol: f64,
         /// Absolute tolerance.
         atol: f64,
-        /// The smallest step \[s\] before it gives up.
-        h_min: f64,
     },
 }
 
@@ -125,10 +124,8 @@ impl ClosedLoop {
     pub fn new(model: Model, state: State, integrator: Integrator) -> Self {
         let stepper = match integrator {
             Integrator::Rk4 { step } => Stepper::Rk4(Rk4::new(&model), step),
-            Integrator::DormandPrince { rtol, atol, h_min } => {
-                let mut dopri = DormandPrince::new(&model, rtol, atol);
-                dopri.h_min = h_min;
-                Stepper::DormandPrince(Box::new(dopri))
+            Integrator::DormandPrince { rtol, atol } => {
+                Stepper::DormandPrince(Box::new(DormandPrince::new(&model, rtol, atol)))
             }
         };
         Self {
@@ -162,6 +159,15 @@ impl ClosedLoop {
         self.controller = Some(controller);
         self.period = 1.0 / rate;
         Ok(self)
+    }
+
+    /// The same loop with Dormand–Prince giving up below the step `h_min` \[s\] (default
+    /// [`smm_dynamics::DEFAULT_H_MIN`]); RK4 has no smallest step.
+    pub fn with_min_step(mut self, h_min: f64) -> Self {
+        if let Stepper::DormandPrince(dopri) = &mut self.stepper {
+            dopri.h_min = h_min;
+        }
+        self
     }
 
     /// The same loop with `disturbances` added to the input at every evaluation (5.14).

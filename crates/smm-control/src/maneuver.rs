@@ -26,6 +26,7 @@ use smm_dynamics::{Input, JointType, Model, State, Workspace, forward_kinematics
 use crate::error::ControlError;
 use crate::linearization::Actuator;
 use crate::reference::{ConstantPose, Reference};
+use crate::settings::TrackerSettings;
 use crate::stabilization::{JointStabilizer, StabilizationGains};
 use crate::tracking::{Command, PoseTracker, TrackingGains};
 
@@ -129,6 +130,29 @@ pub struct RelocateAndTrack {
 }
 
 impl RelocateAndTrack {
+    /// The maneuver of Sec. 5.6 built from settings: the tracker of `tracker` (joint
+    /// actuators only, the rail among them), `gamma_d` held while relocating, toward the
+    /// trajectory centred at `center`, with `settings` (see [`Self::new`]).
+    pub fn from_settings(
+        model: &Model,
+        state: &State,
+        tracker: &TrackerSettings,
+        gamma_d: &[f64],
+        center: Vector3<f64>,
+        settings: ManeuverSettings,
+    ) -> Result<Self, ControlError> {
+        let tracking = PoseTracker::from_settings(model, tracker)?;
+        Self::new(
+            model,
+            state,
+            tracking,
+            &tracker.actuators,
+            gamma_d,
+            center,
+            settings,
+        )
+    }
+
     /// The maneuver from `state` toward a trajectory centred at `center` (inertial axes).
     ///
     /// `tracker` is the tracker of the last phase; it must have been built with `actuators`, in
