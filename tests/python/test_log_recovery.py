@@ -1,5 +1,7 @@
-"""Logs cut short, read back and recovered (`docs/mcap.md`): a real `smm run` SIGKILLed at 5
-seeded random instants leaves a partial log that `smm summary` and `pydq.read_mcap` read, and
+"""Logs of stopped runs, and logs cut short, read back and recovered (`docs/mcap.md`): a real
+`smm run` stopped by SIGINT or SIGTERM at seeded random instants leaves a finished log with its
+summary that `smm summary`, `pydq.read_mcap` and the official `mcap` package read; one SIGKILLed
+at 5 seeded random instants leaves a partial log that `smm summary` and `pydq.read_mcap` read, and
 that `smm recover` rewrites into a file the official `mcap` package reads with its CRCs checked
 and every message valid against its schema (`validate_log`). The same for a log truncated at
 seeded random bytes."""
@@ -79,6 +81,39 @@ def test_sigkill_at_random_instants(binary, tmp_path):
             f"kill {k} after {killed:.2f} s wall: {len(run)} log instants recovered, the last at "
             f"t = {last:.2f} s; official reader: {sum(read['counts'].values())} messages"
         )
+
+
+def test_sigint_and_sigterm_at_random_instants_leave_finished_logs(binary, tmp_path):
+    rng = random.Random(1217)
+    for k, sig in enumerate([signal.SIGINT, signal.SIGTERM] * 2):
+        log = tmp_path / f"s{k}.mcap"
+        child = subprocess.Popen(
+            [str(binary), "run", "scenarios/tracking_cbf.toml", "-q", "-o", str(log)],
+            cwd=ROOT,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        time.sleep(0.2 + 1.3 * rng.random())
+        child.send_signal(sig)
+        _, stderr = child.communicate(timeout=30)
+        if child.returncode == 0:
+            print(f"{sig.name} {k}: the run had completed")
+            continue
+        assert child.returncode == 128 + sig, stderr
+        printed = smm(binary, "summary", str(log))
+        assert printed.returncode == 0, printed.stderr
+        assert "interrupted" in printed.stdout and "incomplete" not in printed.stdout
+        run = pydq.read_mcap(log)
+        assert run.complete is True and run.summary["outcome"] == "interrupted"
+        # The summary's time is the last logged instant's: nothing logged was lost.
+        assert run.summary["simulated_time"] == pytest.approx(float(run.t[-1]), abs=1e-12)
+        read = validate_log(log)
+        assert read["counts"].get("/joints", 0) == len(run)
+        with open(log, "rb") as f:
+            n = sum(1 for _ in make_reader(f, validate_crcs=True).iter_messages())
+        assert n == sum(read["counts"].values())
+        print(f"{sig.name} {k}: exit {child.returncode}, {len(run)} log instants to t = {run.t[-1]:.2f} s")
 
 
 def test_truncated_at_random_bytes(binary, tmp_path):
