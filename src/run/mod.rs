@@ -13,6 +13,7 @@ use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 use nalgebra::DMatrix;
+use smm_control::closed_loop::same_instant;
 use smm_control::{Advance, ClosedLoop, ControlError};
 use smm_dynamics::{IntegrationError, State, state_from_joints};
 use thiserror::Error;
@@ -177,18 +178,17 @@ impl Simulation {
         let mut k_log = 0_u64;
         loop {
             let t = self.closed.time();
-            let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1.0);
             self.control(t, recorder)?;
-            if close(t, at(k_log, log_period)) || close(t, duration) {
+            if same_instant(t, at(k_log, log_period)) || same_instant(t, duration) {
                 let sample = self.sample(scenario, t)?;
                 recorder.sample(&sample);
                 sink(&sample).map_err(|message| RunError::Sink { t, message })?;
-                if close(t, at(k_log, log_period)) {
+                if same_instant(t, at(k_log, log_period)) {
                     k_log += 1;
                 }
             }
             watch.report(t);
-            if close(t, duration) || t > duration {
+            if same_instant(t, duration) || t > duration {
                 return Ok(true);
             }
             if watch.interrupted() {

@@ -213,7 +213,7 @@ impl ClosedLoop {
         let Some(controller) = self.controller.as_mut() else {
             return Ok(false);
         };
-        if !close(self.t, self.k_control as f64 * self.period) {
+        if !same_instant(self.t, self.k_control as f64 * self.period) {
             return Ok(false);
         }
         controller.step(&self.model, &self.state, self.t)?;
@@ -320,7 +320,7 @@ impl ClosedLoop {
     pub fn run_until(&mut self, t_end: f64) -> Result<(), ControlError> {
         loop {
             self.control()?;
-            if close(self.t, t_end) || self.t > t_end {
+            if same_instant(self.t, t_end) || self.t > t_end {
                 return Ok(());
             }
             let next = t_end.min(self.next_control_time());
@@ -365,8 +365,9 @@ impl ClosedLoop {
     }
 }
 
-/// Whether two instants are the same up to rounding.
-fn close(a: f64, b: f64) -> bool {
+/// Whether two instants are the same up to rounding (relative 1e-9, absolute below 1 s): how
+/// the closed loop, and the runner's log instants, tell that a sampling instant is reached.
+pub fn same_instant(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-9 * b.abs().max(1.0)
 }
 
