@@ -5,7 +5,7 @@ use core::ops::Range;
 
 use dq::Quaternion;
 use nalgebra::{DVector, Matrix3, Vector3};
-use smm_dynamics::reference::{InertialOffsets, body_frame_offsets, inertia_from_cad};
+use smm_dynamics::cad::{InertialOffsets, body_frame_offsets, inertia_from_cad};
 use smm_dynamics::{Body, JointSpec, JointType, MAX_LENGTH, Model, ModelBuilder, UNIT_TOLERANCE};
 use toml::Spanned;
 

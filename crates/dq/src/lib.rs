@@ -37,6 +37,8 @@ mod dual_quaternion;
 mod error;
 mod exp_log;
 mod inertia;
+#[cfg(feature = "std")]
+pub mod lu;
 mod math;
 mod pose;
 mod quaternion;

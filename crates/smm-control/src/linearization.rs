@@ -9,7 +9,7 @@
 use dq::DualQuaternion;
 use nalgebra::{DMatrix, DVector};
 use smm_dynamics::{
-    Input, Model, Response, State, Workspace, factorize, solve, state_derivative_factorized,
+    Input, Model, State, Terms, Workspace, factorize, solve, state_derivative_factorized,
 };
 
 use crate::error::ControlError;
@@ -108,7 +108,13 @@ impl Linearization {
             )));
         }
         self.input.body_wrenches.copy_from_slice(exogenous);
-        solve(model, &mut self.ws, state, &self.input, Response::Full)?;
+        solve(
+            model,
+            &mut self.ws,
+            state,
+            &self.input,
+            Terms::DriftAndInput,
+        )?;
         for i in 0..model.n_bodies() {
             self.phi.set_column(i, &self.ws.y_dot(i).to_vec6());
         }
@@ -123,7 +129,7 @@ impl Linearization {
                     self.input.base_wrench = DualQuaternion::from_vec6(&tilde);
                 }
             }
-            solve(model, &mut self.ws, state, &self.input, Response::InputOnly)?;
+            solve(model, &mut self.ws, state, &self.input, Terms::InputOnly)?;
             for i in 0..model.n_bodies() {
                 self.psi
                     .fixed_view_mut::<6, 1>(6 * i, c)

@@ -4,8 +4,8 @@
 //! `μ = K_v⁻¹ (−K_s Γ̇ − K_p (Γ − Γ_d))` (3.81), and `ũ = E(x)⁻¹ (μ − D(x))` (3.82).
 
 use dq::DualQuaternion;
+use dq::lu::{lu_factor, lu_solve};
 use nalgebra::{DMatrix, DVector};
-use smm_dynamics::lu::{lu_factor, lu_solve};
 use smm_dynamics::{Input, Model, State};
 
 use crate::error::ControlError;

@@ -8,12 +8,10 @@
 use dq::{DualQuaternion, Matrix8, dual_inertia};
 use nalgebra::{DMatrix, DVector, Matrix3};
 
-use crate::dynamics::{
-    Response, assemble_matrices, assemble_rhs, check_inputs, joint_accelerations,
-};
+use crate::dynamics::{Terms, assemble_matrices, assemble_rhs, check_inputs, joint_accelerations};
 use crate::error::DynamicsError;
-use crate::lu::{lu_factor, lu_solve};
 use crate::{Input, Model, State, Workspace};
+use dq::lu::{lu_factor, lu_solve};
 
 /// Dense matrices of (2.79)–(2.95), allocated once per model.
 #[derive(Clone, Debug)]
@@ -60,7 +58,7 @@ pub fn forward_dynamics_dense(
 ) -> Result<(), DynamicsError> {
     check_inputs(model, state, input)?;
     assemble_matrices(model, ws, state);
-    assemble_rhs(model, ws, state, input, Response::Full);
+    assemble_rhs(model, ws, state, input, Terms::DriftAndInput);
     dense.s11_inv.fill(0.0);
     dense.s12.fill(0.0);
     dense.s21.fill(0.0);
@@ -102,7 +100,7 @@ pub fn forward_dynamics_dense(
         ws.y_dot[i] =
             DualQuaternion::from_vec8(&dense.s11_inv_b1.fixed_rows::<8>(8 * i).into_owned());
     }
-    joint_accelerations(model, ws, state, Response::Full);
+    joint_accelerations(model, ws, state, Terms::DriftAndInput);
     Ok(())
 }
 

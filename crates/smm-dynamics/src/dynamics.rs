@@ -79,10 +79,10 @@ pub(crate) fn check_inputs(
 
 /// Which terms of (2.79)'s right-hand side a solve includes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Response {
+pub enum Terms {
     /// Everything: the velocity-product terms of ℬ₁ (2.86) and ℬ₂ (2.87) and every wrench of
     /// the input — `𝒴̇ = Φ(x) + Ψ(x) u` of (3.38).
-    Full,
+    DriftAndInput,
     /// The wrenches of the input alone, without the velocity-product terms: linear in the
     /// input, so with an actuation-only input it is `Ψ(x) u` of (3.38)–(3.40), and one solve per
     /// unit input gives a column of Ψ.
@@ -161,9 +161,9 @@ pub(crate) fn assemble_rhs(
     ws: &mut Workspace,
     state: &State,
     input: &Input,
-    response: Response,
+    response: Terms,
 ) {
-    let full = response == Response::Full;
+    let full = response == Terms::DriftAndInput;
     for i in 0..model.n_bodies() {
         let mut b1 = input.body_wrenches[i];
         if full {
@@ -203,7 +203,7 @@ pub(crate) fn assemble_rhs(
     }
 }
 
-/// Forward dynamics: [`factorize`] then [`solve`] with [`Response::Full`]: the body dual
+/// Forward dynamics: [`factorize`] then [`solve`] with [`Terms::DriftAndInput`]: the body dual
 /// accelerations `𝒴̇` and reactions `𝒯` of (2.79), `Γ̇` (2.58) and `Γ̈`. Cost is linear in
 /// the number of bodies; nothing is allocated. Results in [`Workspace::y_dot`],
 /// [`Workspace::reactions`], [`Workspace::gamma_dot`], [`Workspace::gamma_ddot`].
@@ -272,7 +272,7 @@ pub fn forward_dynamics(
 ) -> Result<(), DynamicsError> {
     check_inputs(model, state, input)?;
     factorize(model, ws, state)?;
-    solve_checked(model, ws, state, input, Response::Full);
+    solve_checked(model, ws, state, input, Terms::DriftAndInput);
     Ok(())
 }
 
@@ -321,7 +321,7 @@ pub fn solve(
     ws: &mut Workspace,
     state: &State,
     input: &Input,
-    response: Response,
+    response: Terms,
 ) -> Result<(), DynamicsError> {
     check_inputs(model, state, input)?;
     solve_checked(model, ws, state, input, response);
@@ -329,13 +329,7 @@ pub fn solve(
 }
 
 /// [`solve`] on inputs already checked against the model.
-fn solve_checked(
-    model: &Model,
-    ws: &mut Workspace,
-    state: &State,
-    input: &Input,
-    response: Response,
-) {
+fn solve_checked(model: &Model, ws: &mut Workspace, state: &State, input: &Input, response: Terms) {
     assemble_rhs(model, ws, state, input, response);
     for b in (1..model.n_bodies()).rev() {
         let j = b - 1;
@@ -373,9 +367,9 @@ pub(crate) fn joint_accelerations(
     model: &Model,
     ws: &mut Workspace,
     state: &State,
-    response: Response,
+    response: Terms,
 ) {
-    let full = response == Response::Full;
+    let full = response == Terms::DriftAndInput;
     let gamma = state.gamma();
     for (j, joint) in model.joints().iter().enumerate() {
         let range = joint.gamma_offset..joint.gamma_offset + joint.dof();

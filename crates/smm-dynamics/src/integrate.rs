@@ -6,7 +6,7 @@ use nalgebra::DVector;
 use thiserror::Error;
 
 use crate::error::DynamicsError;
-use crate::{Input, Model, Response, State, Workspace, forward_dynamics, solve};
+use crate::{Input, Model, State, Terms, Workspace, forward_dynamics, solve};
 
 /// `ẋ = f(x, u, w)` (2.96): `[q̇_{o_1/I} = ½ q_{o_1/I} ω^{o_1} (2.43), Γ̇ (2.58), 𝒴̇ (2.95)]`,
 /// written into `x_dot` (length of the state).
@@ -33,7 +33,7 @@ pub fn state_derivative_factorized(
     input: &Input,
     x_dot: &mut DVector<f64>,
 ) -> Result<(), DynamicsError> {
-    solve(model, ws, state, input, Response::Full)?;
+    solve(model, ws, state, input, Terms::DriftAndInput)?;
     write_state_derivative(model, ws, state, x_dot);
     Ok(())
 }

@@ -16,6 +16,7 @@
 //! Conventions (`docs/design.md`): a body frame sits at its center of mass; its dual velocity is
 //! `ω + ε v` in its own axes, `v` the velocity of its origin.
 
+pub mod cad;
 pub mod dense;
 pub mod diagnostics;
 mod dynamics;
@@ -24,13 +25,11 @@ mod integrate;
 mod inverse6;
 mod joint;
 mod kinematics;
-pub mod lu;
 mod model;
-pub mod reference;
 mod state;
 mod workspace;
 
-pub use dynamics::{Response, factorize, forward_dynamics, solve};
+pub use dynamics::{Terms, factorize, forward_dynamics, solve};
 pub use error::{DynamicsError, ModelError};
 pub use integrate::{
     DEFAULT_H_MIN, DEFAULT_MAX_REJECTED, DormandPrince, IntegrationError, Rk4, StepStats,

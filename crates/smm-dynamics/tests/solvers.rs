@@ -5,7 +5,7 @@ mod common;
 
 use common::{ALL_KINDS, Rng, random_input, random_state, random_tree};
 use smm_dynamics::dense::{DenseWorkspace, forward_dynamics_dense};
-use smm_dynamics::{Response, Workspace, factorize, forward_dynamics, solve};
+use smm_dynamics::{Terms, Workspace, factorize, forward_dynamics, solve};
 
 fn relative_gap(a: &[f64], b: &[f64]) -> f64 {
     let diff = a
@@ -79,20 +79,20 @@ fn responses_superpose_over_one_factorization() {
         drift_input.base_wrench = dq::DualQuaternion::ZERO;
         drift_input.joint_actuation.fill(0.0);
         factorize(&model, &mut ws, &state).unwrap();
-        solve(&model, &mut ws, &state, &drift_input, Response::Full).unwrap();
+        solve(&model, &mut ws, &state, &drift_input, Terms::DriftAndInput).unwrap();
         let mut sum = flat(&ws);
         let mut unit = smm_dynamics::Input::zero(&model);
         for k in 0..model.dof() {
             unit.joint_actuation.fill(0.0);
             unit.joint_actuation[k] = 1.0;
-            solve(&model, &mut ws, &state, &unit, Response::InputOnly).unwrap();
+            solve(&model, &mut ws, &state, &unit, Terms::InputOnly).unwrap();
             for (s, r) in sum.iter_mut().zip(flat(&ws)) {
                 *s += input.joint_actuation[k] * r;
             }
         }
         let mut base = smm_dynamics::Input::zero(&model);
         base.base_wrench = input.base_wrench;
-        solve(&model, &mut ws, &state, &base, Response::InputOnly).unwrap();
+        solve(&model, &mut ws, &state, &base, Terms::InputOnly).unwrap();
         for (s, r) in sum.iter_mut().zip(flat(&ws)) {
             *s += r;
         }

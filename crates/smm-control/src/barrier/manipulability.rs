@@ -4,8 +4,8 @@
 use std::cell::RefCell;
 
 use dq::DualQuaternion;
+use dq::lu::{lu_factor, lu_solve};
 use nalgebra::{DMatrix, DVector, Vector3};
-use smm_dynamics::lu::{lu_factor, lu_solve};
 use smm_dynamics::{JointType, Model, State, Workspace, body_jacobian, forward_kinematics};
 
 use super::{BarrierError, Configuration, parameter};

@@ -1,5 +1,6 @@
-//! Dense LU factorization with partial pivoting on preallocated buffers, for the solves of
-//! (2.95) and of the controllers' square systems (3.82), without allocation.
+//! Dense LU factorization with partial pivoting on preallocated buffers, without allocation:
+//! the dense solves of the dynamics' reference solver (2.95) and of the controllers' square
+//! systems (3.82). Needs the `std` feature (the matrices are nalgebra's heap-backed `DMatrix`).
 
 use nalgebra::{DMatrix, DVector};
 
