@@ -23,8 +23,8 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use smm::model_file::load_model;
 use smm_control::barrier::{THESIS_ELBOW_COORDINATE, THESIS_WRIST_COORDINATE};
 use smm_control::{
-    Actuator, Allocator, Barrier, Circle, ClarabelSolver, ClfCbfQp, ConstantPose, DenseQp,
-    Exponential, PoseTracker, Reciprocal, TaskManipulability, TrackingGains,
+    Actuator, Barrier, Circle, ClarabelSolver, ClfCbfQp, ConstantPose, DenseQp, Exponential,
+    PoseTracker, Reciprocal, SvdMethod, TaskManipulability, TrackingGains,
 };
 use smm_dynamics::{
     Input, Model, Rk4, State, Workspace, forward_dynamics, forward_kinematics, state_derivative,
@@ -51,11 +51,11 @@ fn tracker(model: &Model, name: &str) -> PoseTracker {
     let (cart, hand) = (1, model.n_bodies() - 1);
     let gains = (TrackingGains::new(1.0, 1.0), TrackingGains::new(3.0, 3.0)); // Table 5.13
     let allocator = match name {
-        "sda" => Allocator::Sda {
+        "sda" => SvdMethod::Sda {
             alpha0: 1e-3,
             k_sigma: 10.0,
         }, // Table 5.14
-        _ => Allocator::Pseudoinverse,
+        _ => SvdMethod::Pseudoinverse,
     };
     let tracker = PoseTracker::new(model, &actuators, cart, hand, gains.0, gains.1, allocator)
         .expect("the thesis tracker is valid");

@@ -23,8 +23,8 @@ mod common;
 use nalgebra::DMatrix;
 use smm_control::barrier::{Configuration, THESIS_ELBOW_COORDINATE, THESIS_WRIST_COORDINATE};
 use smm_control::{
-    Actuator, Allocator, Barrier, Circle, ClfCbfQp, ConstantPose, Exponential, Linearization,
-    Reciprocal, TaskManipulability,
+    Actuator, Barrier, Circle, ClfCbfQp, ConstantPose, Exponential, Linearization, Reciprocal,
+    SvdMethod, TaskManipulability,
 };
 use smm_dynamics::{
     Input, Model, Rk4, Workspace, body_jacobian, forward_kinematics, manipulability,
@@ -42,7 +42,7 @@ const W_T_MIN: f64 = 5e-3;
 const W_T_RATE: f64 = 2.0;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
-enum Allocation {
+enum Scheme {
     Pseudoinverse,
     Sda,
     ThesisQp,
@@ -84,9 +84,9 @@ fn thesis_barriers() -> Vec<Box<dyn Barrier + Send>> {
     ]
 }
 
-fn barriers(model: &Model, allocation: Allocation) -> Vec<Box<dyn Barrier + Send>> {
+fn barriers(model: &Model, allocation: Scheme) -> Vec<Box<dyn Barrier + Send>> {
     let mut barriers = thesis_barriers();
-    if allocation == Allocation::RecommendedQp {
+    if allocation == Scheme::RecommendedQp {
         let (cart, hand) = (1, model.n_bodies() - 1);
         let w_t = TaskManipulability::new(model, &[cart, hand]).unwrap();
         barriers.push(Box::new(
@@ -96,7 +96,7 @@ fn barriers(model: &Model, allocation: Allocation) -> Vec<Box<dyn Barrier + Send
     barriers
 }
 
-fn run(allocation: Allocation) -> Run {
+fn run(allocation: Scheme) -> Run {
     let (model, _, mut state) = common::ur10e_at_rest();
     let mut ws = Workspace::new(&model);
     forward_kinematics(&model, &mut ws, &state);
@@ -104,14 +104,14 @@ fn run(allocation: Allocation) -> Run {
     let base_ref = ConstantPose::new(ws.body_pose(cart)).unwrap();
     let circle = Circle::thesis();
     let allocator = match allocation {
-        Allocation::Sda => Allocator::Sda {
+        Scheme::Sda => SvdMethod::Sda {
             alpha0: 1e-3,
             k_sigma: 10.0,
         }, // Table 5.14
-        _ => Allocator::Pseudoinverse,
+        _ => SvdMethod::Pseudoinverse,
     };
     let mut tracker = common::thesis_tracker(&model, allocator);
-    let qp_run = matches!(allocation, Allocation::ThesisQp | Allocation::RecommendedQp);
+    let qp_run = matches!(allocation, Scheme::ThesisQp | Scheme::RecommendedQp);
     if qp_run {
         // p_δ = H_δ of Table 5.15.
         let qp = ClfCbfQp::new(7, 1e-5, barriers(&model, allocation)).unwrap();
@@ -219,7 +219,7 @@ fn run(allocation: Allocation) -> Run {
 
 #[test]
 fn pseudoinverse_passes_close_to_the_wrist_singularity() {
-    let r = run(Allocation::Pseudoinverse);
+    let r = run(Scheme::Pseudoinverse);
     assert!(r.failure.is_none(), "{:?}", r.failure);
     // Close to the wrist singularity: the thesis reports Γ6 = 0.0107 rad; the manipulability
     // falls by more than an order of magnitude from the start.
@@ -235,8 +235,8 @@ fn pseudoinverse_passes_close_to_the_wrist_singularity() {
 
 #[test]
 fn sda_loses_tracking_accuracy() {
-    let sda = run(Allocation::Sda);
-    let pinv = run(Allocation::Pseudoinverse);
+    let sda = run(Scheme::Sda);
+    let pinv = run(Scheme::Pseudoinverse);
     assert!(sda.failure.is_none(), "{:?}", sda.failure);
     // The thesis: SDA crosses the singularity at the price of accuracy. Here its error after
     // the transient is larger than the pseudoinverse's by orders of magnitude...
@@ -254,7 +254,7 @@ fn sda_loses_tracking_accuracy() {
 
 #[test]
 fn thesis_clf_cbf_qp_runs_into_an_unguarded_singularity() {
-    let r = run(Allocation::ThesisQp);
+    let r = run(Scheme::ThesisQp);
     let (t, why) = r.failure.clone().expect("the faithful run breaks down");
     assert!((3.0..8.0).contains(&t), "stopped at {t} s: {why}");
     // Until then both thesis barriers stay positive and the CLF row holds at δ = 0...
@@ -269,9 +269,9 @@ fn thesis_clf_cbf_qp_runs_into_an_unguarded_singularity() {
 
 #[test]
 fn recommended_clf_cbf_qp_avoids_the_singularities_and_tracks() {
-    let r = run(Allocation::RecommendedQp);
-    let pinv = run(Allocation::Pseudoinverse);
-    let sda = run(Allocation::Sda);
+    let r = run(Scheme::RecommendedQp);
+    let pinv = run(Scheme::Pseudoinverse);
+    let sda = run(Scheme::Sda);
     assert!(r.failure.is_none(), "{:?}", r.failure);
     // The thesis's barriers positive, and the margin of the exponential CBF kept (to the
     // sampling of the 1 ms zero-order hold).

@@ -5,7 +5,7 @@ use smm_testkit::allocations_in;
 mod common;
 
 use nalgebra::DVector;
-use smm_control::{Actuator, Allocator, ConstantPose, JointStabilizer, StabilizationGains};
+use smm_control::{Actuator, ConstantPose, JointStabilizer, StabilizationGains, SvdMethod};
 use smm_dynamics::{Input, Workspace, forward_kinematics};
 
 #[global_allocator]
@@ -46,8 +46,8 @@ fn pose_tracker_step_does_not_allocate() {
     let hand_ref = ConstantPose::new(ws.body_pose(hand)).unwrap();
     let mut input = Input::zero(&model);
     for allocator in [
-        Allocator::Pseudoinverse,
-        Allocator::Sda {
+        SvdMethod::Pseudoinverse,
+        SvdMethod::Sda {
             alpha0: 1e-3,
             k_sigma: 10.0, // Table 5.14
         },
@@ -83,7 +83,7 @@ fn relocate_and_track_step_does_not_allocate() {
         (Vector3::new(0.5, 1.0, -0.08), Phase::Tracking),
     ] {
         let circle = Circle::thesis_at(center).unwrap();
-        let tracker = common::thesis_tracker(&model, Allocator::Pseudoinverse);
+        let tracker = common::thesis_tracker(&model, SvdMethod::Pseudoinverse);
         let mut maneuver = RelocateAndTrack::new(
             &model,
             &state,

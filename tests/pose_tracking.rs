@@ -7,10 +7,10 @@ mod common;
 use dq::{DualQuaternion, Quaternion};
 use nalgebra::Vector3;
 use smm_control::controller::Tracking;
-use smm_control::{Allocator, ClosedLoop, ConstantPose, Integrator};
+use smm_control::{ClosedLoop, ConstantPose, Integrator, SvdMethod};
 use smm_dynamics::{Workspace, forward_kinematics};
 
-fn run(allocator: Allocator) -> (f64, f64, f64, f64) {
+fn run(allocator: SvdMethod) -> (f64, f64, f64, f64) {
     let (model, _, state) = common::ur10e_at_rest();
     let mut ws = Workspace::new(&model);
     forward_kinematics(&model, &mut ws, &state);
@@ -56,9 +56,9 @@ fn end_effector_reaches_a_constant_pose() {
     // SDA damps the least singular direction of E (α ≈ α₀ there, (4.29)–(4.30)), so it
     // converges more slowly along it than the pseudoinverse: looser bounds on the cart and V.
     let cases = [
-        (Allocator::Pseudoinverse, 1e-6, 1e-10),
+        (SvdMethod::Pseudoinverse, 1e-6, 1e-10),
         (
-            Allocator::Sda {
+            SvdMethod::Sda {
                 alpha0: 1e-3,
                 k_sigma: 10.0,
             },

@@ -5,7 +5,7 @@
 
 mod common;
 
-use smm_control::{Allocator, ConstantPose};
+use smm_control::{ConstantPose, SvdMethod};
 use smm_dynamics::{Input, Workspace, forward_kinematics};
 use smm_testkit::allocations_in;
 
@@ -50,7 +50,7 @@ fn pose_tracker_step_with_the_qp_allocates_at_most_once() {
         ("qp, reuse off", Some(no_reuse)),
         ("qp + torque bounds", Some(bounded)),
     ] {
-        let mut tracker = common::thesis_tracker(&model, Allocator::Pseudoinverse);
+        let mut tracker = common::thesis_tracker(&model, SvdMethod::Pseudoinverse);
         if let Some(qp) = qp {
             tracker = tracker.with_qp(qp);
         }

@@ -13,8 +13,8 @@ mod common;
 use nalgebra::Vector3;
 use smm_control::barrier::{Configuration, THESIS_ELBOW_COORDINATE, THESIS_WRIST_COORDINATE};
 use smm_control::{
-    Actuator, Allocator, Barrier, Circle, ClfCbfQp, Exponential, ManeuverSettings, Phase,
-    Reciprocal, Reference, RelocateAndTrack, TaskManipulability,
+    Actuator, Barrier, Circle, ClfCbfQp, Exponential, ManeuverSettings, Phase, Reciprocal,
+    Reference, RelocateAndTrack, SvdMethod, TaskManipulability,
 };
 use smm_dynamics::{Input, Rk4, Workspace, forward_kinematics, state_derivative};
 
@@ -29,7 +29,7 @@ fn cart_relocates_then_the_end_effector_tracks_the_circle() {
     let center = Vector3::new(2.0, 1.0, -0.08); // Table 5.16
     let circle = Circle::thesis_at(center).unwrap();
     let actuators: Vec<Actuator> = (0..7).map(Actuator::Joint).collect();
-    let tracker = common::thesis_tracker(&model, Allocator::Pseudoinverse);
+    let tracker = common::thesis_tracker(&model, SvdMethod::Pseudoinverse);
     let settings = ManeuverSettings::thesis();
     let (delta, margin, rest) = (settings.delta, settings.margin, settings.rest);
     let mut maneuver = RelocateAndTrack::new(
@@ -220,7 +220,7 @@ fn run_with_qp(w_t_min: Option<f64>, duration: f64) -> QpRun {
     }
     let w_t = TaskManipulability::new(&model, &tracked).unwrap();
     let qp = ClfCbfQp::new(7, 1e-5, barriers).unwrap();
-    let tracker = common::thesis_tracker(&model, Allocator::Pseudoinverse).with_qp(qp);
+    let tracker = common::thesis_tracker(&model, SvdMethod::Pseudoinverse).with_qp(qp);
     let mut maneuver = RelocateAndTrack::new(
         &model,
         &state,

@@ -10,7 +10,7 @@ use std::collections::BTreeMap;
 
 use smm_control::barrier::{THESIS_ELBOW_COORDINATE, THESIS_WRIST_COORDINATE};
 use smm_control::{
-    Allocator, Barrier, Circle, ClfCbfQp, ConstantPose, ControlError, QpSource, Reciprocal,
+    Barrier, Circle, ClfCbfQp, ConstantPose, ControlError, QpSource, Reciprocal, SvdMethod,
 };
 use smm_dynamics::{Input, Rk4, Workspace, forward_kinematics, state_derivative};
 
@@ -41,7 +41,7 @@ fn thesis_circle_with_torque_bounds_respects_them() {
         .unwrap();
     assert_eq!(qp.problem().rows(), 17);
     assert_eq!(qp.first_torque_bound_row(), 3);
-    let mut tracker = common::thesis_tracker(&model, Allocator::Pseudoinverse).with_qp(qp);
+    let mut tracker = common::thesis_tracker(&model, SvdMethod::Pseudoinverse).with_qp(qp);
     let mut input = Input::zero(&model);
     let mut rk4 = Rk4::new(&model);
     let dt = 1e-3;

@@ -6,7 +6,7 @@ mod common;
 
 use dq::DualQuaternion;
 use smm_control::{
-    Actuator, Allocator, ControlError, PoseTracker, Reference, ReferenceError, ReferenceSample,
+    Actuator, ControlError, PoseTracker, Reference, ReferenceError, ReferenceSample, SvdMethod,
     TrackingGains,
 };
 use smm_dynamics::{DynamicsError, POSE_TOLERANCE, State, Workspace, forward_kinematics};
@@ -30,7 +30,7 @@ fn at(pose: DualQuaternion) -> Fixed {
 }
 
 /// The thesis model at rest, its tracker, and the two tracked bodies' poses there.
-fn setup(allocator: Allocator) -> (smm_dynamics::Model, State, PoseTracker, [Fixed; 2]) {
+fn setup(allocator: SvdMethod) -> (smm_dynamics::Model, State, PoseTracker, [Fixed; 2]) {
     let (model, _, state) = common::ur10e_at_rest();
     let tracker = common::thesis_tracker(&model, allocator);
     let mut ws = Workspace::new(&model);
@@ -46,7 +46,7 @@ fn new_tracker(
     model: &smm_dynamics::Model,
     actuators: &[Actuator],
     bodies: (usize, usize),
-    allocator: Allocator,
+    allocator: SvdMethod,
 ) -> Result<PoseTracker, ControlError> {
     let gains = TrackingGains::new(1.0, 1.0);
     PoseTracker::new(
@@ -69,13 +69,13 @@ fn degenerate_trackers_are_refused_at_construction() {
         Err(ControlError::Settings(message)) => message,
         other => panic!("expected a settings error, got {other:?}"),
     };
-    let same = settings(new_tracker(&model, &all, (1, 1), Allocator::Pseudoinverse));
+    let same = settings(new_tracker(&model, &all, (1, 1), SvdMethod::Pseudoinverse));
     assert!(same.contains("different bodies"), "{same}");
     let none = settings(new_tracker(
         &model,
         &[],
         (1, hand),
-        Allocator::Pseudoinverse,
+        SvdMethod::Pseudoinverse,
     ));
     assert!(none.contains("at least one actuated input"), "{none}");
     let twice = [Actuator::Joint(0), Actuator::Joint(3), Actuator::Joint(0)];
@@ -83,7 +83,7 @@ fn degenerate_trackers_are_refused_at_construction() {
         &model,
         &twice,
         (1, hand),
-        Allocator::Pseudoinverse,
+        SvdMethod::Pseudoinverse,
     ));
     assert!(twice.contains("given twice"), "{twice}");
     for (alpha0, k_sigma) in [
@@ -92,7 +92,7 @@ fn degenerate_trackers_are_refused_at_construction() {
         (1e-3, -1.0),
         (1e-3, f64::INFINITY),
     ] {
-        let sda = Allocator::Sda { alpha0, k_sigma };
+        let sda = SvdMethod::Sda { alpha0, k_sigma };
         let message = settings(new_tracker(&model, &all, (1, hand), sda));
         assert!(message.contains("SDA"), "{message}");
     }
@@ -101,8 +101,8 @@ fn degenerate_trackers_are_refused_at_construction() {
 #[test]
 fn a_non_finite_reference_sample_is_refused() {
     for allocator in [
-        Allocator::Pseudoinverse,
-        Allocator::Sda {
+        SvdMethod::Pseudoinverse,
+        SvdMethod::Sda {
             alpha0: 1e-3,
             k_sigma: 10.0,
         },
@@ -131,7 +131,7 @@ fn a_non_finite_reference_sample_is_refused() {
 
 #[test]
 fn a_non_unit_reference_pose_is_refused_beyond_the_tolerance() {
-    let (model, state, mut tracker, [base, hand]) = setup(Allocator::Pseudoinverse);
+    let (model, state, mut tracker, [base, hand]) = setup(SvdMethod::Pseudoinverse);
     for scale in [2.0, 1.0 + 10.0 * POSE_TOLERANCE] {
         let r = tracker.step(&model, &state, 0.0, &base, &at(hand.0.pose * scale));
         match r {
@@ -159,7 +159,7 @@ fn a_non_unit_reference_pose_is_refused_beyond_the_tolerance() {
 
 #[test]
 fn a_bad_state_is_refused() {
-    let (model, state, mut tracker, [base, hand]) = setup(Allocator::Pseudoinverse);
+    let (model, state, mut tracker, [base, hand]) = setup(SvdMethod::Pseudoinverse);
     let mut nan = state.clone();
     nan.x[10] = f64::NAN;
     let r = tracker.step(&model, &nan, 0.0, &base, &hand);
@@ -185,7 +185,7 @@ fn a_bad_state_is_refused() {
 #[test]
 fn a_non_finite_command_is_never_returned() {
     // A reference acceleration of 1e308 is finite, but the command it asks for overflows.
-    let (model, state, mut tracker, [base, hand]) = setup(Allocator::Pseudoinverse);
+    let (model, state, mut tracker, [base, hand]) = setup(SvdMethod::Pseudoinverse);
     let mut huge = hand.0;
     huge.acceleration = DualQuaternion::from_vec8(&dq::Vector8::from_element(1e308));
     let r = tracker.step(&model, &state, 0.0, &base, &Fixed(huge));

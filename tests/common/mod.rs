@@ -5,7 +5,7 @@ use std::path::Path;
 
 use nalgebra::DVector;
 use smm::model_file::load_model;
-use smm_control::{Actuator, Allocator, PoseTracker, TrackingGains};
+use smm_control::{Actuator, PoseTracker, SvdMethod, TrackingGains};
 use smm_dynamics::{Model, State};
 
 /// `models/ur10e_rail.toml`, Table 5.5's configuration `Γ₀`, and the state at rest there.
@@ -24,7 +24,7 @@ pub fn ur10e_at_rest() -> (Model, DVector<f64>, State) {
 
 /// The thesis's tracker (Sec. 5.5): the cart (body 1) and the end effector (the last body),
 /// all seven joints actuated, Table 5.13's gains.
-pub fn thesis_tracker(model: &Model, allocator: Allocator) -> PoseTracker {
+pub fn thesis_tracker(model: &Model, allocator: SvdMethod) -> PoseTracker {
     let actuators: Vec<Actuator> = (0..7).map(Actuator::Joint).collect();
     let (cart, hand) = (1, model.n_bodies() - 1);
     let gains = (TrackingGains::new(1.0, 1.0), TrackingGains::new(3.0, 3.0));

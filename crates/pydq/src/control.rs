@@ -20,8 +20,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use smm_control::settings::TrackerSettings;
 use smm_control::{
-    Actuator, Allocator, Circle, ClfCbfQp, ConstantPose, PointToPoint, PoseTracker, Reference,
-    ReferenceSample, TrackingGains,
+    Actuator, Circle, ClfCbfQp, ConstantPose, PointToPoint, PoseTracker, Reference,
+    ReferenceSample, SvdMethod, TrackingGains,
 };
 use smm_dynamics::{Input, Workspace, forward_kinematics};
 
@@ -242,7 +242,7 @@ impl PyPoseTracker {
                 .map(Actuator::Base),
         );
         // Checked whichever the allocator (Table 5.14), as a scenario's keys are.
-        let sda = Allocator::Sda { alpha0, k_sigma };
+        let sda = SvdMethod::Sda { alpha0, k_sigma };
         sda.check().map_err(smm_err)?;
         if actuators.len() > 12 && allocator != "qp" {
             return Err(smm_err(format!(
@@ -252,7 +252,7 @@ impl PyPoseTracker {
             )));
         }
         let alloc = match allocator {
-            "pinv" | "qp" => Allocator::Pseudoinverse,
+            "pinv" | "qp" => SvdMethod::Pseudoinverse,
             "sda" => sda,
             other => {
                 return Err(PyValueError::new_err(format!(

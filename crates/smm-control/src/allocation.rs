@@ -1,6 +1,8 @@
-//! Allocation of the input `ũ` from the linearized system `E ũ = b` (3.65), (3.106): the
-//! pseudoinverse (Sec. 5.5.1) and Singular Direction Avoidance (4.27)–(4.30). Both work on
-//! buffers sized once and allocate nothing.
+//! Allocation — recovering the input `ũ` from the linearized system `E ũ = b` (3.65), (3.106)
+//! — by the singular values of `E`: the pseudoinverse (Sec. 5.5.1) and Singular Direction
+//! Avoidance (4.27)–(4.30), the two [`SvdMethod`]s of [`SvdSolver`]. Both work on buffers sized
+//! once and allocate nothing. (The third allocation, the CLF-CBF-QP, is [`crate::clf_cbf`];
+//! [`crate::settings::AllocationSettings`] chooses among the three.)
 //!
 //! With the eigen-decomposition `EᵀE = V S² Vᵀ` (the singular values `S` and right singular
 //! vectors `V` of `E = U S Vᵀ`, (4.27)), `E⁺ b = Σ_i v_i (v_iᵀ Eᵀ b) / s_i²`, and SDA's (4.28)–
@@ -17,9 +19,9 @@ pub const THESIS_SDA_ALPHA0: f64 = 1e-3;
 /// Table 5.14's `k_σ` of SDA (4.30).
 pub const THESIS_SDA_K_SIGMA: f64 = 10.0;
 
-/// How `ũ` is recovered from `E ũ = b`.
+/// Which singular-value method [`SvdSolver`] uses to recover `ũ` from `E ũ = b`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Allocator {
+pub enum SvdMethod {
     /// `ũ = E⁺ b`, the least-squares solution (Sec. 5.5.1).
     Pseudoinverse,
     /// Singular Direction Avoidance (4.27)–(4.30) with `α₀` and `k_σ` (Table 5.14).
@@ -31,11 +33,11 @@ pub enum Allocator {
     },
 }
 
-impl Allocator {
+impl SvdMethod {
     /// Refuses SDA settings off their domain: `α₀ > 0` and `k_σ ≥ 0`, both finite (4.30).
     pub fn check(&self) -> Result<(), ControlError> {
         match *self {
-            Allocator::Sda { alpha0, k_sigma }
+            SvdMethod::Sda { alpha0, k_sigma }
                 if !(alpha0 > 0.0
                     && alpha0.is_finite()
                     && k_sigma >= 0.0
@@ -51,9 +53,9 @@ impl Allocator {
     }
 }
 
-/// Buffers of the allocation for `E` of shape `rows × m`.
+/// The pseudoinverse and SDA solver of `E ũ = b`, with its buffers for `E` of shape `rows × m`.
 #[derive(Clone, Debug)]
-pub struct Allocation {
+pub struct SvdSolver {
     gram: DMatrix<f64>,
     vectors: DMatrix<f64>,
     etb: DVector<f64>,
@@ -61,7 +63,7 @@ pub struct Allocation {
     smallest: f64,
 }
 
-impl Allocation {
+impl SvdSolver {
     /// Buffers for `m` inputs.
     pub fn new(m: usize) -> Self {
         Self {
@@ -77,7 +79,7 @@ impl Allocation {
     /// pseudoinverse (a zero singular value), never for SDA with `α₀ > 0`.
     pub fn solve(
         &mut self,
-        allocator: Allocator,
+        allocator: SvdMethod,
         e: &DMatrix<f64>,
         b: &DVector<f64>,
     ) -> Result<&DVector<f64>, ControlError> {
@@ -97,7 +99,7 @@ impl Allocation {
         for k in 0..m {
             let mut s2 = self.gram[(k, k)].max(0.0);
             if k == k_min
-                && let Allocator::Sda { alpha0, k_sigma } = allocator
+                && let SvdMethod::Sda { alpha0, k_sigma } = allocator
             {
                 s2 += alpha0 * (-k_sigma * s2_min.max(0.0)).exp();
             }

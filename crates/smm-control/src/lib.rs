@@ -44,7 +44,7 @@ pub mod settings;
 pub mod stabilization;
 pub mod tracking;
 
-pub use allocation::{Allocation, Allocator, THESIS_SDA_ALPHA0, THESIS_SDA_K_SIGMA};
+pub use allocation::{SvdMethod, SvdSolver, THESIS_SDA_ALPHA0, THESIS_SDA_K_SIGMA};
 pub use barrier::{
     Barrier, BarrierError, Configuration, Exponential, JointFunction, Reciprocal,
     TaskManipulability,
@@ -62,7 +62,7 @@ pub use reference::{
 };
 pub use stabilization::{JointStabilizer, StabilizationGains};
 pub use tracking::{
-    Command, PoseTracker, THESIS_BASE_GAINS, THESIS_END_EFFECTOR_GAINS, TrackingError,
+    Command, PoseTracker, THESIS_BASE_GAINS, THESIS_END_EFFECTOR_GAINS, TrackingDeviation,
     TrackingGains,
 };
 

@@ -24,7 +24,7 @@
 use serde::{Deserialize, Serialize};
 use smm_dynamics::Model;
 
-use crate::allocation::{Allocator, THESIS_SDA_ALPHA0, THESIS_SDA_K_SIGMA};
+use crate::allocation::{SvdMethod, THESIS_SDA_ALPHA0, THESIS_SDA_K_SIGMA};
 use crate::barrier::{
     Barrier, BarrierError, Configuration, Exponential, JointFunction, Reciprocal, ReciprocalGains,
     THESIS_ELBOW_COORDINATE, THESIS_WRIST_COORDINATE, TaskManipulability,
@@ -97,10 +97,10 @@ impl AllocationSettings {
     }
 
     /// The allocator of the pseudoinverse and SDA (the QP replaces it).
-    pub(crate) fn allocator(&self) -> Allocator {
+    pub(crate) fn allocator(&self) -> SvdMethod {
         match *self {
-            Self::Sda { alpha0, k_sigma } => Allocator::Sda { alpha0, k_sigma },
-            Self::Pseudoinverse | Self::Qp(_) => Allocator::Pseudoinverse,
+            Self::Sda { alpha0, k_sigma } => SvdMethod::Sda { alpha0, k_sigma },
+            Self::Pseudoinverse | Self::Qp(_) => SvdMethod::Pseudoinverse,
         }
     }
 }

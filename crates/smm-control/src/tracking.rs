@@ -19,7 +19,7 @@ use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 use smm_dynamics::{Input, Model, State};
 
-use crate::allocation::{Allocation, Allocator};
+use crate::allocation::{SvdMethod, SvdSolver};
 use crate::clf_cbf::{ClfCbfQp, QpReport};
 use crate::error::ControlError;
 use crate::linearization::{Actuator, Linearization, write_command};
@@ -94,14 +94,14 @@ pub const THESIS_END_EFFECTOR_GAINS: (f64, f64) = (3.0, 3.0);
 
 /// The pose and velocity errors of one tracked body, (3.86)–(3.88).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TrackingError {
+pub struct TrackingDeviation {
     /// `q_{X/R}`, 1 when on the reference.
     pub pose: DualQuaternion,
     /// `ω^X_{X/R}`, 0 when on the reference.
     pub velocity: DualQuaternion,
 }
 
-impl TrackingError {
+impl TrackingDeviation {
     /// Position error (m): `|r_{X/R}|`, from (2.46).
     pub fn position(&self) -> f64 {
         self.pose.translation_local().norm()
@@ -133,7 +133,7 @@ pub struct Command {
 /// ```
 /// use dq::{DualQuaternion, Quaternion};
 /// use nalgebra::{Matrix3, Vector3};
-/// use smm_control::{Actuator, Allocator, ConstantPose, PoseTracker, TrackingGains};
+/// use smm_control::{Actuator, SvdMethod, ConstantPose, PoseTracker, TrackingGains};
 /// use smm_dynamics::{
 ///     Body, Input, JointSpec, JointType, ModelBuilder, Rk4, State, Workspace, state_derivative,
 /// };
@@ -169,7 +169,7 @@ pub struct Command {
 /// // Near the reference the error obeys ë ≈ −k ė − (p/2) e: critically damped at p = k²/2.
 /// let gains = TrackingGains::new(6.0, 18.0);
 /// let mut tracker = PoseTracker::new(
-///     &model, &actuators, base, hand, gains.clone(), gains, Allocator::Pseudoinverse,
+///     &model, &actuators, base, hand, gains.clone(), gains, SvdMethod::Pseudoinverse,
 /// )?;
 /// let stay = ConstantPose::new(DualQuaternion::IDENTITY)?;
 /// let target = ConstantPose::new(DualQuaternion::from_rotation_translation_reference(
@@ -218,12 +218,12 @@ pub struct PoseTracker {
     /// Gains of the end effector.
     pub end_effector_gains: TrackingGains,
     /// How `ũ` is recovered.
-    pub allocator: Allocator,
-    allocation: Allocation,
+    pub allocator: SvdMethod,
+    allocation: SvdSolver,
     e: DMatrix<f64>,
     b: DVector<f64>,
     command: Command,
-    errors: [TrackingError; 2],
+    errors: [TrackingDeviation; 2],
     exogenous: Vec<DualQuaternion>,
     clf_weights: DVector<f64>,
     psi0: f64,
@@ -240,7 +240,7 @@ impl PoseTracker {
         end_effector: usize,
         base_gains: TrackingGains,
         end_effector_gains: TrackingGains,
-        allocator: Allocator,
+        allocator: SvdMethod,
     ) -> Result<Self, ControlError> {
         for (what, b) in [("base", base), ("end effector", end_effector)] {
             if b >= model.n_bodies() {
@@ -270,7 +270,7 @@ impl PoseTracker {
             }
         }
         let m = actuators.len();
-        let zero = TrackingError {
+        let zero = TrackingDeviation {
             pose: DualQuaternion::IDENTITY,
             velocity: DualQuaternion::ZERO,
         };
@@ -281,7 +281,7 @@ impl PoseTracker {
             base_gains,
             end_effector_gains,
             allocator,
-            allocation: Allocation::new(m),
+            allocation: SvdSolver::new(m),
             e: DMatrix::zeros(12, m),
             b: DVector::zeros(12),
             command: Command {
@@ -367,7 +367,7 @@ impl PoseTracker {
             let a_dot = q.to_local(sample.acceleration); // (3.85)
             let pose = sample.pose.conj() * q; // (3.86)
             let velocity = w - a; // (3.88)
-            self.errors[slot] = TrackingError { pose, velocity };
+            self.errors[slot] = TrackingDeviation { pose, velocity };
             // (3.103)
             let pull = (pose.conj() * (pose - DualQuaternion::IDENTITY).swap()).swap();
             let mu = (velocity.to_vec6() * -gains.k - pull.to_vec6() * gains.p)
@@ -435,7 +435,7 @@ impl PoseTracker {
     }
 
     /// The base's and the end effector's errors at the last [`Self::step`].
-    pub fn errors(&self) -> &[TrackingError; 2] {
+    pub fn errors(&self) -> &[TrackingDeviation; 2] {
         &self.errors
     }
 

@@ -3,7 +3,7 @@
 //! singular direction as (4.29)–(4.30) say.
 
 use nalgebra::{DMatrix, DVector};
-use smm_control::{Allocation, Allocator};
+use smm_control::{SvdMethod, SvdSolver};
 
 /// A deterministic stream of numbers in [−1, 1).
 fn stream(seed: u64) -> impl FnMut() -> f64 {
@@ -19,12 +19,12 @@ fn stream(seed: u64) -> impl FnMut() -> f64 {
 #[test]
 fn pseudoinverse_matches_svd() {
     let mut next = stream(1);
-    let mut alloc = Allocation::new(7);
+    let mut alloc = SvdSolver::new(7);
     for _ in 0..200 {
         let e = DMatrix::from_fn(12, 7, |_, _| next());
         let b = DVector::from_fn(12, |_, _| next());
         let ours = alloc
-            .solve(Allocator::Pseudoinverse, &e, &b)
+            .solve(SvdMethod::Pseudoinverse, &e, &b)
             .unwrap()
             .clone();
         let theirs = e.clone().pseudo_inverse(1e-12).unwrap() * &b;
@@ -38,7 +38,7 @@ fn pseudoinverse_matches_svd() {
         assert!((alloc.smallest_singular_value() - smallest).abs() <= 1e-9 * (1.0 + smallest));
         let sda = alloc
             .solve(
-                Allocator::Sda {
+                SvdMethod::Sda {
                     alpha0: 0.0,
                     k_sigma: 1.0,
                 },
@@ -53,20 +53,20 @@ fn pseudoinverse_matches_svd() {
 #[test]
 fn sda_bounds_the_singular_direction() {
     let mut next = stream(2);
-    let mut alloc = Allocation::new(7);
+    let mut alloc = SvdSolver::new(7);
     // Make column 6 nearly a copy of column 5: one singular value ≈ 1e-5.
     let mut e = DMatrix::from_fn(12, 7, |_, _| next());
     let copy = e.column(5) + DMatrix::from_fn(12, 1, |_, _| 1e-5 * next());
     e.set_column(6, &copy);
     let b = DVector::from_fn(12, |_, _| next());
     let pinv = alloc
-        .solve(Allocator::Pseudoinverse, &e, &b)
+        .solve(SvdMethod::Pseudoinverse, &e, &b)
         .unwrap()
         .norm();
     let sigma = alloc.smallest_singular_value();
     let (alpha0, k_sigma) = (1e-2, 100.0);
     let sda = alloc
-        .solve(Allocator::Sda { alpha0, k_sigma }, &e, &b)
+        .solve(SvdMethod::Sda { alpha0, k_sigma }, &e, &b)
         .unwrap()
         .norm();
     println!("σ_min {sigma:.1e}: |ũ| pinv {pinv:.1e}, SDA {sda:.1e}");
