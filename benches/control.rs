@@ -21,11 +21,11 @@ use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use smm::model_file::load_model;
-use smm_control::barrier::{THESIS_ELBOW_COORDINATE, THESIS_WRIST_COORDINATE};
-use smm_control::{
-    Actuator, Barrier, Circle, ClarabelSolver, ClfCbfQp, ConstantPose, DenseQp, Exponential,
-    PoseTracker, Reciprocal, SvdMethod, TaskManipulability, TrackingGains,
+use smm_control::settings::{
+    AllocationSettings, BarrierSettings, ConditionSettings, FunctionSettings, QpSettings,
+    TrackerSettings,
 };
+use smm_control::{Circle, ClarabelSolver, ConstantPose, DenseQp, PoseTracker};
 use smm_dynamics::{
     Input, Model, Rk4, State, Workspace, forward_dynamics, forward_kinematics, state_derivative,
 };
@@ -47,39 +47,41 @@ struct Run {
 }
 
 fn tracker(model: &Model, name: &str) -> PoseTracker {
-    let actuators: Vec<Actuator> = (0..7).map(Actuator::Joint).collect();
-    let (cart, hand) = (1, model.n_bodies() - 1);
-    let gains = (TrackingGains::new(1.0, 1.0), TrackingGains::new(3.0, 3.0)); // Table 5.13
-    let allocator = match name {
-        "sda" => SvdMethod::Sda {
-            alpha0: 1e-3,
-            k_sigma: 10.0,
-        }, // Table 5.14
-        _ => SvdMethod::Pseudoinverse,
+    // Table 5.15's QP: the elbow and wrist barriers, p_δ = 10⁻⁵.
+    let mut qp = QpSettings {
+        reuse_active_set: !name.ends_with("_no_reuse"),
+        ..QpSettings::default()
     };
-    let tracker = PoseTracker::new(model, &actuators, cart, hand, gains.0, gains.1, allocator)
-        .expect("the thesis tracker is valid");
-    let mut barriers: Vec<Box<dyn Barrier + Send>> = vec![
-        Box::new(Reciprocal::thesis_elbow(THESIS_ELBOW_COORDINATE)),
-        Box::new(Reciprocal::thesis_wrist(THESIS_WRIST_COORDINATE)),
-    ];
     if name.starts_with("qp_recommended") {
-        let w_t = TaskManipulability::new(model, &[cart, hand]).expect("the tracked bodies");
-        let margin = Exponential::critically_damped(w_t, 5e-3, 2.0).expect("valid gains");
-        barriers.push(Box::new(margin));
+        // w_T ≥ 5e-3, critically damped at λ = 2/s: k₁ = 2λ, k₀ = λ².
+        qp.barriers.push(BarrierSettings {
+            name: "w_T".into(),
+            function: FunctionSettings::TaskManipulability {
+                bodies: vec![1, model.n_bodies() - 1],
+            },
+            condition: ConditionSettings::Exponential {
+                h_min: 5e-3,
+                k1: 4.0,
+                k0: 4.0,
+            },
+        });
     }
-    let qp = ClfCbfQp::new(7, 1e-5, barriers)
-        .expect("Table 5.15's QP")
-        .with_active_set_reuse(!name.ends_with("_no_reuse"));
-    match name {
-        "qp" | "qp_no_reuse" | "qp_recommended" | "qp_recommended_no_reuse" => tracker.with_qp(qp),
+    if name == "qp_torque_bounds" {
         // The bounds of tests/torque_bounds.rs: 17 rows, some binding along the run.
-        "qp_torque_bounds" => tracker.with_qp(
-            qp.with_torque_bounds(&[3.0, 3.0, 1.0, 1.0, 0.2, 0.1, 0.1])
-                .expect("valid bounds"),
-        ),
-        _ => tracker,
+        qp.torque_bounds = Some(vec![3.0, 3.0, 1.0, 1.0, 0.2, 0.1, 0.1]);
     }
+    let allocation = match name {
+        "sda" => AllocationSettings::thesis_sda(), // Table 5.14
+        "pinv" => AllocationSettings::Pseudoinverse,
+        _ => AllocationSettings::Qp(qp),
+    };
+    // Sec. 5.5: the cart and the hand, the seven joints, Table 5.13's gains.
+    let settings = TrackerSettings {
+        end_effector: model.n_bodies() - 1,
+        allocation,
+        ..TrackerSettings::default()
+    };
+    PoseTracker::from_settings(model, &settings).expect("the thesis tracker is valid")
 }
 
 /// The first 3 s of the thesis's circle with the CLF-CBF-QP, recorded step by step.

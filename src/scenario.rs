@@ -32,7 +32,7 @@ use std::path::Path;
 
 pub use build::{
     CHANNELS, DEFAULT_ATOL, DEFAULT_CONTROL_RATE, DEFAULT_LOG_RATE, DEFAULT_RTOL, DEFAULT_STEP,
-    QUATERNION_TOLERANCE, TABLE_5_12_CENTER,
+    QUATERNION_TOLERANCE,
 };
 pub use error::ScenarioError;
 pub use limits::{DEFAULT_MAX_LOG_MESSAGES, DEFAULT_MAX_STEPS, Estimate, Limits};

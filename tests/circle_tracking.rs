@@ -21,10 +21,12 @@
 mod common;
 
 use nalgebra::DMatrix;
-use smm_control::barrier::{Configuration, THESIS_ELBOW_COORDINATE, THESIS_WRIST_COORDINATE};
+use smm_control::barrier::Configuration;
+use smm_control::settings::AllocationSettings;
+use smm_control::thesis;
 use smm_control::{
-    Actuator, Barrier, Circle, ClfCbfQp, ConstantPose, Exponential, Linearization, Reciprocal,
-    SvdMethod, TaskManipulability,
+    Actuator, Barrier, Circle, ConstantPose, Exponential, Linearization, Reciprocal,
+    TaskManipulability,
 };
 use smm_dynamics::{
     Input, Model, Rk4, Workspace, body_jacobian, forward_kinematics, manipulability,
@@ -79,8 +81,8 @@ struct Run {
 
 fn thesis_barriers() -> Vec<Box<dyn Barrier + Send>> {
     vec![
-        Box::new(Reciprocal::thesis_elbow(THESIS_ELBOW_COORDINATE)),
-        Box::new(Reciprocal::thesis_wrist(THESIS_WRIST_COORDINATE)),
+        Box::new(Reciprocal::thesis_elbow(thesis::ELBOW_COORDINATE)),
+        Box::new(Reciprocal::thesis_wrist(thesis::WRIST_COORDINATE)),
     ]
 }
 
@@ -103,20 +105,14 @@ fn run(allocation: Scheme) -> Run {
     let (cart, hand) = (1, model.n_bodies() - 1);
     let base_ref = ConstantPose::new(ws.body_pose(cart)).unwrap();
     let circle = Circle::thesis();
-    let allocator = match allocation {
-        Scheme::Sda => SvdMethod::Sda {
-            alpha0: 1e-3,
-            k_sigma: 10.0,
-        }, // Table 5.14
-        _ => SvdMethod::Pseudoinverse,
+    let mut tracker = match allocation {
+        Scheme::Sda => common::thesis_tracker(&model, AllocationSettings::thesis_sda()),
+        Scheme::Pseudoinverse => common::thesis_tracker(&model, AllocationSettings::Pseudoinverse),
+        // p_δ = H_δ of Table 5.15; the barriers given as code, user-defined rows of the QP.
+        Scheme::ThesisQp | Scheme::RecommendedQp => {
+            common::thesis_qp_tracker(&model, common::bare_qp(), barriers(&model, allocation))
+        }
     };
-    let mut tracker = common::thesis_tracker(&model, allocator);
-    let qp_run = matches!(allocation, Scheme::ThesisQp | Scheme::RecommendedQp);
-    if qp_run {
-        // p_δ = H_δ of Table 5.15.
-        let qp = ClfCbfQp::new(7, 1e-5, barriers(&model, allocation)).unwrap();
-        tracker = tracker.with_qp(qp);
-    }
     // The barrier rows recomputed from a second linearization, to check them at the command.
     let check = barriers(&model, allocation);
     let actuators: Vec<Actuator> = (0..7).map(Actuator::Joint).collect();
@@ -125,8 +121,8 @@ fn run(allocation: Scheme) -> Run {
     let mut row = DMatrix::zeros(1, 7);
     let w_t = TaskManipulability::new(&model, &[cart, hand]).unwrap();
     let (elbow, wrist) = (
-        Reciprocal::thesis_elbow(THESIS_ELBOW_COORDINATE),
-        Reciprocal::thesis_wrist(THESIS_WRIST_COORDINATE),
+        Reciprocal::thesis_elbow(thesis::ELBOW_COORDINATE),
+        Reciprocal::thesis_wrist(thesis::WRIST_COORDINATE),
     );
 
     let mut input = Input::zero(&model);
@@ -147,7 +143,7 @@ fn run(allocation: Scheme) -> Run {
     for n in 0..steps {
         let t = n as f64 * dt;
         let g = state.gamma();
-        r.gamma6 = r.gamma6.min(g[THESIS_WRIST_COORDINATE].abs());
+        r.gamma6 = r.gamma6.min(g[thesis::WRIST_COORDINATE].abs());
         r.h_e = r.h_e.min(elbow.h(g));
         r.h_w = r.h_w.min(wrist.h(g));
         if n % 10 == 0 {

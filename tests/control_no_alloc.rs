@@ -4,8 +4,8 @@
 use smm_testkit::allocations_in;
 mod common;
 
-use nalgebra::DVector;
-use smm_control::{Actuator, ConstantPose, JointStabilizer, StabilizationGains, SvdMethod};
+use smm_control::settings::{AllocationSettings, StabilizerSettings};
+use smm_control::{ConstantPose, JointStabilizer};
 use smm_dynamics::{Input, Workspace, forward_kinematics};
 
 #[global_allocator]
@@ -15,10 +15,14 @@ static GLOBAL: smm_testkit::Counting = smm_testkit::Counting;
 fn joint_stabilizer_step_does_not_allocate() {
     let (model, gamma0, state) = common::ur10e_at_rest();
     let arm: Vec<usize> = (1..7).collect();
-    let actuators: Vec<Actuator> = arm.iter().map(|&k| Actuator::Joint(k)).collect();
-    let target = DVector::from_iterator(6, arm.iter().map(|&k| gamma0[k] + 0.1));
-    let gains = StabilizationGains::uniform(6, 5.0, 5.0, 5.0);
-    let mut controller = JointStabilizer::new(&model, &actuators, &arm, target, gains).unwrap();
+    let settings = StabilizerSettings {
+        target: arm.iter().map(|&k| gamma0[k] + 0.1).collect(),
+        actuated: arm,
+        kp: 5.0,
+        kv: 5.0,
+        ks: 5.0,
+    };
+    let mut controller = JointStabilizer::from_settings(&model, &settings).unwrap();
     let mut input = Input::zero(&model);
     assert!(
         allocations_in(|| drop(vec![0u8; 64])) > 0,
@@ -46,13 +50,13 @@ fn pose_tracker_step_does_not_allocate() {
     let hand_ref = ConstantPose::new(ws.body_pose(hand)).unwrap();
     let mut input = Input::zero(&model);
     for allocator in [
-        SvdMethod::Pseudoinverse,
-        SvdMethod::Sda {
+        AllocationSettings::Pseudoinverse,
+        AllocationSettings::Sda {
             alpha0: 1e-3,
             k_sigma: 10.0, // Table 5.14
         },
     ] {
-        let mut tracker = common::thesis_tracker(&model, allocator);
+        let mut tracker = common::thesis_tracker(&model, allocator.clone());
         let n = allocations_in(|| {
             for k in 0..10 {
                 tracker
@@ -74,7 +78,6 @@ fn relocate_and_track_step_does_not_allocate() {
     use smm_control::{Circle, ManeuverSettings, Phase, RelocateAndTrack};
 
     let (model, gamma0, state) = common::ur10e_at_rest();
-    let actuators: Vec<Actuator> = (0..7).map(Actuator::Joint).collect();
     let mut input = Input::zero(&model);
     // Table 5.16's centre needs relocation; Table 5.12's (0.49 m from the cart along X, within
     // δ/2 + margin) does not, and from rest the first step switches to tracking.
@@ -83,12 +86,11 @@ fn relocate_and_track_step_does_not_allocate() {
         (Vector3::new(0.5, 1.0, -0.08), Phase::Tracking),
     ] {
         let circle = Circle::thesis_at(center).unwrap();
-        let tracker = common::thesis_tracker(&model, SvdMethod::Pseudoinverse);
-        let mut maneuver = RelocateAndTrack::new(
+        let tracker = common::thesis_settings(&model, AllocationSettings::Pseudoinverse);
+        let mut maneuver = RelocateAndTrack::from_settings(
             &model,
             &state,
-            tracker,
-            &actuators,
+            &tracker,
             gamma0.as_slice(),
             center,
             ManeuverSettings::thesis(),

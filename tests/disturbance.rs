@@ -11,9 +11,8 @@ use std::path::Path;
 use dq::{DualQuaternion, Quaternion};
 use nalgebra::{DVector, Vector3};
 use smm::model_file::load_model;
-use smm_control::disturbance::{
-    Profile, TABLE_5_18_AMPLITUDE, TABLE_5_18_OMEGA, THESIS_DISTURBED_BODY, apply_all,
-};
+use smm_control::disturbance::{Profile, apply_all};
+use smm_control::thesis;
 use smm_control::{Disturbance, DisturbanceError};
 use smm_dynamics::diagnostics::{center_of_mass, dual_momentum};
 use smm_dynamics::{
@@ -202,7 +201,7 @@ fn thesis_disturbance_on_the_cart_pushes_the_system_along_inertial_x() {
     let file = load_model(Path::new("models/ur10e_rail.toml")).unwrap();
     let model = file.model;
     let d = Disturbance::thesis(&model).unwrap();
-    assert_eq!(d.body(), THESIS_DISTURBED_BODY);
+    assert_eq!(d.body(), thesis::DISTURBED_BODY);
     assert_eq!(model.bodies()[d.body()].name, "cart");
     let gamma0 = file.reference_gamma.unwrap();
     let state = smm_dynamics::state_from_joints(
@@ -229,7 +228,7 @@ fn thesis_disturbance_on_the_cart_pushes_the_system_along_inertial_x() {
     let t_end = 0.25 * std::f64::consts::PI; // ω t = 2.5π: sin peaks, the impulse is 2A/ω·½
     let s = simulate(&model, state, &[d], t_end, 2);
     let dp = s[2].p - s[0].p;
-    let expected = Vector3::x() * (TABLE_5_18_AMPLITUDE / TABLE_5_18_OMEGA);
+    let expected = Vector3::x() * (thesis::DISTURBANCE_AMPLITUDE / thesis::DISTURBANCE_OMEGA);
     println!("  ΔP {dp:?} vs A/ω x̂ {expected:?}");
     assert!((dp - expected).norm() < 1e-8 * expected.norm());
 }

@@ -8,7 +8,8 @@
 mod common;
 
 use nalgebra::DVector;
-use smm_control::{Actuator, JointStabilizer, StabilizationGains};
+use smm_control::JointStabilizer;
+use smm_control::settings::StabilizerSettings;
 use smm_dynamics::{Input, Rk4, Workspace, state_derivative};
 
 #[test]
@@ -16,11 +17,15 @@ fn arm_returns_to_its_configuration() {
     let (model, gamma0, mut state) = common::ur10e_at_rest();
     // The six revolute joints (Γ indices 1..=6) are actuated and controlled; the rail is free.
     let arm: Vec<usize> = (1..7).collect();
-    let actuators: Vec<Actuator> = arm.iter().map(|&k| Actuator::Joint(k)).collect();
     let target = DVector::from_iterator(6, arm.iter().map(|&k| gamma0[k]));
-    let gains = StabilizationGains::uniform(6, 5.0, 5.0, 5.0);
-    let mut controller =
-        JointStabilizer::new(&model, &actuators, &arm, target.clone(), gains).unwrap();
+    let settings = StabilizerSettings {
+        actuated: arm.clone(),
+        target: target.iter().copied().collect(),
+        kp: 5.0,
+        kv: 5.0,
+        ks: 5.0,
+    };
+    let mut controller = JointStabilizer::from_settings(&model, &settings).unwrap();
 
     for (n, &k) in arm.iter().enumerate() {
         state.gamma_mut()[k] += 0.05 * (n as f64 + 1.0) * if n % 2 == 0 { 1.0 } else { -1.0 };

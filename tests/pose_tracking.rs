@@ -7,10 +7,11 @@ mod common;
 use dq::{DualQuaternion, Quaternion};
 use nalgebra::Vector3;
 use smm_control::controller::Tracking;
-use smm_control::{ClosedLoop, ConstantPose, Integrator, SvdMethod};
+use smm_control::settings::AllocationSettings;
+use smm_control::{ClosedLoop, ConstantPose, Integrator};
 use smm_dynamics::{Workspace, forward_kinematics};
 
-fn run(allocator: SvdMethod) -> (f64, f64, f64, f64) {
+fn run(allocator: AllocationSettings) -> (f64, f64, f64, f64) {
     let (model, _, state) = common::ur10e_at_rest();
     let mut ws = Workspace::new(&model);
     forward_kinematics(&model, &mut ws, &state);
@@ -56,9 +57,9 @@ fn end_effector_reaches_a_constant_pose() {
     // SDA damps the least singular direction of E (α ≈ α₀ there, (4.29)–(4.30)), so it
     // converges more slowly along it than the pseudoinverse: looser bounds on the cart and V.
     let cases = [
-        (SvdMethod::Pseudoinverse, 1e-6, 1e-10),
+        (AllocationSettings::Pseudoinverse, 1e-6, 1e-10),
         (
-            SvdMethod::Sda {
+            AllocationSettings::Sda {
                 alpha0: 1e-3,
                 k_sigma: 10.0,
             },
@@ -67,7 +68,7 @@ fn end_effector_reaches_a_constant_pose() {
         ), // Table 5.14
     ];
     for (allocator, base_bound, v_bound) in cases {
-        let (start, hand, base, v_ratio) = run(allocator);
+        let (start, hand, base, v_ratio) = run(allocator.clone());
         println!(
             "{allocator:?}: end-effector error {start:.3} m → {hand:.1e} (m or rad), cart {base:.1e} m, V(end)/V(0) {v_ratio:.1e}"
         );

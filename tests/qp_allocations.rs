@@ -5,7 +5,8 @@
 
 mod common;
 
-use smm_control::{ConstantPose, SvdMethod};
+use smm_control::ConstantPose;
+use smm_control::settings::AllocationSettings;
 use smm_dynamics::{Input, Workspace, forward_kinematics};
 use smm_testkit::allocations_in;
 
@@ -19,8 +20,8 @@ static GLOBAL: smm_testkit::Counting = smm_testkit::Counting;
 /// at every step: exactly one allocation per step.
 #[test]
 fn pose_tracker_step_with_the_qp_allocates_at_most_once() {
-    use smm_control::barrier::{THESIS_ELBOW_COORDINATE, THESIS_WRIST_COORDINATE};
-    use smm_control::{Barrier, Circle, ClfCbfQp, Reciprocal};
+    use smm_control::Circle;
+    use smm_control::settings::QpSettings;
     use smm_dynamics::{Rk4, state_derivative};
 
     let (model, _, start) = common::ur10e_at_rest();
@@ -28,32 +29,25 @@ fn pose_tracker_step_with_the_qp_allocates_at_most_once() {
     forward_kinematics(&model, &mut ws, &start);
     let base_ref = ConstantPose::new(ws.body_pose(1)).unwrap();
     let circle = Circle::thesis();
-    let barriers = || -> Vec<Box<dyn Barrier + Send>> {
-        vec![
-            Box::new(Reciprocal::thesis_elbow(THESIS_ELBOW_COORDINATE)),
-            Box::new(Reciprocal::thesis_wrist(THESIS_WRIST_COORDINATE)),
-        ]
+    // Table 5.15's QP: the elbow and wrist barriers, p_δ = 10⁻⁵.
+    let qp = QpSettings::default();
+    let no_reuse = QpSettings {
+        reuse_active_set: false,
+        ..QpSettings::default()
     };
-    let qp = ClfCbfQp::new(7, 1e-5, barriers()).unwrap();
-    let no_reuse = ClfCbfQp::new(7, 1e-5, barriers())
-        .unwrap()
-        .with_active_set_reuse(false);
-    let bounded = ClfCbfQp::new(7, 1e-5, barriers())
-        .unwrap()
-        .with_torque_bounds(&[3.0, 3.0, 1.0, 1.0, 0.2, 0.1, 0.1])
-        .unwrap();
+    let bounded = QpSettings {
+        torque_bounds: Some(vec![3.0, 3.0, 1.0, 1.0, 0.2, 0.1, 0.1]),
+        ..QpSettings::default()
+    };
     let steps = 200;
     let mut counts = Vec::new();
-    for (name, qp) in [
-        ("pinv", None),
-        ("qp", Some(qp)),
-        ("qp, reuse off", Some(no_reuse)),
-        ("qp + torque bounds", Some(bounded)),
+    for (name, allocation) in [
+        ("pinv", AllocationSettings::Pseudoinverse),
+        ("qp", AllocationSettings::Qp(qp)),
+        ("qp, reuse off", AllocationSettings::Qp(no_reuse)),
+        ("qp + torque bounds", AllocationSettings::Qp(bounded)),
     ] {
-        let mut tracker = common::thesis_tracker(&model, SvdMethod::Pseudoinverse);
-        if let Some(qp) = qp {
-            tracker = tracker.with_qp(qp);
-        }
+        let mut tracker = common::thesis_tracker(&model, allocation);
         let (mut state, mut input, mut rk4) =
             (start.clone(), Input::zero(&model), Rk4::new(&model));
         let dt = 1e-3;

@@ -11,10 +11,14 @@
 mod common;
 
 use nalgebra::Vector3;
-use smm_control::barrier::{Configuration, THESIS_ELBOW_COORDINATE, THESIS_WRIST_COORDINATE};
+use smm_control::barrier::Configuration;
+use smm_control::settings::{
+    AllocationSettings, BarrierSettings, ConditionSettings, FunctionSettings, QpSettings,
+};
+use smm_control::thesis;
 use smm_control::{
-    Actuator, Barrier, Circle, ClfCbfQp, Exponential, ManeuverSettings, Phase, Reciprocal,
-    Reference, RelocateAndTrack, SvdMethod, TaskManipulability,
+    Barrier, Circle, ManeuverSettings, Phase, Reciprocal, Reference, RelocateAndTrack,
+    TaskManipulability,
 };
 use smm_dynamics::{Input, Rk4, Workspace, forward_kinematics, state_derivative};
 
@@ -28,15 +32,13 @@ fn cart_relocates_then_the_end_effector_tracks_the_circle() {
     let hand_start = ws.body_pose(hand).translation_reference();
     let center = Vector3::new(2.0, 1.0, -0.08); // Table 5.16
     let circle = Circle::thesis_at(center).unwrap();
-    let actuators: Vec<Actuator> = (0..7).map(Actuator::Joint).collect();
-    let tracker = common::thesis_tracker(&model, SvdMethod::Pseudoinverse);
+    let tracker = common::thesis_settings(&model, AllocationSettings::Pseudoinverse);
     let settings = ManeuverSettings::thesis();
     let (delta, margin, rest) = (settings.delta, settings.margin, settings.rest);
-    let mut maneuver = RelocateAndTrack::new(
+    let mut maneuver = RelocateAndTrack::from_settings(
         &model,
         &state,
-        tracker,
-        &actuators,
+        &tracker,
         gamma0.as_slice(),
         center,
         settings,
@@ -207,25 +209,32 @@ fn run_with_qp(w_t_min: Option<f64>, duration: f64) -> QpRun {
     let (model, gamma0, mut state) = common::ur10e_at_rest();
     let center = Vector3::new(2.0, 1.0, -0.08); // Table 5.16
     let circle = Circle::thesis_at(center).unwrap();
-    let actuators: Vec<Actuator> = (0..7).map(Actuator::Joint).collect();
-    let elbow = Reciprocal::thesis_elbow(THESIS_ELBOW_COORDINATE);
-    let wrist = Reciprocal::thesis_wrist(THESIS_WRIST_COORDINATE);
     let tracked = [1, model.n_bodies() - 1];
-    let mut barriers: Vec<Box<dyn Barrier + Send>> = vec![Box::new(elbow), Box::new(wrist)];
+    // Table 5.15's QP: the elbow and wrist barriers, p_δ = 10⁻⁵.
+    let mut qp = QpSettings::default();
     if let Some(margin) = w_t_min {
-        let w_t = TaskManipulability::new(&model, &tracked).unwrap();
-        barriers.push(Box::new(
-            Exponential::critically_damped(w_t, margin, 2.0).unwrap(),
-        ));
+        // Critically damped at λ = 2/s: k₁ = 2λ, k₀ = λ².
+        qp.barriers.push(BarrierSettings {
+            name: "w_T".into(),
+            function: FunctionSettings::TaskManipulability {
+                bodies: tracked.to_vec(),
+            },
+            condition: ConditionSettings::Exponential {
+                h_min: margin,
+                k1: 4.0,
+                k0: 4.0,
+            },
+        });
     }
+    // The barrier functions, recomputed to check them along the run.
+    let elbow = Reciprocal::thesis_elbow(thesis::ELBOW_COORDINATE);
+    let wrist = Reciprocal::thesis_wrist(thesis::WRIST_COORDINATE);
     let w_t = TaskManipulability::new(&model, &tracked).unwrap();
-    let qp = ClfCbfQp::new(7, 1e-5, barriers).unwrap();
-    let tracker = common::thesis_tracker(&model, SvdMethod::Pseudoinverse).with_qp(qp);
-    let mut maneuver = RelocateAndTrack::new(
+    let tracker = common::thesis_settings(&model, AllocationSettings::Qp(qp));
+    let mut maneuver = RelocateAndTrack::from_settings(
         &model,
         &state,
-        tracker,
-        &actuators,
+        &tracker,
         gamma0.as_slice(),
         center,
         ManeuverSettings::thesis(),

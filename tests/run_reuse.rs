@@ -12,7 +12,8 @@ use smm::run::simulate;
 use smm::sample::Sample;
 use smm::scenario::parse_scenario;
 use smm::summary::Summary;
-use smm_control::{Circle, ConstantPose, Linearization, SvdMethod};
+use smm_control::settings::AllocationSettings;
+use smm_control::{Circle, ConstantPose, Linearization};
 use smm_dynamics::{Input, Workspace, forward_kinematics, project_velocities, state_derivative};
 use smm_testkit::SplitMix64;
 
@@ -107,7 +108,7 @@ fn the_controller_factorization_gives_the_state_equation_at_its_state() {
         state.set_y(i, &dq::DualQuaternion::from_vec6(&w));
     }
     project_velocities(&model, &mut ws, &mut state);
-    let mut tracker = common::thesis_tracker(&model, SvdMethod::Pseudoinverse);
+    let mut tracker = common::thesis_tracker(&model, AllocationSettings::Pseudoinverse);
     forward_kinematics(&model, &mut ws, &state);
     let base_ref = ConstantPose::new(ws.body_pose(1)).unwrap();
     tracker

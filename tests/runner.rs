@@ -142,7 +142,7 @@ fn pinv_tracking_matches_a_hand_written_loop() {
     forward_kinematics(&model, &mut ws, &state);
     let base_ref = ConstantPose::new(ws.body_pose(cart)).unwrap();
     let circle = Circle::thesis_at(center).unwrap();
-    let mut tracker = common::thesis_tracker(&model, smm_control::SvdMethod::Pseudoinverse);
+    let mut tracker = common::thesis_tracker(&model, AllocationSettings::Pseudoinverse);
     let (mut input, mut rk4) = (Input::zero(&model), Rk4::new(&model));
     for n in 0..(seconds * 1e3) as usize {
         let t = n as f64 * 1e-3;

@@ -8,16 +8,15 @@ mod common;
 
 use std::collections::BTreeMap;
 
-use smm_control::barrier::{THESIS_ELBOW_COORDINATE, THESIS_WRIST_COORDINATE};
-use smm_control::{
-    Barrier, Circle, ClfCbfQp, ConstantPose, ControlError, QpSource, Reciprocal, SvdMethod,
-};
+use smm_control::settings::{AllocationSettings, QpSettings};
+use smm_control::thesis;
+use smm_control::{Barrier, Circle, ClfCbfQp, ConstantPose, ControlError, QpSource, Reciprocal};
 use smm_dynamics::{Input, Rk4, Workspace, forward_kinematics, state_derivative};
 
 fn thesis_barriers() -> Vec<Box<dyn Barrier + Send>> {
     vec![
-        Box::new(Reciprocal::thesis_elbow(THESIS_ELBOW_COORDINATE)),
-        Box::new(Reciprocal::thesis_wrist(THESIS_WRIST_COORDINATE)),
+        Box::new(Reciprocal::thesis_elbow(thesis::ELBOW_COORDINATE)),
+        Box::new(Reciprocal::thesis_wrist(thesis::WRIST_COORDINATE)),
     ]
 }
 
@@ -33,15 +32,17 @@ fn thesis_circle_with_torque_bounds_respects_them() {
     let cart = 1;
     let base_ref = ConstantPose::new(ws.body_pose(cart)).unwrap();
     let circle = Circle::thesis();
-    let elbow = Reciprocal::thesis_elbow(THESIS_ELBOW_COORDINATE);
-    let wrist = Reciprocal::thesis_wrist(THESIS_WRIST_COORDINATE);
-    let qp = ClfCbfQp::new(7, 1e-5, thesis_barriers())
-        .unwrap()
-        .with_torque_bounds(&BOUNDS)
-        .unwrap();
+    let elbow = Reciprocal::thesis_elbow(thesis::ELBOW_COORDINATE);
+    let wrist = Reciprocal::thesis_wrist(thesis::WRIST_COORDINATE);
+    // Table 5.15's QP (the elbow and wrist barriers) with the bounds.
+    let bounded = QpSettings {
+        torque_bounds: Some(BOUNDS.to_vec()),
+        ..QpSettings::default()
+    };
+    let mut tracker = common::thesis_tracker(&model, AllocationSettings::Qp(bounded));
+    let qp = tracker.qp().unwrap();
     assert_eq!(qp.problem().rows(), 17);
     assert_eq!(qp.first_torque_bound_row(), 3);
-    let mut tracker = common::thesis_tracker(&model, SvdMethod::Pseudoinverse).with_qp(qp);
     let mut input = Input::zero(&model);
     let mut rk4 = Rk4::new(&model);
     let dt = 1e-3;

@@ -5,9 +5,9 @@
 mod common;
 
 use dq::DualQuaternion;
+use smm_control::settings::{AllocationSettings, TrackerSettings};
 use smm_control::{
-    Actuator, ControlError, PoseTracker, Reference, ReferenceError, ReferenceSample, SvdMethod,
-    TrackingGains,
+    Actuator, ControlError, PoseTracker, Reference, ReferenceError, ReferenceSample, TrackingGains,
 };
 use smm_dynamics::{DynamicsError, POSE_TOLERANCE, State, Workspace, forward_kinematics};
 
@@ -30,14 +30,14 @@ fn at(pose: DualQuaternion) -> Fixed {
 }
 
 /// The thesis model at rest, its tracker, and the two tracked bodies' poses there.
-fn setup(allocator: SvdMethod) -> (smm_dynamics::Model, State, PoseTracker, [Fixed; 2]) {
+fn setup(allocator: AllocationSettings) -> (smm_dynamics::Model, State, PoseTracker, [Fixed; 2]) {
     let (model, _, state) = common::ur10e_at_rest();
     let tracker = common::thesis_tracker(&model, allocator);
     let mut ws = Workspace::new(&model);
     forward_kinematics(&model, &mut ws, &state);
     let refs = [
-        at(ws.body_pose(tracker.base)),
-        at(ws.body_pose(tracker.end_effector)),
+        at(ws.body_pose(tracker.base())),
+        at(ws.body_pose(tracker.end_effector())),
     ];
     (model, state, tracker, refs)
 }
@@ -46,18 +46,18 @@ fn new_tracker(
     model: &smm_dynamics::Model,
     actuators: &[Actuator],
     bodies: (usize, usize),
-    allocator: SvdMethod,
+    allocator: AllocationSettings,
 ) -> Result<PoseTracker, ControlError> {
     let gains = TrackingGains::new(1.0, 1.0);
-    PoseTracker::new(
-        model,
-        actuators,
-        bodies.0,
-        bodies.1,
-        gains.clone(),
-        gains,
-        allocator,
-    )
+    let settings = TrackerSettings {
+        base: bodies.0,
+        end_effector: bodies.1,
+        actuators: actuators.to_vec(),
+        base_gains: gains.clone(),
+        end_effector_gains: gains,
+        allocation: allocator,
+    };
+    PoseTracker::from_settings(model, &settings)
 }
 
 #[test]
@@ -69,13 +69,18 @@ fn degenerate_trackers_are_refused_at_construction() {
         Err(ControlError::Settings(message)) => message,
         other => panic!("expected a settings error, got {other:?}"),
     };
-    let same = settings(new_tracker(&model, &all, (1, 1), SvdMethod::Pseudoinverse));
+    let same = settings(new_tracker(
+        &model,
+        &all,
+        (1, 1),
+        AllocationSettings::Pseudoinverse,
+    ));
     assert!(same.contains("different bodies"), "{same}");
     let none = settings(new_tracker(
         &model,
         &[],
         (1, hand),
-        SvdMethod::Pseudoinverse,
+        AllocationSettings::Pseudoinverse,
     ));
     assert!(none.contains("at least one actuated input"), "{none}");
     let twice = [Actuator::Joint(0), Actuator::Joint(3), Actuator::Joint(0)];
@@ -83,7 +88,7 @@ fn degenerate_trackers_are_refused_at_construction() {
         &model,
         &twice,
         (1, hand),
-        SvdMethod::Pseudoinverse,
+        AllocationSettings::Pseudoinverse,
     ));
     assert!(twice.contains("given twice"), "{twice}");
     for (alpha0, k_sigma) in [
@@ -92,7 +97,7 @@ fn degenerate_trackers_are_refused_at_construction() {
         (1e-3, -1.0),
         (1e-3, f64::INFINITY),
     ] {
-        let sda = SvdMethod::Sda { alpha0, k_sigma };
+        let sda = AllocationSettings::Sda { alpha0, k_sigma };
         let message = settings(new_tracker(&model, &all, (1, hand), sda));
         assert!(message.contains("SDA"), "{message}");
     }
@@ -101,8 +106,8 @@ fn degenerate_trackers_are_refused_at_construction() {
 #[test]
 fn a_non_finite_reference_sample_is_refused() {
     for allocator in [
-        SvdMethod::Pseudoinverse,
-        SvdMethod::Sda {
+        AllocationSettings::Pseudoinverse,
+        AllocationSettings::Sda {
             alpha0: 1e-3,
             k_sigma: 10.0,
         },
@@ -131,7 +136,7 @@ fn a_non_finite_reference_sample_is_refused() {
 
 #[test]
 fn a_non_unit_reference_pose_is_refused_beyond_the_tolerance() {
-    let (model, state, mut tracker, [base, hand]) = setup(SvdMethod::Pseudoinverse);
+    let (model, state, mut tracker, [base, hand]) = setup(AllocationSettings::Pseudoinverse);
     for scale in [2.0, 1.0 + 10.0 * POSE_TOLERANCE] {
         let r = tracker.step(&model, &state, 0.0, &base, &at(hand.0.pose * scale));
         match r {
@@ -159,7 +164,7 @@ fn a_non_unit_reference_pose_is_refused_beyond_the_tolerance() {
 
 #[test]
 fn a_bad_state_is_refused() {
-    let (model, state, mut tracker, [base, hand]) = setup(SvdMethod::Pseudoinverse);
+    let (model, state, mut tracker, [base, hand]) = setup(AllocationSettings::Pseudoinverse);
     let mut nan = state.clone();
     nan.x[10] = f64::NAN;
     let r = tracker.step(&model, &nan, 0.0, &base, &hand);
@@ -185,7 +190,7 @@ fn a_bad_state_is_refused() {
 #[test]
 fn a_non_finite_command_is_never_returned() {
     // A reference acceleration of 1e308 is finite, but the command it asks for overflows.
-    let (model, state, mut tracker, [base, hand]) = setup(SvdMethod::Pseudoinverse);
+    let (model, state, mut tracker, [base, hand]) = setup(AllocationSettings::Pseudoinverse);
     let mut huge = hand.0;
     huge.acceleration = DualQuaternion::from_vec8(&dq::Vector8::from_element(1e308));
     let r = tracker.step(&model, &state, 0.0, &base, &Fixed(huge));

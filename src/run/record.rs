@@ -51,7 +51,7 @@ impl Simulation {
         if let Some(tracker) = controller.and_then(|c| c.tracker()) {
             let [base, hand] = *tracker.errors();
             sample.tracking = Some(TrackingSample {
-                bodies: [tracker.base, tracker.end_effector],
+                bodies: [tracker.base(), tracker.end_effector()],
                 dual_pose_error: [
                     array(base.pose.to_vec8().as_slice()),
                     array(hand.pose.to_vec8().as_slice()),

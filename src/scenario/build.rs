@@ -27,10 +27,7 @@ use smm_control::settings::{
     AllocationSettings, BarrierSettings, ConditionSettings, FunctionSettings, QpSettings,
     StabilizerSettings, TrackerSettings,
 };
-use smm_control::{
-    Actuator, THESIS_BASE_GAINS, THESIS_END_EFFECTOR_GAINS, THESIS_P_DELTA, THESIS_SDA_ALPHA0,
-    THESIS_SDA_K_SIGMA, TrackingGains,
-};
+use smm_control::{Actuator, TrackingGains};
 use smm_dynamics::{JointType, Model, State, Workspace, forward_kinematics};
 use toml::Spanned;
 
@@ -71,8 +68,6 @@ pub const DEFAULT_ATOL: f64 = 1e-12;
 pub const DEFAULT_CONTROL_RATE: f64 = 1000.0;
 /// Default log rate \[Hz\].
 pub const DEFAULT_LOG_RATE: f64 = 100.0;
-/// Table 5.12's circle centre \[m\].
-pub const TABLE_5_12_CENTER: Vector = [0.5, 1.0, -0.08];
 /// How far from unit a quaternion may be (it is then normalized): the tolerance of every pose
 /// the library requires unit, `smm_dynamics::POSE_TOLERANCE`.
 pub const QUATERNION_TOLERANCE: f64 = smm_dynamics::POSE_TOLERANCE;

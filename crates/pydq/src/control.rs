@@ -11,6 +11,7 @@
 //! farther than `smm_dynamics::POSE_TOLERANCE` from the unit set, and a command that is not
 //! finite, which is never returned.
 
+use smm_control::thesis;
 use std::sync::{Mutex, MutexGuard};
 
 use dq::DualQuaternion;
@@ -18,7 +19,7 @@ use numpy::PyArray1;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
-use smm_control::settings::TrackerSettings;
+use smm_control::settings::{AllocationSettings, QpSettings, TrackerSettings};
 use smm_control::{
     Actuator, Circle, ClfCbfQp, ConstantPose, PointToPoint, PoseTracker, Reference,
     ReferenceSample, SvdMethod, TrackingGains,
@@ -194,22 +195,23 @@ fn tracker_settings(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
 
 #[pymethods]
 impl PyPoseTracker {
-    /// `actuated`: the joint coordinates driven (indices into Γ; default all), and
-    /// `base_actuated`: components of the base wrench `[f_x, f_y, f_z, τ_x, τ_y, τ_z]` driven
-    /// (default none). References: a `pydq.Reference`, a constant pose, a callable
-    /// `t -> (pose, velocity, acceleration)`, or None to hold the body's pose at the first step.
-    /// Gains `(k, p)` of (3.92); defaults Table 5.13's. `alpha0`, `k_sigma`: SDA (Table 5.14);
-    /// `p_delta`: the QP's weight of the CLF relaxation (Table 5.15); `reuse_active_set`: the QP
-    /// first tries the previous step's active set, Clarabel running only when it changes (as the
-    /// scenario key of the same name).
+    /// `actuated`: the joint coordinates driven (default all), each an index into Γ or a joint's
+    /// name (all its coordinates), as a scenario's `actuated`; `base_actuated`: components of
+    /// the base wrench `[f_x, f_y, f_z, τ_x, τ_y, τ_z]` driven (default none). References: a
+    /// `pydq.Reference`, a constant pose, a callable `t -> (pose, velocity, acceleration)`, or
+    /// None to hold the body's pose at the first step. Gains `(k, p)` of (3.92); defaults Table
+    /// 5.13's. `alpha0`, `k_sigma`: SDA (Table 5.14); `p_delta`: the QP's weight of the CLF
+    /// relaxation (Table 5.15); `reuse_active_set`: the QP first tries the previous step's
+    /// active set, Clarabel running only when it changes (as the scenario key of the same name).
+    /// The QP built here has no barrier: give barriers through `PoseTracker.from_settings`.
     #[new]
     #[pyo3(signature = (
         model, base, end_effector, base_reference = None, end_effector_reference = None,
         allocator = "pinv", actuated = None, base_actuated = None,
-        base_gains = smm_control::THESIS_BASE_GAINS,
-        end_effector_gains = smm_control::THESIS_END_EFFECTOR_GAINS,
-        alpha0 = smm_control::THESIS_SDA_ALPHA0, k_sigma = smm_control::THESIS_SDA_K_SIGMA,
-        p_delta = smm_control::THESIS_P_DELTA, reuse_active_set = true
+        base_gains = thesis::BASE_GAINS,
+        end_effector_gains = thesis::END_EFFECTOR_GAINS,
+        alpha0 = thesis::SDA_ALPHA0, k_sigma = thesis::SDA_K_SIGMA,
+        p_delta = thesis::P_DELTA, reuse_active_set = true
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -219,7 +221,7 @@ impl PyPoseTracker {
         base_reference: Option<&Bound<'_, PyAny>>,
         end_effector_reference: Option<&Bound<'_, PyAny>>,
         allocator: &str,
-        actuated: Option<Vec<i64>>,
+        actuated: Option<Vec<Bound<'_, PyAny>>>,
         base_actuated: Option<Vec<i64>>,
         base_gains: (f64, f64),
         end_effector_gains: (f64, f64),
@@ -230,20 +232,20 @@ impl PyPoseTracker {
     ) -> PyResult<Self> {
         let m = model.get();
         let dynamics = m.model();
-        let (b, e) = (m.body_arg(base)?, m.body_arg(end_effector)?);
-        let d = dynamics.dof() as i64;
-        let mut actuators = indices(actuated.unwrap_or_else(|| (0..d).collect()), "actuated", d)?
-            .into_iter()
-            .map(Actuator::Joint)
-            .collect::<Vec<_>>();
+        let coordinates = match actuated {
+            None => (0..dynamics.dof()).collect(),
+            Some(list) => coordinates(dynamics, &list)?,
+        };
+        let mut actuators: Vec<_> = coordinates.into_iter().map(Actuator::Joint).collect();
         actuators.extend(
             indices(base_actuated.unwrap_or_default(), "base_actuated", 6)?
                 .into_iter()
                 .map(Actuator::Base),
         );
         // Checked whichever the allocator (Table 5.14), as a scenario's keys are.
-        let sda = SvdMethod::Sda { alpha0, k_sigma };
-        sda.check().map_err(smm_err)?;
+        SvdMethod::Sda { alpha0, k_sigma }
+            .check()
+            .map_err(smm_err)?;
         if actuators.len() > 12 && allocator != "qp" {
             return Err(smm_err(format!(
                 "{} actuated inputs, but the pseudoinverse and SDA need at most 12 (two tracked \
@@ -251,39 +253,41 @@ impl PyPoseTracker {
                 actuators.len()
             )));
         }
-        let alloc = match allocator {
-            "pinv" | "qp" => SvdMethod::Pseudoinverse,
-            "sda" => sda,
+        // Checked whichever the allocator, as a scenario's `p_delta` is.
+        ClfCbfQp::new(actuators.len(), p_delta, Vec::new()).map_err(smm_err)?;
+        let allocation = match allocator {
+            "pinv" => AllocationSettings::Pseudoinverse,
+            "sda" => AllocationSettings::Sda { alpha0, k_sigma },
+            "qp" => AllocationSettings::Qp(QpSettings {
+                p_delta,
+                barriers: Vec::new(),
+                torque_bounds: None,
+                reuse_active_set,
+            }),
             other => {
                 return Err(PyValueError::new_err(format!(
                     "allocator: expected \"pinv\", \"sda\" or \"qp\", got {other:?}"
                 )));
             }
         };
-        let mut tracker = PoseTracker::new(
-            dynamics,
-            &actuators,
-            b,
-            e,
-            TrackingGains::new(base_gains.0, base_gains.1),
-            TrackingGains::new(end_effector_gains.0, end_effector_gains.1),
-            alloc,
-        )
-        .map_err(smm_err)?;
-        // Built whichever the allocator, so that p_delta is checked as a scenario's key is.
-        let qp = ClfCbfQp::new(actuators.len(), p_delta, Vec::new())
-            .map_err(smm_err)?
-            .with_active_set_reuse(reuse_active_set);
-        if allocator == "qp" {
-            tracker = tracker.with_qp(qp);
-        }
+        let settings = TrackerSettings {
+            base: m.body_arg(base)?,
+            end_effector: m.body_arg(end_effector)?,
+            actuators,
+            base_gains: TrackingGains::new(base_gains.0, base_gains.1),
+            end_effector_gains: TrackingGains::new(end_effector_gains.0, end_effector_gains.1),
+            allocation,
+        };
+        let tracker = PoseTracker::from_settings(dynamics, &settings).map_err(smm_err)?;
         Self::with_tracker(model, tracker, base_reference, end_effector_reference)
     }
 
     /// The tracker of `settings`, a dict of `smm_control::settings::TrackerSettings` (bodies
-    /// and coordinates by index, actuators as `{"joint": k}` or `{"base": k}`, the allocation
-    /// with its barriers; `pydq.tracker_settings()` gives the thesis's), validated as a
-    /// scenario's. References as for the constructor.
+    /// by index or name, actuators as `{"joint": k}` — `k` a coordinate of Γ, or a joint's name
+    /// for all its coordinates — or `{"base": k}`, the allocation with its barriers, whose
+    /// `index` may be a one-coordinate joint's name and `bodies` names;
+    /// `pydq.tracker_settings()` gives the thesis's), validated as a scenario's. References as
+    /// for the constructor.
     #[staticmethod]
     #[pyo3(signature = (model, settings, base_reference = None, end_effector_reference = None))]
     fn from_settings(
@@ -300,7 +304,10 @@ impl PyPoseTracker {
             .call_method("dumps", (settings,), Some(&strict))
             .map_err(|e| smm_err(format!("settings: every number must be finite ({e})")))?
             .extract()?;
-        let settings: TrackerSettings = serde_json::from_str(&json)
+        let mut value: serde_json::Value = serde_json::from_str(&json)
+            .map_err(|e| PyValueError::new_err(format!("settings: {e}")))?;
+        resolve_names(model.get().model(), &mut value)?;
+        let settings: TrackerSettings = serde_json::from_value(value)
             .map_err(|e| PyValueError::new_err(format!("settings: {e}")))?;
         let tracker =
             PoseTracker::from_settings(model.get().model(), &settings).map_err(smm_err)?;
@@ -336,7 +343,7 @@ impl PyPoseTracker {
         }
         let mut guard = self.inner();
         let s = &mut *guard;
-        let bodies = [s.tracker.base, s.tracker.end_effector];
+        let bodies = [s.tracker.base(), s.tracker.end_effector()];
         let mut samples = Vec::with_capacity(2);
         for k in 0..2 {
             samples.push(match sampled[k] {
@@ -409,6 +416,118 @@ impl PyPoseTracker {
 }
 
 /// The indices `v`, each in `0..n` (ValueError otherwise), for `name`.
+/// `settings` (a `TrackerSettings` as JSON) with every body and joint given by name replaced
+/// by its index: `base`, `end_effector`, `{"joint": name}` actuators (one per coordinate of the
+/// joint), and a barrier function's `index` (a one-coordinate joint) and `bodies`.
+fn resolve_names(model: &smm_dynamics::Model, settings: &mut serde_json::Value) -> PyResult<()> {
+    use serde_json::Value;
+    let body = |v: &mut Value, key: &str| -> PyResult<()> {
+        if let Value::String(name) = v {
+            let i = model.body_index(name).ok_or_else(|| {
+                let names: Vec<&str> = model.bodies().iter().map(|b| b.name.as_str()).collect();
+                PyValueError::new_err(format!(
+                    "settings: {key}: no body named {name:?} (bodies: {})",
+                    names.join(", ")
+                ))
+            })?;
+            *v = Value::from(i);
+        }
+        Ok(())
+    };
+    let joint = |name: &str, key: &str| -> PyResult<&smm_dynamics::Joint> {
+        model
+            .joint_index(name)
+            .map(|j| &model.joints()[j])
+            .ok_or_else(|| {
+                let names: Vec<&str> = model.joints().iter().map(|j| j.name.as_str()).collect();
+                PyValueError::new_err(format!(
+                    "settings: {key}: no joint named {name:?} (joints: {})",
+                    names.join(", ")
+                ))
+            })
+    };
+    let Value::Object(map) = settings else {
+        return Ok(()); // serde refuses it with its own message
+    };
+    for key in ["base", "end_effector"] {
+        if let Some(v) = map.get_mut(key) {
+            body(v, key)?;
+        }
+    }
+    if let Some(Value::Array(actuators)) = map.get_mut("actuators") {
+        let mut resolved = Vec::with_capacity(actuators.len());
+        for a in actuators.drain(..) {
+            match a.get("joint").and_then(Value::as_str) {
+                Some(name) => {
+                    let j = joint(name, "actuators")?;
+                    resolved.extend(
+                        (j.gamma_offset..j.gamma_offset + j.dof())
+                            .map(|k| serde_json::json!({ "joint": k })),
+                    );
+                }
+                None => resolved.push(a),
+            }
+        }
+        *actuators = resolved;
+    }
+    let barriers = map
+        .get_mut("allocation")
+        .and_then(|a| a.get_mut("barriers"))
+        .and_then(Value::as_array_mut);
+    for barrier in barriers.into_iter().flatten() {
+        let Some(function) = barrier.get_mut("function") else {
+            continue;
+        };
+        if let Some(Value::String(name)) = function.get("index") {
+            let j = joint(name, "barrier index")?;
+            if j.dof() != 1 {
+                return Err(PyValueError::new_err(format!(
+                    "settings: barrier index: joint {:?} has {} coordinates; give the \
+                     coordinate's index in Γ instead",
+                    j.name,
+                    j.dof()
+                )));
+            }
+            function["index"] = Value::from(j.gamma_offset);
+        }
+        if let Some(Value::Array(bodies)) = function.get_mut("bodies") {
+            for b in bodies {
+                body(b, "barrier bodies")?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The coordinates of Γ named by `list`: an index each, or a joint's name for all its
+/// coordinates.
+fn coordinates(model: &smm_dynamics::Model, list: &[Bound<'_, PyAny>]) -> PyResult<Vec<usize>> {
+    let d = model.dof() as i64;
+    let mut out = Vec::with_capacity(list.len());
+    for item in list {
+        if let Ok(name) = item.extract::<String>() {
+            let joint = model
+                .joints()
+                .iter()
+                .find(|j| j.name == name)
+                .ok_or_else(|| {
+                    let names: Vec<&str> = model.joints().iter().map(|j| j.name.as_str()).collect();
+                    PyValueError::new_err(format!(
+                        "actuated: no joint named {name:?} (joints: {})",
+                        names.join(", ")
+                    ))
+                })?;
+            out.extend(joint.gamma_offset..joint.gamma_offset + joint.dof());
+        } else {
+            let k: i64 = item.extract().map_err(|_| {
+                PyTypeError::new_err("actuated: expected coordinate indices or joint names")
+            })?;
+            out.extend(indices(vec![k], "actuated", d)?);
+        }
+    }
+    Ok(out)
+}
+
 fn indices(v: Vec<i64>, name: &str, n: i64) -> PyResult<Vec<usize>> {
     v.into_iter()
         .map(|k| {

@@ -146,6 +146,46 @@ def test_tracker_from_settings_with_barriers_matches_simulate(model):
     assert tracker.lyapunov == pytest.approx(run.lyapunov[-1], rel=1e-6)
 
 
+def test_settings_by_name_build_the_tracker_of_their_indices(model):
+    """Bodies, actuated joints and barrier coordinates given by the model's names (as a
+    scenario gives them) command exactly what the same settings by index command."""
+    by_index = pydq.tracker_settings()
+    by_index["allocation"]["barriers"].append({
+        "name": "w_T",
+        "function": {"type": "task_manipulability", "bodies": [1, 7]},
+        "condition": {"type": "exponential", "h_min": 5e-3, "k1": 4.0, "k0": 4.0},
+    })
+    by_name = pydq.tracker_settings()
+    by_name["base"], by_name["end_effector"] = "cart", "wrist_3"
+    by_name["actuators"] = [{"joint": j} for j in model.joint_names]
+    elbow, wrist = by_name["allocation"]["barriers"]
+    elbow["function"]["index"], wrist["function"]["index"] = "elbow", "wrist_2"
+    by_name["allocation"]["barriers"].append({
+        **by_index["allocation"]["barriers"][2],
+        "function": {"type": "task_manipulability", "bodies": ["cart", "wrist_3"]},
+    })
+    circle = pydq.Reference.circle(CENTER)
+    trackers = [
+        pydq.PoseTracker.from_settings(model, s, end_effector_reference=circle)
+        for s in (by_index, by_name)
+    ]
+    x = model.initial_state(model.reference_gamma)
+    x[8 + 5] += 0.3  # off Table 5.5's configuration, so that every row matters
+    u = [t.step(x, 0.7) for t in trackers]
+    assert np.array_equal(u[0], u[1]) and np.any(u[0] != 0)
+    # The constructor takes joint names too.
+    direct = pydq.PoseTracker(
+        model, "cart", "wrist_3", end_effector_reference=circle, actuated=model.joint_names,
+    )
+    by_coordinate = pydq.PoseTracker(
+        model, 1, 7, end_effector_reference=circle, actuated=list(range(model.dof)),
+    )
+    assert np.array_equal(direct.step(x, 0.7), by_coordinate.step(x, 0.7))
+    by_name["allocation"]["barriers"][1]["function"]["index"] = "wrist_9"
+    with pytest.raises(ValueError, match='no joint named "wrist_9"'):
+        pydq.PoseTracker.from_settings(model, by_name)
+
+
 def test_tracker_settings_are_refused_with_their_reason(model):
     settings = pydq.tracker_settings()
     settings["allocation"]["barriers"][0]["function"] = {

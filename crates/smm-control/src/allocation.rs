@@ -13,12 +13,6 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::error::ControlError;
 
-/// Table 5.14's `α₀` of SDA (4.30).
-pub const THESIS_SDA_ALPHA0: f64 = 1e-3;
-
-/// Table 5.14's `k_σ` of SDA (4.30).
-pub const THESIS_SDA_K_SIGMA: f64 = 10.0;
-
 /// Which singular-value method [`SvdSolver`] uses to recover `ũ` from `E ũ = b`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum SvdMethod {

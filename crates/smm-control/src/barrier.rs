@@ -24,12 +24,13 @@
 //!
 //! On the thesis model (`models/ur10e_rail.toml`, Γ = [rail, pan, lift, elbow, wrist 1,
 //! wrist 2, wrist 3]) the thesis's θ₃ and θ₅ (joints 3 and 5 of the arm, Table 4.1) are
-//! `Γ[3]` and `Γ[5]` ([`THESIS_ELBOW_COORDINATE`], [`THESIS_WRIST_COORDINATE`]).
+//! `Γ[3]` and `Γ[5]` ([`thesis::ELBOW_COORDINATE`](crate::thesis::ELBOW_COORDINATE),
+//! [`thesis::WRIST_COORDINATE`](crate::thesis::WRIST_COORDINATE)).
 //!
 //! ```
 //! use nalgebra::{DMatrix, DVector};
-//! use smm_control::barrier::{Barrier, Reciprocal, THESIS_WRIST_COORDINATE};
-//! use smm_control::DenseQp;
+//! use smm_control::barrier::{Barrier, Reciprocal};
+//! use smm_control::{DenseQp, thesis};
 //!
 //! // Seven joint coordinates, m = 7 inputs, and the QP's eighth variable δ (4.48).
 //! let (d, m) = (7, 7);
@@ -39,7 +40,7 @@
 //! let input_map = DMatrix::<f64>::identity(d, m); // H(x) V_map
 //! let mut qp = DenseQp::zeros(m + 1, 3);
 //!
-//! let wrist = Reciprocal::thesis_wrist(THESIS_WRIST_COORDINATE);
+//! let wrist = Reciprocal::thesis_wrist(thesis::WRIST_COORDINATE);
 //! let mut row = qp.a.row_mut(2);
 //! qp.b[2] = wrist
 //!     .write_row(&gamma, &gamma_dot, drift.as_slice(), input_map.as_view(), row.columns_mut(0, m))
@@ -50,6 +51,7 @@
 //! assert_eq!(qp.a[(2, 0)], 0.0);
 //! ```
 
+use crate::thesis;
 use nalgebra::{DMatrixView, Dyn, MatrixViewMut, U1};
 use thiserror::Error;
 
@@ -59,15 +61,6 @@ pub use manipulability::TaskManipulability;
 /// A mutable row of `m` entries, as `DMatrix::row_mut(i)` (and `.columns_mut(0, m)` of it)
 /// gives: the place where [`Barrier::write_row`] writes `a` of the row `a ũ ≤ b` of (4.48).
 pub type RowMut<'a> = MatrixViewMut<'a, f64, U1, Dyn, U1, Dyn>;
-
-/// Index in Γ of the thesis's elbow coordinate θ₃ (4.32)–(4.34) on `models/ur10e_rail.toml`:
-/// `Γ[0]` is the rail, `Γ[1..=6]` the arm's joints 1–6 of Table 4.1, so θ₃ = `Γ[3]` (the thesis's
-/// 1-based Γ₄, 120° in Table 5.5).
-pub const THESIS_ELBOW_COORDINATE: usize = 3;
-
-/// Index in Γ of the thesis's wrist coordinate θ₅ (wrist 2) (4.32)–(4.34) on
-/// `models/ur10e_rail.toml`: θ₅ = `Γ[5]` (the thesis's 1-based Γ₆, 90° in Table 5.5).
-pub const THESIS_WRIST_COORDINATE: usize = 5;
 
 /// Why a barrier could not be built or could not write its row of (4.48).
 #[derive(Clone, Debug, Error, PartialEq)]
@@ -216,7 +209,7 @@ pub struct JointFunction {
 
 impl JointFunction {
     /// The thesis's elbow function `h_e(θ₃) = sin²θ₃` (4.34) on `Γ[index]` (the thesis model's
-    /// elbow is [`THESIS_ELBOW_COORDINATE`]); zero at θ₃ = kπ (4.33).
+    /// elbow is [`thesis::ELBOW_COORDINATE`]); zero at θ₃ = kπ (4.33).
     pub fn elbow(index: usize) -> Self {
         Self {
             index: [index],
@@ -225,7 +218,7 @@ impl JointFunction {
     }
 
     /// The thesis's wrist function `h_w(θ₅) = sin²(θ₅/2)` (4.34) on `Γ[index]` (the thesis
-    /// model's wrist 2 is [`THESIS_WRIST_COORDINATE`]); zero at θ₅ = 2kπ only (4.33), so the
+    /// model's wrist 2 is [`thesis::WRIST_COORDINATE`]); zero at θ₅ = 2kπ only (4.33), so the
     /// singularity at θ₅ = π is not guarded. Prefer [`Self::wrist`].
     pub fn thesis_wrist(index: usize) -> Self {
         Self {
@@ -478,22 +471,6 @@ pub struct ReciprocalGains {
     pub gamma: f64,
 }
 
-impl ReciprocalGains {
-    /// Table 5.15's wrist values: `a_w = 150`, `b_w = 50`, `c_w = 10`.
-    pub const THESIS_WRIST: Self = Self {
-        alpha: 150.0,
-        b: 50.0,
-        gamma: 10.0,
-    };
-
-    /// Table 5.15's elbow values: `a_e = 1`, `b_e = 1`, `c_e = 1`.
-    pub const THESIS_ELBOW: Self = Self {
-        alpha: 1.0,
-        b: 1.0,
-        gamma: 1.0,
-    };
-}
-
 /// The thesis's reciprocal barrier condition (4.35)–(4.44) on a configuration function h:
 ///
 /// ```text
@@ -577,7 +554,7 @@ impl Reciprocal<JointFunction> {
     pub fn thesis_elbow(index: usize) -> Self {
         Self {
             config: JointFunction::elbow(index),
-            gains: ReciprocalGains::THESIS_ELBOW,
+            gains: thesis::ELBOW_GAINS,
         }
     }
 
@@ -586,7 +563,7 @@ impl Reciprocal<JointFunction> {
     pub fn thesis_wrist(index: usize) -> Self {
         Self {
             config: JointFunction::thesis_wrist(index),
-            gains: ReciprocalGains::THESIS_WRIST,
+            gains: thesis::WRIST_GAINS,
         }
     }
 }

@@ -30,9 +30,6 @@ use crate::barrier::Barrier;
 use crate::error::ControlError;
 use crate::qp::{ClarabelSolver, DenseQp, MAX_ROWS, QpError, QpSource, QpStatus};
 
-/// Table 5.15's `H_δ`, the `p_δ` of (4.50).
-pub const THESIS_P_DELTA: f64 = 1e-5;
-
 /// What the last QP solve did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct QpReport {

@@ -28,18 +28,11 @@
 //! assert!((input.body_wrenches[0].r.x - 0.25 * 1.0_f64.sin()).abs() < 1e-15);
 //! ```
 
+use crate::thesis;
 use dq::{DualQuaternion, Quaternion};
 use nalgebra::Vector3;
 use smm_dynamics::{Input, Model, Workspace};
 use thiserror::Error;
-
-/// Table 5.18: the amplitude `A` of the disturbance force (5.14) \[N\].
-pub const TABLE_5_18_AMPLITUDE: f64 = 0.25;
-/// Table 5.18: the excitation frequency `ω_dis` of (5.14) \[rad/s\].
-pub const TABLE_5_18_OMEGA: f64 = 10.0;
-/// The body (5.14) disturbs in the thesis: `𝔢₂`, the cart, child of the prismatic joint
-/// (0-based index; the base is 0).
-pub const THESIS_DISTURBED_BODY: usize = 1;
 
 /// Why a disturbance was refused.
 #[derive(Clone, Debug, Error, PartialEq)]
@@ -166,15 +159,15 @@ impl Disturbance {
     }
 
     /// The thesis's disturbance (5.14) with Table 5.18: `0.25 sin(10 t)` N along inertial X on
-    /// the cart, body [`THESIS_DISTURBED_BODY`] (the child of the prismatic joint of the thesis
+    /// the cart, body [`thesis::DISTURBED_BODY`] (the child of the prismatic joint of the thesis
     /// model). Refuses a model with fewer than two bodies.
     pub fn thesis(model: &Model) -> Result<Self, DisturbanceError> {
         Self::sinusoid(
             model,
-            THESIS_DISTURBED_BODY,
+            thesis::DISTURBED_BODY,
             Vector3::x(),
-            TABLE_5_18_AMPLITUDE,
-            TABLE_5_18_OMEGA,
+            thesis::DISTURBANCE_AMPLITUDE,
+            thesis::DISTURBANCE_OMEGA,
             0.0,
         )
     }

@@ -42,14 +42,15 @@ pub mod qp;
 pub mod reference;
 pub mod settings;
 pub mod stabilization;
+pub mod thesis;
 pub mod tracking;
 
-pub use allocation::{SvdMethod, SvdSolver, THESIS_SDA_ALPHA0, THESIS_SDA_K_SIGMA};
+pub use allocation::{SvdMethod, SvdSolver};
 pub use barrier::{
     Barrier, BarrierError, Configuration, Exponential, JointFunction, Reciprocal,
     TaskManipulability,
 };
-pub use clf_cbf::{ClfCbfQp, QpReport, THESIS_P_DELTA};
+pub use clf_cbf::{ClfCbfQp, QpReport};
 pub use closed_loop::{Advance, ClosedLoop, Integrator};
 pub use controller::Controller;
 pub use disturbance::{Disturbance, DisturbanceError};
@@ -61,10 +62,7 @@ pub use reference::{
     Circle, ConstantPose, Delayed, PointToPoint, Reference, ReferenceError, ReferenceSample,
 };
 pub use stabilization::{JointStabilizer, StabilizationGains};
-pub use tracking::{
-    Command, PoseTracker, THESIS_BASE_GAINS, THESIS_END_EFFECTOR_GAINS, TrackingDeviation,
-    TrackingGains,
-};
+pub use tracking::{Command, PoseTracker, TrackingDeviation, TrackingGains};
 
 /// This crate's version, as Cargo knows it.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

@@ -132,7 +132,12 @@ pub struct RelocateAndTrack {
 impl RelocateAndTrack {
     /// The maneuver of Sec. 5.6 built from settings: the tracker of `tracker` (joint
     /// actuators only, the rail among them), `gamma_d` held while relocating, toward the
-    /// trajectory centred at `center`, with `settings` (see [`Self::new`]).
+    /// trajectory centred at `center`, with `settings`.
+    ///
+    /// The rail is the prismatic joint carrying the tracker's base and must be among the
+    /// actuators, all of which are joint actuators. `gamma_d` (length D) holds `Γ_d` of every
+    /// other actuated coordinate (the thesis: Table 5.5's configuration); its rail entry is
+    /// ignored and replaced by the (5.12)–(5.13) target.
     pub fn from_settings(
         model: &Model,
         state: &State,
@@ -153,14 +158,9 @@ impl RelocateAndTrack {
         )
     }
 
-    /// The maneuver from `state` toward a trajectory centred at `center` (inertial axes).
-    ///
-    /// `tracker` is the tracker of the last phase; it must have been built with `actuators`, in
-    /// the same order, all of them joint actuators. The rail is the prismatic joint carrying
-    /// `tracker.base` and must be one of them. `gamma_d` (length D) holds `Γ_d` of every other
-    /// actuated coordinate (the thesis: Table 5.5's configuration); its rail entry is ignored
-    /// and replaced by the (5.12)–(5.13) target.
-    pub fn new(
+    /// The maneuver from `state` toward a trajectory centred at `center` (inertial axes), with
+    /// `tracker`, built with `actuators` in the same order, for the last phase.
+    fn new(
         model: &Model,
         state: &State,
         tracker: PoseTracker,
@@ -189,7 +189,7 @@ impl RelocateAndTrack {
                 model.dof()
             ));
         }
-        let base = tracker.base;
+        let base = tracker.base();
         let rail_joint = match model.parent_joint(base) {
             Some(j) if model.joints()[j].kind == JointType::Prismatic => &model.joints()[j],
             _ => {
@@ -302,7 +302,10 @@ impl RelocateAndTrack {
         if self.phase != Phase::Tracking {
             forward_kinematics(model, &mut self.ws, state);
             joint_rates(model, &mut self.ws, state);
-            let r = self.ws.body_pose(self.tracker.base).translation_reference();
+            let r = self
+                .ws
+                .body_pose(self.tracker.base())
+                .translation_reference();
             self.distance = self.axis.dot(&(r - self.center));
             self.rest = self.ws.gamma_dot().norm_squared();
             if self.phase == Phase::Relocating

@@ -24,15 +24,16 @@
 use serde::{Deserialize, Serialize};
 use smm_dynamics::Model;
 
-use crate::allocation::{SvdMethod, THESIS_SDA_ALPHA0, THESIS_SDA_K_SIGMA};
+use crate::allocation::SvdMethod;
 use crate::barrier::{
     Barrier, BarrierError, Configuration, Exponential, JointFunction, Reciprocal, ReciprocalGains,
-    THESIS_ELBOW_COORDINATE, THESIS_WRIST_COORDINATE, TaskManipulability,
+    TaskManipulability,
 };
-use crate::clf_cbf::{ClfCbfQp, THESIS_P_DELTA};
+use crate::clf_cbf::ClfCbfQp;
 use crate::error::ControlError;
 use crate::linearization::Actuator;
-use crate::tracking::{THESIS_BASE_GAINS, THESIS_END_EFFECTOR_GAINS, TrackingGains};
+use crate::thesis;
+use crate::tracking::TrackingGains;
 
 /// The pose tracker's settings (Sec. 3.4.2): which bodies it tracks, with which inputs, gains
 /// and allocation.
@@ -57,13 +58,13 @@ impl Default for TrackerSettings {
     /// Sec. 5.5 on `models/ur10e_rail.toml` with Table 5.13's gains and Table 5.15's QP.
     fn default() -> Self {
         Self {
-            base: 1,
-            end_effector: 7,
-            actuators: (0..7).map(Actuator::Joint).collect(),
-            base_gains: TrackingGains::new(THESIS_BASE_GAINS.0, THESIS_BASE_GAINS.1),
+            base: thesis::CART,
+            end_effector: thesis::HAND,
+            actuators: (0..thesis::COORDINATES).map(Actuator::Joint).collect(),
+            base_gains: TrackingGains::new(thesis::BASE_GAINS.0, thesis::BASE_GAINS.1),
             end_effector_gains: TrackingGains::new(
-                THESIS_END_EFFECTOR_GAINS.0,
-                THESIS_END_EFFECTOR_GAINS.1,
+                thesis::END_EFFECTOR_GAINS.0,
+                thesis::END_EFFECTOR_GAINS.1,
             ),
             allocation: AllocationSettings::Qp(QpSettings::default()),
         }
@@ -91,8 +92,8 @@ impl AllocationSettings {
     /// SDA with Table 5.14's `α₀` and `k_σ`.
     pub fn thesis_sda() -> Self {
         Self::Sda {
-            alpha0: THESIS_SDA_ALPHA0,
-            k_sigma: THESIS_SDA_K_SIGMA,
+            alpha0: thesis::SDA_ALPHA0,
+            k_sigma: thesis::SDA_K_SIGMA,
         }
     }
 
@@ -137,21 +138,21 @@ impl Default for QpSettings {
             gamma: g.gamma,
         };
         Self {
-            p_delta: THESIS_P_DELTA,
+            p_delta: thesis::P_DELTA,
             barriers: vec![
                 BarrierSettings {
                     name: "elbow".into(),
                     function: FunctionSettings::Elbow {
-                        index: THESIS_ELBOW_COORDINATE,
+                        index: thesis::ELBOW_COORDINATE,
                     },
-                    condition: reciprocal(ReciprocalGains::THESIS_ELBOW),
+                    condition: reciprocal(thesis::ELBOW_GAINS),
                 },
                 BarrierSettings {
                     name: "wrist".into(),
                     function: FunctionSettings::ThesisWrist {
-                        index: THESIS_WRIST_COORDINATE,
+                        index: thesis::WRIST_COORDINATE,
                     },
-                    condition: reciprocal(ReciprocalGains::THESIS_WRIST),
+                    condition: reciprocal(thesis::WRIST_GAINS),
                 },
             ],
             torque_bounds: None,
@@ -161,13 +162,20 @@ impl Default for QpSettings {
 }
 
 impl QpSettings {
-    /// The QP for `m` inputs on `model`, its barriers built from their settings.
-    pub fn build(&self, model: &Model, m: usize) -> Result<ClfCbfQp, ControlError> {
-        let rows = self
+    /// The QP for `m` inputs on `model`, its barriers built from their settings, then the
+    /// user-defined `extra` rows.
+    pub fn build(
+        &self,
+        model: &Model,
+        m: usize,
+        extra: Vec<Box<dyn Barrier + Send>>,
+    ) -> Result<ClfCbfQp, ControlError> {
+        let mut rows = self
             .barriers
             .iter()
             .map(|b| b.build(model))
             .collect::<Result<Vec<_>, _>>()?;
+        rows.extend(extra);
         let qp = ClfCbfQp::new(m, self.p_delta, rows)?.with_active_set_reuse(self.reuse_active_set);
         match &self.torque_bounds {
             Some(bounds) => qp.with_torque_bounds(bounds),

@@ -51,7 +51,7 @@ pub struct JointStabilizer {
 impl JointStabilizer {
     /// Controls the coordinates `controlled` (indices into `Γ`) towards `target` with as many
     /// `actuators`; the gains must be positive.
-    pub fn new(
+    pub(crate) fn new(
         model: &Model,
         actuators: &[Actuator],
         controlled: &[usize],

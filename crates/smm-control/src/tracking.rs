@@ -20,9 +20,10 @@ use serde::{Deserialize, Serialize};
 use smm_dynamics::{Input, Model, State};
 
 use crate::allocation::{SvdMethod, SvdSolver};
+use crate::barrier::Barrier;
 use crate::clf_cbf::{ClfCbfQp, QpReport};
 use crate::error::ControlError;
-use crate::linearization::{Actuator, Linearization, write_command};
+use crate::linearization::{Linearization, write_command};
 use crate::reference::Reference;
 use crate::settings::{AllocationSettings, TrackerSettings};
 
@@ -86,12 +87,6 @@ impl From<TrackingGains> for GainsData {
     }
 }
 
-/// Table 5.13's `(k, p)` of the base (the cart).
-pub const THESIS_BASE_GAINS: (f64, f64) = (1.0, 1.0);
-
-/// Table 5.13's `(k, p)` of the end effector.
-pub const THESIS_END_EFFECTOR_GAINS: (f64, f64) = (3.0, 3.0);
-
 /// The pose and velocity errors of one tracked body, (3.86)–(3.88).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrackingDeviation {
@@ -133,7 +128,8 @@ pub struct Command {
 /// ```
 /// use dq::{DualQuaternion, Quaternion};
 /// use nalgebra::{Matrix3, Vector3};
-/// use smm_control::{Actuator, SvdMethod, ConstantPose, PoseTracker, TrackingGains};
+/// use smm_control::settings::{AllocationSettings, TrackerSettings};
+/// use smm_control::{Actuator, ConstantPose, PoseTracker, TrackingGains};
 /// use smm_dynamics::{
 ///     Body, Input, JointSpec, JointType, ModelBuilder, Rk4, State, Workspace, state_derivative,
 /// };
@@ -168,9 +164,15 @@ pub struct Command {
 ///     .collect();
 /// // Near the reference the error obeys ë ≈ −k ė − (p/2) e: critically damped at p = k²/2.
 /// let gains = TrackingGains::new(6.0, 18.0);
-/// let mut tracker = PoseTracker::new(
-///     &model, &actuators, base, hand, gains.clone(), gains, SvdMethod::Pseudoinverse,
-/// )?;
+/// let settings = TrackerSettings {
+///     base,
+///     end_effector: hand,
+///     actuators,
+///     base_gains: gains.clone(),
+///     end_effector_gains: gains,
+///     allocation: AllocationSettings::Pseudoinverse,
+/// };
+/// let mut tracker = PoseTracker::from_settings(&model, &settings)?;
 /// let stay = ConstantPose::new(DualQuaternion::IDENTITY)?;
 /// let target = ConstantPose::new(DualQuaternion::from_rotation_translation_reference(
 ///     Quaternion::from_axis_angle(Vector3::z(), 0.3),
@@ -209,16 +211,11 @@ pub struct Command {
 #[derive(Debug)]
 pub struct PoseTracker {
     lin: Linearization,
-    /// Index of the controlled base `o_B` (the thesis: the cart, body 2).
-    pub base: usize,
-    /// Index of the end effector `o_8`.
-    pub end_effector: usize,
-    /// Gains of the base.
-    pub base_gains: TrackingGains,
-    /// Gains of the end effector.
-    pub end_effector_gains: TrackingGains,
-    /// How `ũ` is recovered.
-    pub allocator: SvdMethod,
+    base: usize,
+    end_effector: usize,
+    base_gains: TrackingGains,
+    end_effector_gains: TrackingGains,
+    allocator: SvdMethod,
     allocation: SvdSolver,
     e: DMatrix<f64>,
     b: DVector<f64>,
@@ -231,17 +228,29 @@ pub struct PoseTracker {
 }
 
 impl PoseTracker {
-    /// A tracker of `base` and `end_effector` with `actuators` (the thesis: the rail and the six
-    /// revolute joints).
-    pub fn new(
+    /// The tracker of `settings` on `model`, with its QP and barriers when the allocation is
+    /// [`AllocationSettings::Qp`]; every setting is checked here, once.
+    pub fn from_settings(model: &Model, settings: &TrackerSettings) -> Result<Self, ControlError> {
+        Self::with_barriers(model, settings, Vec::new())
+    }
+
+    /// As [`Self::from_settings`], with user-defined barrier rows of the QP after those of the
+    /// settings (refused unless the allocation is [`AllocationSettings::Qp`]).
+    pub fn with_barriers(
         model: &Model,
-        actuators: &[Actuator],
-        base: usize,
-        end_effector: usize,
-        base_gains: TrackingGains,
-        end_effector_gains: TrackingGains,
-        allocator: SvdMethod,
+        settings: &TrackerSettings,
+        extra: Vec<Box<dyn Barrier + Send>>,
     ) -> Result<Self, ControlError> {
+        let TrackerSettings {
+            base,
+            end_effector,
+            actuators,
+            base_gains,
+            end_effector_gains,
+            allocation,
+        } = settings;
+        let (base, end_effector) = (*base, *end_effector);
+        let allocator = allocation.allocator();
         for (what, b) in [("base", base), ("end effector", end_effector)] {
             if b >= model.n_bodies() {
                 return Err(ControlError::Settings(format!(
@@ -262,7 +271,7 @@ impl PoseTracker {
         }
         allocator.check()?;
         let positive = |x: f64| x > 0.0 && x.is_finite();
-        for g in [&base_gains, &end_effector_gains] {
+        for g in [base_gains, end_effector_gains] {
             if !(positive(g.k) && positive(g.p) && g.k_tilde.iter().all(|&x| positive(x))) {
                 return Err(ControlError::Settings(
                     "tracking gains k, p and K̃ must be positive and finite".into(),
@@ -274,12 +283,25 @@ impl PoseTracker {
             pose: DualQuaternion::IDENTITY,
             velocity: DualQuaternion::ZERO,
         };
+        let qp = match allocation {
+            AllocationSettings::Qp(qp) => Some(qp.build(model, m, extra)?),
+            AllocationSettings::Pseudoinverse | AllocationSettings::Sda { .. }
+                if extra.is_empty() =>
+            {
+                None
+            }
+            AllocationSettings::Pseudoinverse | AllocationSettings::Sda { .. } => {
+                return Err(ControlError::Settings(
+                    "barriers need the CLF-CBF-QP allocation (method = \"qp\")".into(),
+                ));
+            }
+        };
         Ok(Self {
             lin: Linearization::new(model, actuators)?,
             base,
             end_effector,
-            base_gains,
-            end_effector_gains,
+            base_gains: base_gains.clone(),
+            end_effector_gains: end_effector_gains.clone(),
             allocator,
             allocation: SvdSolver::new(m),
             e: DMatrix::zeros(12, m),
@@ -292,34 +314,23 @@ impl PoseTracker {
             exogenous: vec![DualQuaternion::ZERO; model.n_bodies()],
             clf_weights: DVector::zeros(12),
             psi0: 0.0,
-            qp: None,
+            qp,
         })
     }
 
-    /// The tracker of `settings` on `model`, with its QP and barriers when the allocation is
-    /// [`AllocationSettings::Qp`]; every setting is checked here, once.
-    pub fn from_settings(model: &Model, settings: &TrackerSettings) -> Result<Self, ControlError> {
-        let tracker = Self::new(
-            model,
-            &settings.actuators,
-            settings.base,
-            settings.end_effector,
-            settings.base_gains.clone(),
-            settings.end_effector_gains.clone(),
-            settings.allocation.allocator(),
-        )?;
-        match &settings.allocation {
-            AllocationSettings::Qp(qp) => {
-                Ok(tracker.with_qp(qp.build(model, settings.actuators.len())?))
-            }
-            AllocationSettings::Pseudoinverse | AllocationSettings::Sda { .. } => Ok(tracker),
-        }
+    /// Index of the controlled base `o_B` (the thesis: the cart, body 1).
+    pub fn base(&self) -> usize {
+        self.base
     }
 
-    /// Allocates by the CLF-CBF-QP (4.48)–(4.53) instead of [`Self::allocator`].
-    pub fn with_qp(mut self, qp: ClfCbfQp) -> Self {
-        self.qp = Some(qp);
-        self
+    /// Index of the end effector `o_8`.
+    pub fn end_effector(&self) -> usize {
+        self.end_effector
+    }
+
+    /// Gains of the base and of the end effector.
+    pub fn gains(&self) -> [&TrackingGains; 2] {
+        [&self.base_gains, &self.end_effector_gains]
     }
 
     /// The CLF-CBF-QP, if the tracker allocates with it.

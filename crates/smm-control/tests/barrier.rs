@@ -8,8 +8,9 @@ use std::f64::consts::PI;
 use nalgebra::{DMatrix, DVector};
 use smm_control::barrier::{
     Barrier, BarrierError, Configuration, Exponential, FnConfiguration, JointFunction, Reciprocal,
-    ReciprocalGains, THESIS_ELBOW_COORDINATE, THESIS_WRIST_COORDINATE,
+    ReciprocalGains,
 };
+use smm_control::thesis;
 use smm_control::{ActiveSetSolver, DenseQp, QpSource};
 use smm_testkit::{SplitMix64, allocations_in};
 
@@ -60,17 +61,17 @@ fn configurations() -> Vec<Case> {
     vec![
         (
             "elbow sin²θ₃",
-            Box::new(JointFunction::elbow(THESIS_ELBOW_COORDINATE)),
+            Box::new(JointFunction::elbow(thesis::ELBOW_COORDINATE)),
             |g| g[3].sin().powi(2),
         ),
         (
             "thesis wrist sin²(θ₅/2)",
-            Box::new(JointFunction::thesis_wrist(THESIS_WRIST_COORDINATE)),
+            Box::new(JointFunction::thesis_wrist(thesis::WRIST_COORDINATE)),
             |g| (g[5] / 2.0).sin().powi(2),
         ),
         (
             "wrist sin²θ₅",
-            Box::new(JointFunction::wrist(THESIS_WRIST_COORDINATE)),
+            Box::new(JointFunction::wrist(thesis::WRIST_COORDINATE)),
             |g| g[5].sin().powi(2),
         ),
         (
@@ -197,8 +198,8 @@ fn h_and_h_dot_match_the_closed_forms_and_finite_differences() {
 fn reciprocal_row_is_b_dot_minus_gamma_over_b() {
     let mut rng = Rng(SplitMix64::new(2));
     let gains = [
-        ReciprocalGains::THESIS_WRIST,
-        ReciprocalGains::THESIS_ELBOW,
+        thesis::WRIST_GAINS,
+        thesis::ELBOW_GAINS,
         ReciprocalGains {
             alpha: 3.0,
             b: 0.2,
@@ -374,7 +375,7 @@ struct Run {
 fn double_integrator_reciprocal_creeps_exponential_keeps_its_margin() {
     let dt = 1e-4;
     let wrist = Reciprocal::thesis_wrist(0);
-    assert_eq!(wrist.gains(), ReciprocalGains::THESIS_WRIST);
+    assert_eq!(wrist.gains(), thesis::WRIST_GAINS);
 
     let run = DoubleIntegrator::new(&wrist, 0.0)
         .run([0.5, -1.0], dt, 10.0)
@@ -458,7 +459,7 @@ fn wrist_functions_at_zero_and_pi() {
     // Near π the thesis's reciprocal barrier stays at its floor ln 2 while ours blows up.
     let near_pi = [PI - 1e-4];
     let thesis_b = Reciprocal::thesis_wrist(0).value(&near_pi, &[0.0]);
-    let our_b = Reciprocal::new(ours, ReciprocalGains::THESIS_WRIST)
+    let our_b = Reciprocal::new(ours, thesis::WRIST_GAINS)
         .unwrap()
         .value(&near_pi, &[0.0]);
     assert!((thesis_b - 2f64.ln()).abs() < 1e-8);
@@ -501,7 +502,7 @@ fn double_integrator_toward_pi() {
 
 #[test]
 fn table_5_15_constructors() {
-    let elbow = Reciprocal::thesis_elbow(THESIS_ELBOW_COORDINATE);
+    let elbow = Reciprocal::thesis_elbow(thesis::ELBOW_COORDINATE);
     assert_eq!(
         elbow.gains(),
         ReciprocalGains {
@@ -511,7 +512,7 @@ fn table_5_15_constructors() {
         }
     );
     assert_eq!(elbow.config(), &JointFunction::elbow(3));
-    let wrist = Reciprocal::thesis_wrist(THESIS_WRIST_COORDINATE);
+    let wrist = Reciprocal::thesis_wrist(thesis::WRIST_COORDINATE);
     assert_eq!(
         wrist.gains(),
         ReciprocalGains {
@@ -539,7 +540,7 @@ fn errors_are_values() {
     let input_map = DMatrix::<f64>::identity(d, 2);
     let mut a = DMatrix::<f64>::zeros(1, 2);
     let ok_state = [0.3, 0.4, 0.5];
-    let wrist = Reciprocal::new(JointFunction::wrist(2), ReciprocalGains::THESIS_WRIST).unwrap();
+    let wrist = Reciprocal::new(JointFunction::wrist(2), thesis::WRIST_GAINS).unwrap();
     let row =
         |b: &dyn Barrier,
          g: &[f64],
@@ -623,15 +624,15 @@ fn errors_are_values() {
     for bad in [
         ReciprocalGains {
             alpha: 0.0,
-            ..ReciprocalGains::THESIS_WRIST
+            ..thesis::WRIST_GAINS
         },
         ReciprocalGains {
             b: -1.0,
-            ..ReciprocalGains::THESIS_WRIST
+            ..thesis::WRIST_GAINS
         },
         ReciprocalGains {
             gamma: f64::NAN,
-            ..ReciprocalGains::THESIS_WRIST
+            ..thesis::WRIST_GAINS
         },
     ] {
         assert!(matches!(

@@ -1,6 +1,7 @@
 //! `[control]`'s allocator and `[[control.barrier]]`: the `AllocationSettings`.
 
 use super::*;
+use smm_control::thesis;
 
 pub(super) fn allocation(
     t: &ControlToml,
@@ -41,11 +42,11 @@ pub(super) fn allocation(
                 src,
             )?;
             // Table 5.14.
-            let alpha0 = opt_positive(&t.alpha0, "alpha0", THESIS_SDA_ALPHA0, src)?;
+            let alpha0 = opt_positive(&t.alpha0, "alpha0", thesis::SDA_ALPHA0, src)?;
             let k_sigma = t
                 .k_sigma
                 .as_ref()
-                .map_or(Ok(THESIS_SDA_K_SIGMA), |k| non_negative(k, "k_sigma", src))?;
+                .map_or(Ok(thesis::SDA_K_SIGMA), |k| non_negative(k, "k_sigma", src))?;
             Ok(AllocationSettings::Sda { alpha0, k_sigma })
         }
         AllocatorKind::Qp => {
@@ -55,7 +56,7 @@ pub(super) fn allocation(
                 src,
             )?;
             // Table 5.15's H_δ.
-            let p_delta = opt_positive(&t.p_delta, "p_delta", THESIS_P_DELTA, src)?;
+            let p_delta = opt_positive(&t.p_delta, "p_delta", thesis::P_DELTA, src)?;
             let reuse_active_set = t.reuse_active_set.as_ref().is_none_or(|r| *r.get_ref());
             let mut barriers: Vec<BarrierSettings> = Vec::with_capacity(t.barrier.len());
             for b in &t.barrier {
@@ -258,12 +259,13 @@ pub(super) fn barrier(
                 &format!("barrier `{name}`: condition `reciprocal` (it takes `a`, `b`, `c`)"),
                 src,
             )?;
-            // Table 5.15: elbow a = b = c = 1; wrist a = 150, b = 50, c = 10.
+            // Table 5.15's elbow and wrist values.
             let defaults = match kind {
-                FunctionKind::Elbow => Some((1.0, 1.0, 1.0)),
-                FunctionKind::ThesisWrist | FunctionKind::Wrist => Some((150.0, 50.0, 10.0)),
+                FunctionKind::Elbow => Some(thesis::ELBOW_GAINS),
+                FunctionKind::ThesisWrist | FunctionKind::Wrist => Some(thesis::WRIST_GAINS),
                 FunctionKind::Limits | FunctionKind::TaskManipulability => None,
-            };
+            }
+            .map(|g| (g.alpha, g.b, g.gamma));
             let value =
                 |v: &Option<Spanned<f64>>, key: &str, default: Option<f64>| match (v, default) {
                     (Some(v), _) => positive(v, key, src),

@@ -2,6 +2,7 @@
 //! against the model.
 
 use super::*;
+use smm_control::thesis;
 
 pub(super) fn control(c: &Spanned<ControlToml>, ctx: &Context<'_>) -> Result<Control> {
     let src = ctx.src;
@@ -197,11 +198,11 @@ pub(super) fn tracking(
         return Err(src.invalid(&at, "the tracker needs at least one actuated input"));
     }
     // Table 5.13.
-    let base_gains = gains(&t.base_gains, "base_gains", THESIS_BASE_GAINS, src)?;
+    let base_gains = gains(&t.base_gains, "base_gains", thesis::BASE_GAINS, src)?;
     let end_effector_gains = gains(
         &t.end_effector_gains,
         "end_effector_gains",
-        THESIS_END_EFFECTOR_GAINS,
+        thesis::END_EFFECTOR_GAINS,
         src,
     )?;
     let allocation = allocation(t, ctx, (base, end_effector), actuators.len())?;

@@ -1,6 +1,7 @@
 //! `[control.base_reference]`, `[control.end_effector_reference]`.
 
 use super::*;
+use smm_control::thesis;
 
 pub(super) fn reference(
     r: &Option<Spanned<ReferenceToml>>,
@@ -68,18 +69,16 @@ pub(super) fn reference(
             let center = t
                 .center
                 .as_ref()
-                .map_or(Ok(TABLE_5_12_CENTER), |c| vector3(c, "center", src))?;
-            let thesis = Circle::thesis();
-            let radius = t
-                .radius
-                .as_ref()
-                .map_or(Ok(thesis.radius()), |r| non_negative(r, "radius", src))?;
+                .map_or(Ok(thesis::CIRCLE_CENTER), |c| vector3(c, "center", src))?;
+            let radius = t.radius.as_ref().map_or(Ok(thesis::CIRCLE_RADIUS), |r| {
+                non_negative(r, "radius", src)
+            })?;
             let rate = t
                 .rate
                 .as_ref()
-                .map_or(Ok(thesis.rate()), |w| finite(w, "rate", src))?;
+                .map_or(Ok(thesis::CIRCLE_RATE), |w| finite(w, "rate", src))?;
             let plane = match &t.normal {
-                None => thesis.plane(),
+                None => Circle::thesis().plane(),
                 Some(n) => Circle::plane_normal_to(to_vector(vector3(n, "normal", src)?))
                     .ok_or_else(|| src.invalid(&n.span(), "`normal` must be a non-zero vector"))?,
             };

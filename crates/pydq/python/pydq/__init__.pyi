@@ -250,7 +250,7 @@ class PoseTracker:
         base_reference: ReferenceLike = None,
         end_effector_reference: ReferenceLike = None,
         allocator: Literal["pinv", "sda", "qp"] = "pinv",
-        actuated: Optional[Sequence[int]] = None,
+        actuated: Optional[Sequence[Union[int, str]]] = None,
         base_actuated: Optional[Sequence[int]] = None,
         base_gains: Tuple[float, float] = (1.0, 1.0),
         end_effector_gains: Tuple[float, float] = (3.0, 3.0),

@@ -1,5 +1,6 @@
 //! The circular reference of Sec. 5.4, (5.7)–(5.11), with the parameters of Table 5.12.
 
+use crate::thesis;
 use core::f64::consts::TAU;
 
 use dq::Quaternion;
@@ -38,9 +39,9 @@ impl Circle {
     /// not say whether `t` is the simulation time; this reads it as such.
     pub fn thesis() -> Self {
         Self {
-            center: Vector3::new(0.5, 1.0, -0.08),
-            radius: 0.2,
-            rate: 0.2,
+            center: Vector3::from(thesis::CIRCLE_CENTER),
+            radius: thesis::CIRCLE_RADIUS,
+            rate: thesis::CIRCLE_RATE,
             plane: Quaternion::IDENTITY,
             attitude: Quaternion::IDENTITY,
         }
