@@ -1,7 +1,8 @@
 //! `smm`: simulation and control of spacecraft-mounted manipulators, from the command line.
 //!
-//! - `smm run [SCENARIO.toml] [-o run.mcap [--force]] [--quiet] [--duration S]`: simulates, logs
-//!   to MCAP, prints the summary. Without `SCENARIO.toml`, the bundled default scenario
+//! - `smm run [SCENARIO.toml] [-o run.mcap [--force]] [--quiet] [--duration S] [--set KEY=VALUE]…`:
+//!   simulates (with the scenario's values overridden by `--set`), logs to MCAP, prints the
+//!   summary. Without `SCENARIO.toml`, the bundled default scenario
 //!   (`scenarios/tracking_cbf.toml` of the working directory, else of the source tree it was
 //!   built from: the thesis's circle with the recommended CLF-CBF-QP), logged to
 //!   `runs/tracking_cbf.mcap` unless `-o` is given (a completed run replaces that log).
@@ -25,7 +26,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use smm::log::{LogError, read_summary};
 use smm::model_file::load_model;
 use smm::run::{LogTarget, simulate_logged};
-use smm::scenario::load_scenario;
+use smm::scenario::{Override, load_scenario};
 use smm::signals::Signals;
 use smm::text::{count, rounded};
 use smm::topology::describe;
@@ -61,6 +62,10 @@ enum Command {
         /// Replace an existing file at `-o` (a completed run only; docs/mcap.md).
         #[arg(long)]
         force: bool,
+        /// Override a value of the scenario by its dotted key, as a TOML value:
+        /// `--set control.rate=500 --set control.barrier.w_T.h_min=1e-2` (docs/scenarios.md).
+        #[arg(long = "set", value_name = "KEY=VALUE", value_parser = Override::parse)]
+        set: Vec<Override>,
     },
     /// Validates a scenario or a model file and prints its topology.
     Check {
@@ -139,10 +144,19 @@ fn main() -> ExitCode {
             quiet,
             duration,
             force,
-        }) => match scenario {
-            Some(scenario) => run(&scenario, output.as_deref(), force, quiet, duration),
-            None => run_bundled(output.as_deref(), force, quiet, duration),
-        },
+            set,
+        }) => {
+            let how = How {
+                force,
+                quiet,
+                duration,
+                set,
+            };
+            match scenario {
+                Some(scenario) => run(&scenario, output.as_deref(), &how),
+                None => run_bundled(output.as_deref(), how),
+            }
+        }
         Some(Command::Check { file }) => check(&file),
         Some(Command::Summary { log }) => summary(&log),
         Some(Command::Recover { log, output, force }) => recover(&log, &output, force),
@@ -162,12 +176,7 @@ fn main() -> ExitCode {
 /// `smm run` without a scenario: the bundled one (in the working directory, a checkout, else
 /// where the binary was built from), logged to `output` or else to `runs/tracking_cbf.mcap`,
 /// which a completed run replaces.
-fn run_bundled(
-    output: Option<&Path>,
-    force: bool,
-    quiet: bool,
-    duration: Option<f64>,
-) -> Result<u8, Failure> {
+fn run_bundled(output: Option<&Path>, how: How) -> Result<u8, Failure> {
     let bundled = Path::new("scenarios/tracking_cbf.toml");
     let scenario = if bundled.exists() {
         bundled.to_path_buf()
@@ -175,24 +184,37 @@ fn run_bundled(
         Path::new(env!("CARGO_MANIFEST_DIR")).join(bundled)
     };
     match output {
-        Some(output) => run(&scenario, Some(output), force, quiet, duration),
+        Some(output) => run(&scenario, Some(output), &how),
         None => {
             std::fs::create_dir_all("runs").map_err(|e| failed(format!("runs/: {e}")))?;
             let output = Path::new("runs/tracking_cbf.mcap");
-            run(&scenario, Some(output), true, quiet, duration)
+            run(&scenario, Some(output), &How { force: true, ..how })
         }
     }
 }
 
-/// `smm run`: 0 when the run completed, 128 + the signal when one stopped it.
-fn run(
-    path: &Path,
-    output: Option<&Path>,
+/// How `smm run` runs: its options but the scenario and the log.
+struct How {
+    /// `--force`.
     force: bool,
+    /// `--quiet`.
     quiet: bool,
+    /// `--duration`.
     duration: Option<f64>,
-) -> Result<u8, Failure> {
-    let mut scenario = load_scenario(path).map_err(bad_input)?;
+    /// `--set`, in order.
+    set: Vec<Override>,
+}
+
+/// `smm run`: 0 when the run completed, 128 + the signal when one stopped it.
+fn run(path: &Path, output: Option<&Path>, how: &How) -> Result<u8, Failure> {
+    let &How {
+        force,
+        quiet,
+        duration,
+        ..
+    } = how;
+    let scenario = load_scenario(path).map_err(bad_input)?;
+    let mut scenario = scenario.with_overrides(&how.set).map_err(bad_input)?;
     if let Some(d) = duration {
         scenario
             .set_duration(d)

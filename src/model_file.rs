@@ -61,6 +61,8 @@ pub struct ModelFile {
     /// The reference configuration `Γ_0` at which the file's inertial offsets were measured,
     /// in model joint order, SI (rad, m); `None` if the file has no `[reference]` section.
     pub reference_gamma: Option<DVector<f64>>,
+    /// The file's text (what `pydq.Model` pickles).
+    pub source: String,
 }
 
 /// Reads and validates the model file at `path`; errors are located as `path:line:column`.
@@ -102,5 +104,6 @@ pub fn parse_model(text: &str, origin: &str) -> Result<ModelFile, ModelFileError
         description: file.description,
         model,
         reference_gamma,
+        source: text.to_owned(),
     })
 }

@@ -35,6 +35,7 @@ fn scenario(model: &str, duration: f64) -> Scenario {
         description: String::new(),
         source: String::new(),
         origin: "test".into(),
+        dir: ".".into(),
         initial: Initial {
             gamma,
             gamma_dot: DVector::zeros(d),

@@ -13,7 +13,8 @@ use crate::toml_input;
 use super::MAX_MAGNITUDE;
 
 /// Why a scenario was refused. Every variant but [`Self::Read`] starts its message with a
-/// [`Location`]: in the scenario file, or — for [`Self::Model`] — in the model file it names.
+/// [`Location`]: in the scenario file, or — for [`Self::Model`] — in the model file it names;
+/// [`Self::Override`] names the override instead.
 #[derive(Debug, Error)]
 pub enum ScenarioError {
     /// The scenario file could not be read.
@@ -55,6 +56,18 @@ pub enum ScenarioError {
         /// What the operating system said.
         error: std::io::Error,
     },
+    /// An override (`smm run --set`, `pydq.Scenario.with_overrides`) was refused: its key
+    /// leads nowhere, or the scenario it makes is refused at the value it sets (`message` is
+    /// then what the same value gets in a file).
+    #[error("{origin}: override `{assignment}`: {message}")]
+    Override {
+        /// The scenario overridden.
+        origin: String,
+        /// The override, `key = value`.
+        assignment: String,
+        /// Why.
+        message: String,
+    },
     /// The model file was refused; its own error, located in the model file, comes first.
     #[error("{error} (the model of {at})")]
     Model {
@@ -67,10 +80,10 @@ pub enum ScenarioError {
 
 impl ScenarioError {
     /// The location of the error in the scenario file (for [`Self::Model`], of its `model`
-    /// key); `None` for [`Self::Read`].
+    /// key); `None` for [`Self::Read`] and [`Self::Override`].
     pub fn location(&self) -> Option<&Location> {
         match self {
-            Self::Read { .. } => None,
+            Self::Read { .. } | Self::Override { .. } => None,
             Self::Syntax { at, .. }
             | Self::Invalid { at, .. }
             | Self::ModelRead { at, .. }

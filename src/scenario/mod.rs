@@ -25,6 +25,7 @@
 mod build;
 mod error;
 mod limits;
+mod overrides;
 mod schema;
 mod spec;
 
@@ -36,6 +37,7 @@ pub use build::{
 };
 pub use error::ScenarioError;
 pub use limits::{DEFAULT_MAX_LOG_MESSAGES, DEFAULT_MAX_STEPS, Estimate, Limits};
+pub use overrides::Override;
 pub use spec::{
     Control, Controller, Initial, Integrator, LogSettings, ReferenceSpec, Scenario, Tracking,
 };
@@ -45,6 +47,7 @@ pub use spec::{
 /// products of them overflow.
 pub const MAX_MAGNITUDE: f64 = 1e12;
 
+use crate::model_file::ModelFile;
 use error::Source;
 use schema::ScenarioToml;
 
@@ -66,8 +69,29 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, ScenarioError> {
 /// Parses and validates a scenario's `text`; `origin` names it in errors
 /// (`origin:line:column`) and `dir` is the directory its relative `model` path starts from.
 pub fn parse_scenario(text: &str, origin: &str, dir: &Path) -> Result<Scenario, ScenarioError> {
+    parse_with(text, origin, dir, None)
+}
+
+/// Parses and validates a scenario's `text` as [`parse_scenario`] does, with `model` as its
+/// model instead of the file its `model` key names (which is then not read).
+pub fn parse_scenario_with_model(
+    text: &str,
+    origin: &str,
+    dir: &Path,
+    model: ModelFile,
+) -> Result<Scenario, ScenarioError> {
+    parse_with(text, origin, dir, Some(model))
+}
+
+/// [`parse_scenario`], with the model given or read from the file `model` names.
+fn parse_with(
+    text: &str,
+    origin: &str,
+    dir: &Path,
+    model: Option<ModelFile>,
+) -> Result<Scenario, ScenarioError> {
     let src = Source { text, origin };
     let file: ScenarioToml = toml::from_str(text).map_err(|e| src.syntax(&e))?;
     src.numbers_in_range()?;
-    build::build(file, src, dir)
+    build::build(file, src, dir, model)
 }

@@ -1,6 +1,8 @@
 //! A validated scenario: everything the runner needs, in SI units and radians, with indices
 //! resolved against the model. Built from TOML by [`super::parse_scenario`].
 
+use std::path::PathBuf;
+
 use dq::{DualQuaternion, Quaternion};
 use nalgebra::{DVector, Vector3};
 pub use smm_control::Integrator;
@@ -8,7 +10,9 @@ use smm_control::disturbance::Disturbance;
 use smm_control::maneuver::ManeuverSettings;
 use smm_control::settings::{StabilizerSettings, TrackerSettings};
 
+use super::ScenarioError;
 use super::limits::Limits;
+use super::overrides::{self, Override};
 use crate::model_file::ModelFile;
 
 /// A scenario (`docs/scenarios.md`).
@@ -22,7 +26,10 @@ pub struct Scenario {
     pub source: String,
     /// Where it came from (`origin` of the errors: the path, or what the caller named it).
     pub origin: String,
-    /// The model, loaded from `model` (a path relative to the scenario file).
+    /// The directory its relative `model` path starts from (the scenario file's).
+    pub dir: PathBuf,
+    /// The model, loaded from `model` (a path relative to [`Self::dir`]), or given with the
+    /// text ([`super::parse_scenario_with_model`]).
     pub model: ModelFile,
     /// Initial state.
     pub initial: Initial,
@@ -41,6 +48,33 @@ pub struct Scenario {
 }
 
 impl Scenario {
+    /// The scenario as TOML: the file's text, or the text its overrides made
+    /// ([`Self::with_overrides`]); read back with [`super::parse_scenario`] and [`Self::dir`]
+    /// it gives this scenario again.
+    pub fn to_toml(&self) -> &str {
+        &self.source
+    }
+
+    /// This scenario with `overrides` applied in order (`docs/scenarios.md`, "Overrides"): on
+    /// the TOML value tree of [`Self::source`], then read and validated as a file is; its
+    /// model is kept unless an override sets `model`. A key that leads nowhere, and a value
+    /// the file would refuse there, are refused as [`ScenarioError::Override`] with the
+    /// message a file gets.
+    pub fn with_overrides(&self, overrides: &[Override]) -> Result<Scenario, ScenarioError> {
+        if overrides.is_empty() {
+            return Ok(self.clone());
+        }
+        let applied = overrides::apply(&self.source, &self.origin, overrides)?;
+        let keeps_model = overrides.iter().all(|o| o.key.trim() != "model");
+        let model = keeps_model.then(|| self.model.clone());
+        // Errors elsewhere than at an override are located in the overridden text.
+        let origin = format!("{} as overridden", self.origin);
+        let mut scenario = super::parse_with(&applied.text, &origin, &self.dir, model)
+            .map_err(|e| applied.locate(e, &self.origin, overrides))?;
+        scenario.origin.clone_from(&self.origin);
+        Ok(scenario)
+    }
+
     /// Simulates `duration` seconds instead of the file's (`smm run --duration`,
     /// `pydq.simulate(duration=…)`); refuses a duration that is not positive and finite, or
     /// that exceeds the scenario's [`Limits`] ([`Self::check_limits`]).

@@ -82,9 +82,18 @@ const BASE_COMPONENTS: [&str; 6] = ["fx", "fy", "fz", "tx", "ty", "tz"];
 
 type Result<T> = core::result::Result<T, ScenarioError>;
 
-/// The validated scenario of `file`, whose `model` is resolved against `dir`.
-pub(super) fn build(file: ScenarioToml, src: Source<'_>, dir: &Path) -> Result<Scenario> {
-    let model = load_model(&file.model, src, dir)?;
+/// The validated scenario of `file` with `model`, or with the model its `model` names,
+/// resolved against `dir`.
+pub(super) fn build(
+    file: ScenarioToml,
+    src: Source<'_>,
+    dir: &Path,
+    model: Option<ModelFile>,
+) -> Result<Scenario> {
+    let model = match model {
+        Some(model) => model,
+        None => load_model(&file.model, src, dir)?,
+    };
     let duration = positive(&file.duration, "duration", src)?;
     let initial = initial(file.initial.as_ref(), &model, src)?;
     let integrator = integrator(file.integrator.as_ref(), src)?;
@@ -109,6 +118,7 @@ pub(super) fn build(file: ScenarioToml, src: Source<'_>, dir: &Path) -> Result<S
         description: file.description,
         source: src.text.to_owned(),
         origin: src.origin.to_owned(),
+        dir: dir.to_path_buf(),
         model,
         initial,
         duration,
