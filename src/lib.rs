@@ -5,7 +5,8 @@
 //! - [`model_file`]: multibody models in TOML (`docs/models.md`), parsed into an
 //!   [`smm_dynamics::Model`], with errors that point at `file:line:column`.
 //! - [`free_response`]: the thesis's free-response experiment (Sec. 5.3.2) and its drifts.
-//! - [`scenario`]: simulation scenarios in TOML (`docs/scenarios.md`).
+//! - [`scenario`]: simulation scenarios in TOML (`docs/scenarios.md`); [`campaign`]: many
+//!   runs of one scenario with sampled overrides (`docs/campaigns.md`).
 //! - [`run`]: the simulation runner; [`sample`]: one logged instant of a run; [`summary`]: the
 //!   figures of a run; [`topology`]: a model's topology as `smm check` prints it; [`signals`]:
 //!   the termination signals that stop a run.
@@ -13,6 +14,7 @@
 /// This crate's version, as Cargo knows it (written into every log).
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 
+pub mod campaign;
 pub mod free_response;
 pub mod log;
 pub mod model_file;

@@ -6,6 +6,8 @@
 //!   (`scenarios/tracking_cbf.toml` of the working directory, else of the source tree it was
 //!   built from: the thesis's circle with the recommended CLF-CBF-QP), logged to
 //!   `runs/tracking_cbf.mcap` unless `-o` is given (a completed run replaces that log).
+//! - `smm campaign CAMPAIGN.toml -o results.csv [--jobs N] [--log-dir DIR]`: every run of a
+//!   campaign (docs/campaigns.md) on the local cores, one row per run.
 //! - `smm check FILE.toml`: validates a scenario or a model and prints its topology.
 //! - `smm summary run.mcap`: the summary stored in a log (recomputed if the log was cut short).
 //! - `smm recover CUT.mcap -o FIXED.mcap [--force]`: a log cut short rewritten into a finished one.
@@ -66,6 +68,26 @@ enum Command {
         /// `--set control.rate=500 --set control.barrier.w_T.h_min=1e-2` (docs/scenarios.md).
         #[arg(long = "set", value_name = "KEY=VALUE", value_parser = Override::parse)]
         set: Vec<Override>,
+    },
+    /// Runs a campaign file's runs on the local cores and writes one row per run (CSV).
+    Campaign {
+        /// The campaign file (docs/campaigns.md).
+        campaign: PathBuf,
+        /// The table to write: `.csv`.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Threads (default: the machine's cores).
+        #[arg(short, long)]
+        jobs: Option<usize>,
+        /// Write each run's MCAP log into this folder (`run_00000.mcap`, …).
+        #[arg(long)]
+        log_dir: Option<PathBuf>,
+        /// No progress bar.
+        #[arg(short, long)]
+        quiet: bool,
+        /// Replace an existing file at `-o`.
+        #[arg(long)]
+        force: bool,
     },
     /// Validates a scenario or a model file and prints its topology.
     Check {
@@ -157,6 +179,14 @@ fn main() -> ExitCode {
                 None => run_bundled(output.as_deref(), how),
             }
         }
+        Some(Command::Campaign {
+            campaign,
+            output,
+            jobs,
+            log_dir,
+            quiet,
+            force,
+        }) => run_campaign(&campaign, &output, jobs, log_dir.as_deref(), quiet, force),
         Some(Command::Check { file }) => check(&file),
         Some(Command::Summary { log }) => summary(&log),
         Some(Command::Recover { log, output, force }) => recover(&log, &output, force),
@@ -261,6 +291,74 @@ fn run(path: &Path, output: Option<&Path>, how: &How) -> Result<u8, Failure> {
         None if out.summary.outcome == "interrupted" => Ok(signals.exit_code().unwrap_or(130)),
         None => Ok(0),
     }
+}
+
+/// `smm campaign`: every run of the campaign, one row each, written to `output` (exit 0 even
+/// if some runs failed: their rows say so).
+fn run_campaign(
+    path: &Path,
+    output: &Path,
+    jobs: Option<usize>,
+    log_dir: Option<&Path>,
+    quiet: bool,
+    force: bool,
+) -> Result<u8, Failure> {
+    let campaign = smm::campaign::load_campaign(path).map_err(bad_input)?;
+    match output.extension().and_then(|e| e.to_str()) {
+        Some("csv") => {}
+        _ => {
+            return Err(bad_input(format!(
+                "{}: the table is written as CSV: name it `.csv`",
+                output.display()
+            )));
+        }
+    }
+    if output.exists() && !force {
+        return Err(bad_input(format!(
+            "{}: the file exists; pass --force to replace it",
+            output.display()
+        )));
+    }
+    if let Some(dir) = log_dir {
+        std::fs::create_dir_all(dir).map_err(|e| bad_input(format!("{}: {e}", dir.display())))?;
+    }
+    let runs = campaign.runs();
+    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let bar = if quiet || !std::io::stderr().is_terminal() {
+        ProgressBar::hidden()
+    } else {
+        let bar =
+            ProgressBar::with_draw_target(Some(runs.len() as u64), ProgressDrawTarget::stderr());
+        if let Ok(style) = ProgressStyle::with_template(
+            "{msg} [{bar:40}] {pos}/{len} runs {elapsed_precise} (ETA {eta})",
+        ) {
+            bar.set_style(style.progress_chars("=> "));
+        }
+        bar.set_message(campaign.scenario.name.clone());
+        bar
+    };
+    let rows = smm::campaign::run_local(&campaign.scenario, &runs, jobs, log_dir, &|n| {
+        bar.set_position(n as u64)
+    });
+    bar.finish_and_clear();
+    let mut text = Vec::new();
+    smm::campaign::table::write_csv(&rows, &mut text)
+        .map_err(|e| failed(format!("{}: {e}", output.display())))?;
+    std::fs::write(output, text).map_err(|e| failed(format!("{}: {e}", output.display())))?;
+    let completed = rows
+        .iter()
+        .filter(|r| {
+            r.iter().any(|(n, c)| {
+                n == "outcome" && *c == smm::campaign::Cell::Text(Some("completed".into()))
+            })
+        })
+        .count();
+    print(format_args!(
+        "{}: {} runs ({completed} completed) on {jobs} threads\n",
+        output.display(),
+        rows.len()
+    ))?;
+    Ok(0)
 }
 
 /// `smm check`: a model file has `[[body]]` tables; anything else is read as a scenario.

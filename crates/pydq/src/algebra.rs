@@ -19,6 +19,7 @@ use pyo3::exceptions::{PyValueError, PyZeroDivisionError};
 use pyo3::prelude::*;
 use pyo3::pyclass::boolean_struct::True;
 use pyo3::pyclass_init::PyClassInitializer;
+use pyo3::types::PyTuple;
 
 use crate::arrays::{finite, finite_output, matrix, out_matrix, out1, vector};
 use crate::smm_err;
@@ -378,6 +379,19 @@ impl PyQuaternion {
         array_as(out1(py, &q_array(&self.0)), dtype)
     }
 
+    /// Pickled as its entries.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let entries: Vec<f64> = Self::entries(&self.0).iter().take(4).copied().collect();
+        let args = (PyTuple::new(py, entries)?,);
+        PyTuple::new(
+            py,
+            [
+                py.get_type::<Self>().into_any(),
+                args.into_pyobject(py)?.into_any(),
+            ],
+        )
+    }
+
     fn __repr__(&self) -> String {
         let q = self.0;
         format!("Quaternion([{}, {}, {}, {}])", q.w, q.x, q.y, q.z)
@@ -655,6 +669,19 @@ impl PyDualQuaternion {
     ) -> PyResult<Bound<'py, PyAny>> {
         let _ = copy;
         array_as(out1(py, self.0.to_vec8().as_slice()), dtype)
+    }
+
+    /// Pickled as its entries.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let entries: Vec<f64> = self.0.to_vec8().iter().copied().collect();
+        let args = (PyTuple::new(py, entries)?,);
+        PyTuple::new(
+            py,
+            [
+                py.get_type::<Self>().into_any(),
+                args.into_pyobject(py)?.into_any(),
+            ],
+        )
     }
 
     fn __repr__(&self) -> String {

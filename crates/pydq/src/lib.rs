@@ -4,6 +4,7 @@
 //! - [`algebra`]: `pydq.Quaternion`, `pydq.DualQuaternion` over the `dq` crate.
 //! - [`model`]: `pydq.Model`, a model file with its dynamics, kinematics and diagnostics.
 //! - [`run`]: `pydq.simulate`, `pydq.read_mcap` and their `pydq.Run`.
+//! - [`scenario`]: `pydq.Scenario`, a scenario as a value (overrides, dicts, pickling).
 //! - [`control`]: the controllers, one step at a time.
 //!
 //! Arrays cross as numpy float64; [`arrays`] checks their dtype (TypeError) and shape
@@ -19,6 +20,7 @@ pub mod arrays;
 pub mod control;
 pub mod model;
 pub mod run;
+pub mod scenario;
 
 create_exception!(
     pydq,
@@ -68,6 +70,7 @@ fn _pydq(m: &Bound<'_, PyModule>) -> PyResult<()> {
     algebra::register(m)?;
     model::register(m)?;
     run::register(m)?;
+    scenario::register(m)?;
     control::register(m)?;
     Ok(())
 }

@@ -410,6 +410,13 @@ impl PyModel {
         Ok(out1(py, c.as_slice()))
     }
 
+    /// Pickled as its file's text: rebuilt without reading a file.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let restore = py.import("pydq._restore")?.getattr("model")?;
+        let state = (self.file.source.as_str(), self.file.name.as_str());
+        PyTuple::new(py, [restore, state.into_pyobject(py)?.into_any()])
+    }
+
     fn __repr__(&self) -> String {
         let m = self.model();
         format!(

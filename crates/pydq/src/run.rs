@@ -13,11 +13,10 @@ use numpy::PyArray1;
 use numpy::ndarray::{ArrayD, IxDyn};
 use pyo3::exceptions::{PyAttributeError, PyKeyError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyBool, PyDict, PyList, PyTuple};
 use serde_json::Value;
 use smm::log::read_log;
 use smm::sample::Sample;
-use smm::scenario::load_scenario;
 use smm::summary::Summary;
 
 use crate::{Error, smm_err};
@@ -34,6 +33,32 @@ pub struct Columns {
     pub texts: BTreeMap<String, Vec<Option<String>>>,
     /// The QP's barrier names, row order, when a QP ran.
     pub barrier_names: Vec<String>,
+    /// The bodies' names (the rows of `body_poses`), when known.
+    pub body_names: Vec<String>,
+    /// The joints' names (the rows of `joint_frame_poses`), when known.
+    pub joint_names: Vec<String>,
+    /// The names of Γ's coordinates (the columns of `gamma`, `gamma_dot`, `joint_actuation`):
+    /// a joint's name, or `name[k]` for a joint of several coordinates; empty when unknown.
+    pub coordinate_names: Vec<String>,
+}
+
+impl Columns {
+    /// Empty columns with the names of `model`'s bodies, joints and coordinates.
+    pub fn named(model: &smm_dynamics::Model) -> Self {
+        let joints = model.joints();
+        Self {
+            body_names: model.bodies().iter().map(|b| b.name.clone()).collect(),
+            joint_names: joints.iter().map(|j| j.name.clone()).collect(),
+            coordinate_names: joints
+                .iter()
+                .flat_map(|j| match j.dof() {
+                    1 => vec![j.name.clone()],
+                    n => (0..n).map(|k| format!("{}[{k}]", j.name)).collect(),
+                })
+                .collect(),
+            ..Self::default()
+        }
+    }
 }
 
 impl Columns {
@@ -263,6 +288,17 @@ impl Columns {
                     .collect::<Result<Vec<_>, _>>()?;
                 // Bodies first (N), then joint frames (N − 1).
                 let n = poses.len().div_ceil(2);
+                if self.body_names.is_empty() {
+                    let ids: Vec<String> = transforms
+                        .iter()
+                        .map(|tf| {
+                            let id = tf.get("child_frame_id").and_then(Value::as_str);
+                            id.unwrap_or_default().to_owned()
+                        })
+                        .collect();
+                    self.body_names = ids[..n].to_vec();
+                    self.joint_names = ids[n..].to_vec();
+                }
                 let flat = |p: &[DualQuaternion]| -> Vec<f64> {
                     p.iter()
                         .flat_map(|q| q.to_vec8().iter().copied().collect::<Vec<_>>())
@@ -344,9 +380,27 @@ pub struct PyRun {
     error: Option<String>,
     metadata: Py<PyAny>,
     barrier_names: Vec<String>,
+    body_names: Vec<String>,
+    joint_names: Vec<String>,
+    coordinate_names: Vec<String>,
     complete: bool,
     log: Option<PathBuf>,
 }
+
+/// The state `Run` pickles, by name (`__reduce__`, `_from_state`).
+const RUN_STATE: [&str; 11] = [
+    "t",
+    "fields",
+    "summary",
+    "error",
+    "metadata",
+    "barrier_names",
+    "body_names",
+    "joint_names",
+    "coordinate_names",
+    "complete",
+    "log",
+];
 
 impl PyRun {
     fn new(
@@ -384,6 +438,9 @@ impl PyRun {
             error,
             metadata,
             barrier_names: columns.barrier_names,
+            body_names: columns.body_names,
+            joint_names: columns.joint_names,
+            coordinate_names: columns.coordinate_names,
             complete,
             log,
         })
@@ -437,6 +494,80 @@ impl PyRun {
     #[getter]
     fn barrier_names(&self) -> Vec<String> {
         self.barrier_names.clone()
+    }
+
+    /// The bodies' names, in model order: the rows of `body_poses` (T, N, 8).
+    #[getter]
+    fn body_names(&self) -> Vec<String> {
+        self.body_names.clone()
+    }
+
+    /// The joints' names, in model order: the rows of `joint_frame_poses` (T, N − 1, 8).
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.joint_names.clone()
+    }
+
+    /// The names of Γ's D coordinates: the columns of `gamma`, `gamma_dot` and
+    /// `joint_actuation` (T, D); a joint's name, or `name[k]` for a joint of several
+    /// coordinates. Empty for a log that does not say them.
+    #[getter]
+    fn coordinate_names(&self) -> Vec<String> {
+        self.coordinate_names.clone()
+    }
+
+    /// The run as a pandas DataFrame indexed by `t`, one column per scalar of each field
+    /// (`gamma.elbow`, `barrier_h.w_T`, `body_poses.wrist_3[3]`, `position_error[1]`, …).
+    fn to_pandas<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        slf.py()
+            .import("pydq._tables")?
+            .call_method1("run_frame", (slf,))
+    }
+
+    /// Pickled as its arrays, summary and names.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let state = PyDict::new(py);
+        let values: [Bound<'py, PyAny>; 11] = [
+            self.t.bind(py).clone().into_any(),
+            self.fields.bind(py).clone().into_any(),
+            self.summary.bind(py).clone(),
+            self.error.clone().into_pyobject(py)?.into_any(),
+            self.metadata.bind(py).clone(),
+            self.barrier_names.clone().into_pyobject(py)?.into_any(),
+            self.body_names.clone().into_pyobject(py)?.into_any(),
+            self.joint_names.clone().into_pyobject(py)?.into_any(),
+            self.coordinate_names.clone().into_pyobject(py)?.into_any(),
+            PyBool::new(py, self.complete).to_owned().into_any(),
+            self.log.clone().into_pyobject(py)?.into_any(),
+        ];
+        for (k, v) in RUN_STATE.iter().zip(values) {
+            state.set_item(k, v)?;
+        }
+        let restore = py.import("pydq._restore")?.getattr("run")?;
+        PyTuple::new(py, [restore, PyTuple::new(py, [state])?.into_any()])
+    }
+
+    /// The run of `__reduce__`'s state.
+    #[staticmethod]
+    fn _from_state(state: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let get = |k: &str| -> PyResult<Bound<'_, PyAny>> {
+            state
+                .get_item(k)?
+                .ok_or_else(|| PyKeyError::new_err(format!("Run state without {k:?}")))
+        };
+        Ok(Self {
+            t: get("t")?.extract()?,
+            fields: get("fields")?.extract()?,
+            summary: get("summary")?.unbind(),
+            error: get("error")?.extract()?,
+            metadata: get("metadata")?.unbind(),
+            barrier_names: get("barrier_names")?.extract()?,
+            body_names: get("body_names")?.extract()?,
+            joint_names: get("joint_names")?.extract()?,
+            coordinate_names: get("coordinate_names")?.extract()?,
+            complete: get("complete")?.extract()?,
+            log: get("log")?.extract()?,
+        })
     }
 
     /// The names of the fields this run has.
@@ -496,7 +627,7 @@ fn run_scenario(
     interrupt: &AtomicBool,
     poll: &mut dyn FnMut() -> bool,
 ) -> Result<Outcome, Error> {
-    let mut columns = Columns::default();
+    let mut columns = Columns::named(&scenario.model.model);
     let mut last_poll = Instant::now();
     let result = smm::run::simulate_logged(
         scenario,
@@ -521,7 +652,8 @@ fn run_scenario(
     })
 }
 
-/// Runs a scenario file (`docs/scenarios.md`) as `smm run` does, for `duration` seconds
+/// Runs a scenario (a `pydq.Scenario`, or the path of a scenario file, `docs/scenarios.md`) as
+/// `smm run` does, for `duration` seconds
 /// instead of the scenario's if given, logging to the MCAP file `out` if given. The log is
 /// written to a partial file next to `out` and renamed at the end (`docs/mcap.md`): a
 /// completed run replaces a file at `out` (`overwrite=False` refuses an existing one before
@@ -531,15 +663,15 @@ fn run_scenario(
 /// controller error) raises `SmmError` whose `run` attribute holds the samples up to the
 /// failure.
 #[pyfunction]
-#[pyo3(signature = (scenario_path, duration = None, out = None, overwrite = true))]
+#[pyo3(signature = (scenario, duration = None, out = None, overwrite = true))]
 fn simulate(
     py: Python<'_>,
-    scenario_path: PathBuf,
+    scenario: &Bound<'_, PyAny>,
     duration: Option<f64>,
     out: Option<PathBuf>,
     overwrite: bool,
 ) -> PyResult<PyRun> {
-    let mut scenario = load_scenario(&scenario_path).map_err(smm_err)?;
+    let mut scenario = crate::scenario::PyScenario::from_arg(scenario)?;
     if let Some(d) = duration {
         scenario
             .set_duration(d)

@@ -1,0 +1,19 @@
+"""What pickled pydq values are rebuilt by (each class's ``__reduce__`` names one): from their
+text and arrays, never from a file, so that a worker elsewhere rebuilds them."""
+
+from . import _pydq
+
+
+def scenario(text, origin, base_dir, model_text, model_name):
+    """A ``Scenario`` from its text, origin, folder and its model's text."""
+    return _pydq.Scenario._from_state(text, origin, base_dir, model_text, model_name)
+
+
+def model(text, name):
+    """A ``Model`` from its file's text."""
+    return _pydq.Model.from_toml(text, name)
+
+
+def run(state):
+    """A ``Run`` from its arrays, summary and names."""
+    return _pydq.Run._from_state(state)
