@@ -32,7 +32,7 @@ use toml::{Table, Value};
 
 use crate::scenario::{Override, Scenario, ScenarioError, load_scenario};
 pub use local::run_local;
-pub use row::{Cell, Row, run_one};
+pub use row::{Cell, Row, parameters as parameter_columns, run_one};
 pub use sample::{Distribution, RunSpec, distribution, run_seed, runs};
 
 /// Why a campaign file was refused.

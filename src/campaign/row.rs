@@ -30,13 +30,7 @@ pub type Row = Vec<(String, Cell)>;
 /// replaced), and returns its row. Never fails: a refused override or a failed run is the row's
 /// `outcome` (`refused`, `failed: …`) and `error`.
 pub fn run_one(base: &Scenario, spec: &RunSpec, log: Option<&Path>) -> Row {
-    let mut row: Row = vec![
-        ("index".into(), Cell::Int(spec.index as i64)),
-        ("seed".into(), Cell::Text(Some(spec.seed.to_string()))),
-    ];
-    for o in &spec.overrides {
-        parameter(&mut row, &o.key, &o.value);
-    }
+    let mut row = parameters(spec);
     let scenario = match base.with_overrides(&spec.overrides) {
         Ok(s) => s,
         Err(e) => {
@@ -73,6 +67,19 @@ pub fn run_one(base: &Scenario, spec: &RunSpec, log: Option<&Path>) -> Row {
         "log".into(),
         Cell::Text(log.map(|p| p.display().to_string())),
     ));
+    row
+}
+
+/// The first columns of `spec`'s row: `index`, `seed` (as text: it takes 64 bits) and its
+/// overrides ([`parameter`]).
+pub fn parameters(spec: &RunSpec) -> Row {
+    let mut row: Row = vec![
+        ("index".into(), Cell::Int(spec.index as i64)),
+        ("seed".into(), Cell::Text(Some(spec.seed.to_string()))),
+    ];
+    for o in &spec.overrides {
+        parameter(&mut row, &o.key, &o.value);
+    }
     row
 }
 

@@ -5,6 +5,7 @@
 //! - [`model`]: `pydq.Model`, a model file with its dynamics, kinematics and diagnostics.
 //! - [`run`]: `pydq.simulate`, `pydq.read_mcap` and their `pydq.Run`.
 //! - [`scenario`]: `pydq.Scenario`, a scenario as a value (overrides, dicts, pickling).
+//! - [`campaign`]: the Rust side of `pydq.campaign` (draws, one run as one row).
 //! - [`control`]: the controllers, one step at a time.
 //!
 //! Arrays cross as numpy float64; [`arrays`] checks their dtype (TypeError) and shape
@@ -17,6 +18,7 @@ use pyo3::prelude::*;
 
 pub mod algebra;
 pub mod arrays;
+pub mod campaign;
 pub mod control;
 pub mod model;
 pub mod run;
@@ -71,6 +73,7 @@ fn _pydq(m: &Bound<'_, PyModule>) -> PyResult<()> {
     model::register(m)?;
     run::register(m)?;
     scenario::register(m)?;
+    campaign::register(m)?;
     control::register(m)?;
     Ok(())
 }

@@ -364,7 +364,19 @@ def tracker_cases():
 def module_cases():
     """The module's functions (their errors are ValueErrors of their own)."""
     scenario = ROOT / "scenarios" / "tracking_pinv.toml"
-    return {"simulate(duration)": lambda b: pydq.simulate(scenario, duration=b)}
+
+    def sample(distribution):
+        return pydq.Campaign.sample(scenario, {"duration": distribution})
+
+    return {
+        "simulate(duration)": lambda b: pydq.simulate(scenario, duration=b),
+        "Scenario(…).with_overrides(duration)": (
+            lambda b: pydq.Scenario.load(scenario).with_overrides({"duration": b})),
+        "campaign(set duration)": lambda b: pydq.campaign(base=scenario, set={"duration": b}),
+        "Campaign(…).sample(uniform(low))": lambda b: sample(pydq.uniform(b, 1.0)),
+        "log_uniform(high)": lambda b: sample(pydq.log_uniform(1.0, b)),
+        "normal(std)": lambda b: sample(pydq.normal(1.0, b)),
+    }
 
 
 STATE_CASES, ALGEBRA_CASES = state_cases(), algebra_cases()
@@ -407,7 +419,7 @@ def test_every_module_function_refuses_non_finite_values(name, bad):
 # The public callables that take no number (nor array), so are not in the sweep.
 TAKES_NO_NUMBER = {
     pydq: {"read_mcap", "Model", "Quaternion", "DualQuaternion", "Reference", "PoseTracker",
-           "Run", "SmmError", "tracker_settings"},
+           "Run", "SmmError", "tracker_settings", "choice", "grid"},
     Model: {"load", "from_toml"},
     Quaternion: {"identity", "to_array", "to_matrix", "left_matrix", "right_matrix", "conj",
                  "norm", "normalize", "exp", "log"},

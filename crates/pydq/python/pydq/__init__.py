@@ -3,11 +3,20 @@ manipulators (the `smm` Rust crates) from Python. numpy float64 arrays in and ou
 
 - ``Quaternion``, ``DualQuaternion``: the algebra of thesis Sec. 2.2.
 - ``Model``: a model file, its dynamics (2.96), kinematics and diagnostics.
+- ``Scenario``: a scenario as a value (files, TOML text, dicts, overrides by dotted keys).
 - ``simulate``, ``read_mcap``, ``Run``: scenario runs and their MCAP logs.
+- ``campaign``, ``Campaign`` and the distributions ``uniform``, ``normal``, ``log_uniform``,
+  ``choice``, ``grid``: many runs on any ``concurrent.futures.Executor`` (Dask, …), one row each.
 - ``PoseTracker``, ``Reference``: the pose tracker one step at a time, its references;
   ``tracker_settings``: the thesis's tracker settings, for ``PoseTracker.from_settings``.
 - ``SmmError``: every error of the Rust crates (a ``ValueError``).
+
+Every value pickles and deep-copies (``Model``, ``Scenario``, ``Quaternion``,
+``DualQuaternion``, ``Run``, ``SmmError``); ``PoseTracker`` and ``Reference`` refuse to, saying
+what to pickle instead.
 """
+
+import copyreg as _copyreg
 
 from ._pydq import (
     DualQuaternion,
@@ -16,20 +25,56 @@ from ._pydq import (
     Quaternion,
     Reference,
     Run,
+    Scenario,
     SmmError,
     __version__,
     read_mcap,
     simulate,
     tracker_settings,
 )
+from .campaign import Campaign, campaign, choice, grid, log_uniform, normal, uniform
+
+
+def _refuse(what, instead):
+    def reduce(obj):
+        raise TypeError(f"a pydq.{what} cannot be pickled or copied: {instead}")
+
+    return reduce
+
+
+# Objects that hold a controller's state, or not what built them: what rebuilds them pickles.
+_copyreg.pickle(
+    PoseTracker,
+    _refuse(
+        "PoseTracker",
+        "it holds the controller's state; pickle its Model and settings "
+        "(pydq.tracker_settings()) and build it again with PoseTracker.from_settings",
+    ),
+)
+_copyreg.pickle(
+    Reference,
+    _refuse(
+        "Reference",
+        "it does not keep the arguments it was built from; pickle the arguments of "
+        "Reference.constant, .circle or .point_to_point and build it again",
+    ),
+)
 
 __all__ = [
+    "Campaign",
+    "campaign",
+    "choice",
+    "grid",
+    "log_uniform",
+    "normal",
+    "uniform",
     "DualQuaternion",
     "Model",
     "PoseTracker",
     "Quaternion",
     "Reference",
     "Run",
+    "Scenario",
     "SmmError",
     "__version__",
     "read_mcap",

@@ -1,0 +1,95 @@
+"""pydq.Scenario: a scenario as a value. Files, TOML text and dicts give the same scenario;
+overrides by dotted keys (numpy scalars included) give what the file with that value gives, and
+are refused as the file would be; a scenario carries its model; simulate takes it."""
+
+import numpy as np
+import pytest
+
+import pydq
+from conftest import MODEL, ROOT
+
+SCENARIO = ROOT / "scenarios" / "tracking_cbf.toml"
+
+
+@pytest.fixture(scope="module")
+def base():
+    return pydq.Scenario.load(SCENARIO)
+
+
+def test_text_dict_and_file_give_the_same_scenario(base):
+    from_text = pydq.Scenario.from_toml(base.to_toml(), base_dir=SCENARIO.parent, origin=str(SCENARIO))
+    assert from_text == base
+    d = base.to_dict()
+    assert d["control"]["barrier"][2]["name"] == "w_T" and d["duration"] == 40.0
+    from_dict = pydq.Scenario.from_dict(d, base_dir=SCENARIO.parent)
+    assert from_dict.to_dict() == d
+    assert from_dict.model.name == "ur10e_rail"
+    # The model path is resolved from base_dir: elsewhere it is not found.
+    with pytest.raises(pydq.SmmError, match="cannot read"):
+        pydq.Scenario.from_dict(d, base_dir=ROOT)
+
+
+def test_overrides_with_numpy_values_are_the_file_with_those_values(base):
+    o = base.with_overrides(
+        {
+            "duration": np.float64(0.001) * 1000,
+            "control.rate": np.int64(500),
+            "control.barrier.w_T.h_min": np.float64(0.001),
+            "control.end_effector_reference.center": np.array([0.4, 1.0, -0.1]),
+        }
+    )
+    text = (
+        SCENARIO.read_text()
+        .replace("duration = 40.0", "duration = 1.0")
+        .replace("rate = 1000 ", "rate = 500 ")
+        .replace("h_min = 5e-3", "h_min = 0.001")
+        .replace("center = [0.5, 1.0, -0.08]", "center = [0.4, 1.0, -0.1]")
+    )
+    edited = pydq.Scenario.from_toml(text, base_dir=SCENARIO.parent)
+    assert o.to_dict() == edited.to_dict()
+    assert o.duration == 1.0 and o.origin == str(SCENARIO)
+    assert o.to_dict()["control"]["barrier"][2]["h_min"] == 0.001
+    # The base is a value: unchanged.
+    assert base.duration == 40.0
+
+
+def test_bad_overrides_are_refused_as_in_a_file(base):
+    with pytest.raises(pydq.SmmError, match=r"unknown field `rat`, expected one of `rate`"):
+        base.with_overrides({"control.rat": 5})
+    with pytest.raises(pydq.SmmError, match=r"no item `wirst`.*`elbow`, `wrist`, `w_T`"):
+        base.with_overrides({"control.barrier.wirst.a": 1.0})
+    with pytest.raises(pydq.SmmError, match=r"override `control.rate = -5`: `rate` must be positive"):
+        base.with_overrides({"control.rate": -5})
+    with pytest.raises(pydq.SmmError, match=r"invalid type: string \"x\", expected a number"):
+        base.with_overrides({"duration": "x"})
+    with pytest.raises(TypeError, match="has no TOML value"):
+        base.with_overrides({"duration": None})
+    with pytest.raises(TypeError, match="expected a dict"):
+        base.with_overrides([("duration", 1.0)])
+
+
+def test_a_scenario_carries_its_model(base):
+    model = pydq.Model.load(MODEL)
+    text = base.to_toml().replace("../models/ur10e_rail.toml", "nowhere.toml")
+    # The model given replaces the file the text names, which is not read.
+    s = pydq.Scenario.from_toml(text, model=model).with_overrides({"duration": 0.2})
+    assert s.model.name == "ur10e_rail"
+    again = base.with_model(model)
+    assert again.model.n_bodies == 8
+
+
+def test_simulate_takes_a_scenario_or_a_path(base):
+    short = base.with_overrides({"duration": 0.3})
+    a = pydq.simulate(short)
+    b = pydq.simulate(SCENARIO, duration=0.3)
+    assert np.array_equal(a.gamma, b.gamma) and len(a) == 31
+    assert a.summary["manipulability_min"] == b.summary["manipulability_min"]
+
+
+def test_a_sweep_of_the_w_t_margin_without_files(base):
+    """The sweep of docs/campaigns.md: a larger margin keeps w_T higher."""
+    minima = []
+    for h_min in [1e-3, 2e-2]:
+        run = pydq.simulate(base.with_overrides({"duration": 6.0, "control.barrier.w_T.h_min": h_min}))
+        minima.append(dict(run.summary["barrier_min"])["w_T"])
+    assert minima[0] != minima[1]
