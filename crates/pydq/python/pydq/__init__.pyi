@@ -181,25 +181,36 @@ class Run:
     @property
     def barrier_names(self) -> list[str]: ...
     @property
+    def body_names(self) -> list[str]: ...
+    @property
+    def joint_names(self) -> list[str]: ...
+    @property
+    def coordinate_names(self) -> list[str]: ...
+    @property
     def fields(self) -> list[str]: ...
-    # Fields, present when the run logged them (rows of missing data are NaN):
+    def to_pandas(self) -> Any: ...  # pandas.DataFrame indexed by t
+    # Fields, present when the run logged them (rows of missing data are NaN). Axes: T log
+    # instants (`t`), D coordinates of Γ (`coordinate_names`), N bodies (`body_names`, the base
+    # is body 0), N − 1 joints (`joint_names`), B barriers (`barrier_names`), R reactions; a
+    # pose or dual vector is the last axis of 8 (`[r0, r1, r2, r3, d0, d1, d2, d3]`); the
+    # tracking errors' axis of 2 is [base, end effector].
     gamma: Array  # (T, D)
     gamma_dot: Array  # (T, D)
     joint_actuation: Array  # (T, D)
-    base_wrench: Array  # (T, 6)
+    base_wrench: Array  # (T, 6): [f_x, f_y, f_z, τ_x, τ_y, τ_z]
     reactions: Array  # (T, R)
-    body_poses: Array  # (T, N, 8)
-    joint_frame_poses: Array  # (T, N - 1, 8)
+    body_poses: Array  # (T, N, 8): q_{o_i/I} of body i = body_names[i]
+    joint_frame_poses: Array  # (T, N - 1, 8): joint j = joint_names[j]
     kinetic_energy: Array  # (T,)
     dual_momentum: Array  # (T, 8)
     center_of_mass: Array  # (T, 3)
     manipulability: Array  # (T,)
-    dual_pose_error: Array  # (T, 2, 8)
-    dual_velocity_error: Array  # (T, 2, 8)
-    position_error: Array  # (T, 2)
-    attitude_error: Array  # (T, 2)
+    dual_pose_error: Array  # (T, 2, 8): [base, end effector] × 8
+    dual_velocity_error: Array  # (T, 2, 8): [base, end effector] × 8
+    position_error: Array  # (T, 2): [base, end effector]
+    attitude_error: Array  # (T, 2): [base, end effector]
     lyapunov: Array  # (T,)
-    barrier_h: Array  # (T, B)
+    barrier_h: Array  # (T, B): barrier b = barrier_names[b]
     barrier_value: Array  # (T, B)
     qp_iterations: Array  # (T,)
     qp_delta: Array  # (T,)
@@ -212,8 +223,77 @@ class Run:
     def __contains__(self, name: str) -> bool: ...
     def __len__(self) -> int: ...
 
+class Scenario:
+    @staticmethod
+    def load(path: Path) -> Scenario: ...
+    @staticmethod
+    def from_toml(
+        text: str, base_dir: Optional[Path] = None, origin: str = "<string>",
+        model: Optional[Model] = None,
+    ) -> Scenario: ...
+    @staticmethod
+    def from_dict(
+        d: dict[str, Any], base_dir: Optional[Path] = None, origin: str = "<dict>",
+        model: Optional[Model] = None,
+    ) -> Scenario: ...
+    def to_toml(self) -> str: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    def with_overrides(self, overrides: dict[str, Any]) -> Scenario: ...
+    def with_model(self, model: Model) -> Scenario: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def description(self) -> str: ...
+    @property
+    def duration(self) -> float: ...
+    @property
+    def origin(self) -> str: ...
+    @property
+    def base_dir(self) -> Path: ...
+    @property
+    def model(self) -> Model: ...
+
+Distribution = dict[str, Any]
+
+def uniform(low: Union[float, Sequence[float]], high: Union[float, Sequence[float]]) -> Distribution: ...
+def normal(mean: Union[float, Sequence[float]], std: Union[float, Sequence[float]]) -> Distribution: ...
+def log_uniform(low: Union[float, Sequence[float]], high: Union[float, Sequence[float]]) -> Distribution: ...
+def choice(values: Sequence[Any]) -> Distribution: ...
+def grid(values: Sequence[Any]) -> Distribution: ...
+
+class Campaign:
+    scenario: Scenario
+    @staticmethod
+    def load(path: Path) -> Campaign: ...
+    @staticmethod
+    def sample(
+        base: Union[Scenario, Path], sampler: Optional[dict[str, Distribution]] = None,
+        count: int = 1, seed: int = 0, set: Optional[dict[str, Any]] = None,
+    ) -> Campaign: ...
+    def __len__(self) -> int: ...
+    @property
+    def parameters(self) -> Any: ...  # pandas.DataFrame
+    def run(
+        self, executor: Optional[Any] = None, *, log_dir: Optional[Path] = None,
+        progress: bool = True, retries: int = 2,
+    ) -> Any: ...  # pandas.DataFrame, one row per run
+
+def campaign(
+    scenarios: Optional[Sequence[Union[Scenario, Path]]] = None,
+    *,
+    base: Optional[Union[Scenario, Path]] = None,
+    sampler: Optional[dict[str, Distribution]] = None,
+    count: int = 1,
+    seed: int = 0,
+    set: Optional[dict[str, Any]] = None,
+    executor: Optional[Any] = None,  # a concurrent.futures.Executor
+    log_dir: Optional[Path] = None,
+    progress: bool = True,
+    retries: int = 2,
+) -> Any: ...  # pandas.DataFrame, one row per run
+
 def simulate(
-    scenario_path: Path,
+    scenario: Union[Scenario, Path],
     duration: Optional[float] = None,
     out: Optional[Path] = None,
     overwrite: bool = True,
