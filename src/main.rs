@@ -6,7 +6,7 @@
 //!   (`scenarios/tracking_cbf.toml` of the working directory, else of the source tree it was
 //!   built from: the thesis's circle with the recommended CLF-CBF-QP), logged to
 //!   `runs/tracking_cbf.mcap` unless `-o` is given (a completed run replaces that log).
-//! - `smm campaign CAMPAIGN.toml -o results.csv [--jobs N] [--log-dir DIR]`: every run of a
+//! - `smm campaign CAMPAIGN.toml -o results.parquet|.csv [--jobs N] [--log-dir DIR]`: every run of a
 //!   campaign (docs/campaigns.md) on the local cores, one row per run.
 //! - `smm check FILE.toml`: validates a scenario or a model and prints its topology.
 //! - `smm summary run.mcap`: the summary stored in a log (recomputed if the log was cut short).
@@ -69,11 +69,12 @@ enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE", value_parser = Override::parse)]
         set: Vec<Override>,
     },
-    /// Runs a campaign file's runs on the local cores and writes one row per run (CSV).
+    /// Runs a campaign file's runs on the local cores and writes one row per run (CSV or
+    /// Parquet).
     Campaign {
         /// The campaign file (docs/campaigns.md).
         campaign: PathBuf,
-        /// The table to write: `.csv`.
+        /// The table to write: `.csv` or `.parquet`.
         #[arg(short, long)]
         output: PathBuf,
         /// Threads (default: the machine's cores).
@@ -304,15 +305,16 @@ fn run_campaign(
     force: bool,
 ) -> Result<u8, Failure> {
     let campaign = smm::campaign::load_campaign(path).map_err(bad_input)?;
-    match output.extension().and_then(|e| e.to_str()) {
-        Some("csv") => {}
+    let parquet = match output.extension().and_then(|e| e.to_str()) {
+        Some("csv") => false,
+        Some("parquet") => true,
         _ => {
             return Err(bad_input(format!(
-                "{}: the table is written as CSV: name it `.csv`",
+                "{}: the table is written as CSV or Parquet: name it `.csv` or `.parquet`",
                 output.display()
             )));
         }
-    }
+    };
     if output.exists() && !force {
         return Err(bad_input(format!(
             "{}: the file exists; pass --force to replace it",
@@ -341,10 +343,15 @@ fn run_campaign(
         bar.set_position(n as u64)
     });
     bar.finish_and_clear();
-    let mut text = Vec::new();
-    smm::campaign::table::write_csv(&rows, &mut text)
+    let mut bytes = Vec::new();
+    let written = if parquet {
+        smm::campaign::table::write_parquet(&rows, &mut bytes).map_err(|e| e.to_string())
+    } else {
+        smm::campaign::table::write_csv(&rows, &mut bytes).map_err(|e| e.to_string())
+    };
+    written
+        .and_then(|()| std::fs::write(output, bytes).map_err(|e| e.to_string()))
         .map_err(|e| failed(format!("{}: {e}", output.display())))?;
-    std::fs::write(output, text).map_err(|e| failed(format!("{}: {e}", output.display())))?;
     let completed = rows
         .iter()
         .filter(|r| {

@@ -17,6 +17,8 @@ use crate::summary::Summary;
 pub enum Cell {
     /// A count or an index.
     Int(i64),
+    /// A 64-bit unsigned number (a run's seed).
+    UInt(u64),
     /// A figure (NaN when the run has none).
     Float(f64),
     /// Text (None when the run has none).
@@ -70,12 +72,11 @@ pub fn run_one(base: &Scenario, spec: &RunSpec, log: Option<&Path>) -> Row {
     row
 }
 
-/// The first columns of `spec`'s row: `index`, `seed` (as text: it takes 64 bits) and its
-/// overrides ([`parameter`]).
+/// The first columns of `spec`'s row: `index`, `seed` and its overrides ([`parameter`]).
 pub fn parameters(spec: &RunSpec) -> Row {
     let mut row: Row = vec![
         ("index".into(), Cell::Int(spec.index as i64)),
-        ("seed".into(), Cell::Text(Some(spec.seed.to_string()))),
+        ("seed".into(), Cell::UInt(spec.seed)),
     ];
     for o in &spec.overrides {
         parameter(&mut row, &o.key, &o.value);

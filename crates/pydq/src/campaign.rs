@@ -15,16 +15,14 @@ use toml::Value;
 use crate::scenario::{PyScenario, overrides_arg, py_value, toml_value};
 use crate::smm_err;
 
-/// `row` as a dict (a 64-bit `seed` as an int).
+/// `row` as a dict.
 fn row_dict<'py>(py: Python<'py>, row: &Row) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     for (name, cell) in row {
         match cell {
             Cell::Int(i) => d.set_item(name, i)?,
+            Cell::UInt(u) => d.set_item(name, u)?,
             Cell::Float(x) => d.set_item(name, x)?,
-            Cell::Text(Some(s)) if name == "seed" => {
-                d.set_item(name, s.parse::<u64>().map_err(smm_err)?)?
-            }
             Cell::Text(t) => d.set_item(name, t)?,
         }
     }

@@ -130,9 +130,12 @@ def test_the_cli_and_python_draw_the_same_parameters(tmp_path):
     text = campaign.read_text().replace("count = 100", "count = 6").replace("duration = 10.0", "duration = 0.2")
     small = tmp_path / "c.toml"
     small.write_text(text.replace('"../scenarios/', f'"{ROOT}/scenarios/'))
-    out = tmp_path / "cli.csv"
+    out = tmp_path / "cli.parquet"
     subprocess.run([smm_binary(), "campaign", small, "-o", out, "--quiet", "--jobs", "2"], check=True)
-    cli = pd.read_csv(out)
+    cli = pd.read_parquet(out)
+    csv = tmp_path / "cli.csv"
+    subprocess.run([smm_binary(), "campaign", small, "-o", csv, "--quiet", "--jobs", "1"], check=True)
+    pd.testing.assert_frame_equal(pd.read_csv(csv)[list(cli.columns[:8])], cli[cli.columns[:8]], check_dtype=False)
     c = pydq.Campaign.load(small)
     params = c.parameters
     pd.testing.assert_frame_equal(cli[params.columns].astype(params.dtypes.to_dict()), params, check_exact=True)
