@@ -72,7 +72,8 @@ pub fn run_one(base: &Scenario, spec: &RunSpec, log: Option<&Path>) -> Row {
     row
 }
 
-/// The first columns of `spec`'s row: `index`, `seed` and its overrides ([`parameter`]).
+/// The first columns of `spec`'s row: `index`, `seed` and its overrides (a number; an array
+/// of numbers as `key[k]`; a string as text; anything else as its TOML text).
 pub fn parameters(spec: &RunSpec) -> Row {
     let mut row: Row = vec![
         ("index".into(), Cell::Int(spec.index as i64)),
@@ -84,8 +85,8 @@ pub fn parameters(spec: &RunSpec) -> Row {
     row
 }
 
-/// The parameter `key = value` as columns: a number, a boolean as 0/1, an array of numbers
-/// as `key[k]`, anything else as its TOML text.
+/// The parameter `key = value` as columns: a number, an array of numbers as `key[k]`, a
+/// string as text, anything else (a boolean, a table) as its TOML text.
 fn parameter(row: &mut Row, key: &str, value: &Value) {
     let number = |v: &Value| match v {
         Value::Integer(i) => Some(*i as f64),
