@@ -168,3 +168,16 @@ def test_a_killed_dask_worker_loses_no_row(dask_client, serial):
     assert killer.killed == pids[0]
     assert len(rows) == 20 and (rows["outcome"] == "completed").all()
     same_rows(rows, serial)
+
+
+def test_a_run_pickled_on_a_dask_worker_equals_the_local_one(dask_client):
+    scenario = pydq.Scenario.load(SCENARIO).with_overrides({"duration": 0.3})
+    remote = dask_client.submit(pydq.simulate, scenario, pure=False).result()
+    local = pydq.simulate(scenario)
+    assert remote.fields == local.fields and remote.body_names == local.body_names
+    for name in set(local.fields) - {"qp_solve_time_us"}:  # a time, not a result
+        a, b = local[name], remote[name]
+        assert (a == b) if isinstance(a, list) else np.array_equal(a, b, equal_nan=True), name
+    assert remote.qp_solve_time_us.shape == local.qp_solve_time_us.shape
+    strip = lambda s: {k: v for k, v in s.items() if k not in ("wall_time", "real_time_factor")}
+    assert strip(remote.summary) == strip(local.summary)
