@@ -125,6 +125,28 @@ def test_a_killed_pool_worker_loses_no_row(serial):
     same_rows(rows, serial)
 
 
+class Losing(cf.Executor):
+    """Every task's worker is lost."""
+
+    def __init__(self):
+        self.submitted = 0
+
+    def submit(self, fn, *args, **kwargs):
+        self.submitted += 1
+        f = cf.Future()
+        f.set_exception(OSError("worker lost"))
+        return f
+
+
+def test_runs_whose_worker_is_always_lost_are_rows_that_say_so():
+    losing = Losing()
+    rows = sample(3, 0.5).run(losing, progress=False, retries=2)
+    assert losing.submitted == 9  # each run tried 1 + 2 times
+    assert list(rows["outcome"]) == ["lost"] * 3
+    assert (rows["error"] == "OSError: worker lost").all()
+    pd.testing.assert_frame_equal(rows[sample(3, 0.5).parameters.columns], sample(3, 0.5).parameters)
+
+
 def test_the_cli_and_python_draw_the_same_parameters(tmp_path):
     campaign = ROOT / "campaigns" / "w_t_margin.toml"
     text = campaign.read_text().replace("count = 100", "count = 6").replace("duration = 10.0", "duration = 0.2")

@@ -1,7 +1,7 @@
 """Monte-Carlo campaigns (``docs/campaigns.md``): many runs of scenarios on any
 ``concurrent.futures.Executor`` (a local process pool by default, Dask through
-``Client(...).get_executor()``, Ray through ``ray.util.ActorPool``-free executors alike), one row
-per run in a pandas DataFrame.
+``Client(...).get_executor()``, Ray through a small wrapper, ``docs/campaigns.md``), one row per
+run in a pandas DataFrame.
 
 The runs' parameters are drawn in Rust (``smm::campaign``), from the campaign's seed and each
 run's index, so they are the same as ``smm campaign``'s whichever executor, and however many
@@ -53,6 +53,7 @@ def grid(values):
 
 
 def _worker():
+    """Who runs this: ``host:pid``."""
     return f"{socket.gethostname()}:{os.getpid()}"
 
 
@@ -64,13 +65,15 @@ def _run_task(task):
     return row
 
 
-def _lost_row(task, columns, error):
+def _lost_row(columns, error):
+    """The row of a run whose worker was lost every time: its parameters and the error."""
     row = dict(columns)
     row.update({"outcome": "lost", "error": error, "worker": None})
     return row
 
 
 def _progress(total, enabled):
+    """A tqdm bar (a terminal's or a notebook's) of ``total`` runs, if enabled and installed."""
     if not enabled:
         return None
     try:
@@ -81,6 +84,7 @@ def _progress(total, enabled):
 
 
 def _default_executor():
+    """A process pool on the local cores."""
     # The platform's start method (fork on Linux before Python 3.14; spawn on macOS and Windows,
     # where a script must guard its campaign with `if __name__ == "__main__":`).
     return cf.ProcessPoolExecutor()
@@ -102,7 +106,8 @@ def _execute(tasks, columns, executor, progress, retries):
                 break
             try:
                 futures = {executor.submit(_run_task, tasks[k]): k for k in pending}
-            except cf.BrokenExecutor as e:
+            except cf.BrokenExecutor:
+                # The caller's executor broke during an earlier attempt: a local pool finishes.
                 if not own and attempt == 0:
                     raise
                 executor.shutdown(wait=False, cancel_futures=True)
@@ -125,7 +130,7 @@ def _execute(tasks, columns, executor, progress, retries):
                 executor.shutdown(wait=False, cancel_futures=True)
                 executor = _default_executor()
         for k in pending:
-            rows[k] = _lost_row(tasks[k], columns[k], errors[k])
+            rows[k] = _lost_row(columns[k], errors[k])
             if bar is not None:
                 bar.update(1)
     finally:
@@ -137,6 +142,7 @@ def _execute(tasks, columns, executor, progress, retries):
 
 
 def _frame(rows):
+    """``rows`` (dicts) as a DataFrame whose columns are in the order they first appear."""
     import pandas as pd
 
     names = []
