@@ -295,7 +295,8 @@ fn run(path: &Path, output: Option<&Path>, how: &How) -> Result<u8, Failure> {
 }
 
 /// `smm campaign`: every run of the campaign, one row each, written to `output` (exit 0 even
-/// if some runs failed: their rows say so).
+/// if some runs failed: their rows say so). A signal stops the runs under way and starts no
+/// other; the table is still written (exit 128 + the signal).
 fn run_campaign(
     path: &Path,
     output: &Path,
@@ -325,6 +326,7 @@ fn run_campaign(
         std::fs::create_dir_all(dir).map_err(|e| bad_input(format!("{}: {e}", dir.display())))?;
     }
     let runs = campaign.runs();
+    let signals = Signals::install().map_err(|e| failed(format!("signal handlers: {e}")))?;
     let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let bar = if quiet || !std::io::stderr().is_terminal() {
         ProgressBar::hidden()
@@ -339,9 +341,14 @@ fn run_campaign(
         bar.set_message(campaign.scenario.name.clone());
         bar
     };
-    let rows = smm::campaign::run_local(&campaign.scenario, &runs, jobs, log_dir, &|n| {
-        bar.set_position(n as u64)
-    });
+    let rows = smm::campaign::run_local(
+        &campaign.scenario,
+        &runs,
+        jobs,
+        log_dir,
+        signals.flag(),
+        &|n| bar.set_position(n as u64),
+    );
     bar.finish_and_clear();
     let mut bytes = Vec::new();
     let written = if parquet {
@@ -365,7 +372,7 @@ fn run_campaign(
         output.display(),
         rows.len()
     ))?;
-    Ok(0)
+    Ok(signals.exit_code().unwrap_or(0))
 }
 
 /// `smm check`: a model file has `[[body]]` tables; anything else is read as a scenario.

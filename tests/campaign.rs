@@ -172,3 +172,64 @@ fn bad_campaign_files_are_refused() {
         text(&out.stderr)
     );
 }
+
+/// SIGINT stops the run under way and starts no other; every run still has its row.
+#[test]
+fn a_signal_stops_the_campaign_and_keeps_every_row() {
+    let dir = scratch("campaign", "signal");
+    let file = campaign_file(
+        &dir,
+        4,
+        "\"control.barrier.w_T.h_min\" = { distribution = \"uniform\", low = 1e-3, high = 1e-2 }\n",
+    );
+    // Runs long enough to be caught under way.
+    let long = std::fs::read_to_string(&file)
+        .unwrap()
+        .replace("duration = 0.2", "duration = 30.0");
+    std::fs::write(&file, long).unwrap();
+    let (out, logs) = (dir.join("rows.csv"), dir.join("logs"));
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_smm"))
+        .args([
+            "campaign",
+            &file,
+            "-o",
+            out.to_str().unwrap(),
+            "--jobs",
+            "1",
+            "--quiet",
+        ])
+        .arg("--log-dir")
+        .arg(&logs)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The first run's log appears once the signal handlers are in place and it runs.
+    let start = std::time::Instant::now();
+    while std::fs::read_dir(&logs).map_or(true, |d| d.count() == 0) {
+        assert!(start.elapsed().as_secs() < 60, "no run started");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    binary::signal(child.id(), "INT");
+    let result = child.wait_with_output().unwrap();
+    assert_eq!(result.status.code(), Some(130), "{}", text(&result.stderr));
+    let table = std::fs::read_to_string(&out).unwrap();
+    let outcomes: Vec<&str> = table
+        .lines()
+        .skip(1)
+        .map(|l| {
+            if l.contains(",interrupted,") {
+                "interrupted"
+            } else if l.contains(",not run,") {
+                "not run"
+            } else {
+                "other"
+            }
+        })
+        .collect();
+    assert_eq!(
+        outcomes,
+        ["interrupted", "not run", "not run", "not run"],
+        "{table}"
+    );
+}

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use super::row::{Cell, Row, run_one};
 use super::sample::RunSpec;
@@ -11,12 +11,14 @@ use crate::scenario::Scenario;
 
 /// The rows of `runs` on `base`, run by `jobs` threads (at least 1), each run logged to
 /// `log_dir/run_<index>.mcap` if given; `done` is called with the number of runs finished
-/// after each one.
+/// after each one. Once `interrupt` is set, the runs under way stop and the others are not
+/// started: every run still has its row ([`run_one`]).
 pub fn run_local(
     base: &Scenario,
     runs: &[RunSpec],
     jobs: usize,
     log_dir: Option<&Path>,
+    interrupt: &AtomicBool,
     done: &(dyn Fn(usize) + Sync),
 ) -> Vec<Row> {
     let next = AtomicUsize::new(0);
@@ -30,7 +32,7 @@ pub fn run_local(
                     let k = next.fetch_add(1, Ordering::Relaxed);
                     let Some(spec) = runs.get(k) else { break };
                     let log = log_dir.map(|d| d.join(format!("run_{:05}.mcap", spec.index)));
-                    let mut row = run_one(base, spec, log.as_deref());
+                    let mut row = run_one(base, spec, log.as_deref(), interrupt);
                     row.push((
                         "worker".into(),
                         Cell::Text(Some(format!("thread-{worker}"))),

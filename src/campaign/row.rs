@@ -3,7 +3,7 @@
 //! whose overrides are refused, or that fails, is a row too, with its error.
 
 use std::path::Path;
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use toml::Value;
 
@@ -30,9 +30,18 @@ pub type Row = Vec<(String, Cell)>;
 
 /// Runs `spec` on `base` (its overrides applied), logging to `log` if given (a file there is
 /// replaced), and returns its row. Never fails: a refused override or a failed run is the row's
-/// `outcome` (`refused`, `failed: …`) and `error`.
-pub fn run_one(base: &Scenario, spec: &RunSpec, log: Option<&Path>) -> Row {
+/// `outcome` (`refused`, `failed: …`) and `error`; `interrupt` (a signal) stops the run, whose
+/// row says `interrupted`, and a run not yet started is a row `not run`.
+pub fn run_one(base: &Scenario, spec: &RunSpec, log: Option<&Path>, interrupt: &AtomicBool) -> Row {
     let mut row = parameters(spec);
+    if interrupt.load(Ordering::Relaxed) {
+        row.push(("outcome".into(), Cell::Text(Some("not run".into()))));
+        row.push((
+            "error".into(),
+            Cell::Text(Some("interrupted before it started".into())),
+        ));
+        return row;
+    }
     let scenario = match base.with_overrides(&spec.overrides) {
         Ok(s) => s,
         Err(e) => {
@@ -41,14 +50,13 @@ pub fn run_one(base: &Scenario, spec: &RunSpec, log: Option<&Path>) -> Row {
             return row;
         }
     };
-    let never = AtomicBool::new(false);
     let target = log.map(|path| LogTarget {
         path,
         replace: true,
         hint: "",
     });
     let (summary, error, log) =
-        match simulate_logged(&scenario, target, &never, &mut |_| Ok(()), &mut |_| {}) {
+        match simulate_logged(&scenario, target, interrupt, &mut |_| Ok(()), &mut |_| {}) {
             Ok(run) => (
                 Some(run.output.summary),
                 run.output.error.map(|e| e.to_string()),

@@ -129,7 +129,8 @@ fn _campaign_run<'py>(
         overrides,
     };
     let base = &scenario.scenario;
-    let row = py.detach(|| run_one(base, &spec, log.as_deref()));
+    let never = std::sync::atomic::AtomicBool::new(false);
+    let row = py.detach(|| run_one(base, &spec, log.as_deref(), &never));
     row_dict(py, &row)
 }
 
