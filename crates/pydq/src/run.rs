@@ -289,15 +289,25 @@ impl Columns {
                 // Bodies first (N), then joint frames (N − 1).
                 let n = poses.len().div_ceil(2);
                 if self.body_names.is_empty() {
-                    let ids: Vec<String> = transforms
-                        .iter()
-                        .map(|tf| {
-                            let id = tf.get("child_frame_id").and_then(Value::as_str);
-                            id.unwrap_or_default().to_owned()
-                        })
-                        .collect();
-                    self.body_names = ids[..n].to_vec();
-                    self.joint_names = ids[n..].to_vec();
+                    // The frame ids are the names, prefixed by `body/` or `joint/` where a
+                    // body and a joint (or `world`) share one (`smm::log`'s frame ids).
+                    let ids = |range: core::ops::Range<usize>, prefix: &str| -> Vec<String> {
+                        transforms[range]
+                            .iter()
+                            .map(|tf| {
+                                let mut id = tf
+                                    .get("child_frame_id")
+                                    .and_then(Value::as_str)
+                                    .unwrap_or_default();
+                                while let Some(rest) = id.strip_prefix(prefix) {
+                                    id = rest;
+                                }
+                                id.to_owned()
+                            })
+                            .collect()
+                    };
+                    self.body_names = ids(0..n, "body/");
+                    self.joint_names = ids(n..transforms.len(), "joint/");
                 }
                 let flat = |p: &[DualQuaternion]| -> Vec<f64> {
                     p.iter()

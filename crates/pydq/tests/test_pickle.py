@@ -97,3 +97,12 @@ def test_run_to_pandas(run):
     assert np.array_equal(df["body_poses.wrist_3[3]"].to_numpy(), run.body_poses[:, 7, 3])
     assert np.array_equal(df["dual_pose_error[1][7]"].to_numpy(), run.dual_pose_error[:, 1, 7])
     assert list(df["qp_status"]) == run.qp_status
+
+
+def test_a_log_read_back_names_its_bodies_and_joints(tmp_path):
+    run = pydq.simulate(SCENARIO, duration=0.05, out=tmp_path / "r.mcap")
+    back = pydq.read_mcap(tmp_path / "r.mcap")
+    assert back.body_names == run.body_names and back.joint_names == run.joint_names
+    assert back.barrier_names == run.barrier_names
+    for r in roundtrips(back):
+        assert r.metadata == back.metadata and r.complete and r.log == back.log
