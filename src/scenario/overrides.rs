@@ -38,7 +38,7 @@ impl Override {
 
     /// Reads `key=value` (`smm run --set`): the value is read as a TOML value (`500`, `1e-3`,
     /// `true`, `"qp"`, `[0.5, 1.0, -0.08]`, `{ type = "hold" }`); a bare word that is not
-    /// TOML (`qp`, `w_T`) is taken as a string.
+    /// TOML (`qp`, `w_T`, `../models/x.toml`) is taken as a string.
     pub fn parse(assignment: &str) -> Result<Self, String> {
         let Some((key, value)) = assignment.split_once('=') else {
             return Err(format!(
@@ -49,7 +49,8 @@ impl Override {
         if key.is_empty() {
             return Err(format!("`{assignment}`: the key is empty"));
         }
-        let bare = value.starts_with(|c: char| c.is_ascii_alphabetic())
+        // A name or a path; a number (a digit or a sign first) is never taken for a string.
+        let bare = value.starts_with(|c: char| c.is_ascii_alphabetic() || "_./".contains(c))
             && value
                 .chars()
                 .all(|c| c.is_ascii_alphanumeric() || "_-./".contains(c));
@@ -312,6 +313,10 @@ mod tests {
         assert_eq!(
             Override::parse("control.allocator=qp").unwrap().value,
             Value::String("qp".into())
+        );
+        assert_eq!(
+            Override::parse("model=../models/x.toml").unwrap().value,
+            Value::String("../models/x.toml".into())
         );
         // Not a way to add tables, and no number is taken for a string.
         assert!(Override::parse("duration=1\n[log]").is_err());
