@@ -114,6 +114,7 @@ def test_a_list_of_scenarios():
     scenarios = [base.with_overrides({"duration": d}) for d in (0.1, 0.2)]
     rows = pydq.campaign(scenarios, executor=Serial(), progress=False)
     assert list(rows["simulated_time"]) == [0.1, 0.2] and list(rows["scenario"]) == ["tracking_cbf"] * 2
+    assert list(rows.columns[:4]) == ["index", "seed", "scenario", "outcome"]
 
 
 def test_a_killed_pool_worker_loses_no_row(serial):

@@ -242,6 +242,6 @@ def campaign(
         tasks.append((s, index, 0, [], log))
         columns.append({"index": index, "seed": 0, "scenario": s.name})
     rows = _execute(tasks, columns, executor, progress, retries)
-    for row, c in zip(rows, columns):
-        row["scenario"] = c["scenario"]
+    # The scenario's name after the index and seed.
+    rows = [{**c, **row} for row, c in zip(rows, columns)]
     return _frame(rows)
