@@ -1,10 +1,13 @@
 //! `smm`: simulation and control of spacecraft-mounted manipulators, from the command line.
 //!
-//! - `smm run [SCENARIO.toml] [-o run.mcap [--force]] [--quiet] [--duration S]`: simulates, logs
-//!   to MCAP, prints the summary. Without `SCENARIO.toml`, the bundled default scenario
+//! - `smm run [SCENARIO.toml] [-o run.mcap [--force]] [--quiet] [--duration S] [--set KEY=VALUE]…`:
+//!   simulates (with the scenario's values overridden by `--set`), logs to MCAP, prints the
+//!   summary. Without `SCENARIO.toml`, the bundled default scenario
 //!   (`scenarios/tracking_cbf.toml` of the working directory, else of the source tree it was
 //!   built from: the thesis's circle with the recommended CLF-CBF-QP), logged to
 //!   `runs/tracking_cbf.mcap` unless `-o` is given (a completed run replaces that log).
+//! - `smm campaign CAMPAIGN.toml -o results.parquet|.csv [--jobs N] [--log-dir DIR]`: every run of a
+//!   campaign (docs/campaigns.md) on the local cores, one row per run.
 //! - `smm check FILE.toml`: validates a scenario or a model and prints its topology.
 //! - `smm summary run.mcap`: the summary stored in a log (recomputed if the log was cut short).
 //! - `smm recover CUT.mcap -o FIXED.mcap [--force]`: a log cut short rewritten into a finished one.
@@ -25,7 +28,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use smm::log::{LogError, read_summary};
 use smm::model_file::load_model;
 use smm::run::{LogTarget, simulate_logged};
-use smm::scenario::load_scenario;
+use smm::scenario::{Override, load_scenario};
 use smm::signals::Signals;
 use smm::text::{count, rounded};
 use smm::topology::describe;
@@ -59,6 +62,31 @@ enum Command {
         #[arg(long, allow_hyphen_values = true)]
         duration: Option<f64>,
         /// Replace an existing file at `-o` (a completed run only; docs/mcap.md).
+        #[arg(long)]
+        force: bool,
+        /// Override a value of the scenario by its dotted key, as a TOML value:
+        /// `--set control.rate=500 --set control.barrier.w_T.h_min=1e-2` (docs/scenarios.md).
+        #[arg(long = "set", value_name = "KEY=VALUE", value_parser = Override::parse)]
+        set: Vec<Override>,
+    },
+    /// Runs a campaign file's runs on the local cores and writes one row per run (CSV or
+    /// Parquet).
+    Campaign {
+        /// The campaign file (docs/campaigns.md).
+        campaign: PathBuf,
+        /// The table to write: `.csv` or `.parquet`.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Threads (default: the machine's cores).
+        #[arg(short, long)]
+        jobs: Option<usize>,
+        /// Write each run's MCAP log into this folder (`run_00000.mcap`, …).
+        #[arg(long)]
+        log_dir: Option<PathBuf>,
+        /// No progress bar.
+        #[arg(short, long)]
+        quiet: bool,
+        /// Replace an existing file at `-o`.
         #[arg(long)]
         force: bool,
     },
@@ -139,10 +167,27 @@ fn main() -> ExitCode {
             quiet,
             duration,
             force,
-        }) => match scenario {
-            Some(scenario) => run(&scenario, output.as_deref(), force, quiet, duration),
-            None => run_bundled(output.as_deref(), force, quiet, duration),
-        },
+            set,
+        }) => {
+            let how = How {
+                force,
+                quiet,
+                duration,
+                set,
+            };
+            match scenario {
+                Some(scenario) => run(&scenario, output.as_deref(), &how),
+                None => run_bundled(output.as_deref(), how),
+            }
+        }
+        Some(Command::Campaign {
+            campaign,
+            output,
+            jobs,
+            log_dir,
+            quiet,
+            force,
+        }) => run_campaign(&campaign, &output, jobs, log_dir.as_deref(), quiet, force),
         Some(Command::Check { file }) => check(&file),
         Some(Command::Summary { log }) => summary(&log),
         Some(Command::Recover { log, output, force }) => recover(&log, &output, force),
@@ -162,12 +207,7 @@ fn main() -> ExitCode {
 /// `smm run` without a scenario: the bundled one (in the working directory, a checkout, else
 /// where the binary was built from), logged to `output` or else to `runs/tracking_cbf.mcap`,
 /// which a completed run replaces.
-fn run_bundled(
-    output: Option<&Path>,
-    force: bool,
-    quiet: bool,
-    duration: Option<f64>,
-) -> Result<u8, Failure> {
+fn run_bundled(output: Option<&Path>, how: How) -> Result<u8, Failure> {
     let bundled = Path::new("scenarios/tracking_cbf.toml");
     let scenario = if bundled.exists() {
         bundled.to_path_buf()
@@ -175,24 +215,37 @@ fn run_bundled(
         Path::new(env!("CARGO_MANIFEST_DIR")).join(bundled)
     };
     match output {
-        Some(output) => run(&scenario, Some(output), force, quiet, duration),
+        Some(output) => run(&scenario, Some(output), &how),
         None => {
             std::fs::create_dir_all("runs").map_err(|e| failed(format!("runs/: {e}")))?;
             let output = Path::new("runs/tracking_cbf.mcap");
-            run(&scenario, Some(output), true, quiet, duration)
+            run(&scenario, Some(output), &How { force: true, ..how })
         }
     }
 }
 
-/// `smm run`: 0 when the run completed, 128 + the signal when one stopped it.
-fn run(
-    path: &Path,
-    output: Option<&Path>,
+/// How `smm run` runs: its options but the scenario and the log.
+struct How {
+    /// `--force`.
     force: bool,
+    /// `--quiet`.
     quiet: bool,
+    /// `--duration`.
     duration: Option<f64>,
-) -> Result<u8, Failure> {
-    let mut scenario = load_scenario(path).map_err(bad_input)?;
+    /// `--set`, in order.
+    set: Vec<Override>,
+}
+
+/// `smm run`: 0 when the run completed, 128 + the signal when one stopped it.
+fn run(path: &Path, output: Option<&Path>, how: &How) -> Result<u8, Failure> {
+    let &How {
+        force,
+        quiet,
+        duration,
+        ..
+    } = how;
+    let scenario = load_scenario(path).map_err(bad_input)?;
+    let mut scenario = scenario.with_overrides(&how.set).map_err(bad_input)?;
     if let Some(d) = duration {
         scenario
             .set_duration(d)
@@ -239,6 +292,87 @@ fn run(
         None if out.summary.outcome == "interrupted" => Ok(signals.exit_code().unwrap_or(130)),
         None => Ok(0),
     }
+}
+
+/// `smm campaign`: every run of the campaign, one row each, written to `output` (exit 0 even
+/// if some runs failed: their rows say so). A signal stops the runs under way and starts no
+/// other; the table is still written (exit 128 + the signal).
+fn run_campaign(
+    path: &Path,
+    output: &Path,
+    jobs: Option<usize>,
+    log_dir: Option<&Path>,
+    quiet: bool,
+    force: bool,
+) -> Result<u8, Failure> {
+    let campaign = smm::campaign::load_campaign(path).map_err(bad_input)?;
+    let parquet = match output.extension().and_then(|e| e.to_str()) {
+        Some("csv") => false,
+        Some("parquet") => true,
+        _ => {
+            return Err(bad_input(format!(
+                "{}: the table is written as CSV or Parquet: name it `.csv` or `.parquet`",
+                output.display()
+            )));
+        }
+    };
+    if output.exists() && !force {
+        return Err(bad_input(format!(
+            "{}: the file exists; pass --force to replace it",
+            output.display()
+        )));
+    }
+    if let Some(dir) = log_dir {
+        std::fs::create_dir_all(dir).map_err(|e| bad_input(format!("{}: {e}", dir.display())))?;
+    }
+    let runs = campaign.runs();
+    let signals = Signals::install().map_err(|e| failed(format!("signal handlers: {e}")))?;
+    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let bar = if quiet || !std::io::stderr().is_terminal() {
+        ProgressBar::hidden()
+    } else {
+        let bar =
+            ProgressBar::with_draw_target(Some(runs.len() as u64), ProgressDrawTarget::stderr());
+        if let Ok(style) = ProgressStyle::with_template(
+            "{msg} [{bar:40}] {pos}/{len} runs {elapsed_precise} (ETA {eta})",
+        ) {
+            bar.set_style(style.progress_chars("=> "));
+        }
+        bar.set_message(campaign.scenario.name.clone());
+        bar
+    };
+    let rows = smm::campaign::run_local(
+        &campaign.scenario,
+        &runs,
+        jobs,
+        log_dir,
+        signals.flag(),
+        &|n| bar.set_position(n as u64),
+    );
+    bar.finish_and_clear();
+    let mut bytes = Vec::new();
+    let written = if parquet {
+        smm::campaign::table::write_parquet(&rows, &mut bytes).map_err(|e| e.to_string())
+    } else {
+        smm::campaign::table::write_csv(&rows, &mut bytes).map_err(|e| e.to_string())
+    };
+    written
+        .and_then(|()| std::fs::write(output, bytes).map_err(|e| e.to_string()))
+        .map_err(|e| failed(format!("{}: {e}", output.display())))?;
+    let completed = rows
+        .iter()
+        .filter(|r| {
+            r.iter().any(|(n, c)| {
+                n == "outcome" && *c == smm::campaign::Cell::Text(Some("completed".into()))
+            })
+        })
+        .count();
+    print(format_args!(
+        "{}: {} runs ({completed} completed) on {jobs} threads\n",
+        output.display(),
+        rows.len()
+    ))?;
+    Ok(signals.exit_code().unwrap_or(0))
 }
 
 /// `smm check`: a model file has `[[body]]` tables; anything else is read as a scenario.
