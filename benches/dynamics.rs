@@ -1,7 +1,8 @@
-//! One evaluation of the dynamics, tree-structured solver against the dense Algorithm 1 in the
-//! same run, on the thesis's UR10e-on-rail model and on serial chains of 8 to 128 bodies; one
-//! RK4 step. Ratios go to
-//! `docs/PERFORMANCE.md`.
+//! One evaluation of the dynamics in the same run: the articulated-body solver (the default),
+//! the tree elimination of (2.79) and the dense Algorithm 1, on the thesis's UR10e-on-rail
+//! model, the two-arm spacecraft and serial chains of 8 to 128 bodies; the reactions on
+//! request; the controller's linearization (one factorization and `1 + m` solves against
+//! `1 + m` full evaluations); one RK4 step. Ratios go to `docs/PERFORMANCE.md`.
 
 use std::hint::black_box;
 
@@ -9,9 +10,10 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use dq::{DualQuaternion, Quaternion};
 use nalgebra::{DVector, Matrix3, Vector3};
 use smm_dynamics::dense::{DenseWorkspace, forward_dynamics_dense};
+use smm_dynamics::tree::{TreeWorkspace, forward_dynamics_tree};
 use smm_dynamics::{
-    Body, Input, JointSpec, JointType, Model, ModelBuilder, Rk4, State, Workspace,
-    forward_dynamics, set_body_velocities, state_derivative,
+    Body, Input, JointSpec, JointType, Model, ModelBuilder, Rk4, State, Terms, Workspace,
+    factorize, forward_dynamics, joint_reactions, set_body_velocities, solve, state_derivative,
 };
 
 /// A serial chain of `n` bodies on a 1000 kg base: revolute joints whose axes turn by 90° from
@@ -72,8 +74,14 @@ fn solvers(c: &mut Criterion) {
         let model = chain(n);
         let (state, input) = moving(&model);
         let mut ws = Workspace::new(&model);
-        g.bench_with_input(BenchmarkId::new("tree", n), &n, |bench, _| {
+        g.bench_with_input(BenchmarkId::new("aba", n), &n, |bench, _| {
             bench.iter(|| forward_dynamics(&model, &mut ws, black_box(&state), &input))
+        });
+        let mut tree = TreeWorkspace::new(&model);
+        g.bench_with_input(BenchmarkId::new("tree", n), &n, |bench, _| {
+            bench.iter(|| {
+                forward_dynamics_tree(&model, &mut ws, &mut tree, black_box(&state), &input)
+            })
         });
         if n <= 32 {
             let mut dense = DenseWorkspace::new(&model);
@@ -87,29 +95,81 @@ fn solvers(c: &mut Criterion) {
     g.finish();
 }
 
-/// The thesis testbed, dense against tree, at Table 5.5's configuration moving as Table 5.11.
-fn ur10e(c: &mut Criterion) {
-    let file = smm::model_file::load_model(std::path::Path::new("models/ur10e_rail.toml"))
-        .expect("models/ur10e_rail.toml loads");
+/// A bundled model at its reference configuration, moving.
+fn bundled(path: &str) -> (Model, State, Input) {
+    let file = smm::model_file::load_model(std::path::Path::new(path)).expect("the model loads");
     let model = file.model;
     let (mut state, input) = moving(&model);
     if let Some(g) = file.reference_gamma {
         state.gamma_mut().copy_from_slice(g.as_slice());
     }
     let mut ws = Workspace::new(&model);
-    let rates = [0.0, 0.3, 0.0, 0.3, -0.1, -0.2, 0.0];
+    let rates: Vec<f64> = (0..model.dof())
+        .map(|k| 0.3 * (k as f64 + 1.0).sin())
+        .collect();
     set_body_velocities(&model, &mut ws, &mut state, &DualQuaternion::ZERO, &rates);
-    let mut dense = DenseWorkspace::new(&model);
-    let mut g = c.benchmark_group("dynamics_ur10e_rail");
-    g.bench_function("tree", |bench| {
-        bench.iter(|| forward_dynamics(&model, &mut ws, black_box(&state), &input))
-    });
-    g.bench_function("dense", |bench| {
-        bench
-            .iter(|| forward_dynamics_dense(&model, &mut ws, &mut dense, black_box(&state), &input))
-    });
-    g.bench_function("rk4_step", |bench| rk4_from(bench, &model, &state, &input));
-    g.finish();
+    (model, state, input)
+}
+
+/// The thesis testbed at Table 5.5's configuration, and the two-arm spacecraft: every solver,
+/// the reactions, the linearization, an RK4 step.
+fn bundled_models(c: &mut Criterion) {
+    for (name, path) in [
+        ("ur10e_rail", "models/ur10e_rail.toml"),
+        ("two_arm_spacecraft", "models/two_arm_spacecraft.toml"),
+    ] {
+        let (model, state, input) = bundled(path);
+        let mut ws = Workspace::new(&model);
+        let mut tree = TreeWorkspace::new(&model);
+        let mut dense = DenseWorkspace::new(&model);
+        let mut reactions = vec![0.0; model.n_reactions()];
+        let mut g = c.benchmark_group(format!("dynamics_{name}"));
+        g.bench_function("aba", |bench| {
+            bench.iter(|| forward_dynamics(&model, &mut ws, black_box(&state), &input))
+        });
+        g.bench_function("aba_with_reactions", |bench| {
+            bench.iter(|| {
+                forward_dynamics(&model, &mut ws, black_box(&state), &input).unwrap();
+                joint_reactions(&model, &ws, &mut reactions)
+            })
+        });
+        g.bench_function("tree", |bench| {
+            bench.iter(|| {
+                forward_dynamics_tree(&model, &mut ws, &mut tree, black_box(&state), &input)
+            })
+        });
+        g.bench_function("dense", |bench| {
+            bench.iter(|| {
+                forward_dynamics_dense(&model, &mut ws, &mut dense, black_box(&state), &input)
+            })
+        });
+        // The linearization's 1 + m right-hand sides, m = D: one factorization and 1 + D
+        // solves, against 1 + D full evaluations.
+        let mut unit = Input::zero(&model);
+        g.bench_function("linearization_factorized", |bench| {
+            bench.iter(|| {
+                factorize(&model, &mut ws, black_box(&state)).unwrap();
+                solve(&model, &mut ws, &state, &input, Terms::DriftAndInput).unwrap();
+                for k in 0..model.dof() {
+                    unit.joint_actuation.fill(0.0);
+                    unit.joint_actuation[k] = 1.0;
+                    solve(&model, &mut ws, &state, &unit, Terms::InputOnly).unwrap();
+                }
+            })
+        });
+        g.bench_function("linearization_full_evaluations", |bench| {
+            bench.iter(|| {
+                forward_dynamics(&model, &mut ws, black_box(&state), &input).unwrap();
+                for k in 0..model.dof() {
+                    unit.joint_actuation.fill(0.0);
+                    unit.joint_actuation[k] = 1.0;
+                    forward_dynamics(&model, &mut ws, &state, &unit).unwrap();
+                }
+            })
+        });
+        g.bench_function("rk4_step", |bench| rk4_from(bench, &model, &state, &input));
+        g.finish();
+    }
 }
 
 /// One RK4 step of 1 ms from `start`, the state reset before each.
@@ -134,5 +194,5 @@ fn rk4_step(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, ur10e, solvers, rk4_step);
+criterion_group!(benches, bundled_models, solvers, rk4_step);
 criterion_main!(benches);

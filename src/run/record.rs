@@ -5,7 +5,7 @@ use smm_control::QpSource;
 use smm_control::maneuver::Phase;
 use smm_control::settings::AllocationSettings;
 use smm_dynamics::diagnostics::{center_of_mass, dual_momentum, kinetic_energy};
-use smm_dynamics::{Input, State, body_jacobian, manipulability};
+use smm_dynamics::{Input, State, body_jacobian, joint_reactions, manipulability};
 
 use super::{RunError, Simulation};
 use crate::sample::{BarrierSample, QpSample, Sample, TrackingSample};
@@ -13,8 +13,8 @@ use crate::scenario::{Controller, Scenario};
 use crate::summary::{Drift, Summary};
 
 impl Simulation {
-    /// The sample at `t`: kinematics, the dynamics at the held command (for Γ̇ and the
-    /// reactions), the diagnostics (2.71)–(2.72), (5.4), and the controller's errors, barriers
+    /// The sample at `t`: kinematics, the dynamics at the held command (for Γ̇, and the
+    /// reactions from its accelerations by [`joint_reactions`]), the diagnostics (2.71)–(2.72), (5.4), and the controller's errors, barriers
     /// and QP report. At a control instant the dynamics reuse the controller's factorization of
     /// the same state ([`smm_control::ClosedLoop::evaluate`]) and the sample reads that
     /// workspace.
@@ -29,6 +29,11 @@ impl Simulation {
         let controller = closed.controller();
         let held = closed.held();
         let gamma_dot: Vec<f64> = ws.gamma_dot().iter().copied().collect();
+        let mut reactions = vec![0.0; model.n_reactions()];
+        joint_reactions(model, ws, &mut reactions).map_err(|e| RunError::Integration {
+            t,
+            source: e.into(),
+        })?;
         let end_effector = end_effector(scenario).unwrap_or(model.n_bodies() - 1);
         body_jacobian(model, ws, state.gamma(), end_effector, &mut self.jacobian);
         let mut sample = Sample {
@@ -36,7 +41,7 @@ impl Simulation {
             gamma: state.gamma().to_vec(),
             joint_actuation: held.joint_actuation.iter().copied().collect(),
             base_wrench: array(held.base_wrench.to_vec6().as_slice()),
-            reactions: ws.reactions().iter().copied().collect(),
+            reactions,
             body_poses: (0..model.n_bodies()).map(|i| ws.body_pose(i)).collect(),
             joint_frame_poses: (0..model.n_joints())
                 .map(|j| ws.joint_frame_pose(j))

@@ -20,7 +20,7 @@ use smm::model_file::{ModelFile, load_model, parse_model};
 use smm_dynamics::diagnostics::{center_of_mass, dual_momentum, kinetic_energy};
 use smm_dynamics::{
     Input, Model, State, Workspace, body_jacobian, forward_dynamics, forward_kinematics,
-    manipulability, state_derivative, state_from_joints,
+    joint_reactions, manipulability, state_derivative, state_from_joints,
 };
 
 use crate::algebra::dual_quaternion_arg;
@@ -281,15 +281,11 @@ impl PyModel {
         let mut x_dot = DVector::zeros(model.state_len());
         let mut ws = self.ws();
         state_derivative(model, &mut ws, &state, &input, &mut x_dot).map_err(smm_err)?;
+        let mut reactions = vec![0.0; model.n_reactions()];
+        joint_reactions(model, &ws, &mut reactions).map_err(smm_err)?;
         finite_output(x_dot.as_slice(), "dynamics (x_dot)")?;
-        finite_output(ws.reactions().as_slice(), "dynamics (reactions)")?;
-        PyTuple::new(
-            py,
-            [
-                out1(py, x_dot.as_slice()),
-                out1(py, ws.reactions().as_slice()),
-            ],
-        )
+        finite_output(&reactions, "dynamics (reactions)")?;
+        PyTuple::new(py, [out1(py, x_dot.as_slice()), out1(py, &reactions)])
     }
 
     /// The base's dual acceleration `ω̇^{o_1}` (8) and `Γ̈` (D) for joint actuation `tau`

@@ -1,21 +1,27 @@
-//! Dual-quaternion Newton–Euler dynamics (Sec. 2.4.2): the blocks of (2.79)–(2.88), solved by
-//! eliminating the body–joint tree from its leaves (linear in the number of bodies), and the
-//! joint accelerations that follow.
+//! Forward dynamics of the tree by Featherstone's articulated-body algorithm, in the
+//! dual-quaternion 6-vector arithmetic of the thesis (Sec. 2.4.2): the same body accelerations
+//! `𝒴̇` and joint accelerations `Γ̈` as the constrained Newton–Euler system (2.79), without
+//! its reactions, which [`joint_reactions`] recovers from the accelerations by one backward
+//! pass when they are wanted.
 //!
-//! The system (2.79) `[[𝒮₁₁, 𝒮₁₂], [𝒮₂₁, 0]] [𝒴̇; 𝒯] = [ℬ₁; ℬ₂]` couples each body only with
-//! the joints that touch it. Seen as a graph of body and joint nodes it is the model's tree
-//! itself, so Gaussian elimination ordered leaves first creates no fill-in (Baraff 1996,
-//! "Linear-time dynamics using Lagrange multipliers"): each body's block, once its child joints
-//! are eliminated, is folded into its parent joint, and each joint's into its parent body.
-//! [`crate::dense`] solves the same system as the thesis's Algorithm 1 does, for reference.
+//! Each body `b > 0` is handled in the frame `F_b` of its parent joint (its constant pose
+//! `q_{o_{i+1}/i}` away from the centre-of-mass frame), the base in its own. There a joint's
+//! motion subspace is made of unit tilde vectors, so a 1-DOF joint costs a scalar division and
+//! a 3-DOF joint a 3 × 3 inverse; the base, free, is the root of the recursion. The dual
+//! adjoint `Ad(q)` changes the frame of dual velocities (2.27) and of wrenches (2.32) alike, and
+//! `a × b` of Table 2.4 is both the motion and the force cross product, so every step is the
+//! textbook one (Featherstone, *Rigid Body Dynamics Algorithms*, 2008, Table 7.1) written in
+//! tilde coordinates, where the power of a wrench `[f; τ]` on a twist `[ω; v]` is
+//! `f · v + τ · ω` ([`pair`]).
 
 use dq::DualQuaternion;
-use nalgebra::Matrix3;
+use nalgebra::{Matrix3, SMatrix, Vector3};
 
 use crate::error::DynamicsError;
 use crate::inverse6::invert6;
+use crate::tree::h_block;
 use crate::workspace::{Matrix6, Vector6};
-use crate::{Input, Joint, Model, State, Workspace, forward_kinematics, joint_rates};
+use crate::{Input, Joint, JointType, Model, State, Workspace, forward_kinematics, joint_rates};
 
 /// Position in the tilde 6-vector `[r1, r2, r3, d1, d2, d3]` of row `k` of an 8-vector (the
 /// scalar rows 0 and 4 have none).
@@ -34,15 +40,6 @@ pub(crate) fn adjoint(q: &DualQuaternion) -> Matrix6 {
     ad.fixed_view_mut::<3, 3>(3, 3).copy_from(&rot);
     ad.fixed_view_mut::<3, 3>(3, 0).copy_from(&t_rot);
     ad
-}
-
-/// `H(M)` of (2.67) in tilde coordinates: `[ω̇; v̇] ↦ [m v̇; Ī ω̇]`.
-pub(crate) fn h_block(mass: f64, inertia: &Matrix3<f64>) -> Matrix6 {
-    let mut h = Matrix6::zeros();
-    h.fixed_view_mut::<3, 3>(0, 3)
-        .copy_from(&(Matrix3::identity() * mass));
-    h.fixed_view_mut::<3, 3>(3, 0).copy_from(inertia);
-    h
 }
 
 /// Checks the lengths and finiteness of the state and inputs against the model.
@@ -89,124 +86,128 @@ pub enum Terms {
     InputOnly,
 }
 
-/// The blocks of (2.79) that depend on a joint's constant `q_c = q_{o_{i+1}/i}` only, made
-/// once per model: `Ad(q_c)` and `Ad(q_c*)`, and the child-body blocks of 𝒮₁₂ (2.82) and 𝒮₂₁
-/// (2.83), padded to 6 reaction components.
-#[derive(Clone, Debug, PartialEq)]
-pub(crate) struct ChildBlocks {
-    /// `Ad(q_c)`: child-body axes to joint axes.
-    pub(crate) ad: Matrix6,
-    /// `Ad(q_c*)`: joint axes to child-body axes.
-    pub(crate) ad_conj: Matrix6,
-    /// (𝒮₁₂) on the child body.
-    pub(crate) s12: Matrix6,
-    /// (𝒮₂₁) on the child body.
-    pub(crate) s21: Matrix6,
+/// The tilde index a wrench component pairs with in the power `f · v + τ · ω`: `f_k` with `v_k`,
+/// `τ_k` with `ω_k`, so index `k` with `k ± 3`.
+#[inline]
+pub(crate) fn pair(k: usize) -> usize {
+    if k < 3 { k + 3 } else { k - 3 }
 }
 
-impl ChildBlocks {
-    pub(crate) fn of(joint: &Joint) -> Self {
+/// `a × b` of Table 2.4 on tilde 6-vectors, `[a_r × b_r; a_r × b_d + a_d × b_r]`: the cross
+/// product of two dual velocities, or of a dual velocity and a wrench.
+#[inline]
+pub(crate) fn cross6(a: &Vector6, b: &Vector6) -> Vector6 {
+    let (ar, ad) = (
+        Vector3::new(a[0], a[1], a[2]),
+        Vector3::new(a[3], a[4], a[5]),
+    );
+    let (br, bd) = (
+        Vector3::new(b[0], b[1], b[2]),
+        Vector3::new(b[3], b[4], b[5]),
+    );
+    let (r, d) = (ar.cross(&br), ar.cross(&bd) + ad.cross(&br));
+    Vector6::new(r.x, r.y, r.z, d.x, d.y, d.z)
+}
+
+/// What the articulated-body recursion needs of one joint that depends on the model only,
+/// made once when the model is built.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct JointConstants {
+    /// The parent body's frame `F_p` seen from its centre-of-mass frame: `q_{o_k/i'}` of the
+    /// parent's own joint `i'`, the identity when the parent is the base. The pose of this
+    /// joint's frame in `F_p` is then `q_{o_k/i'} q_{i/o_k}(Γ)`.
+    pub(crate) parent_frame: DualQuaternion,
+    /// `Ad(q_c)` of the child's `q_c = q_{o_{i+1}/i}`: the child's centre-of-mass axes to `F_b`.
+    pub(crate) ad_child: Matrix6,
+    /// `Ad(q_c*)`: `F_b` to the child's centre-of-mass axes.
+    pub(crate) ad_child_conj: Matrix6,
+    /// The child's `H(M)` (2.67) carried into `F_b`, `Ad(q_c) H Ad(q_c*)`.
+    pub(crate) inertia: Matrix6,
+    /// The tilde indices of the motion subspace in `F_b`, in the order of `Γ` (the rows that
+    /// [`JointType::rates`] reads): ω_z for R, v_z for P, ω for S, `[ω_z, v_z]` for C, v for U.
+    pub(crate) motion: [usize; 3],
+    /// Per motion component, the index in the joint's reduced actuation (Table 2.11) of the
+    /// component that does work on it (C lists `[f_z, τ_z]`, the reverse of `Γ`).
+    pub(crate) force: [usize; 3],
+    /// Degrees of freedom `d_i`.
+    pub(crate) dof: usize,
+}
+
+impl JointConstants {
+    /// The constants of `joints[j]`.
+    pub(crate) fn of(joints: &[Joint], bodies: &[crate::Body], j: usize) -> Self {
+        let joint = &joints[j];
         let q_c = joint.pose_child_joint;
-        let (ad, ad_conj) = (adjoint(&q_c), adjoint(&q_c.conj()));
-        let (mut s12, mut s21) = (Matrix6::zeros(), Matrix6::zeros());
-        for (k, &row) in joint.kind.reaction_rows().iter().enumerate() {
-            s12.set_column(k, &(-ad_conj.column(tilde_index(row))));
-        }
-        for (k, &row) in joint.kind.constrained_rows().iter().enumerate() {
-            s21.set_row(k, &ad.row(tilde_index(row)));
+        let (ad_child, ad_child_conj) = (adjoint(&q_c), adjoint(&q_c.conj()));
+        let body = &bodies[joint.child];
+        let inertia = ad_child * h_block(body.mass, &body.inertia) * ad_child_conj;
+        let parent_frame = match joint.parent {
+            0 => DualQuaternion::IDENTITY,
+            p => joints[p - 1].pose_child_joint,
+        };
+        let motion_rows = motion_indices(joint.kind);
+        let (mut motion, mut force) = ([0; 3], [0; 3]);
+        for (r, &m) in motion_rows.iter().enumerate() {
+            motion[r] = m;
+            force[r] = joint
+                .kind
+                .actuation_rows()
+                .iter()
+                .position(|&row| tilde_index(row) == pair(m))
+                .unwrap_or_default();
         }
         Self {
-            ad,
-            ad_conj,
-            s12,
-            s21,
+            parent_frame,
+            ad_child,
+            ad_child_conj,
+            inertia,
+            motion,
+            force,
+            dof: joint.kind.dof(),
         }
     }
 }
 
-/// Kinematics, velocities and the state-dependent matrix blocks of (2.79) in tilde
-/// coordinates (the scalar rows of every 8-vector block are zero): per joint `Ad(q_j)`,
-/// `Ad(q_j*)` of its pose `q_j = q_{i/o_k}(Γ)` and the parent-body blocks of 𝒮₁₂ (2.82) and
-/// 𝒮₂₁ (2.83), padded to 6 reaction components; per body `H(M)` (2.80). The child-body blocks
-/// are the model's [`ChildBlocks`].
-pub(crate) fn assemble_matrices(model: &Model, ws: &mut Workspace, state: &State) {
-    forward_kinematics(model, ws, state);
-    joint_rates(model, ws, state);
-    for i in 0..model.n_bodies() {
-        ws.d_body[i] = *model.h_block(i);
-    }
-    for (j, joint) in model.joints().iter().enumerate() {
-        let kind = joint.kind;
-        let q_j = ws.pose_joint[j];
-        let (ad_j, ad_j_conj) = (adjoint(&q_j), adjoint(&q_j.conj()));
-        let mut s12_p = Matrix6::zeros();
-        for (k, &row) in kind.reaction_rows().iter().enumerate() {
-            s12_p.set_column(k, &ad_j.column(tilde_index(row)));
-        }
-        let mut s21_p = Matrix6::zeros();
-        for (k, &row) in kind.constrained_rows().iter().enumerate() {
-            s21_p.set_row(k, &(-ad_j_conj.row(tilde_index(row))));
-        }
-        ws.ad_joint[j] = ad_j;
-        ws.ad_joint_conj[j] = ad_j_conj;
-        ws.s12_parent[j] = s12_p;
-        ws.s21_parent[j] = s21_p;
+/// The tilde indices of a joint's motion subspace in its own frame, in the order of `Γ`.
+fn motion_indices(kind: JointType) -> &'static [usize] {
+    match kind {
+        JointType::Revolute => &[2],
+        JointType::Prismatic => &[5],
+        JointType::Spherical => &[0, 1, 2],
+        JointType::Cylindrical => &[2, 5],
+        JointType::Cartesian => &[3, 4, 5],
     }
 }
 
-/// The right-hand side of (2.79): ℬ₁ (2.85)–(2.86) per body and ℬ₂ (2.87)–(2.88) per joint
-/// (padded to 6), with or without the velocity-product terms. Needs [`assemble_matrices`].
-pub(crate) fn assemble_rhs(
-    model: &Model,
-    ws: &mut Workspace,
-    state: &State,
-    input: &Input,
-    response: Terms,
-) {
-    let full = response == Terms::DriftAndInput;
-    for i in 0..model.n_bodies() {
-        let mut b1 = input.body_wrenches[i];
-        if full {
-            // −ω × (M ⋆ ω^S), with M ⋆ ω^S = m v + ε Ī ω.
-            let (w, body) = (state.y(i), &model.bodies()[i]);
-            let h = DualQuaternion::pure(w.d.vector() * body.mass, body.inertia * w.r.vector());
-            b1 -= w.cross(&h);
+/// `D⁻¹` of a joint's `d × d` block `D = Sᵀ I^A S` (upper-left `d × d` of `d_mat`, the rest
+/// zero), or `None` when it is singular or not finite.
+fn invert_small(d_mat: &Matrix3<f64>, dof: usize) -> Option<Matrix3<f64>> {
+    let inv = match dof {
+        1 => {
+            let mut inv = Matrix3::zeros();
+            inv[(0, 0)] = 1.0 / d_mat[(0, 0)];
+            inv
         }
-        if i == 0 {
-            b1 += input.base_wrench;
+        2 => {
+            let (a, b, c, d) = (d_mat[(0, 0)], d_mat[(0, 1)], d_mat[(1, 0)], d_mat[(1, 1)]);
+            let det = a * d - b * c;
+            let mut inv = Matrix3::zeros();
+            inv[(0, 0)] = d / det;
+            inv[(0, 1)] = -b / det;
+            inv[(1, 0)] = -c / det;
+            inv[(1, 1)] = a / det;
+            inv
         }
-        ws.rhs_body[i] = b1.to_vec6();
-    }
-    let actuation = input.joint_actuation.as_slice();
-    for (j, joint) in model.joints().iter().enumerate() {
-        let kind = joint.kind;
-        let mut b2 = Vector6::zeros();
-        if full {
-            let accel_term = ws.w_parent[j].cross(&ws.w_joint[j]).to_vec8();
-            for (k, &row) in kind.constrained_rows().iter().enumerate() {
-                b2[k] = accel_term[row];
-            }
-        }
-        ws.rhs_joint[j] = b2;
-        // (2.86): the actuation, a wrench in joint axes, acts on the child (in its axes,
-        // q_c* w q_c) and, reversed, on the parent (q_j w q_j*): one adjoint column per
-        // actuated component.
-        let ad_c_conj = &model.child_blocks(j).ad_conj;
-        for (k, &row) in kind.actuation_rows().iter().enumerate() {
-            let a = actuation[joint.gamma_offset + k];
-            if a != 0.0 {
-                let col = tilde_index(row);
-                ws.rhs_body[joint.parent] -= ws.ad_joint[j].column(col) * a;
-                ws.rhs_body[joint.child] += ad_c_conj.column(col) * a;
-            }
-        }
-    }
+        _ => d_mat.try_inverse()?,
+    };
+    inv.iter().all(|x| x.is_finite()).then_some(inv)
 }
 
-/// Forward dynamics: [`factorize`] then [`solve`] with [`Terms::DriftAndInput`]: the body dual
-/// accelerations `𝒴̇` and reactions `𝒯` of (2.79), `Γ̇` (2.58) and `Γ̈`. Cost is linear in
-/// the number of bodies; nothing is allocated. Results in [`Workspace::y_dot`],
-/// [`Workspace::reactions`], [`Workspace::gamma_dot`], [`Workspace::gamma_ddot`].
+/// Forward dynamics by the articulated-body algorithm: [`factorize`] then [`solve`] with
+/// [`Terms::DriftAndInput`]: the body dual accelerations `𝒴̇` of (2.79), `Γ̇` (2.58) and `Γ̈`.
+/// Cost is linear in the number of bodies; nothing is allocated. Results in
+/// [`Workspace::y_dot`], [`Workspace::gamma_dot`], [`Workspace::gamma_ddot`]; the reactions
+/// `𝒯`, when wanted, from [`joint_reactions`].
 ///
 /// With no external wrench, the momentum of the system stays constant: a torque on the joint
 /// of [`Model`]'s example, from rest, turns the link one way and the base the other, and the
@@ -276,11 +277,28 @@ pub fn forward_dynamics(
     Ok(())
 }
 
-/// Factorizes (2.79) at `state`: the kinematics, the matrix blocks, and their elimination
-/// leaves first (see the module docs), which depends on the state only. Any number of
-/// [`solve`]s for different inputs may follow, each linear in the number of bodies — one
-/// factorization, several right-hand sides, as the feedback-linearization terms (3.39)–(3.40)
-/// need.
+/// The kinematics and joint rates of `state` ([`forward_kinematics`], [`joint_rates`]), then
+/// per joint the frame changes between `F_p` and `F_b` and the velocity-product acceleration
+/// `ω^i_{o_k} × ω^i_{i/o_k}` of (2.77), in `F_b`.
+pub(crate) fn joint_transforms(model: &Model, ws: &mut Workspace, state: &State) {
+    forward_kinematics(model, ws, state);
+    joint_rates(model, ws, state);
+    for j in 0..model.n_joints() {
+        let g = model.joint_constants(j).parent_frame * ws.pose_joint[j];
+        ws.x_up[j] = adjoint(&g);
+        ws.x_down[j] = adjoint(&g.conj());
+        ws.c_acc[j] = cross6(&ws.w_parent[j].to_vec6(), &ws.w_joint[j].to_vec6());
+    }
+}
+
+/// The articulated-body inertias at `state`, which depend on the state only: the kinematics
+/// and joint rates, then, from the leaves to the base, each body's articulated inertia `I^A`
+/// in its frame `F_b`, its joint's `U = I^A S` and `D⁻¹ = (Sᵀ U)⁻¹`, the projected
+/// `I^a = I^A − U D⁻¹ Uᵀ` folded into the parent, and the inverse of the base's. Any number
+/// of [`solve`]s for different inputs may follow, each a backward and a forward pass of
+/// 6-vectors — one factorization, several right-hand sides, as the feedback-linearization
+/// terms (3.39)–(3.40) need. Refuses a singular articulated inertia
+/// ([`DynamicsError::Singular`]).
 pub fn factorize(model: &Model, ws: &mut Workspace, state: &State) -> Result<(), DynamicsError> {
     if state.x.len() != model.state_len() {
         return Err(DynamicsError::Length {
@@ -289,106 +307,203 @@ pub fn factorize(model: &Model, ws: &mut Workspace, state: &State) -> Result<(),
             expected: model.state_len(),
         });
     }
-    assemble_matrices(model, ws, state);
-    // Bodies are in depth-first order, so every descendant of body b has a larger index and is
-    // folded into b before b is folded into its parent joint, and that joint into its parent.
+    joint_transforms(model, ws, state);
+    ws.ia[0] = *model.base_inertia();
+    for j in 0..model.n_joints() {
+        ws.ia[j + 1] = model.joint_constants(j).inertia;
+    }
     for b in (1..model.n_bodies()).rev() {
         let j = b - 1;
-        let p = model.joints()[j].parent;
-        let d_inv = invert6(&ws.d_body[b]).ok_or(DynamicsError::Singular)?;
-        ws.d_body[b] = d_inv;
-        let mut d_j = Matrix6::identity();
-        for k in 0..model.joints()[j].kind.reactions() {
-            d_j[(k, k)] = 0.0;
+        let k = model.joint_constants(j);
+        let ia = ws.ia[b];
+        let mut u = SMatrix::<f64, 6, 3>::zeros();
+        let mut d_mat = Matrix3::zeros();
+        for c in 0..k.dof {
+            u.set_column(c, &ia.column(k.motion[c]));
+            for r in 0..k.dof {
+                d_mat[(r, c)] = ia[(pair(k.motion[r]), k.motion[c])];
+            }
         }
-        let child = model.child_blocks(j);
-        ws.g_body[b] = child.s21 * d_inv;
-        d_j -= ws.g_body[b] * child.s12;
-        let d_j_inv = invert6(&d_j).ok_or(DynamicsError::Singular)?;
-        ws.d_joint[j] = d_j_inv;
-        ws.g_joint[j] = ws.s12_parent[j] * d_j_inv;
-        ws.d_body[p] -= ws.g_joint[j] * ws.s21_parent[j];
+        let d_inv = invert_small(&d_mat, k.dof).ok_or(DynamicsError::Singular)?;
+        // I^a = I^A − U D⁻¹ (P U)ᵀ, P the swap of the power pairing.
+        let ud = u * d_inv;
+        let mut projected = ia;
+        for c in 0..6 {
+            let pc = pair(c);
+            for r in 0..6 {
+                let mut s = 0.0;
+                for a in 0..k.dof {
+                    s += ud[(r, a)] * u[(pc, a)];
+                }
+                projected[(r, c)] -= s;
+            }
+        }
+        ws.u_mat[j] = u;
+        ws.d_inv[j] = d_inv;
+        ws.ia[b] = projected;
+        let p = model.joints()[j].parent;
+        let folded = ws.x_up[j] * projected * ws.x_down[j];
+        ws.ia[p] += folded;
     }
-    ws.d_body[0] = invert6(&ws.d_body[0]).ok_or(DynamicsError::Singular)?;
+    ws.ia0_inv = invert6(&ws.ia[0]).ok_or(DynamicsError::Singular)?;
     Ok(())
 }
 
-/// Solves (2.79) for `input` from the last [`factorize`] (which must have been at the same
-/// `state`), including the terms `response` selects, then `Γ̈`. Results as
-/// [`forward_dynamics`]'s.
+/// Solves for `input` from the last [`factorize`] (which must have been at the same `state`),
+/// including the terms `terms` selects: the bias wrenches, the backward pass that folds them
+/// into the articulated bias of each parent, and the forward pass from the base's
+/// acceleration `−(I^A_0)⁻¹ p^A_0` out to the leaves, with `Γ̈ = L ν̇ + L̇ ν` (2.58) from each
+/// joint's `ν̇ = D⁻¹ (u − Uᵀ a')`. Results as [`forward_dynamics`]'s.
 pub fn solve(
     model: &Model,
     ws: &mut Workspace,
     state: &State,
     input: &Input,
-    response: Terms,
+    terms: Terms,
 ) -> Result<(), DynamicsError> {
     check_inputs(model, state, input)?;
-    solve_checked(model, ws, state, input, response);
+    solve_checked(model, ws, state, input, terms);
     Ok(())
 }
 
-/// [`solve`] on inputs already checked against the model.
-fn solve_checked(model: &Model, ws: &mut Workspace, state: &State, input: &Input, response: Terms) {
-    assemble_rhs(model, ws, state, input, response);
-    for b in (1..model.n_bodies()).rev() {
-        let j = b - 1;
-        let p = model.joints()[j].parent;
-        let update = ws.g_body[b] * ws.rhs_body[b];
-        ws.rhs_joint[j] -= update;
-        let update = ws.g_joint[j] * ws.rhs_joint[j];
-        ws.rhs_body[p] -= update;
-    }
-    ws.rhs_body[0] = ws.d_body[0] * ws.rhs_body[0];
-    // Back-substitute from the root outward.
-    for b in 1..model.n_bodies() {
-        let j = b - 1;
-        let joint = &model.joints()[j];
-        let t = ws.d_joint[j] * (ws.rhs_joint[j] - ws.s21_parent[j] * ws.rhs_body[joint.parent]);
-        ws.rhs_joint[j] = t;
-        ws.rhs_body[b] = ws.d_body[b] * (ws.rhs_body[b] - model.child_blocks(j).s12 * t);
-    }
-    for b in 0..model.n_bodies() {
-        ws.y_dot[b] = DualQuaternion::from_vec6(&ws.rhs_body[b]);
-    }
-    for (j, joint) in model.joints().iter().enumerate() {
-        let r = joint.kind.reactions();
-        ws.reactions.as_mut_slice()[joint.reaction_offset..joint.reaction_offset + r]
-            .copy_from_slice(&ws.rhs_joint[j].as_slice()[..r]);
-    }
-    joint_accelerations(model, ws, state, response);
-}
-
-/// `Γ̈` from `𝒴̇`: the joint dual acceleration of (2.77),
-/// `ω̇^i_{i/o_k} = q_{o_{i+1}/i} ω̇^{o_{i+1}} q* − q*_{i/o_k} ω̇^{o_k} q_{i/o_k} − ω^i_{o_k} × ω^i_{i/o_k}`
-/// (the two frame changes as the adjoints `Ad(q_c)`, `Ad(q_j*)`), through the rate map of
-/// (2.58), `Γ̈ = L ω̇^i + L̇ ω^i`.
-pub(crate) fn joint_accelerations(
+/// Each body's own bias wrench in its frame, `p = ω × (M ⋆ ω^S) − W` (the velocity product only
+/// if `velocity_products`), `W` its exogenous wrench `exogenous[b]` about its centre of mass
+/// (2.85)–(2.86), and on the base also `base_wrench`: into [`Workspace`]'s `bias`.
+pub(crate) fn bias_wrenches(
     model: &Model,
     ws: &mut Workspace,
     state: &State,
-    response: Terms,
+    exogenous: &[DualQuaternion],
+    base_wrench: &DualQuaternion,
+    velocity_products: bool,
 ) {
-    let full = response == Terms::DriftAndInput;
+    for (b, body) in model.bodies().iter().enumerate() {
+        let mut own = -exogenous[b];
+        if velocity_products {
+            let w = state.y(b);
+            let h = DualQuaternion::pure(w.d.vector() * body.mass, body.inertia * w.r.vector());
+            own += w.cross(&h);
+        }
+        ws.bias[b] = if b == 0 {
+            (own - *base_wrench).to_vec6()
+        } else {
+            model.joint_constants(b - 1).ad_child * own.to_vec6()
+        };
+    }
+}
+
+/// [`solve`] on inputs already checked against the model.
+fn solve_checked(model: &Model, ws: &mut Workspace, state: &State, input: &Input, terms: Terms) {
+    let full = terms == Terms::DriftAndInput;
+    bias_wrenches(
+        model,
+        ws,
+        state,
+        &input.body_wrenches,
+        &input.base_wrench,
+        full,
+    );
+    for b in 0..model.n_bodies() {
+        ws.pa[b] = ws.bias[b];
+    }
+    ws.actuation.copy_from(&input.joint_actuation);
+    for b in (1..model.n_bodies()).rev() {
+        let j = b - 1;
+        let (k, joint) = (model.joint_constants(j), &model.joints()[j]);
+        let mut u = Vector3::zeros();
+        for r in 0..k.dof {
+            u[r] = input.joint_actuation[joint.gamma_offset + k.force[r]]
+                - ws.pa[b][pair(k.motion[r])];
+        }
+        ws.u_force[j] = u;
+        let mut pa = ws.pa[b] + ws.u_mat[j] * (ws.d_inv[j] * u);
+        if full {
+            pa += ws.ia[b] * ws.c_acc[j];
+        }
+        let up = ws.x_up[j] * pa;
+        ws.pa[joint.parent] += up;
+    }
+    ws.acc[0] = -(ws.ia0_inv * ws.pa[0]);
+    ws.y_dot[0] = DualQuaternion::from_vec6(&ws.acc[0]);
     let gamma = state.gamma();
-    for (j, joint) in model.joints().iter().enumerate() {
-        let range = joint.gamma_offset..joint.gamma_offset + joint.dof();
-        let w_dot6 = model.child_blocks(j).ad * ws.y_dot[joint.child].to_vec6()
-            - ws.ad_joint_conj[j] * ws.y_dot[joint.parent].to_vec6();
-        let mut w_dot = DualQuaternion::from_vec6(&w_dot6);
+    for b in 1..model.n_bodies() {
+        let j = b - 1;
+        let (k, joint) = (model.joint_constants(j), &model.joints()[j]);
+        let mut a = ws.x_down[j] * ws.acc[joint.parent];
+        if full {
+            a += ws.c_acc[j];
+        }
+        let u = &ws.u_mat[j];
+        let mut rhs = ws.u_force[j];
+        for c in 0..k.dof {
+            let mut s = 0.0;
+            for r in 0..6 {
+                s += u[(r, c)] * a[pair(r)];
+            }
+            rhs[c] -= s;
+        }
+        let nu_dot = ws.d_inv[j] * rhs;
+        let mut w_dot = Vector6::zeros();
+        for r in 0..k.dof {
+            a[k.motion[r]] += nu_dot[r];
+            w_dot[k.motion[r]] = nu_dot[r];
+        }
+        ws.acc[b] = a;
+        ws.y_dot[b] = DualQuaternion::from_vec6(&(k.ad_child_conj * a));
+        let range = joint.gamma_offset..joint.gamma_offset + k.dof;
         let g = &gamma[range.clone()];
         let mut l_dot_w = [0.0; 3];
         if full {
-            w_dot -= ws.w_parent[j].cross(&ws.w_joint[j]);
             let rates = &ws.gamma_dot.as_slice()[range.clone()];
             joint
                 .kind
-                .rates_derivative(g, rates, &ws.w_joint[j], &mut l_dot_w[..joint.dof()]);
+                .rates_derivative(g, rates, &ws.w_joint[j], &mut l_dot_w[..k.dof]);
         }
         let out = &mut ws.gamma_ddot.as_mut_slice()[range];
-        joint.kind.rates(g, &w_dot, out);
+        joint.kind.rates(g, &DualQuaternion::from_vec6(&w_dot), out);
         for (o, extra) in out.iter_mut().zip(l_dot_w) {
             *o += extra;
         }
     }
+}
+
+/// The reduced reaction wrenches `𝒯` (2.57), (2.95) of the last [`forward_dynamics`] or
+/// [`solve`] of `ws`, written into `reactions` (length [`Model::n_reactions`]): one backward
+/// pass of Newton–Euler (2.66) from the accelerations, leaves first. The wrench that joint `i`
+/// transmits to its child, in joint axes, is the child's `H(M) 𝒴̇ + ω × (M ⋆ ω^S) − W` plus what
+/// the child passes on to its own children; its constrained components are the joint's `𝒯_i`,
+/// the others its actuation, which is how the children's full wrenches are rebuilt from the
+/// reactions already written. The terms included are those of that solve. No allocation.
+pub fn joint_reactions(
+    model: &Model,
+    ws: &Workspace,
+    reactions: &mut [f64],
+) -> Result<(), DynamicsError> {
+    if reactions.len() != model.n_reactions() {
+        return Err(DynamicsError::Length {
+            what: "reactions",
+            got: reactions.len(),
+            expected: model.n_reactions(),
+        });
+    }
+    for b in (1..model.n_bodies()).rev() {
+        let j = b - 1;
+        let mut f = model.joint_constants(j).inertia * ws.acc[b] + ws.bias[b];
+        for &c in model.child_joints(b) {
+            let child = &model.joints()[c];
+            let mut w = Vector6::zeros();
+            for (k, &row) in child.kind.reaction_rows().iter().enumerate() {
+                w[tilde_index(row)] = reactions[child.reaction_offset + k];
+            }
+            for (k, &row) in child.kind.actuation_rows().iter().enumerate() {
+                w[tilde_index(row)] = ws.actuation[child.gamma_offset + k];
+            }
+            f += ws.x_up[c] * w;
+        }
+        let joint = &model.joints()[j];
+        for (k, &row) in joint.kind.reaction_rows().iter().enumerate() {
+            reactions[joint.reaction_offset + k] = f[tilde_index(row)];
+        }
+    }
+    Ok(())
 }

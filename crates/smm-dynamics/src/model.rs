@@ -4,9 +4,10 @@
 use dq::{DualQuaternion, Quaternion};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
-use crate::dynamics::{ChildBlocks, h_block};
+use crate::dynamics::JointConstants;
 use crate::error::ModelError;
 use crate::joint::JointType;
+use crate::tree::h_block;
 use crate::workspace::Matrix6;
 
 /// Tolerance on `|q| − 1` for the joint orientations a model is given.
@@ -152,20 +153,29 @@ pub struct Model {
     joints: Vec<Joint>,
     dof: usize,
     reactions: usize,
-    /// Per body, `H(M)` (2.80) in tilde coordinates; per joint, its constant blocks.
-    h_blocks: Vec<Matrix6>,
-    child_blocks: Vec<ChildBlocks>,
+    /// The base's `H(M)` (2.80) in tilde coordinates; per joint, the constants of the
+    /// articulated-body recursion.
+    base_inertia: Matrix6,
+    constants: Vec<JointConstants>,
+    /// The joints whose parent is body `b`: `child_joints[child_start[b]..child_start[b + 1]]`.
+    child_start: Vec<usize>,
+    child_joints: Vec<usize>,
 }
 
 impl Model {
-    /// `H(M)` (2.80) of body `i` in tilde coordinates.
-    pub(crate) fn h_block(&self, i: usize) -> &Matrix6 {
-        &self.h_blocks[i]
+    /// `H(M)` (2.80) of the base in tilde coordinates.
+    pub(crate) fn base_inertia(&self) -> &Matrix6 {
+        &self.base_inertia
     }
 
-    /// The blocks of joint `j` that depend on its constant `q_{o_{i+1}/i}` only.
-    pub(crate) fn child_blocks(&self, j: usize) -> &ChildBlocks {
-        &self.child_blocks[j]
+    /// The constants of joint `j` for the articulated-body recursion.
+    pub(crate) fn joint_constants(&self, j: usize) -> &JointConstants {
+        &self.constants[j]
+    }
+
+    /// The joints whose parent is `body`, in increasing order.
+    pub fn child_joints(&self, body: usize) -> &[usize] {
+        &self.child_joints[self.child_start[body]..self.child_start[body + 1]]
     }
 
     /// The bodies, base first, in depth-first order.
@@ -400,9 +410,26 @@ impl ModelBuilder {
             gamma_offset += spec.kind.dof();
             reaction_offset += spec.kind.reactions();
         }
+        let mut child_start = vec![0; bodies.len() + 1];
+        for joint in &joints {
+            child_start[joint.parent + 1] += 1;
+        }
+        for b in 0..bodies.len() {
+            child_start[b + 1] += child_start[b];
+        }
+        let mut child_joints = vec![0; joints.len()];
+        let mut next = child_start.clone();
+        for (j, joint) in joints.iter().enumerate() {
+            child_joints[next[joint.parent]] = j;
+            next[joint.parent] += 1;
+        }
         Ok(Model {
-            h_blocks: bodies.iter().map(|b| h_block(b.mass, &b.inertia)).collect(),
-            child_blocks: joints.iter().map(ChildBlocks::of).collect(),
+            base_inertia: h_block(bodies[0].mass, &bodies[0].inertia),
+            constants: (0..joints.len())
+                .map(|j| JointConstants::of(&joints, &bodies, j))
+                .collect(),
+            child_start,
+            child_joints,
             bodies,
             joints,
             dof: gamma_offset,

@@ -1,7 +1,7 @@
 //! Every buffer one evaluation needs, allocated once per model (Pinocchio's `Data`).
 
 use dq::DualQuaternion;
-use nalgebra::{DVector, SMatrix, SVector};
+use nalgebra::{DMatrix, DVector, Matrix3, SMatrix, SVector, Vector3};
 
 use crate::Model;
 
@@ -30,30 +30,41 @@ pub struct Workspace {
     pub(crate) gamma_dot: DVector<f64>,
     /// `𝒴̇`: each body's dual acceleration (2.95).
     pub(crate) y_dot: Vec<DualQuaternion>,
-    /// `𝒯`: the reduced reaction wrenches (2.57), (2.95).
-    pub(crate) reactions: DVector<f64>,
     /// `Γ̈`, from `𝒴̇` through (2.77) and (2.58).
     pub(crate) gamma_ddot: DVector<f64>,
-    /// `ℬ₁` (2.85)–(2.86) per body (tilde), then the eliminated right-hand side.
-    pub(crate) rhs_body: Vec<Vector6>,
-    /// `ℬ₂` (2.87)–(2.88) per joint, padded to 6, then the eliminated right-hand side.
-    pub(crate) rhs_joint: Vec<Vector6>,
-    /// Per body: the diagonal block `H(M)` (tilde) less its eliminated children, then its
-    /// inverse.
-    pub(crate) d_body: Vec<Matrix6>,
-    /// Per joint: the (padded) diagonal block after eliminating its child, then its inverse.
-    pub(crate) d_joint: Vec<Matrix6>,
-    /// Per body (but the base): `(𝒮₂₁)_child D_b⁻¹`, folding the body into its parent joint.
-    pub(crate) g_body: Vec<Matrix6>,
-    /// Per joint: `(𝒮₁₂)_parent D_j⁻¹`, folding the joint into its parent body.
-    pub(crate) g_joint: Vec<Matrix6>,
-    /// Per joint: `Ad(q_{i/o_k})` and `Ad(q_{i/o_k}*)` of its pose, in tilde coordinates.
-    pub(crate) ad_joint: Vec<Matrix6>,
-    pub(crate) ad_joint_conj: Vec<Matrix6>,
-    /// Per joint: `(𝒮₁₂)` block on its parent body (the child's are the model's).
-    pub(crate) s12_parent: Vec<Matrix6>,
-    /// Per joint: `(𝒮₂₁)` block on its parent body.
-    pub(crate) s21_parent: Vec<Matrix6>,
+    /// Per joint: `Ad` of the pose of its frame `F_b` in its parent's `F_p`, which carries a
+    /// wrench from `F_b` to `F_p`, and of its conjugate, which carries a dual velocity from
+    /// `F_p` to `F_b`.
+    pub(crate) x_up: Vec<Matrix6>,
+    pub(crate) x_down: Vec<Matrix6>,
+    /// Per body: the articulated inertia `I^A` in its frame, then (but the base) its
+    /// projection `I^a = I^A − U D⁻¹ Uᵀ`.
+    pub(crate) ia: Vec<Matrix6>,
+    /// `(I^A_0)⁻¹` of the base.
+    pub(crate) ia0_inv: Matrix6,
+    /// Per joint: `U = I^A S` (its first `d_i` columns) and `D⁻¹ = (Sᵀ U)⁻¹`.
+    pub(crate) u_mat: Vec<SMatrix<f64, 6, 3>>,
+    pub(crate) d_inv: Vec<Matrix3<f64>>,
+    /// Per joint: the velocity-product acceleration `ω^i_{o_k} × ω^i_{i/o_k}` of (2.77).
+    pub(crate) c_acc: Vec<Vector6>,
+    /// Per body: its own bias wrench `ω × (M ⋆ ω^S) − W` in its frame, from the last solve.
+    pub(crate) bias: Vec<Vector6>,
+    /// Per body: the articulated bias wrench `p^A`.
+    pub(crate) pa: Vec<Vector6>,
+    /// Per joint: `u = Q − Sᵀ p^A`, `Q` its actuation paired with its motion components.
+    pub(crate) u_force: Vec<Vector3<f64>>,
+    /// Per body: its dual acceleration in its frame.
+    pub(crate) acc: Vec<Vector6>,
+    /// The joint actuation of the last solve.
+    pub(crate) actuation: DVector<f64>,
+    /// Per body: its composite inertia (its own and its descendants'), in its frame.
+    pub(crate) ic: Vec<Matrix6>,
+    /// Per joint: its screw matrix `ζ_i` (Table 2.8) in tilde coordinates.
+    pub(crate) screw: Vec<SMatrix<f64, 6, 3>>,
+    /// The momentum matrix (6 × (6 + D)) and a body Jacobian (8 × D), for the generalized
+    /// Jacobian.
+    pub(crate) momentum: DMatrix<f64>,
+    pub(crate) jacobian: DMatrix<f64>,
 }
 
 impl Workspace {
@@ -68,18 +79,23 @@ impl Workspace {
             w_parent: vec![DualQuaternion::ZERO; j],
             gamma_dot: DVector::zeros(model.dof()),
             y_dot: vec![DualQuaternion::ZERO; n],
-            reactions: DVector::zeros(model.n_reactions()),
             gamma_ddot: DVector::zeros(model.dof()),
-            rhs_body: vec![Vector6::zeros(); n],
-            rhs_joint: vec![Vector6::zeros(); j],
-            d_body: vec![Matrix6::zeros(); n],
-            d_joint: vec![Matrix6::zeros(); j],
-            g_body: vec![Matrix6::zeros(); n],
-            g_joint: vec![Matrix6::zeros(); j],
-            ad_joint: vec![Matrix6::zeros(); j],
-            ad_joint_conj: vec![Matrix6::zeros(); j],
-            s12_parent: vec![Matrix6::zeros(); j],
-            s21_parent: vec![Matrix6::zeros(); j],
+            x_up: vec![Matrix6::zeros(); j],
+            x_down: vec![Matrix6::zeros(); j],
+            ia: vec![Matrix6::zeros(); n],
+            ia0_inv: Matrix6::zeros(),
+            u_mat: vec![SMatrix::zeros(); j],
+            d_inv: vec![Matrix3::zeros(); j],
+            c_acc: vec![Vector6::zeros(); j],
+            bias: vec![Vector6::zeros(); n],
+            pa: vec![Vector6::zeros(); n],
+            u_force: vec![Vector3::zeros(); j],
+            acc: vec![Vector6::zeros(); n],
+            actuation: DVector::zeros(model.dof()),
+            ic: vec![Matrix6::zeros(); n],
+            screw: vec![SMatrix::zeros(); j],
+            momentum: DMatrix::zeros(6, 6 + model.dof()),
+            jacobian: DMatrix::zeros(8, model.dof()),
         }
     }
 
@@ -111,11 +127,6 @@ impl Workspace {
     /// `𝒴̇`: body `i`'s dual acceleration from the last dynamics evaluation.
     pub fn y_dot(&self, i: usize) -> DualQuaternion {
         self.y_dot[i]
-    }
-
-    /// `𝒯`: the reduced reaction wrenches from the last dynamics evaluation.
-    pub fn reactions(&self) -> &DVector<f64> {
-        &self.reactions
     }
 
     /// `Γ̈` from the last dynamics evaluation.

@@ -9,9 +9,12 @@ use smm_dynamics::dense::{DenseWorkspace, forward_dynamics_dense};
 use smm_dynamics::diagnostics::{
     center_of_mass, constraint_residual, dual_momentum, kinetic_energy,
 };
+use smm_dynamics::tree::{TreeWorkspace, forward_dynamics_tree};
 use smm_dynamics::{
-    DormandPrince, Rk4, Workspace, body_jacobian, forward_dynamics, forward_kinematics,
-    manipulability, project_velocities, state_derivative,
+    DormandPrince, Rk4, Terms, Workspace, body_jacobian, factorize, forward_dynamics,
+    forward_kinematics, generalized_forces, generalized_jacobian, inverse_dynamics,
+    joint_reactions, manipulability, mass_matrix, momentum_matrix, nonlinear_effects,
+    project_velocities, solve, state_derivative,
 };
 use smm_testkit::allocations_in;
 
@@ -24,6 +27,13 @@ fn hot_paths_do_not_allocate() {
     let model = random_tree(&mut rng, 9, &ALL_KINDS, 50.0);
     let mut ws = Workspace::new(&model);
     let mut dense = DenseWorkspace::new(&model);
+    let mut tree = TreeWorkspace::new(&model);
+    let mut reactions = vec![0.0; model.n_reactions()];
+    let nv = 6 + model.dof();
+    let (mut mass, mut momentum) = (DMatrix::zeros(nv, nv), DMatrix::zeros(6, nv));
+    let (mut effects, mut generalized) = (DVector::zeros(nv), DVector::zeros(nv));
+    let mut gen_jac = DMatrix::zeros(6, model.dof());
+    let (mut tau, gamma_ddot) = (vec![0.0; model.dof()], vec![0.1; model.dof()]);
     let mut state = random_state(&mut rng, &model, &mut ws);
     let input = random_input(&mut rng, &model);
     let mut x_dot = DVector::zeros(model.state_len());
@@ -38,6 +48,54 @@ fn hot_paths_do_not_allocate() {
         (
             "forward_dynamics",
             allocations_in(|| forward_dynamics(&model, &mut ws, &state, &input).unwrap()),
+        ),
+        (
+            "factorize and solve",
+            allocations_in(|| {
+                factorize(&model, &mut ws, &state).unwrap();
+                solve(&model, &mut ws, &state, &input, Terms::InputOnly).unwrap();
+            }),
+        ),
+        (
+            "joint_reactions",
+            allocations_in(|| joint_reactions(&model, &ws, &mut reactions).unwrap()),
+        ),
+        (
+            "inverse_dynamics",
+            allocations_in(|| {
+                inverse_dynamics(
+                    &model,
+                    &mut ws,
+                    &state,
+                    &dq::DualQuaternion::ZERO,
+                    &gamma_ddot,
+                    &input.body_wrenches,
+                    &mut tau,
+                )
+                .unwrap();
+            }),
+        ),
+        (
+            "mass matrix, nonlinear effects, generalized forces",
+            allocations_in(|| {
+                mass_matrix(&model, &mut ws, &state, &mut mass).unwrap();
+                nonlinear_effects(&model, &mut ws, &state, &input.body_wrenches, &mut effects)
+                    .unwrap();
+                generalized_forces(&model, &state, &input, &mut generalized).unwrap();
+            }),
+        ),
+        (
+            "momentum matrix and generalized Jacobian",
+            allocations_in(|| {
+                momentum_matrix(&model, &mut ws, &state, &mut momentum).unwrap();
+                generalized_jacobian(&model, &mut ws, &state, 2, &mut gen_jac).unwrap();
+            }),
+        ),
+        (
+            "forward_dynamics_tree",
+            allocations_in(|| {
+                forward_dynamics_tree(&model, &mut ws, &mut tree, &state, &input).unwrap()
+            }),
         ),
         (
             "forward_dynamics_dense",

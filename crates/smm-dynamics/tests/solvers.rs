@@ -1,11 +1,12 @@
-//! The structured (tree) solver and the dense Algorithm 1 agree, and both satisfy the equations
-//! they solve.
+//! The articulated-body solver (the default), the tree elimination of (2.79) and the dense
+//! Algorithm 1 agree, accelerations and reactions.
 
 mod common;
 
 use common::{ALL_KINDS, Rng, random_input, random_state, random_tree};
 use smm_dynamics::dense::{DenseWorkspace, forward_dynamics_dense};
-use smm_dynamics::{Terms, Workspace, factorize, forward_dynamics, solve};
+use smm_dynamics::tree::{TreeWorkspace, forward_dynamics_tree};
+use smm_dynamics::{Terms, Workspace, factorize, forward_dynamics, joint_reactions, solve};
 
 fn relative_gap(a: &[f64], b: &[f64]) -> f64 {
     let diff = a
@@ -19,38 +20,48 @@ fn relative_gap(a: &[f64], b: &[f64]) -> f64 {
 }
 
 #[test]
-fn tree_and_dense_solvers_agree_on_random_trees() {
+fn articulated_tree_and_dense_solvers_agree_on_random_trees() {
     let mut rng = Rng::new(7);
     for trial in 0..40 {
         let n = 2 + trial % 9;
         let base_mass = rng.uniform(5.0, 500.0);
         let model = random_tree(&mut rng, n, &ALL_KINDS, base_mass);
         let mut ws = Workspace::new(&model);
+        let mut tree = TreeWorkspace::new(&model);
         let mut dense = DenseWorkspace::new(&model);
         let state = random_state(&mut rng, &model, &mut ws);
         let input = random_input(&mut rng, &model);
+        let flat = |ws: &Workspace| -> (Vec<f64>, Vec<f64>) {
+            let y = (0..n)
+                .flat_map(|i| ws.y_dot(i).to_vec8().as_slice().to_vec())
+                .collect();
+            (y, ws.gamma_ddot().as_slice().to_vec())
+        };
         forward_dynamics(&model, &mut ws, &state, &input).unwrap();
-        let y_tree: Vec<f64> = (0..n)
-            .flat_map(|i| ws.y_dot(i).to_vec8().as_slice().to_vec())
-            .collect();
-        let t_tree = ws.reactions().as_slice().to_vec();
-        let g_tree = ws.gamma_ddot().as_slice().to_vec();
+        let (y_aba, g_aba) = flat(&ws);
+        let mut t_aba = vec![0.0; model.n_reactions()];
+        joint_reactions(&model, &ws, &mut t_aba).unwrap();
+        forward_dynamics_tree(&model, &mut ws, &mut tree, &state, &input).unwrap();
+        let (y_tree, g_tree) = flat(&ws);
         forward_dynamics_dense(&model, &mut ws, &mut dense, &state, &input).unwrap();
-        let y_dense: Vec<f64> = (0..n)
-            .flat_map(|i| ws.y_dot(i).to_vec8().as_slice().to_vec())
-            .collect();
-        assert!(
-            relative_gap(&y_dense, &y_tree) < 1e-10,
-            "trial {trial}: 𝒴̇ differs"
-        );
-        assert!(
-            relative_gap(ws.reactions().as_slice(), &t_tree) < 1e-10,
-            "trial {trial}: 𝒯 differs"
-        );
-        assert!(
-            relative_gap(ws.gamma_ddot().as_slice(), &g_tree) < 1e-10,
-            "trial {trial}: Γ̈ differs"
-        );
+        let (y_dense, g_dense) = flat(&ws);
+        for (what, y, g, t) in [
+            ("tree", &y_tree, &g_tree, tree.reactions()),
+            ("dense", &y_dense, &g_dense, dense.reactions()),
+        ] {
+            assert!(
+                relative_gap(y, &y_aba) < 1e-10,
+                "trial {trial}: 𝒴̇ of {what} differs"
+            );
+            assert!(
+                relative_gap(g, &g_aba) < 1e-10,
+                "trial {trial}: Γ̈ of {what} differs"
+            );
+            assert!(
+                relative_gap(t.as_slice(), &t_aba) < 1e-10,
+                "trial {trial}: 𝒯 of {what} differs"
+            );
+        }
     }
 }
 
