@@ -12,7 +12,7 @@ exogenous body wrenches) are drawn here with a seeded numpy generator; `pydq`'s
 Tolerances: 1e-8 for both, relative as `max |ours − Pinocchio| / ‖Pinocchio‖`, taken over the
 arm-acceleration vector `Γ̈` and over the base dual acceleration `[v̇; ω̇]` separately. Both
 libraries solve the same well-posed problem in double precision by O(N) recursions (ABA; our
-leaves-first tree elimination), whose rounding grows with the spread of masses and lengths, not
+articulated-body algorithm), whose rounding grows with the spread of masses and lengths, not
 with the condition number of the whole mass matrix (≈ 4e15 on the 1e12 kg rail base). Measured
 over 1000 samples per model: arm ≤ 3e-13, base ≤ 6e-13. 1e-8 leaves four orders of headroom and
 sits five orders below the smallest error a wrong convention produced (2e-3, sensitivity test).
@@ -22,66 +22,16 @@ arm's reaction is ~1e-11 of it, so there the arm check is the one that tests the
 
 from __future__ import annotations
 
-import json
-import subprocess
-from pathlib import Path
-
 import numpy as np
 import pydq
 import pytest
 
 import pinocchio_twin as pt
+from conftest import MODELS, RANDOM_TREES
 
-ROOT = Path(__file__).resolve().parents[2]
-BINARY = ROOT / "target" / "release" / "examples" / "dynamics_oracle"
-MODELS = sorted((ROOT / "models").glob("*.toml"))
-RANDOM_TREES = [(12, 5), (8, 11), (20, 2)]  # (bodies, seed)
 SAMPLES = 40
 TOLERANCE_ARM = 1e-8
 TOLERANCE_BASE = 1e-8
-
-
-@pytest.fixture(scope="session")
-def oracle():
-    """Builds the example once per session; `oracle(source)` is (its JSON, our `pydq.Model`,
-    the Pinocchio twin), cached by source."""
-    build = subprocess.run(
-        ["cargo", "build", "--release", "--locked", "--example", "dynamics_oracle"],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-    )
-    if build.returncode != 0:
-        pytest.fail(f"cargo build of the example failed:\n{build.stderr}", pytrace=False)
-    cache = {}
-
-    def run(source):
-        if source not in cache:
-            if isinstance(source, Path):
-                args = (str(source),)
-            else:
-                bodies, seed = source
-                args = ("--random-tree", str(bodies), "--seed", str(seed))
-            out = subprocess.run(
-                [str(BINARY), *args], cwd=ROOT, check=True, capture_output=True, text=True
-            )
-            data = json.loads(out.stdout)
-            if isinstance(source, Path):
-                model = pydq.Model.load(source)
-            else:
-                model = pydq.Model.from_toml(data["toml"], data["name"])
-            described = data["model"]
-            # The twin is built from the example's description, the dynamics come from the
-            # wheel: both must be the same model, in the same body and joint order.
-            assert model.name == data["name"]
-            assert model.dof == described["dof"]
-            assert model.body_names == [b["name"] for b in described["bodies"]]
-            assert model.joint_names == [j["name"] for j in described["joints"]]
-            assert model.joint_types == [j["type"] for j in described["joints"]]
-            cache[source] = (data, model, pt.Twin(described))
-        return cache[source]
-
-    return run
 
 
 def random_samples(model: pydq.Model, count: int, seed: int, rest: bool = False) -> list:

@@ -6,6 +6,13 @@
 //! `center_of_mass`, and the tracker) also refuses a base pose farther than
 //! `smm_dynamics::POSE_TOLERANCE` from the unit set; `dynamics` and `joint_accelerations` do
 //! not, since an integrator's intermediate stages leave it.
+//!
+//! Generalized coordinates (`mass_matrix`, `nonlinear_effects`, `generalized_forces`,
+//! `momentum_matrix`; Pinocchio's free-flyer layout): the velocity `ν = [v_b, ω_b, Γ̇]`
+//! (6 + D), the base's centre-of-mass velocity and angular velocity in base axes, then `Γ̇`; the
+//! generalized force `[f_b, τ_b, Q_Γ]`, the base wrench about its CoM in base axes, then per
+//! joint the force conjugate to its rates: τ_z for R, f_z for P, `M(Γ)ᵀ τ` for S (2.51),
+//! `[τ_z, f_z]` for C (the order of Γ), f for U.
 
 use std::path::PathBuf;
 use std::sync::{Mutex, MutexGuard};
@@ -20,7 +27,8 @@ use smm::model_file::{ModelFile, load_model, parse_model};
 use smm_dynamics::diagnostics::{center_of_mass, dual_momentum, kinetic_energy};
 use smm_dynamics::{
     Input, Model, State, Workspace, body_jacobian, forward_dynamics, forward_kinematics,
-    joint_reactions, manipulability, state_derivative, state_from_joints,
+    generalized_forces, generalized_jacobian, inverse_dynamics, joint_reactions, manipulability,
+    mass_matrix, momentum_matrix, nonlinear_effects, state_derivative, state_from_joints,
 };
 
 use crate::algebra::dual_quaternion_arg;
@@ -317,6 +325,150 @@ impl PyModel {
                 out1(py, ws.gamma_ddot().as_slice()),
             ],
         )
+    }
+
+    /// Inverse dynamics (RNEA): the joint actuation `tau` (D, the layout `dynamics` takes:
+    /// Table 2.11, joint axes) and the base actuation wrench `base_wrench` (8, `f + ε τ` about
+    /// its CoM, base axes) under which the state `x` has the joint accelerations `gamma_ddot`
+    /// (D) and the base dual acceleration `base_acceleration` (8, `ω̇ + ε v̇` in base axes,
+    /// default zero), with the body wrenches `wrenches` (N × 8, default zero). With
+    /// `reactions=True` also the joint reactions 𝒯 (R) of that motion. Returns
+    /// `(tau, base_wrench)` or `(tau, base_wrench, reactions)`.
+    #[pyo3(signature = (x, gamma_ddot, base_acceleration = None, wrenches = None, reactions = false))]
+    fn inverse_dynamics<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        gamma_ddot: &Bound<'py, PyAny>,
+        base_acceleration: Option<&Bound<'py, PyAny>>,
+        wrenches: Option<&Bound<'py, PyAny>>,
+        reactions: bool,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let model = self.model();
+        let state = self.state(x)?;
+        let gamma_ddot = vector(gamma_ddot, "gamma_ddot", model.dof())?;
+        let base_acceleration = match base_acceleration {
+            Some(a) => dual_quaternion_arg(a, "base_acceleration")?,
+            None => DualQuaternion::ZERO,
+        };
+        let input = self.input(None, wrenches, None)?;
+        let mut tau = vec![0.0; model.dof()];
+        let mut ws = self.ws();
+        let base = inverse_dynamics(
+            model,
+            &mut ws,
+            &state,
+            &base_acceleration,
+            &gamma_ddot,
+            &input.body_wrenches,
+            &mut tau,
+        )
+        .map_err(smm_err)?
+        .to_vec8();
+        finite_output(&tau, "inverse_dynamics (tau)")?;
+        finite_output(base.as_slice(), "inverse_dynamics (base_wrench)")?;
+        let mut out = vec![out1(py, &tau), out1(py, base.as_slice())];
+        if reactions {
+            let mut t = vec![0.0; model.n_reactions()];
+            joint_reactions(model, &ws, &mut t).map_err(smm_err)?;
+            finite_output(&t, "inverse_dynamics (reactions)")?;
+            out.push(out1(py, &t));
+        }
+        PyTuple::new(py, out)
+    }
+
+    /// The joint-space mass matrix `M` (CRBA), (6 + D) × (6 + D), symmetric positive definite,
+    /// in the generalized coordinates of the module docs: the kinetic energy is `½ νᵀ M ν`, and
+    /// `M ν̇ + nonlinear_effects(x, w) = generalized_forces(x, tau, base_wrench)`.
+    fn mass_matrix<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let model = self.model();
+        let state = self.state(x)?;
+        let n = 6 + model.dof();
+        let mut m = DMatrix::zeros(n, n);
+        mass_matrix(model, &mut self.ws(), &state, &mut m).map_err(smm_err)?;
+        finite_output(m.as_slice(), "mass_matrix")?;
+        Ok(crate::arrays::out_matrix(py, &m))
+    }
+
+    /// The nonlinear effects `c` (6 + D): the generalized forces that hold the generalized
+    /// acceleration at zero — velocity products less the generalized forces of the body
+    /// wrenches `wrenches` (N × 8, default zero).
+    #[pyo3(signature = (x, wrenches = None))]
+    fn nonlinear_effects<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        wrenches: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let model = self.model();
+        let state = self.state(x)?;
+        let input = self.input(None, wrenches, None)?;
+        let mut c = DVector::zeros(6 + model.dof());
+        nonlinear_effects(model, &mut self.ws(), &state, &input.body_wrenches, &mut c)
+            .map_err(smm_err)?;
+        finite_output(c.as_slice(), "nonlinear_effects")?;
+        Ok(out1(py, c.as_slice()))
+    }
+
+    /// The generalized forces (6 + D) of the joint actuation `tau` (D, as `dynamics` takes it)
+    /// and the base wrench `base_wrench` (8), both default zero.
+    #[pyo3(signature = (x, tau = None, base_wrench = None))]
+    fn generalized_forces<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        tau: Option<&Bound<'py, PyAny>>,
+        base_wrench: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let model = self.model();
+        let state = self.state(x)?;
+        let input = self.input(tau, None, base_wrench)?;
+        let mut q = DVector::zeros(6 + model.dof());
+        generalized_forces(model, &state, &input, &mut q).map_err(smm_err)?;
+        finite_output(q.as_slice(), "generalized_forces")?;
+        Ok(out1(py, q.as_slice()))
+    }
+
+    /// The momentum matrix `A`, 6 × (6 + D): the system's linear momentum and its angular
+    /// momentum about the system's centre of mass, inertial axes, are `A ν` (Pinocchio's
+    /// centroidal momentum map).
+    fn momentum_matrix<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let model = self.model();
+        let state = self.posed_state(x)?;
+        let mut a = DMatrix::zeros(6, 6 + model.dof());
+        momentum_matrix(model, &mut self.ws(), &state, &mut a).map_err(smm_err)?;
+        finite_output(a.as_slice(), "momentum_matrix")?;
+        Ok(crate::arrays::out_matrix(py, &a))
+    }
+
+    /// The generalized Jacobian (Umetani–Yoshida) of `body` (index or name, default the last
+    /// body), 6 × D: the body's dual velocity `[ω; v]` (its own axes, `v` of its CoM) is
+    /// `J* Γ̇` when the system's momentum is zero — the base moving as the momentum requires.
+    #[pyo3(signature = (x, body = None))]
+    fn generalized_jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        body: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let model = self.model();
+        let state = self.posed_state(x)?;
+        let b = match body {
+            Some(b) => self.body_arg(b)?,
+            None => model.n_bodies() - 1,
+        };
+        let mut jac = DMatrix::zeros(6, model.dof());
+        generalized_jacobian(model, &mut self.ws(), &state, b, &mut jac).map_err(smm_err)?;
+        finite_output(jac.as_slice(), "generalized_jacobian")?;
+        Ok(crate::arrays::out_matrix(py, &jac))
     }
 
     /// Every body's pose `q_{o_i/I}`, N × 8.

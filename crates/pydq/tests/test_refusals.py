@@ -242,6 +242,24 @@ def state_cases():
                  "manipulability"):
         cases[f"{name}(x)"] = lambda m, x, b, name=name: getattr(m, name)(x_bad(m, x, b))
     cases["jacobian(x)"] = lambda m, x, b: m.jacobian(x_bad(m, x, b), "wrist_3")
+    cases["inverse_dynamics(x)"] = lambda m, x, b: m.inverse_dynamics(x_bad(m, x, b), d(m))
+    cases["inverse_dynamics(gamma_ddot)"] = (
+        lambda m, x, b: m.inverse_dynamics(x, with_bad(d(m), 2, b)))
+    cases["inverse_dynamics(base_acceleration)"] = (
+        lambda m, x, b: m.inverse_dynamics(x, d(m), with_bad(np.zeros(8), 5, b)))
+    cases["inverse_dynamics(wrenches)"] = (
+        lambda m, x, b: m.inverse_dynamics(x, d(m), wrenches=with_bad(w(m), 9, b)))
+    for name in ("mass_matrix", "nonlinear_effects", "generalized_forces", "momentum_matrix",
+                 "generalized_jacobian"):
+        cases[f"{name}(x)"] = lambda m, x, b, name=name: getattr(m, name)(x_bad(m, x, b))
+    cases["momentum_matrix(x: base pose)"] = lambda m, x, b: m.momentum_matrix(x_bad(m, x, b, 0))
+    cases["generalized_jacobian(x: base pose)"] = (
+        lambda m, x, b: m.generalized_jacobian(x_bad(m, x, b, 0)))
+    cases["nonlinear_effects(wrenches)"] = (
+        lambda m, x, b: m.nonlinear_effects(x, with_bad(w(m), 13, b)))
+    cases["generalized_forces(tau)"] = lambda m, x, b: m.generalized_forces(x, with_bad(d(m), 1, b))
+    cases["generalized_forces(base_wrench)"] = (
+        lambda m, x, b: m.generalized_forces(x, base_wrench=with_bad(np.zeros(8), 7, b)))
     cases["manipulability(x, body)"] = lambda m, x, b: m.manipulability(x_bad(m, x, b), 3)
     return cases
 

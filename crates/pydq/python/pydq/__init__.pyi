@@ -158,6 +158,24 @@ class Model:
         wrenches: Optional[ArrayLike] = None,
         base_wrench: Union[DualQuaternion, ArrayLike, None] = None,
     ) -> Tuple[Array, Array]: ...
+    def inverse_dynamics(
+        self,
+        x: ArrayLike,
+        gamma_ddot: ArrayLike,
+        base_acceleration: Union[DualQuaternion, ArrayLike, None] = None,
+        wrenches: Optional[ArrayLike] = None,
+        reactions: bool = False,
+    ) -> Union[Tuple[Array, Array], Tuple[Array, Array, Array]]: ...
+    def mass_matrix(self, x: ArrayLike) -> Array: ...  # (6 + D, 6 + D)
+    def nonlinear_effects(self, x: ArrayLike, wrenches: Optional[ArrayLike] = None) -> Array: ...
+    def generalized_forces(
+        self,
+        x: ArrayLike,
+        tau: Optional[ArrayLike] = None,
+        base_wrench: Union[DualQuaternion, ArrayLike, None] = None,
+    ) -> Array: ...  # (6 + D,)
+    def momentum_matrix(self, x: ArrayLike) -> Array: ...  # (6, 6 + D)
+    def generalized_jacobian(self, x: ArrayLike, body: Optional[Body] = None) -> Array: ...  # (6, D)
     def body_poses(self, x: ArrayLike) -> Array: ...
     def jacobian(self, x: ArrayLike, body: Body) -> Array: ...
     def manipulability(self, x: ArrayLike, body: Optional[Body] = None) -> float: ...
