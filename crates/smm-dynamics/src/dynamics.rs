@@ -18,7 +18,7 @@ use dq::DualQuaternion;
 use nalgebra::{Matrix3, SMatrix, Vector3};
 
 use crate::error::DynamicsError;
-use crate::inverse6::invert6;
+use crate::frame::FrameChange;
 use crate::tree::h_block;
 use crate::workspace::{Matrix6, Vector6};
 use crate::{Input, Joint, JointType, Model, State, Workspace, forward_kinematics, joint_rates};
@@ -63,12 +63,16 @@ pub(crate) fn check_inputs(
         }
     }
     state.check_finite()?;
-    let wrenches_finite = input
-        .body_wrenches
-        .iter()
-        .chain(std::iter::once(&input.base_wrench))
-        .all(|w| w.to_vec8().iter().all(|x| x.is_finite()));
-    if !(wrenches_finite && input.joint_actuation.iter().all(|x| x.is_finite())) {
+    let dq_finite = |w: &DualQuaternion| w.to_vec8().as_slice().iter().all(|x| x.is_finite());
+    let wrenches_finite =
+        input.body_wrenches.iter().all(dq_finite) && dq_finite(&input.base_wrench);
+    if !(wrenches_finite
+        && input
+            .joint_actuation
+            .as_slice()
+            .iter()
+            .all(|x| x.is_finite()))
+    {
         return Err(DynamicsError::NonFinite { what: "input" });
     }
     Ok(())
@@ -117,10 +121,9 @@ pub(crate) struct JointConstants {
     /// parent's own joint `i'`, the identity when the parent is the base. The pose of this
     /// joint's frame in `F_p` is then `q_{o_k/i'} q_{i/o_k}(Γ)`.
     pub(crate) parent_frame: DualQuaternion,
-    /// `Ad(q_c)` of the child's `q_c = q_{o_{i+1}/i}`: the child's centre-of-mass axes to `F_b`.
-    pub(crate) ad_child: Matrix6,
-    /// `Ad(q_c*)`: `F_b` to the child's centre-of-mass axes.
-    pub(crate) ad_child_conj: Matrix6,
+    /// `Ad(q_c)` of the child's `q_c = q_{o_{i+1}/i}`: the child's centre-of-mass axes to
+    /// `F_b` ([`FrameChange::up`]; `down` back).
+    pub(crate) child: FrameChange,
     /// The child's `H(M)` (2.67) carried into `F_b`, `Ad(q_c) H Ad(q_c*)`.
     pub(crate) inertia: Matrix6,
     /// The tilde indices of the motion subspace in `F_b`, in the order of `Γ` (the rows that
@@ -158,8 +161,7 @@ impl JointConstants {
         }
         Self {
             parent_frame,
-            ad_child,
-            ad_child_conj,
+            child: FrameChange::of(&q_c),
             inertia,
             motion,
             force,
@@ -284,9 +286,6 @@ pub(crate) fn joint_transforms(model: &Model, ws: &mut Workspace, state: &State)
     forward_kinematics(model, ws, state);
     joint_rates(model, ws, state);
     for j in 0..model.n_joints() {
-        let g = model.joint_constants(j).parent_frame * ws.pose_joint[j];
-        ws.x_up[j] = adjoint(&g);
-        ws.x_down[j] = adjoint(&g.conj());
         ws.c_acc[j] = cross6(&ws.w_parent[j].to_vec6(), &ws.w_joint[j].to_vec6());
     }
 }
@@ -294,7 +293,7 @@ pub(crate) fn joint_transforms(model: &Model, ws: &mut Workspace, state: &State)
 /// The articulated-body inertias at `state`, which depend on the state only: the kinematics
 /// and joint rates, then, from the leaves to the base, each body's articulated inertia `I^A`
 /// in its frame `F_b`, its joint's `U = I^A S` and `D⁻¹ = (Sᵀ U)⁻¹`, the projected
-/// `I^a = I^A − U D⁻¹ Uᵀ` folded into the parent, and the inverse of the base's. Any number
+/// `I^a = I^A − U D⁻¹ Uᵀ` folded into the parent, and the Cholesky factor of the base's. Any number
 /// of [`solve`]s for different inputs may follow, each a backward and a forward pass of
 /// 6-vectors — one factorization, several right-hand sides, as the feedback-linearization
 /// terms (3.39)–(3.40) need. Refuses a singular articulated inertia
@@ -315,38 +314,61 @@ pub fn factorize(model: &Model, ws: &mut Workspace, state: &State) -> Result<(),
     for b in (1..model.n_bodies()).rev() {
         let j = b - 1;
         let k = model.joint_constants(j);
-        let ia = ws.ia[b];
-        let mut u = SMatrix::<f64, 6, 3>::zeros();
-        let mut d_mat = Matrix3::zeros();
-        for c in 0..k.dof {
-            u.set_column(c, &ia.column(k.motion[c]));
-            for r in 0..k.dof {
-                d_mat[(r, c)] = ia[(pair(k.motion[r]), k.motion[c])];
-            }
-        }
-        let d_inv = invert_small(&d_mat, k.dof).ok_or(DynamicsError::Singular)?;
-        // I^a = I^A − U D⁻¹ (P U)ᵀ, P the swap of the power pairing.
-        let ud = u * d_inv;
-        let mut projected = ia;
-        for c in 0..6 {
-            let pc = pair(c);
-            for r in 0..6 {
-                let mut s = 0.0;
-                for a in 0..k.dof {
-                    s += ud[(r, a)] * u[(pc, a)];
-                }
-                projected[(r, c)] -= s;
-            }
-        }
+        let (lower, upper) = ws.ia.split_at_mut(b);
+        let ia = &mut upper[0];
+        let projected = match k.dof {
+            1 => project::<1>(ia, &k.motion),
+            2 => project::<2>(ia, &k.motion),
+            _ => project::<3>(ia, &k.motion),
+        };
+        let (u, d_inv) = projected.ok_or(DynamicsError::Singular)?;
         ws.u_mat[j] = u;
         ws.d_inv[j] = d_inv;
-        ws.ia[b] = projected;
-        let p = model.joints()[j].parent;
-        let folded = ws.x_up[j] * projected * ws.x_down[j];
-        ws.ia[p] += folded;
+        ws.x[j].fold_into(ia, &mut lower[model.joints()[j].parent]);
     }
-    ws.ia0_inv = invert6(&ws.ia[0]).ok_or(DynamicsError::Singular)?;
+    ws.ia0 = swap_halves_rows(&ws.ia[0])
+        .cholesky()
+        .ok_or(DynamicsError::Singular)?;
     Ok(())
+}
+
+/// A joint's `U = I^A S` and `D⁻¹ = (Sᵀ U)⁻¹` for its `D` motion components at the tilde
+/// indices `motion[..D]`, and `I^A` replaced by `I^a = I^A − U D⁻¹ (P U)ᵀ` (`P` the swap of
+/// the power pairing); `None` if `D` is singular.
+fn project<const D: usize>(
+    ia: &mut Matrix6,
+    motion: &[usize; 3],
+) -> Option<(SMatrix<f64, 6, 3>, Matrix3<f64>)> {
+    let mut u = SMatrix::<f64, 6, 3>::zeros();
+    let mut d_mat = Matrix3::zeros();
+    for c in 0..D {
+        u.set_column(c, &ia.column(motion[c]));
+        for r in 0..D {
+            d_mat[(r, c)] = ia[(pair(motion[r]), motion[c])];
+        }
+    }
+    let d_inv = invert_small(&d_mat, D)?;
+    let mut ud = [[0.0; D]; 6];
+    for (r, row) in ud.iter_mut().enumerate() {
+        for (a, x) in row.iter_mut().enumerate() {
+            *x = (0..D).map(|e| u[(r, e)] * d_inv[(e, a)]).sum();
+        }
+    }
+    for c in 0..6 {
+        let pc = pair(c);
+        for (r, row) in ud.iter().enumerate() {
+            let s: f64 = (0..D).map(|a| row[a] * u[(pc, a)]).sum();
+            ia[(r, c)] -= s;
+        }
+    }
+    Some((u, d_inv))
+}
+
+/// `P m`: the rows of `m` with their halves swapped, `P` the swap of the power pairing; for an
+/// inertia `m` (dual velocity to wrench), `P m` is symmetric, and positive definite for the
+/// base's articulated inertia.
+fn swap_halves_rows(m: &Matrix6) -> Matrix6 {
+    Matrix6::from_fn(|r, c| m[(pair(r), c)])
 }
 
 /// Solves for `input` from the last [`factorize`] (which must have been at the same `state`),
@@ -387,7 +409,7 @@ pub(crate) fn bias_wrenches(
         ws.bias[b] = if b == 0 {
             (own - *base_wrench).to_vec6()
         } else {
-            model.joint_constants(b - 1).ad_child * own.to_vec6()
+            model.joint_constants(b - 1).child.up(&own.to_vec6())
         };
     }
 }
@@ -416,20 +438,25 @@ fn solve_checked(model: &Model, ws: &mut Workspace, state: &State, input: &Input
                 - ws.pa[b][pair(k.motion[r])];
         }
         ws.u_force[j] = u;
-        let mut pa = ws.pa[b] + ws.u_mat[j] * (ws.d_inv[j] * u);
+        let mut pa = ws.pa[b];
+        for a in 0..k.dof {
+            let coef: f64 = (0..k.dof).map(|e| ws.d_inv[j][(a, e)] * u[e]).sum();
+            pa += ws.u_mat[j].column(a) * coef;
+        }
         if full {
             pa += ws.ia[b] * ws.c_acc[j];
         }
-        let up = ws.x_up[j] * pa;
+        let up = ws.x[j].up(&pa);
         ws.pa[joint.parent] += up;
     }
-    ws.acc[0] = -(ws.ia0_inv * ws.pa[0]);
+    let p0 = ws.pa[0];
+    ws.acc[0] = -ws.ia0.solve(&Vector6::from_fn(|r, _| p0[pair(r)]));
     ws.y_dot[0] = DualQuaternion::from_vec6(&ws.acc[0]);
     let gamma = state.gamma();
     for b in 1..model.n_bodies() {
         let j = b - 1;
         let (k, joint) = (model.joint_constants(j), &model.joints()[j]);
-        let mut a = ws.x_down[j] * ws.acc[joint.parent];
+        let mut a = ws.x[j].down(&ws.acc[joint.parent]);
         if full {
             a += ws.c_acc[j];
         }
@@ -442,22 +469,30 @@ fn solve_checked(model: &Model, ws: &mut Workspace, state: &State, input: &Input
             }
             rhs[c] -= s;
         }
-        let nu_dot = ws.d_inv[j] * rhs;
-        let mut w_dot = Vector6::zeros();
-        for r in 0..k.dof {
-            a[k.motion[r]] += nu_dot[r];
-            w_dot[k.motion[r]] = nu_dot[r];
+        let mut nu_dot = [0.0; 3];
+        for (r, n) in nu_dot.iter_mut().enumerate().take(k.dof) {
+            *n = (0..k.dof).map(|e| ws.d_inv[j][(r, e)] * rhs[e]).sum();
+            a[k.motion[r]] += *n;
         }
         ws.acc[b] = a;
-        ws.y_dot[b] = DualQuaternion::from_vec6(&(k.ad_child_conj * a));
+        ws.y_dot[b] = DualQuaternion::from_vec6(&k.child.down(&a));
         let range = joint.gamma_offset..joint.gamma_offset + k.dof;
+        if joint.kind != JointType::Spherical {
+            // Γ̇ is ν itself (Table 2.9): Γ̈ = ν̇.
+            ws.gamma_ddot.as_mut_slice()[range].copy_from_slice(&nu_dot[..k.dof]);
+            continue;
+        }
         let g = &gamma[range.clone()];
         let mut l_dot_w = [0.0; 3];
         if full {
             let rates = &ws.gamma_dot.as_slice()[range.clone()];
             joint
                 .kind
-                .rates_derivative(g, rates, &ws.w_joint[j], &mut l_dot_w[..k.dof]);
+                .rates_derivative(g, rates, &ws.w_joint[j], &mut l_dot_w);
+        }
+        let mut w_dot = Vector6::zeros();
+        for r in 0..3 {
+            w_dot[k.motion[r]] = nu_dot[r];
         }
         let out = &mut ws.gamma_ddot.as_mut_slice()[range];
         joint.kind.rates(g, &DualQuaternion::from_vec6(&w_dot), out);
@@ -498,7 +533,7 @@ pub fn joint_reactions(
             for (k, &row) in child.kind.actuation_rows().iter().enumerate() {
                 w[tilde_index(row)] = ws.actuation[child.gamma_offset + k];
             }
-            f += ws.x_up[c] * w;
+            f += ws.x[c].up(&w);
         }
         let joint = &model.joints()[j];
         for (k, &row) in joint.kind.reaction_rows().iter().enumerate() {

@@ -111,13 +111,13 @@ fn rnea(
         for (r, &a) in rates.iter_mut().zip(&ws.gamma_ddot.as_slice()[range]) {
             *r = a - *r;
         }
-        let mut a = ws.x_down[j] * ws.acc[joint.parent]
+        let mut a = ws.x[j].down(&ws.acc[joint.parent])
             + joint.kind.dual_velocity(g, &rates[..k.dof]).to_vec6();
         if velocity_products {
             a += ws.c_acc[j];
         }
         ws.acc[b] = a;
-        ws.y_dot[b] = DualQuaternion::from_vec6(&(k.ad_child_conj * a));
+        ws.y_dot[b] = DualQuaternion::from_vec6(&k.child.down(&a));
     }
     bias_wrenches(
         model,
@@ -132,7 +132,7 @@ fn rnea(
         ws.pa[j + 1] = model.joint_constants(j).inertia * ws.acc[j + 1] + ws.bias[j + 1];
     }
     for (j, joint) in model.joints().iter().enumerate().rev() {
-        let up = ws.x_up[j] * ws.pa[joint.child];
+        let up = ws.x[j].up(&ws.pa[joint.child]);
         ws.pa[joint.parent] += up;
     }
 }

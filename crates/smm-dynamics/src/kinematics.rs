@@ -4,6 +4,7 @@
 use dq::DualQuaternion;
 use nalgebra::{DMatrix, SMatrix};
 
+use crate::frame::FrameChange;
 use crate::{Model, State, Workspace};
 
 /// Poses of every joint frame and body from the base pose and `Γ`: `q_{i/o_k}(Γ)` (2.40),
@@ -22,12 +23,21 @@ pub fn forward_kinematics(model: &Model, ws: &mut Workspace, state: &State) {
 
 /// Joint dual velocities (2.76), `ω^i_{i/o_k} = q_{o_{i+1}/i} ω^{o_{i+1}} q*_{o_{i+1}/i} −
 /// q*_{i/o_k} ω^{o_k} q_{i/o_k}`, and the joint rates `Γ̇ = L_{J_i} ω^i_{i/o_k}` (2.58).
-/// Needs [`forward_kinematics`] first. Result in [`Workspace::gamma_dot`].
+/// Needs [`forward_kinematics`] first. Result in [`Workspace::gamma_dot`]. On the way, the frame
+/// changes of the articulated-body recursion: each body's dual velocity in its parent joint's
+/// frame (the child's, carried by `q_{o_{i+1}/i}`; the parent's, by `q_{i/o_k}`, gives the
+/// second term).
 pub fn joint_rates(model: &Model, ws: &mut Workspace, state: &State) {
     let gamma = state.gamma();
+    ws.v_frame[0] = state.y(0).to_vec6();
     for (j, joint) in model.joints().iter().enumerate() {
-        ws.w_parent[j] = ws.pose_joint[j].to_local(state.y(joint.parent));
-        ws.w_joint[j] = joint.pose_child_joint.to_reference(state.y(joint.child)) - ws.w_parent[j];
+        let k = model.joint_constants(j);
+        ws.x[j] = FrameChange::of(&(k.parent_frame * ws.pose_joint[j]));
+        let v = k.child.up(&state.y(joint.child).to_vec6());
+        ws.v_frame[joint.child] = v;
+        let w_parent = ws.x[j].down(&ws.v_frame[joint.parent]);
+        ws.w_parent[j] = DualQuaternion::from_vec6(&w_parent);
+        ws.w_joint[j] = DualQuaternion::from_vec6(&(v - w_parent));
         let range = joint.gamma_offset..joint.gamma_offset + joint.dof();
         joint.kind.rates(
             &gamma[range.clone()],

@@ -36,6 +36,7 @@ pub mod dense;
 pub mod diagnostics;
 mod dynamics;
 mod error;
+mod frame;
 mod integrate;
 mod inverse;
 mod inverse6;

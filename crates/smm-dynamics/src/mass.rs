@@ -20,8 +20,8 @@ pub(crate) fn composite_inertias(model: &Model, ws: &mut Workspace, state: &Stat
         ws.screw[j] = screws(joint.kind, &gamma[range]);
     }
     for (j, joint) in model.joints().iter().enumerate().rev() {
-        let folded = ws.x_up[j] * ws.ic[joint.child] * ws.x_down[j];
-        ws.ic[joint.parent] += folded;
+        let (lower, upper) = ws.ic.split_at_mut(joint.child);
+        ws.x[j].fold_into(&upper[0], &mut lower[joint.parent]);
     }
 }
 
@@ -59,7 +59,7 @@ pub fn mass_matrix(
             }
             let mut jj = j;
             loop {
-                f = ws.x_up[jj] * f;
+                f = ws.x[jj].up(&f);
                 let body = model.joints()[jj].parent;
                 let Some(up) = model.parent_joint(body) else {
                     break;

@@ -62,7 +62,7 @@ impl State {
 
     /// Refuses a state with a NaN or infinite entry. No allocation.
     pub fn check_finite(&self) -> Result<(), DynamicsError> {
-        if self.x.iter().all(|x| x.is_finite()) {
+        if self.x.as_slice().iter().all(|x| x.is_finite()) {
             Ok(())
         } else {
             Err(DynamicsError::NonFinite { what: "state" })

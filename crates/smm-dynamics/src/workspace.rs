@@ -1,9 +1,10 @@
 //! Every buffer one evaluation needs, allocated once per model (Pinocchio's `Data`).
 
 use dq::DualQuaternion;
-use nalgebra::{DMatrix, DVector, Matrix3, SMatrix, SVector, Vector3};
+use nalgebra::{Cholesky, Const, DMatrix, DVector, Matrix3, SMatrix, SVector, Vector3};
 
 use crate::Model;
+use crate::frame::FrameChange;
 
 /// A 6×6 block of (2.79) in "tilde" coordinates: a body's 6 vector components
 /// `[r1, r2, r3, d1, d2, d3]` (the scalar rows 1 and 5 of every 8-vector here are zero, (2.56))
@@ -33,15 +34,16 @@ pub struct Workspace {
     /// `Γ̈`, from `𝒴̇` through (2.77) and (2.58).
     pub(crate) gamma_ddot: DVector<f64>,
     /// Per joint: `Ad` of the pose of its frame `F_b` in its parent's `F_p`, which carries a
-    /// wrench from `F_b` to `F_p`, and of its conjugate, which carries a dual velocity from
-    /// `F_p` to `F_b`.
-    pub(crate) x_up: Vec<Matrix6>,
-    pub(crate) x_down: Vec<Matrix6>,
+    /// wrench from `F_b` to `F_p` (and its inverse a dual velocity from `F_p` to `F_b`).
+    pub(crate) x: Vec<FrameChange>,
+    /// Per body: its dual velocity in its frame `F_b` (the base's own).
+    pub(crate) v_frame: Vec<Vector6>,
     /// Per body: the articulated inertia `I^A` in its frame, then (but the base) its
     /// projection `I^a = I^A − U D⁻¹ Uᵀ`.
     pub(crate) ia: Vec<Matrix6>,
-    /// `(I^A_0)⁻¹` of the base.
-    pub(crate) ia0_inv: Matrix6,
+    /// The Cholesky factor of the base's `P I^A_0` (`P` the swap of the halves of a wrench,
+    /// which makes it symmetric positive definite).
+    pub(crate) ia0: Cholesky<f64, Const<6>>,
     /// Per joint: `U = I^A S` (its first `d_i` columns) and `D⁻¹ = (Sᵀ U)⁻¹`.
     pub(crate) u_mat: Vec<SMatrix<f64, 6, 3>>,
     pub(crate) d_inv: Vec<Matrix3<f64>>,
@@ -80,10 +82,12 @@ impl Workspace {
             gamma_dot: DVector::zeros(model.dof()),
             y_dot: vec![DualQuaternion::ZERO; n],
             gamma_ddot: DVector::zeros(model.dof()),
-            x_up: vec![Matrix6::zeros(); j],
-            x_down: vec![Matrix6::zeros(); j],
+            x: vec![FrameChange::default(); j],
+            v_frame: vec![Vector6::zeros(); n],
             ia: vec![Matrix6::zeros(); n],
-            ia0_inv: Matrix6::zeros(),
+            ia0: Matrix6::identity()
+                .cholesky()
+                .expect("the identity is positive definite"),
             u_mat: vec![SMatrix::zeros(); j],
             d_inv: vec![Matrix3::zeros(); j],
             c_acc: vec![Vector6::zeros(); j],

@@ -1,0 +1,126 @@
+//! The dual adjoint `Ad(g) = [[R, 0], [[t]× R, R]]` of a pose `g = q_r + ε ½ t q_r` (see (2.23),
+//! (2.27), (2.32)) kept as its two 3 × 3 blocks, with the products the articulated-body
+//! recursions need: a dual velocity or wrench carried by `Ad(g)` or `Ad(g*)`, and an inertia
+//! carried by both, `Ad(g) I Ad(g*)`.
+
+use dq::DualQuaternion;
+use nalgebra::Matrix3;
+
+use crate::workspace::{Matrix6, Vector6};
+
+/// `Ad(g)` of a pose `g` by blocks: `R` the rotation, `T = [t]× R`. Its inverse `Ad(g*)` is
+/// `[[Rᵀ, 0], [Tᵀ, Rᵀ]]`, since `−Rᵀ [t]× = ([t]× R)ᵀ`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct FrameChange {
+    rot: Matrix3<f64>,
+    tr: Matrix3<f64>,
+    /// `[t]×`.
+    skew: Matrix3<f64>,
+}
+
+impl Default for FrameChange {
+    fn default() -> Self {
+        Self {
+            rot: Matrix3::identity(),
+            tr: Matrix3::zeros(),
+            skew: Matrix3::zeros(),
+        }
+    }
+}
+
+/// The upper and lower 3-vectors of a tilde 6-vector.
+#[inline]
+fn halves(v: &Vector6) -> (nalgebra::Vector3<f64>, nalgebra::Vector3<f64>) {
+    (
+        v.fixed_rows::<3>(0).into_owned(),
+        v.fixed_rows::<3>(3).into_owned(),
+    )
+}
+
+#[inline]
+fn join(a: nalgebra::Vector3<f64>, b: nalgebra::Vector3<f64>) -> Vector6 {
+    Vector6::new(a.x, a.y, a.z, b.x, b.y, b.z)
+}
+
+impl FrameChange {
+    /// The frame change of the pose `g`.
+    pub(crate) fn of(g: &DualQuaternion) -> Self {
+        let rot = g.r.to_rotation_matrix();
+        let skew = dq::skew(&g.translation_reference());
+        Self {
+            tr: skew * rot,
+            rot,
+            skew,
+        }
+    }
+
+    /// `Ad(g) v`: for `g = q_{Y/X}`, a dual velocity or wrench in Y (about Y's origin) to X.
+    #[inline]
+    pub(crate) fn up(&self, v: &Vector6) -> Vector6 {
+        let (a, b) = halves(v);
+        join(self.rot * a, self.tr * a + self.rot * b)
+    }
+
+    /// `Ad(g*) v`: from X to Y.
+    #[inline]
+    pub(crate) fn down(&self, v: &Vector6) -> Vector6 {
+        let (a, b) = halves(v);
+        join(
+            self.rot.tr_mul(&a),
+            self.tr.tr_mul(&a) + self.rot.tr_mul(&b),
+        )
+    }
+
+    /// `out += Ad(g) I Ad(g*)`: an inertia `I` (dual velocity in Y to wrench in Y) added, as
+    /// one in X, to `out`. `I = [[A, B], [C, Aᵀ]]` with `B`, `C` symmetric, as every inertia
+    /// here is (`P I` is symmetric, `P` the swap of the power pairing; its lower-right block
+    /// is not read). `Ad(g)` is a rotation then a translation, `[[1, 0], [S, 1]]
+    /// diag(R, R)` with `S = [t]×`: rotated, `X ↦ R X Rᵀ` block by block; translated,
+    /// `A' = A − B S`, `B' = B`, `C' = C + S A − A'ᵀ S`, and the lower-right block `A'ᵀ`.
+    pub(crate) fn fold_into(&self, i: &Matrix6, out: &mut Matrix6) {
+        let block = |r: usize, c: usize| Matrix3::from_fn(|a, b| i[(r + a, c + b)]);
+        let (r, rt, s) = (&self.rot, self.rot.transpose(), &self.skew);
+        let (a, b, c) = (
+            r * block(0, 0) * rt,
+            r * block(0, 3) * rt,
+            r * block(3, 0) * rt,
+        );
+        let a2 = a - b * s;
+        let c2 = c + s * a - a2.transpose() * s;
+        for x in 0..3 {
+            for y in 0..3 {
+                out[(x, y)] += a2[(x, y)];
+                out[(x, y + 3)] += b[(x, y)];
+                out[(x + 3, y)] += c2[(x, y)];
+                out[(x + 3, y + 3)] += a2[(y, x)];
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::adjoint;
+    use dq::Quaternion;
+    use nalgebra::Vector3;
+
+    #[test]
+    fn blocks_agree_with_the_adjoint_matrices() {
+        let g = DualQuaternion::from_rotation_translation_reference(
+            Quaternion::from_axis_angle(Vector3::new(0.3, -0.5, 0.8).normalize(), 1.1),
+            Vector3::new(0.4, -1.2, 0.7),
+        );
+        let (up, down) = (adjoint(&g), adjoint(&g.conj()));
+        let x = FrameChange::of(&g);
+        let v = Vector6::new(0.1, -0.7, 0.3, 1.5, -0.2, 0.9);
+        assert!((x.up(&v) - up * v).norm() < 1e-14);
+        assert!((x.down(&v) - down * v).norm() < 1e-14);
+        // An inertia: the rows of a symmetric matrix with their halves swapped.
+        let sym = Matrix6::from_fn(|r, c| ((r * c + r + c) % 7) as f64 - 3.0);
+        let i = Matrix6::from_fn(|r, c| sym[((r + 3) % 6, c)]);
+        let mut out = Matrix6::identity();
+        x.fold_into(&i, &mut out);
+        assert!((out - Matrix6::identity() - up * i * down).norm() < 1e-12);
+    }
+}
