@@ -52,6 +52,7 @@ except ImportError as err:  # the prerelease may not install everywhere
     DQ_IMPORT_ERROR = str(err)
 
 MODEL = ROOT / "models" / "ur10e_rail.toml"
+SECOND_MODEL = ROOT / "models" / "two_arm_spacecraft.toml"
 ORACLE = ROOT / "target" / "release" / "examples" / "dynamics_oracle"
 
 # UR10e, standard DH (Universal Robots' published parameters): d, a, alpha; all revolute.
@@ -76,11 +77,11 @@ def timer_factory(target: float, repeats: int):
     return median_us
 
 
-def oracle_sample() -> dict:
+def oracle_sample(model: Path = MODEL) -> dict:
     if not ORACLE.exists():
         sys.exit(f"{ORACLE} is missing: cargo build --release --example dynamics_oracle")
     out = subprocess.run(
-        [str(ORACLE), str(MODEL), "--samples", "1", "--seed", "1"],
+        [str(ORACLE), str(model), "--samples", "1", "--seed", "1"],
         check=True,
         capture_output=True,
         text=True,
@@ -187,7 +188,7 @@ def main() -> None:
     rows.append(
         (
             "pin",
-            "forward dynamics: `joint_accelerations` (Γ̈, base ω̇)",
+            "forward dynamics, `ur10e_rail`: `joint_accelerations` (Γ̈, base ω̇)",
             median_us(lambda: jl(x, tau, base_wrench=base_wrench)),
             "`pin.aba`",
             aba,
@@ -196,19 +197,74 @@ def main() -> None:
     rows.append(
         (
             "pin",
-            "forward dynamics: `dynamics` (ẋ, reactions)",
+            "forward dynamics, `ur10e_rail`: `dynamics` (ẋ, reactions)",
             median_us(lambda: dyn(x, tau, base_wrench=base_wrench)),
             "`pin.aba`",
             aba,
         )
     )
+    gamma_ddot = np.zeros(model.dof)
+    inv = model.inverse_dynamics
     rows.append(
         (
             "pin",
-            "inverse dynamics (we have no RNEA)",
-            None,
+            "inverse dynamics: `inverse_dynamics(x, Γ̈)` (τ, base wrench)",
+            median_us(lambda: inv(x, gamma_ddot)),
             "`pin.rnea`",
             median_us(lambda: pin.rnea(pm, pd, q, v, a_pin)),
+        )
+    )
+    mm, nle, mom = model.mass_matrix, model.nonlinear_effects, model.momentum_matrix
+    rows.append(
+        (
+            "pin",
+            "mass matrix: `mass_matrix(x)` (13 × 13)",
+            median_us(lambda: mm(x)),
+            "`pin.crba` (upper triangle)",
+            median_us(lambda: pin.crba(pm, pd, q)),
+        )
+    )
+    rows.append(
+        (
+            "pin",
+            "nonlinear effects: `nonlinear_effects(x)` (13)",
+            median_us(lambda: nle(x)),
+            "`pin.nonLinearEffects`",
+            median_us(lambda: pin.nonLinearEffects(pm, pd, q, v)),
+        )
+    )
+    rows.append(
+        (
+            "pin",
+            "momentum map: `momentum_matrix(x)` (6 × 13)",
+            median_us(lambda: mom(x)),
+            "`pin.computeCentroidalMap`",
+            median_us(lambda: pin.computeCentroidalMap(pm, pd, q)),
+        )
+    )
+    # The second model: the two-arm spacecraft (12 joints, two branches).
+    data2 = oracle_sample(SECOND_MODEL)
+    twin2 = pt.Twin(data2["model"])
+    sample2 = data2["samples"][0]
+    q2, v2 = twin2.configuration(sample2), twin2.velocity(sample2)
+    tau_pin2 = twin2.torque(q2, sample2)
+    model2 = pydq.Model.load(SECOND_MODEL)
+    x2, tau2, base_wrench2 = our_state(model2, sample2)
+    ddq2 = pin.aba(twin2.model, twin2.data, q2, v2, tau_pin2)
+    _, gamma_ddot2 = model2.joint_accelerations(x2, tau2, base_wrench=base_wrench2)
+    arm2 = np.max(np.abs(gamma_ddot2 - twin2._coords(ddq2[6:], frozenset())))
+    print(f"check: two_arm_spacecraft arm accelerations rel. diff "
+          f"{arm2 / np.linalg.norm(ddq2[6:]):.1e}")
+    if not arm2 < 1e-8 * np.linalg.norm(ddq2[6:]):
+        sys.exit("the two models disagree: the timings would not compare the same problem")
+    jl2 = model2.joint_accelerations
+    rows.append(
+        (
+            "pin",
+            "forward dynamics, `two_arm_spacecraft`: `joint_accelerations`",
+            median_us(lambda: jl2(x2, tau2, base_wrench=base_wrench2)),
+            "`pin.aba`",
+            median_us(lambda: pin.aba(twin2.model, twin2.data, q2, v2, tau_pin2)),
         )
     )
     bp = model.body_poses

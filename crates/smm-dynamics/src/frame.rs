@@ -4,33 +4,30 @@
 //! carried by both, `Ad(g) I Ad(g*)`.
 
 use dq::DualQuaternion;
-use nalgebra::Matrix3;
+use nalgebra::{Matrix3, Vector3};
 
 use crate::workspace::{Matrix6, Vector6};
 
-/// `Ad(g)` of a pose `g` by blocks: `R` the rotation, `T = [t]× R`. Its inverse `Ad(g*)` is
-/// `[[Rᵀ, 0], [Tᵀ, Rᵀ]]`, since `−Rᵀ [t]× = ([t]× R)ᵀ`.
+/// `Ad(g)` of a pose `g` by its rotation `R` and translation `t`: `Ad(g) [a; b] =
+/// [R a; t × R a + R b]`, and its inverse `Ad(g*) [a; b] = [Rᵀ a; Rᵀ (b − t × a)]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct FrameChange {
     rot: Matrix3<f64>,
-    tr: Matrix3<f64>,
-    /// `[t]×`.
-    skew: Matrix3<f64>,
+    t: Vector3<f64>,
 }
 
 impl Default for FrameChange {
     fn default() -> Self {
         Self {
             rot: Matrix3::identity(),
-            tr: Matrix3::zeros(),
-            skew: Matrix3::zeros(),
+            t: Vector3::zeros(),
         }
     }
 }
 
 /// The upper and lower 3-vectors of a tilde 6-vector.
 #[inline]
-fn halves(v: &Vector6) -> (nalgebra::Vector3<f64>, nalgebra::Vector3<f64>) {
+fn halves(v: &Vector6) -> (Vector3<f64>, Vector3<f64>) {
     (
         v.fixed_rows::<3>(0).into_owned(),
         v.fixed_rows::<3>(3).into_owned(),
@@ -38,19 +35,16 @@ fn halves(v: &Vector6) -> (nalgebra::Vector3<f64>, nalgebra::Vector3<f64>) {
 }
 
 #[inline]
-fn join(a: nalgebra::Vector3<f64>, b: nalgebra::Vector3<f64>) -> Vector6 {
+fn join(a: Vector3<f64>, b: Vector3<f64>) -> Vector6 {
     Vector6::new(a.x, a.y, a.z, b.x, b.y, b.z)
 }
 
 impl FrameChange {
     /// The frame change of the pose `g`.
     pub(crate) fn of(g: &DualQuaternion) -> Self {
-        let rot = g.r.to_rotation_matrix();
-        let skew = dq::skew(&g.translation_reference());
         Self {
-            tr: skew * rot,
-            rot,
-            skew,
+            rot: g.r.to_rotation_matrix(),
+            t: g.translation_reference(),
         }
     }
 
@@ -58,7 +52,8 @@ impl FrameChange {
     #[inline]
     pub(crate) fn up(&self, v: &Vector6) -> Vector6 {
         let (a, b) = halves(v);
-        join(self.rot * a, self.tr * a + self.rot * b)
+        let ra = self.rot * a;
+        join(ra, self.t.cross(&ra) + self.rot * b)
     }
 
     /// `Ad(g*) v`: from X to Y.
@@ -67,7 +62,7 @@ impl FrameChange {
         let (a, b) = halves(v);
         join(
             self.rot.tr_mul(&a),
-            self.tr.tr_mul(&a) + self.rot.tr_mul(&b),
+            self.rot.tr_mul(&(b - self.t.cross(&a))),
         )
     }
 
@@ -79,14 +74,28 @@ impl FrameChange {
     /// `A' = A − B S`, `B' = B`, `C' = C + S A − A'ᵀ S`, and the lower-right block `A'ᵀ`.
     pub(crate) fn fold_into(&self, i: &Matrix6, out: &mut Matrix6) {
         let block = |r: usize, c: usize| Matrix3::from_fn(|a, b| i[(r + a, c + b)]);
-        let (r, rt, s) = (&self.rot, self.rot.transpose(), &self.skew);
+        let (r, rt, t) = (&self.rot, self.rot.transpose(), &self.t);
         let (a, b, c) = (
             r * block(0, 0) * rt,
             r * block(0, 3) * rt,
             r * block(3, 0) * rt,
         );
-        let a2 = a - b * s;
-        let c2 = c + s * a - a2.transpose() * s;
+        // [t]× M: each column crossed by t; M [t]×: each row m crossing t, m × t.
+        let skew_left = |m: &Matrix3<f64>| {
+            let (c0, c1, c2) = (
+                t.cross(&m.column(0)),
+                t.cross(&m.column(1)),
+                t.cross(&m.column(2)),
+            );
+            Matrix3::new(c0.x, c1.x, c2.x, c0.y, c1.y, c2.y, c0.z, c1.z, c2.z)
+        };
+        let skew_right = |m: &Matrix3<f64>| {
+            let row = |i: usize| Vector3::new(m[(i, 0)], m[(i, 1)], m[(i, 2)]).cross(t);
+            let (r0, r1, r2) = (row(0), row(1), row(2));
+            Matrix3::new(r0.x, r0.y, r0.z, r1.x, r1.y, r1.z, r2.x, r2.y, r2.z)
+        };
+        let a2 = a - skew_right(&b);
+        let c2 = c + skew_left(&a) - skew_right(&a2.transpose());
         for x in 0..3 {
             for y in 0..3 {
                 out[(x, y)] += a2[(x, y)];

@@ -93,7 +93,30 @@ impl Joint {
     /// The pose `q_{i/o_k}(Γ) = q_{i/o_k}(0) · motion(Γ_{J_i})`: the coordinates move the joint
     /// frame in its own axes after the fixed part (Tables 2.6, 5.2–5.3).
     pub fn pose(&self, gamma_joint: &[f64]) -> DualQuaternion {
-        self.pose_joint_parent * self.kind.motion(gamma_joint)
+        let p = self.pose_joint_parent;
+        match self.kind {
+            // p (c + s k) with c, s of θ/2, each part a product with a z rotation.
+            JointType::Revolute => {
+                let (s, c) = (0.5 * gamma_joint[0]).sin_cos();
+                let turn = |q: Quaternion| {
+                    Quaternion::new(
+                        q.w * c - q.z * s,
+                        q.x * c + q.y * s,
+                        q.y * c - q.x * s,
+                        q.z * c + q.w * s,
+                    )
+                };
+                DualQuaternion::new(turn(p.r), turn(p.d))
+            }
+            // p (1 + ε ½ z k): the dual part gains p_r (½ z k).
+            JointType::Prismatic => {
+                let h = 0.5 * gamma_joint[0];
+                let r = p.r;
+                let shift = Quaternion::new(-r.z * h, r.y * h, -r.x * h, r.w * h);
+                DualQuaternion::new(r, p.d + shift)
+            }
+            _ => p * self.kind.motion(gamma_joint),
+        }
     }
 }
 
@@ -531,4 +554,40 @@ fn check_joint(joint: &JointSpec) -> Result<(), ModelError> {
         });
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_specialized_poses_are_the_fixed_pose_times_the_motion() {
+        let kinds = [
+            JointType::Revolute,
+            JointType::Prismatic,
+            JointType::Spherical,
+            JointType::Cylindrical,
+            JointType::Cartesian,
+        ];
+        let fixed = DualQuaternion::from_rotation_translation_reference(
+            Quaternion::from_axis_angle(Vector3::new(0.6, -0.0, 0.8), 0.9),
+            Vector3::new(0.3, -1.1, 0.4),
+        );
+        for kind in kinds {
+            let joint = Joint {
+                name: "j".into(),
+                kind,
+                parent: 0,
+                child: 1,
+                gamma_offset: 0,
+                reaction_offset: 0,
+                pose_joint_parent: fixed,
+                pose_child_joint: DualQuaternion::IDENTITY,
+            };
+            let gamma = [0.7, -1.3, 0.4];
+            let expected = fixed * kind.motion(&gamma[..kind.dof()]);
+            let got = joint.pose(&gamma[..kind.dof()]);
+            assert!((got - expected).norm() < 1e-15, "{kind}");
+        }
+    }
 }
