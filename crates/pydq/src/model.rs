@@ -480,15 +480,10 @@ impl PyModel {
         let model = self.model();
         let (_, ws) = self.kinematics(x)?;
         let n = model.n_bodies();
-        let v: Vec<f64> = (0..n)
-            .flat_map(|i| {
-                ws.body_pose(i)
-                    .to_vec8()
-                    .iter()
-                    .copied()
-                    .collect::<Vec<_>>()
-            })
-            .collect();
+        let mut v = Vec::with_capacity(8 * n);
+        for i in 0..n {
+            v.extend_from_slice(ws.body_pose(i).to_vec8().as_slice());
+        }
         finite_output(&v, "body_poses")?;
         Ok(out2(py, n, 8, v))
     }

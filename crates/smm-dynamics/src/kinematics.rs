@@ -32,7 +32,7 @@ pub fn joint_rates(model: &Model, ws: &mut Workspace, state: &State) {
     ws.v_frame[0] = state.y(0).to_vec6();
     for (j, joint) in model.joints().iter().enumerate() {
         let k = model.joint_constants(j);
-        ws.x[j] = FrameChange::of(&(k.parent_frame * ws.pose_joint[j]));
+        ws.x[j] = joint_frame_change(model, ws, j);
         let v = k.child.up(&state.y(joint.child).to_vec6());
         ws.v_frame[joint.child] = v;
         let w_parent = ws.x[j].down(&ws.v_frame[joint.parent]);
@@ -45,6 +45,13 @@ pub fn joint_rates(model: &Model, ws: &mut Workspace, state: &State) {
             &mut ws.gamma_dot.as_mut_slice()[range],
         );
     }
+}
+
+/// `Ad` of the pose of joint `j`'s frame in its parent body's frame of the articulated-body
+/// recursions (the parent's own joint frame, or the base's): `q_{o_k/i'} q_{i/o_k}(Γ)`. Needs
+/// [`forward_kinematics`] first.
+pub(crate) fn joint_frame_change(model: &Model, ws: &Workspace, j: usize) -> FrameChange {
+    FrameChange::of(&(model.joint_constants(j).parent_frame * ws.pose_joint[j]))
 }
 
 /// Sets every body's dual velocity in `state` from the base's and the joint rates, outward from

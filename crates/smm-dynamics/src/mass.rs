@@ -3,18 +3,20 @@
 
 use nalgebra::DMatrix;
 
-use crate::dynamics::{joint_transforms, pair};
+use crate::dynamics::pair;
 use crate::error::DynamicsError;
 use crate::inverse::{check_len, power, screws};
-use crate::{Model, State, Workspace};
+use crate::kinematics::joint_frame_change;
+use crate::{Model, State, Workspace, forward_kinematics};
 
 /// Each body's composite inertia (its own and its descendants' `H(M)`, in its frame), leaves
-/// first, and each joint's screw matrix in tilde coordinates: into `ws.ic`, `ws.screw`. Needs
-/// the frame changes of [`joint_transforms`].
+/// first, each joint's frame change and its screw matrix in tilde coordinates: into `ws.ic`,
+/// `ws.x`, `ws.screw`. Needs [`forward_kinematics`] first.
 pub(crate) fn composite_inertias(model: &Model, ws: &mut Workspace, state: &State) {
     ws.ic[0] = *model.base_inertia();
     let gamma = state.gamma();
     for (j, joint) in model.joints().iter().enumerate() {
+        ws.x[j] = joint_frame_change(model, ws, j);
         ws.ic[j + 1] = model.joint_constants(j).inertia;
         let range = joint.gamma_offset..joint.gamma_offset + joint.dof();
         ws.screw[j] = screws(joint.kind, &gamma[range]);
@@ -42,7 +44,7 @@ pub fn mass_matrix(
     state.check_finite()?;
     check_len("mass matrix rows", m.nrows(), n)?;
     check_len("mass matrix columns", m.ncols(), n)?;
-    joint_transforms(model, ws, state);
+    forward_kinematics(model, ws, state);
     composite_inertias(model, ws, state);
     for r in 0..6 {
         for c in 0..6 {

@@ -7,21 +7,14 @@ use dq::DualQuaternion;
 use nalgebra::DMatrix;
 
 use crate::diagnostics::center_of_mass;
-use crate::dynamics::{adjoint, joint_transforms, pair};
+use crate::dynamics::{adjoint, pair};
 use crate::error::DynamicsError;
+use crate::frame::FrameChange;
 use crate::inverse::check_len;
 use crate::inverse6::invert6;
 use crate::mass::composite_inertias;
 use crate::workspace::{Matrix6, Vector6};
-use crate::{Model, State, Workspace, body_jacobian};
-
-/// A momentum `[p; L]` (tilde layout of `m v + ε Ī ω`) about the origin of the frame whose pose
-/// is `pose`, in its axes, as `[p; L − c × p]` about the point `c`, inertial axes.
-fn about_point(pose: &DualQuaternion, h: &Vector6, c: &nalgebra::Vector3<f64>) -> Vector6 {
-    let w = pose.to_reference(DualQuaternion::from_vec6(h));
-    let (p, l) = (w.r.vector(), w.d.vector() - c.cross(&w.r.vector()));
-    Vector6::new(p.x, p.y, p.z, l.x, l.y, l.z)
-}
+use crate::{Model, State, Workspace, body_jacobian, forward_kinematics};
 
 /// The momentum matrix `A(x)` (`6 × (6 + D)`): the system's linear momentum and its angular
 /// momentum about the system's centre of mass, both in inertial axes, are `[p; L] = A ν` for
@@ -39,19 +32,29 @@ pub fn momentum_matrix(
     state.check_finite()?;
     check_len("momentum matrix rows", a.nrows(), 6)?;
     check_len("momentum matrix columns", a.ncols(), 6 + model.dof())?;
-    joint_transforms(model, ws, state);
+    forward_kinematics(model, ws, state);
     composite_inertias(model, ws, state);
     let com = center_of_mass(model, ws);
+    // A momentum `[p; L]` about the origin of the frame whose pose is `pose`, in its axes, as
+    // `[p; L − c × p]` about the centre of mass, inertial axes.
+    let about_com = |pose: &DualQuaternion| {
+        let x = FrameChange::of(&DualQuaternion::from_rotation_translation_reference(
+            pose.r,
+            pose.translation_reference() - com,
+        ));
+        move |h: &Vector6| x.up(h)
+    };
+    let base = about_com(&ws.pose_body[0]);
     for c in 0..6 {
         let h = ws.ic[0].column(pair(c)).into_owned();
-        a.fixed_view_mut::<6, 1>(0, c)
-            .copy_from(&about_point(&ws.pose_body[0], &h, &com));
+        a.fixed_view_mut::<6, 1>(0, c).copy_from(&base(&h));
     }
     for (j, joint) in model.joints().iter().enumerate() {
+        let to_com = about_com(&ws.pose_joint_frame[j]);
         for c in 0..joint.dof() {
             let h = ws.ic[joint.child] * ws.screw[j].column(c);
             a.fixed_view_mut::<6, 1>(0, 6 + joint.gamma_offset + c)
-                .copy_from(&about_point(&ws.pose_joint_frame[j], &h, &com));
+                .copy_from(&to_com(&h));
         }
     }
     Ok(())
