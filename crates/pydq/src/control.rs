@@ -40,17 +40,35 @@ impl Reference for Sampled {
     }
 }
 
-/// A pose reference `t ↦ (pose q_{E/I}, dual velocity ω^I_{E/I}, dual acceleration)` (3.84).
+/// A pose reference `t ↦ (pose q_{E/I}, dual velocity ω^I_{E/I}, dual acceleration)` (3.84),
+/// with the constructor and arguments that built it (what it pickles as).
 #[pyclass(name = "Reference", module = "pydq", frozen)]
-pub struct PyReference(Box<dyn Reference + Send + Sync>);
+pub struct PyReference {
+    reference: Box<dyn Reference + Send + Sync>,
+    /// The name of the static constructor and its arguments: vectors, then scalars.
+    recipe: (&'static str, Vec<Vec<f64>>, Vec<f64>),
+}
+
+impl PyReference {
+    /// The constant reference `pose`.
+    fn constant_pose(pose: DualQuaternion) -> PyResult<Self> {
+        Ok(Self {
+            reference: Box::new(ConstantPose::new(pose).map_err(smm_err)?),
+            recipe: (
+                "constant",
+                vec![pose.to_vec8().iter().copied().collect()],
+                Vec::new(),
+            ),
+        })
+    }
+}
 
 #[pymethods]
 impl PyReference {
     /// A constant pose (a unit dual quaternion).
     #[staticmethod]
     fn constant(pose: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let pose = dual_quaternion_arg(pose, "pose")?;
-        Ok(Self(Box::new(ConstantPose::new(pose).map_err(smm_err)?)))
+        Self::constant_pose(dual_quaternion_arg(pose, "pose")?)
     }
 
     /// The thesis's circle of Table 5.12 ((5.7)–(5.11): radius 0.2 m at 0.2 rad/s), centered at
@@ -58,11 +76,18 @@ impl PyReference {
     #[staticmethod]
     #[pyo3(signature = (center = None))]
     fn circle(center: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
-        let c = match center {
-            Some(c) => Circle::thesis_at(vector3_arg(c, "center")?).map_err(smm_err)?,
-            None => Circle::thesis(),
+        let (c, args) = match center {
+            Some(c) => {
+                let c = vector3_arg(c, "center")?;
+                let circle = Circle::thesis_at(c).map_err(smm_err)?;
+                (circle, vec![c.iter().copied().collect()])
+            }
+            None => (Circle::thesis(), Vec::new()),
         };
-        Ok(Self(Box::new(c)))
+        Ok(Self {
+            reference: Box::new(c),
+            recipe: ("circle", args, Vec::new()),
+        })
     }
 
     /// A rest-to-rest screw motion from `start` to `end` in `duration` seconds.
@@ -76,14 +101,37 @@ impl PyReference {
             dual_quaternion_arg(start, "start")?,
             dual_quaternion_arg(end, "end")?,
         );
-        Ok(Self(Box::new(
-            PointToPoint::new(q0, q1, duration).map_err(smm_err)?,
-        )))
+        Ok(Self {
+            reference: Box::new(PointToPoint::new(q0, q1, duration).map_err(smm_err)?),
+            recipe: (
+                "point_to_point",
+                vec![
+                    q0.to_vec8().iter().copied().collect(),
+                    q1.to_vec8().iter().copied().collect(),
+                ],
+                vec![duration],
+            ),
+        })
+    }
+
+    /// Pickles as the constructor call that built it: `pydq._restore.reference(name, args)`.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let restore = py.import("pydq._restore")?.getattr("reference")?;
+        let (name, vectors, scalars) = &self.recipe;
+        let mut args = Vec::with_capacity(vectors.len() + scalars.len());
+        for v in vectors {
+            args.push(PyTuple::new(py, v)?.into_any());
+        }
+        for &x in scalars {
+            args.push(x.into_pyobject(py)?.into_any());
+        }
+        let call = (name.to_string(), PyTuple::new(py, args)?);
+        PyTuple::new(py, [restore, call.into_pyobject(py)?.into_any()])
     }
 
     /// `(pose, velocity, acceleration)` at `t` [s], as `DualQuaternion`s.
     fn sample<'py>(&self, py: Python<'py>, t: f64) -> PyResult<Bound<'py, PyTuple>> {
-        let s = self.0.sample(finite(t, "t")?);
+        let s = self.reference.sample(finite(t, "t")?);
         s.check("the reference's sample").map_err(smm_err)?;
         PyTuple::new(
             py,
@@ -111,14 +159,13 @@ fn ref_spec(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<RefSpec> {
     if obj.cast::<PyReference>().is_ok() || obj.is_callable() {
         return Ok(RefSpec::Object(obj.clone().unbind()));
     }
-    let pose = dual_quaternion_arg(obj, name)?;
-    let constant = PyReference(Box::new(ConstantPose::new(pose).map_err(smm_err)?));
+    let constant = PyReference::constant_pose(dual_quaternion_arg(obj, name)?)?;
     Ok(RefSpec::Object(Py::new(obj.py(), constant)?.into_any()))
 }
 
 fn sample_ref(obj: &Bound<'_, PyAny>, t: f64, name: &str) -> PyResult<ReferenceSample> {
     if let Ok(r) = obj.cast::<PyReference>() {
-        return Ok(r.get().0.sample(t));
+        return Ok(r.get().reference.sample(t));
     }
     let out = obj.call1((t,))?;
     let parts: Vec<Bound<'_, PyAny>> = out.extract().map_err(|_| {

@@ -84,8 +84,26 @@ def test_stateful_objects_refuse_with_what_to_pickle_instead():
         pickle.dumps(tracker)
     with pytest.raises(TypeError, match="PoseTracker.from_settings"):
         copy.deepcopy(tracker)
-    with pytest.raises(TypeError, match="Reference.constant"):
-        pickle.dumps(pydq.Reference.circle())
+
+
+@pytest.mark.parametrize("make", [
+    lambda: pydq.Reference.circle(),
+    lambda: pydq.Reference.circle([2.0, 1.0, -0.08]),
+    lambda: pydq.Reference.constant(
+        pydq.DualQuaternion.from_rotation_translation(
+            pydq.Quaternion.from_axis_angle([0, 0, 1], 0.4), [0.3, -0.2, 1.0])),
+    lambda: pydq.Reference.point_to_point(
+        pydq.DualQuaternion.identity(),
+        pydq.DualQuaternion.from_rotation_translation(
+            pydq.Quaternion.from_axis_angle([1, 0, 0], 0.7), [1.0, 0.5, 0.0]), 4.0),
+], ids=["thesis circle", "circle elsewhere", "constant", "point to point"])
+def test_references_pickle_and_copy_as_what_built_them(make):
+    ref = make()
+    for back in (pickle.loads(pickle.dumps(ref)), copy.deepcopy(ref)):
+        assert type(back) is pydq.Reference and back is not ref
+        for t in (0.0, 1.3, 2.9, 17.0):
+            for a, b in zip(ref.sample(t), back.sample(t)):
+                assert np.array_equal(a.to_array(), b.to_array())
 
 
 def test_run_to_pandas(run):

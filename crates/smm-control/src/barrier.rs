@@ -24,8 +24,8 @@
 //!
 //! On the thesis model (`models/ur10e_rail.toml`, Γ = [rail, pan, lift, elbow, wrist 1,
 //! wrist 2, wrist 3]) the thesis's θ₃ and θ₅ (joints 3 and 5 of the arm, Table 4.1) are
-//! `Γ[3]` and `Γ[5]` ([`thesis::ELBOW_COORDINATE`](crate::thesis::ELBOW_COORDINATE),
-//! [`thesis::WRIST_COORDINATE`](crate::thesis::WRIST_COORDINATE)).
+//! `Γ[3]` and `Γ[5]` ([`crate::thesis::ELBOW_COORDINATE`],
+//! [`crate::thesis::WRIST_COORDINATE`]).
 //!
 //! ```
 //! use nalgebra::{DMatrix, DVector};

@@ -289,9 +289,9 @@ impl RelocateAndTrack {
     /// (3.106) tracking `q_{S/I}` (5.13) with the base and `end_effector_ref` (sampled at `t`)
     /// with the end effector. The phase is updated first: Relocating → Settling once
     /// `|d| ≤ δ/2 + margin`, Settling → Tracking once `Γ̇ · Γ̇ <` [`ManeuverSettings::rest`]
-    /// (Sec. 5.6); the switch happens once. `ũ` is in the order of the actuators given to
-    /// [`Self::new`]. No allocation in our code (with the QP, Clarabel's timers make one small
-    /// allocation per solve).
+    /// (Sec. 5.6); the switch happens once. `ũ` is in the order of the tracker settings'
+    /// actuators given to [`Self::from_settings`]. No allocation in our code (with the QP,
+    /// Clarabel's timers make one small allocation per solve).
     pub fn step(
         &mut self,
         model: &Model,

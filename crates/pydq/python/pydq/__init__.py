@@ -12,8 +12,8 @@ manipulators (the `smm` Rust crates) from Python. numpy float64 arrays in and ou
 - ``SmmError``: every error of the Rust crates (a ``ValueError``).
 
 Every value pickles and deep-copies (``Model``, ``Scenario``, ``Quaternion``,
-``DualQuaternion``, ``Run``, ``SmmError``); ``PoseTracker`` and ``Reference`` refuse to, saying
-what to pickle instead.
+``DualQuaternion``, ``Reference``, ``Run``, ``SmmError``); ``PoseTracker``, which holds a
+controller's state, refuses to, saying what to pickle instead.
 """
 
 import copyreg as _copyreg
@@ -42,21 +42,13 @@ def _refuse(what, instead):
     return reduce
 
 
-# Objects that hold a controller's state, or not what built them: what rebuilds them pickles.
+# Objects that hold a controller's state: what rebuilds them pickles.
 _copyreg.pickle(
     PoseTracker,
     _refuse(
         "PoseTracker",
         "it holds the controller's state; pickle its Model and settings "
         "(pydq.tracker_settings()) and build it again with PoseTracker.from_settings",
-    ),
-)
-_copyreg.pickle(
-    Reference,
-    _refuse(
-        "Reference",
-        "it does not keep the arguments it was built from; pickle the arguments of "
-        "Reference.constant, .circle or .point_to_point and build it again",
     ),
 )
 

@@ -17,3 +17,9 @@ def model(text, name):
 def run(state):
     """A ``Run`` from its arrays, summary and names."""
     return _pydq.Run._from_state(state)
+
+
+def reference(name, args):
+    """A ``Reference`` from the name of its static constructor and its arguments (poses as
+    8-tuples, which every pose argument takes)."""
+    return getattr(_pydq.Reference, name)(*args)
