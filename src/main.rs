@@ -23,7 +23,7 @@ use std::process::ExitCode;
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use smm::log::{LogError, read_summary};
-use smm::model_file::load_model;
+use smm::model_file::{PackagePath, load_model_with};
 use smm::run::{LogTarget, simulate_logged};
 use smm::scenario::load_scenario;
 use smm::signals::Signals;
@@ -64,8 +64,12 @@ enum Command {
     },
     /// Validates a scenario or a model file and prints its topology.
     Check {
-        /// A scenario or a model file.
+        /// A scenario or a model file (a model TOML or a URDF).
         file: PathBuf,
+        /// A directory where a URDF's `package://NAME/...` meshes are looked up (as
+        /// DIR/NAME/...), before those of SMM_PACKAGE_PATH; may be repeated.
+        #[arg(long, value_name = "DIR")]
+        package_path: Vec<PathBuf>,
     },
     /// Prints the summary stored in a run's MCAP log (recomputed if the log was cut short).
     Summary {
@@ -143,7 +147,7 @@ fn main() -> ExitCode {
             Some(scenario) => run(&scenario, output.as_deref(), force, quiet, duration),
             None => run_bundled(output.as_deref(), force, quiet, duration),
         },
-        Some(Command::Check { file }) => check(&file),
+        Some(Command::Check { file, package_path }) => check(&file, &package_path),
         Some(Command::Summary { log }) => summary(&log),
         Some(Command::Recover { log, output, force }) => recover(&log, &output, force),
         // `smm` alone: the help, on standard output, as `smm --help` prints it.
@@ -241,12 +245,17 @@ fn run(
     }
 }
 
-/// `smm check`: a model file has `[[body]]` tables; anything else is read as a scenario.
-fn check(path: &Path) -> Result<u8, Failure> {
+/// `smm check`: a URDF, or a model file with `[[body]]` tables; anything else is read as a
+/// scenario. A model's warnings go to standard error.
+fn check(path: &Path, package_path: &[PathBuf]) -> Result<u8, Failure> {
     let text =
         std::fs::read_to_string(path).map_err(|e| bad_input(format!("{}: {e}", path.display())))?;
-    if smm::model_file::is_model(&text) {
-        let file = load_model(path).map_err(bad_input)?;
+    if smm::model_file::is_urdf(path, &text) || smm::model_file::is_model(&text) {
+        let packages = PackagePath::from_env().with(package_path);
+        let file = load_model_with(path, &packages).map_err(bad_input)?;
+        for warning in &file.warnings {
+            eprintln!("warning: {warning}");
+        }
         print(format_args!("model `{}`: valid\n", file.name))?;
         print(describe(&file.model))?;
     } else {

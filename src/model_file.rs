@@ -33,17 +33,21 @@
 //! assert!(err.unwrap_err().to_string().starts_with("p.toml:11:8: body `link`: mass"));
 //! ```
 
+mod annotations;
 mod build;
 mod error;
 mod locate;
 mod schema;
+pub mod urdf;
 
 use std::path::Path;
 
 use nalgebra::DVector;
 use smm_dynamics::Model;
 
+pub use annotations::{Frame, JointLimits, Mimic};
 pub use error::{Location, ModelFileError};
+pub use urdf::{PACKAGE_PATH_VAR, PackagePath, parse_urdf};
 
 use crate::toml_input;
 use error::Source;
@@ -61,16 +65,66 @@ pub struct ModelFile {
     /// The reference configuration `Γ_0` at which the file's inertial offsets were measured,
     /// in model joint order, SI (rad, m); `None` if the file has no `[reference]` section.
     pub reference_gamma: Option<DVector<f64>>,
+    /// Named frames fixed to bodies: a URDF's links (none for a model TOML).
+    pub frames: Vec<Frame>,
+    /// Each joint's limits, model joint order (all `None` for a model TOML).
+    pub joint_limits: Vec<JointLimits>,
+    /// A URDF's mimic joints, imported as independent joints.
+    pub mimics: Vec<Mimic>,
+    /// What the reader noticed but accepted (a URDF's mimic joints, missing meshes).
+    pub warnings: Vec<String>,
 }
 
-/// Reads and validates the model file at `path`; errors are located as `path:line:column`.
+impl ModelFile {
+    /// The frame called `name`.
+    pub fn frame(&self, name: &str) -> Option<&Frame> {
+        self.frames.iter().find(|f| f.name == name)
+    }
+}
+
+/// Reads and validates the model file at `path`, a model TOML or a URDF ([`is_urdf`]), mesh
+/// paths looked up through [`PACKAGE_PATH_VAR`]; errors are located as `path:line:column`.
 pub fn load_model(path: &Path) -> Result<ModelFile, ModelFileError> {
+    load_model_with(path, &PackagePath::from_env())
+}
+
+/// [`load_model`], URDF mesh paths looked up through `packages`.
+pub fn load_model_with(path: &Path, packages: &PackagePath) -> Result<ModelFile, ModelFileError> {
     let origin = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|error| ModelFileError::Read {
         path: origin.clone(),
         error,
     })?;
-    parse_model(&text, &origin)
+    parse_model_at(&text, path, packages)
+}
+
+/// Parses `text`, read from `path` (which names it in errors and locates a URDF's relative
+/// mesh paths), as a URDF if [`is_urdf`] says so, else as a model TOML.
+pub fn parse_model_at(
+    text: &str,
+    path: &Path,
+    packages: &PackagePath,
+) -> Result<ModelFile, ModelFileError> {
+    let origin = path.display().to_string();
+    if is_urdf(path, text) {
+        let dir = path.parent().unwrap_or(Path::new(""));
+        parse_urdf(text, &origin, dir, packages)
+    } else {
+        parse_model(text, &origin)
+    }
+}
+
+/// Whether the file at `path` with `text` is a URDF: its name ends in `.urdf`, or its text
+/// starts (after white space) with `<`, as XML does and TOML cannot.
+pub fn is_urdf(path: &Path, text: &str) -> bool {
+    let urdf_name = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
+    urdf_name
+        || text
+            .trim_start_matches('\u{feff}')
+            .trim_start()
+            .starts_with('<')
 }
 
 /// Whether `text` is a model file rather than a scenario: it has `[[body]]` or `[[joint]]`
@@ -100,7 +154,11 @@ pub fn parse_model(text: &str, origin: &str) -> Result<ModelFile, ModelFileError
     Ok(ModelFile {
         name: file.name,
         description: file.description,
+        joint_limits: vec![JointLimits::default(); model.n_joints()],
         model,
         reference_gamma,
+        frames: Vec::new(),
+        mimics: Vec::new(),
+        warnings: Vec::new(),
     })
 }

@@ -1,8 +1,8 @@
-//! A seeded, bounded mutation fuzzer over the bundled models (`models/*.toml`) and scenarios
-//! (`scenarios/*.toml`): byte flips, line deletions and duplications, numbers replaced by
+//! A seeded, bounded mutation fuzzer over the bundled models (`models/*.toml`), the vendored
+//! URDFs (`models/example-robot-data/*.urdf`) and scenarios (`scenarios/*.toml`): byte flips, line deletions and duplications, numbers replaced by
 //! extreme or ill-typed values, renamed keys, tables swapped with arrays. Each mutated file is
-//! read as `smm check` reads it (a model if [`smm::model_file::is_model`] says so, else a
-//! scenario, never run), in-process under `catch_unwind` on a worker thread with a hang guard;
+//! read as `smm check` reads it (a URDF by its name, a model if [`smm::model_file::is_model`]
+//! says so, else a scenario, never run), in-process under `catch_unwind` on a worker thread with a hang guard;
 //! a sample also goes through the `smm check` binary. Every input must be accepted or refused
 //! with a message that starts with `file:line:column` inside the file (a file that is not
 //! UTF-8 is refused with a message saying so); no panic, no hang.
@@ -16,7 +16,7 @@ use std::process::{Command, Stdio};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
-use smm::model_file::{is_model, load_model, parse_model};
+use smm::model_file::{PackagePath, is_model, load_model, parse_model, parse_urdf};
 use smm::scenario::{load_scenario, parse_scenario};
 use smm_testkit::SplitMix64;
 
@@ -79,11 +79,15 @@ fn root() -> &'static Path {
 
 fn originals() -> Vec<Original> {
     let mut files = Vec::new();
-    for dir in ["models", "scenarios"] {
+    for (dir, ext) in [
+        ("models", "toml"),
+        ("models/example-robot-data", "urdf"),
+        ("scenarios", "toml"),
+    ] {
         let mut paths: Vec<PathBuf> = std::fs::read_dir(root().join(dir))
             .unwrap()
             .map(|e| e.unwrap().path())
-            .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+            .filter(|p| p.extension().is_some_and(|e| e == ext))
             .collect();
         paths.sort();
         for path in paths {
@@ -301,7 +305,14 @@ fn read(bytes: &[u8], origin: &str) -> Result<Outcome, String> {
         }
         return Ok(Outcome::NotUtf8);
     };
-    let refusal = if is_model(text) {
+    let refusal = if origin.ends_with(".urdf") {
+        let dir = root().join("models/example-robot-data");
+        match parse_urdf(text, origin, &dir, &PackagePath::default()) {
+            Ok(file) if file.model.total_mass().is_finite() => return Ok(Outcome::Accepted),
+            Ok(_) => return Err(format!("accepted with an infinite total mass:\n{text}")),
+            Err(e) => e.to_string(),
+        }
+    } else if is_model(text) {
         match parse_model(text, origin) {
             Ok(file) if file.model.total_mass().is_finite() => return Ok(Outcome::Accepted),
             Ok(_) => return Err(format!("accepted with an infinite total mass:\n{text}")),
@@ -323,11 +334,23 @@ fn binary_sandbox() -> PathBuf {
     let dir = std::env::temp_dir().join(format!("smm_fuzz_bin_{}", std::process::id()));
     std::fs::create_dir_all(dir.join("models")).unwrap();
     std::fs::create_dir_all(dir.join("scenarios")).unwrap();
-    for entry in std::fs::read_dir(root().join("models")).unwrap() {
-        let path = entry.unwrap().path();
-        std::fs::copy(&path, dir.join("models").join(path.file_name().unwrap())).unwrap();
-    }
+    copy_files(&root().join("models"), &dir.join("models"));
     dir
+}
+
+/// Copies the files of `from` into `to`, and those of its directories into the same
+/// directories of `to`.
+fn copy_files(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let path = entry.unwrap().path();
+        let target = to.join(path.file_name().unwrap());
+        if path.is_dir() {
+            copy_files(&path, &target);
+        } else {
+            std::fs::copy(&path, target).unwrap();
+        }
+    }
 }
 
 /// How `smm check` fared on an input, when it broke a property.

@@ -128,7 +128,7 @@ impl PyModel {
 
 #[pymethods]
 impl PyModel {
-    /// Reads a model file (TOML, `docs/models.md`).
+    /// Reads a model file: a model TOML or a URDF (`docs/models.md`).
     #[staticmethod]
     fn load(path: PathBuf) -> PyResult<Self> {
         load_model(&path).map(Self::new).map_err(smm_err)
@@ -217,6 +217,40 @@ impl PyModel {
             .iter()
             .map(|j| j.name.clone())
             .collect()
+    }
+
+    /// The named frames fixed to bodies (a URDF's links; none for a model TOML): one
+    /// `(name, body index, pose q_{f/o_b} as an 8-array)` per frame.
+    #[getter]
+    fn frames<'py>(&self, py: Python<'py>) -> Vec<(String, usize, Bound<'py, PyArray1<f64>>)> {
+        self.file
+            .frames
+            .iter()
+            .map(|f| {
+                (
+                    f.name.clone(),
+                    f.body,
+                    out1(py, f.pose.to_vec8().as_slice()),
+                )
+            })
+            .collect()
+    }
+
+    /// Each joint's limits, joint order: `[lower, upper, velocity, effort]`, SI, `None` where
+    /// the file gives none.
+    #[getter]
+    fn joint_limits(&self) -> Vec<[Option<f64>; 4]> {
+        self.file
+            .joint_limits
+            .iter()
+            .map(|l| [l.lower, l.upper, l.velocity, l.effort])
+            .collect()
+    }
+
+    /// What the reader noticed but accepted (a URDF's mimic joints, missing meshes).
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.file.warnings.clone()
     }
 
     /// The model file's reference Γ, if it has one.

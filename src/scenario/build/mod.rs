@@ -47,7 +47,7 @@ use super::schema::{
 use super::spec::{
     Control, Controller, Initial, Integrator, LogSettings, ReferenceSpec, Scenario, Tracking,
 };
-use crate::model_file::{ModelFile, parse_model};
+use crate::model_file::{ModelFile, PackagePath, parse_model_at};
 
 /// The log's channel groups (`docs/mcap.md`), in the order they are written: the names of
 /// [`crate::log::Channel::ALL`].
@@ -220,7 +220,7 @@ pub(super) fn load_model(
         tried: tried.clone(),
         error,
     })?;
-    parse_model(&text, &tried).map_err(|error| ScenarioError::Model {
+    parse_model_at(&text, &path, &PackagePath::from_env()).map_err(|error| ScenarioError::Model {
         at: src.at(&model.span()),
         error: Box::new(error),
     })

@@ -1,0 +1,54 @@
+//! What a model file carries beside the dynamics: named frames fixed to bodies (a URDF's links,
+//! a tool centre point), joint limits and mimic couplings. The dynamics never read them, so
+//! they live here, in the model-file layer, not in `smm_dynamics::Model`.
+
+use dq::DualQuaternion;
+use smm_dynamics::Workspace;
+
+/// A named frame fixed to a body: a URDF link's frame (a link merged into its parent by a
+/// fixed joint keeps its frame this way, e.g. a tool centre point).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    /// Name, unique among frames.
+    pub name: String,
+    /// Index of the body it is fixed to.
+    pub body: usize,
+    /// Its pose in that body's frame, `q_{f/o_b}`.
+    pub pose: DualQuaternion,
+}
+
+impl Frame {
+    /// Its inertial pose `q_{f/I} = q_{o_b/I} q_{f/o_b}`, from the body poses of `ws`
+    /// (after `smm_dynamics::forward_kinematics`).
+    pub fn inertial_pose(&self, ws: &Workspace) -> DualQuaternion {
+        ws.body_pose(self.body) * self.pose
+    }
+}
+
+/// A joint's limits as its file gives them (SI: rad or m, rad/s or m/s, N m or N); `None`
+/// where the file gives none.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct JointLimits {
+    /// Lowest position.
+    pub lower: Option<f64>,
+    /// Highest position.
+    pub upper: Option<f64>,
+    /// Largest speed, both ways.
+    pub velocity: Option<f64>,
+    /// Largest actuation (torque or force), both ways.
+    pub effort: Option<f64>,
+}
+
+/// A URDF `<mimic>`: `Γ_joint = multiplier · Γ_leader + offset`. Imported as independent joints
+/// (Pinocchio's parser's default); the coupling is recorded, not enforced.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mimic {
+    /// The mimicking joint.
+    pub joint: String,
+    /// The joint it follows.
+    pub leader: String,
+    /// Factor on the leader's position.
+    pub multiplier: f64,
+    /// Added to the product.
+    pub offset: f64,
+}
