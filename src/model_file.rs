@@ -37,6 +37,7 @@ mod annotations;
 mod build;
 mod error;
 mod locate;
+mod mount;
 mod schema;
 pub mod urdf;
 
@@ -136,7 +137,7 @@ pub fn is_model(text: &str) -> bool {
 }
 
 /// Parses and validates a model file's `text`; `origin` names it in errors
-/// (`origin:line:column`).
+/// (`origin:line:column`), and its directory is where `[[mount]]` URDF paths start.
 pub fn parse_model(text: &str, origin: &str) -> Result<ModelFile, ModelFileError> {
     let src = Source { text, origin };
     let file: FileToml = toml::from_str(text).map_err(|e| {
@@ -150,15 +151,33 @@ pub fn parse_model(text: &str, origin: &str) -> Result<ModelFile, ModelFileError
             ),
         }
     })?;
-    let (model, reference_gamma) = build::build(&file, src)?;
+    let dir = Path::new(origin).parent().unwrap_or(Path::new(""));
+    let (model, reference_gamma, mounted) = build::build(&file, src, dir)?;
+    let joint_limits = model
+        .joints()
+        .iter()
+        .map(|j| {
+            let given = mounted.limits.iter().find(|(name, _)| *name == j.name);
+            given.map_or_else(JointLimits::default, |(_, l)| *l)
+        })
+        .collect();
+    let frames = mounted
+        .frames
+        .into_iter()
+        .map(|(name, body, pose)| Frame {
+            name,
+            body: model.body_index(&body).unwrap_or(0),
+            pose: pose.into(),
+        })
+        .collect();
     Ok(ModelFile {
         name: file.name,
         description: file.description,
-        joint_limits: vec![JointLimits::default(); model.n_joints()],
+        joint_limits,
         model,
         reference_gamma,
-        frames: Vec::new(),
-        mimics: Vec::new(),
-        warnings: Vec::new(),
+        frames,
+        mimics: mounted.mimics,
+        warnings: mounted.warnings,
     })
 }

@@ -2,6 +2,7 @@
 //! offsets in body axes or measured in the inertial frame at a reference configuration ((5.5)).
 
 use core::ops::Range;
+use std::path::Path;
 
 use dq::Quaternion;
 use nalgebra::{DVector, Matrix3, Vector3};
@@ -11,34 +12,53 @@ use toml::Spanned;
 
 use super::error::{ModelFileError, Source};
 use super::locate::locate;
+use super::mount::{Mounted, mount_all};
 use super::schema::{
     BodyToml, Coordinates, FileToml, JointToml, Matrix, Quat, ReferenceToml, Vector,
 };
 
 /// The model of `file` and, if it has a `[reference]` section, its reference configuration
-/// in model joint order (SI).
+/// in model joint order (SI); with `[[mount]]`s, what the mounted URDFs bring (URDF paths
+/// relative to `dir`).
 pub(super) fn build(
     file: &FileToml,
     src: Source<'_>,
-) -> Result<(Model, Option<DVector<f64>>), ModelFileError> {
-    let bodies = file
+    dir: &Path,
+) -> Result<(Model, Option<DVector<f64>>, Mounted), ModelFileError> {
+    let mut bodies = file
         .body
         .iter()
         .map(|b| body(b, src))
         .collect::<Result<Vec<_>, _>>()?;
     match &file.reference {
-        None => Ok((body_axes(file, &bodies, src)?, None)),
+        None => {
+            let (model, mounted) = body_axes(file, &mut bodies, src, dir)?;
+            Ok((model, None, mounted))
+        }
         Some(reference) => {
+            if let Some(m) = file.mount.first() {
+                return Err(src.format(
+                    &m.span(),
+                    "[[mount]] needs offsets in body axes; this file has a [reference] \
+                     section (inertial offsets)"
+                        .to_owned(),
+                ));
+            }
             let (model, gamma0) = inertial(file, reference.get_ref(), &bodies, src)?;
-            Ok((model, Some(gamma0)))
+            Ok((model, Some(gamma0), Mounted::default()))
         }
     }
 }
 
 /// A file without `[reference]`: every joint gives `r_joint_parent` = `r^{o_k}_{i/o_k}` and
 /// `r_child_joint` = `r^{o_{i+1}}_{o_{i+1}/i}` in body axes (2.40), and no reference
-/// coordinate.
-fn body_axes(file: &FileToml, bodies: &[Body], src: Source<'_>) -> Result<Model, ModelFileError> {
+/// coordinate; then the `[[mount]]`s ([`mount_all`]).
+fn body_axes(
+    file: &FileToml,
+    bodies: &mut Vec<Body>,
+    src: Source<'_>,
+    dir: &Path,
+) -> Result<(Model, Mounted), ModelFileError> {
     let mut specs = Vec::with_capacity(file.joint.len());
     for j in &file.joint {
         let t = j.get_ref();
@@ -63,7 +83,8 @@ fn body_axes(file: &FileToml, bodies: &[Body], src: Source<'_>) -> Result<Model,
         let r_child_joint = required(j, &t.r_child_joint, "r_child_joint", src)?;
         specs.push(spec(t, vector(r_joint_parent), vector(r_child_joint)));
     }
-    validate(bodies, &specs, file, src)
+    let mounted = mount_all(&file.mount, bodies, &mut specs, src, dir)?;
+    Ok((validate(bodies, &specs, file, src)?, mounted))
 }
 
 /// A file with `[reference]`: every joint gives `r_joint_parent_inertial` = `r^I_{i/o_k}`

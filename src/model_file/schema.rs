@@ -30,6 +30,8 @@ pub(super) struct FileToml {
     pub body: Vec<Spanned<BodyToml>>,
     #[serde(default)]
     pub joint: Vec<Spanned<JointToml>>,
+    #[serde(default)]
+    pub mount: Vec<Spanned<MountToml>>,
 }
 
 /// `[reference]`, refused as an array ([`Table`]).
@@ -38,6 +40,24 @@ pub(super) type ReferenceToml = Table<ReferenceFields>;
 pub(super) type BodyToml = Table<BodyFields>;
 /// `[[joint]]` items, each refused as an array.
 pub(super) type JointToml = Table<JointFields>;
+/// `[[mount]]` items, each refused as an array.
+pub(super) type MountToml = Table<MountFields>;
+
+/// `[[mount]]`: a URDF's root link fixed to a body of the file (`super::mount`).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct MountFields {
+    /// The URDF, relative to the model file.
+    pub urdf: Spanned<String>,
+    /// The body it is mounted on.
+    pub body: Spanned<String>,
+    /// Put before every name of the URDF's links and joints (default none).
+    pub prefix: Option<Spanned<String>>,
+    /// The root link frame's attitude in the body's frame (default 1).
+    pub q_root_body: Option<Spanned<Quat>>,
+    /// The root link frame's origin from the body's CoM, body axes [m] (default 0).
+    pub r_root_body: Option<Spanned<Vector>>,
+}
 
 /// `[reference]`: the file's offsets were measured in the inertial frame at a reference
 /// configuration (Table 5.5 and (5.5)); each joint gives its coordinate there.
@@ -155,12 +175,13 @@ pub(super) fn context(text: &str, offset: usize) -> String {
                 let start = key.span().start.min(value.span().start);
                 tables.push((start, "[reference]: ".to_owned()));
             }
-            ("body" | "joint", DeValue::Array(items)) => {
+            ("body" | "joint" | "mount", DeValue::Array(items)) => {
+                let key = if kind == "mount" { "urdf" } else { "name" };
                 for item in items.iter() {
                     let DeValue::Table(table) = item.get_ref() else {
                         continue;
                     };
-                    let name = table.iter().find(|(k, _)| k.get_ref() == "name");
+                    let name = table.iter().find(|(k, _)| k.get_ref() == key);
                     let label = match name.map(|(_, v)| v.get_ref()) {
                         Some(DeValue::String(name)) => format!("{kind} `{name}`: "),
                         _ => format!("unnamed {kind}: "),

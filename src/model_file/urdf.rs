@@ -6,8 +6,8 @@
 //! bodies and joints. Meshes are looked up only to warn when one is missing: the dynamics never
 //! need them.
 
-mod tree;
-mod xml;
+pub(super) mod tree;
+pub(super) mod xml;
 
 use std::path::{Path, PathBuf};
 
@@ -64,6 +64,27 @@ impl PackagePath {
     }
 }
 
+/// The warning for the meshes of `robot` that `packages` does not find from `dir`, if any.
+pub(super) fn missing_meshes(
+    robot: &xml::Robot,
+    dir: &Path,
+    packages: &PackagePath,
+) -> Option<String> {
+    let missing: Vec<&(String, Location)> = robot
+        .links
+        .iter()
+        .flat_map(|l| &l.meshes)
+        .filter(|(file, _)| packages.resolve(file, dir).is_none())
+        .collect();
+    missing.first().map(|(file, at)| {
+        format!(
+            "{at}: {} mesh file(s) not found, e.g. `{file}` (needed for geometry only, never \
+             for dynamics; add their directories to {PACKAGE_PATH_VAR} or --package-path)",
+            missing.len()
+        )
+    })
+}
+
 /// Parses URDF `text` (named `origin` in errors) into a model; mesh paths resolve from `dir`
 /// and `packages`, and a missing mesh only adds a warning.
 pub fn parse_urdf(
@@ -81,19 +102,7 @@ pub fn parse_urdf(
     }
     let assembled = tree::assemble(&robot)?;
     let mut warnings = assembled.warnings;
-    let missing: Vec<&(String, Location)> = robot
-        .links
-        .iter()
-        .flat_map(|l| &l.meshes)
-        .filter(|(file, _)| packages.resolve(file, dir).is_none())
-        .collect();
-    if let Some((file, at)) = missing.first() {
-        warnings.push(format!(
-            "{at}: {} mesh file(s) not found, e.g. `{file}` (needed for geometry only, never \
-             for dynamics; add their directories to {PACKAGE_PATH_VAR} or --package-path)",
-            missing.len()
-        ));
-    }
+    warnings.extend(missing_meshes(&robot, dir, packages));
     Ok(ModelFile {
         name: robot.name,
         description: String::new(),

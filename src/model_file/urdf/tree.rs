@@ -31,6 +31,23 @@ pub(super) struct Assembled {
     pub warnings: Vec<String>,
 }
 
+/// A URDF's bodies and joints before they are validated into a model (so that they can be
+/// mounted on a body of another model, `super::super::mount`).
+pub(crate) struct Parts {
+    /// Bodies, the root first, in depth-first order (the root's mass may be zero when mounted).
+    pub bodies: Vec<Body>,
+    /// Joints, the same order as their child bodies.
+    pub joints: Vec<JointSpec>,
+    /// Every link's frame: its name, its body's name and its pose in that body's frame.
+    pub frames: Vec<(String, String, Isometry3<f64>)>,
+    /// Each joint's limits, the order of `joints`.
+    pub limits: Vec<JointLimits>,
+    pub mimics: Vec<Mimic>,
+    pub warnings: Vec<String>,
+    /// The root body's frame in the root link's frame: its (lumped) centre of mass.
+    pub root_com: Vector3<f64>,
+}
+
 fn error(at: &Location, message: String) -> ModelFileError {
     ModelFileError::Format {
         at: at.clone(),
@@ -290,6 +307,36 @@ fn limits(joint: &Joint) -> Result<JointLimits, ModelFileError> {
 
 /// The smm model of `robot` (see the module's documentation).
 pub(super) fn assemble(robot: &Robot) -> Result<Assembled, ModelFileError> {
+    let parts = parts(robot, false)?;
+    let mut builder = ModelBuilder::new();
+    for b in &parts.bodies {
+        builder.body(b.clone());
+    }
+    for j in &parts.joints {
+        builder.joint(j.clone());
+    }
+    let model = builder.build().map_err(|e| located(robot, e))?;
+    let frames = parts
+        .frames
+        .into_iter()
+        .map(|(name, body, pose)| Frame {
+            name,
+            body: model.body_index(&body).unwrap_or(0),
+            pose: pose.into(),
+        })
+        .collect();
+    Ok(Assembled {
+        model,
+        frames,
+        limits: parts.limits,
+        mimics: parts.mimics,
+        warnings: parts.warnings,
+    })
+}
+
+/// The bodies and joints of `robot` (see the module's documentation); a massless root is
+/// refused unless `mounted` (it is then merged into the body it is mounted on).
+pub(crate) fn parts(robot: &Robot, mounted: bool) -> Result<Parts, ModelFileError> {
     let (root, parent_joint) = topology(robot)?;
     let order = depth_first(robot, root, &parent_joint)?;
     let mut warnings = Vec::new();
@@ -338,15 +385,16 @@ pub(super) fn assemble(robot: &Robot) -> Result<Assembled, ModelFileError> {
             lumps[body].add(&(pose * inertial.origin), inertial.mass, &inertial.inertia);
         }
     }
-    let mut builder = ModelBuilder::new();
+    let mut bodies = Vec::with_capacity(lumps.len());
+    let mut joints = Vec::with_capacity(lumps.len());
     let mut limits_out = Vec::new();
     let mut mimics = Vec::new();
     for (b, lump) in lumps.iter().enumerate() {
         let link = &links[lump.link];
-        if lump.mass <= 0.0 {
+        if lump.mass <= 0.0 && !(mounted && b == 0) {
             return Err(massless(robot, &lumps, b));
         }
-        builder.body(Body {
+        bodies.push(Body {
             name: link.name.clone(),
             mass: lump.mass,
             inertia: lump.inertia(),
@@ -379,7 +427,7 @@ pub(super) fn assemble(robot: &Robot) -> Result<Assembled, ModelFileError> {
         let (parent_body, parent_pose) = carrier[parent];
         let joint_in_link = parent_pose * joint.origin;
         let r_a = axis_rotation(&axis);
-        builder.joint(JointSpec {
+        joints.push(JointSpec {
             name: joint.name.clone(),
             kind: if joint.kind == Kind::Prismatic {
                 JointType::Prismatic
@@ -408,26 +456,27 @@ pub(super) fn assemble(robot: &Robot) -> Result<Assembled, ModelFileError> {
             });
         }
     }
-    let model = builder.build().map_err(|e| located(robot, e))?;
     let frames = order
         .iter()
         .map(|&l| {
             let (body, pose) = carrier[l];
             let lump = &lumps[body];
             let in_body = Translation3::from(-lump.com()) * pose;
-            Frame {
-                name: links[l].name.clone(),
-                body: model.body_index(&links[lump.link].name).unwrap_or(0),
-                pose: in_body.into(),
-            }
+            (
+                links[l].name.clone(),
+                links[lump.link].name.clone(),
+                in_body,
+            )
         })
         .collect();
-    Ok(Assembled {
-        model,
+    Ok(Parts {
+        bodies,
+        joints,
         frames,
         limits: limits_out,
         mimics,
         warnings,
+        root_com: lumps[0].com(),
     })
 }
 

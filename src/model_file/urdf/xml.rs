@@ -9,7 +9,7 @@ use crate::model_file::error::{Location, ModelFileError};
 
 /// A URDF `<robot>`: its name, links and joints in file order.
 #[derive(Debug)]
-pub(super) struct Robot {
+pub(crate) struct Robot {
     pub name: String,
     pub links: Vec<Link>,
     pub joints: Vec<Joint>,
@@ -17,7 +17,7 @@ pub(super) struct Robot {
 
 /// A `<link>`.
 #[derive(Debug)]
-pub(super) struct Link {
+pub(crate) struct Link {
     pub name: String,
     pub at: Location,
     pub inertial: Option<Inertial>,
@@ -28,7 +28,7 @@ pub(super) struct Link {
 /// A link's `<inertial>`: the centre-of-mass frame in the link frame, the mass and the
 /// inertia about the CoM in that frame's axes.
 #[derive(Debug)]
-pub(super) struct Inertial {
+pub(crate) struct Inertial {
     pub origin: Isometry3<f64>,
     pub mass: f64,
     pub mass_at: Location,
@@ -38,7 +38,7 @@ pub(super) struct Inertial {
 
 /// A URDF joint type.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(super) enum Kind {
+pub(crate) enum Kind {
     Revolute,
     Continuous,
     Prismatic,
@@ -63,7 +63,7 @@ impl Kind {
 
 /// A joint's `<limit>`, the attributes it gives.
 #[derive(Debug)]
-pub(super) struct Limit {
+pub(crate) struct Limit {
     pub lower: Option<f64>,
     pub upper: Option<f64>,
     pub velocity: Option<f64>,
@@ -73,7 +73,7 @@ pub(super) struct Limit {
 
 /// A joint's `<mimic>`.
 #[derive(Debug)]
-pub(super) struct Mimic {
+pub(crate) struct Mimic {
     pub joint: String,
     pub multiplier: f64,
     pub offset: f64,
@@ -81,7 +81,7 @@ pub(super) struct Mimic {
 
 /// A `<joint>`.
 #[derive(Debug)]
-pub(super) struct Joint {
+pub(crate) struct Joint {
     pub name: String,
     pub kind: Kind,
     pub at: Location,
@@ -108,7 +108,7 @@ fn location(doc: &Document<'_>, node: Node<'_, '_>, origin: &str) -> Location {
 }
 
 /// Reads the URDF `text`; `origin` names it in errors.
-pub(super) fn read(text: &str, origin: &str) -> Result<Robot, ModelFileError> {
+pub(crate) fn read(text: &str, origin: &str) -> Result<Robot, ModelFileError> {
     let doc = Document::parse(text).map_err(|e| {
         let pos = e.pos();
         ModelFileError::Format {
