@@ -71,6 +71,18 @@ enum Command {
         #[arg(long, value_name = "DIR")]
         package_path: Vec<PathBuf>,
     },
+    /// Writes a model (a model TOML or a URDF) as a URDF whose root link is the free-floating
+    /// base (docs/models.md, "Export").
+    Export {
+        /// The model file.
+        model: PathBuf,
+        /// The URDF to write.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Replace an existing file at `-o`.
+        #[arg(long)]
+        force: bool,
+    },
     /// Prints the summary stored in a run's MCAP log (recomputed if the log was cut short).
     Summary {
         /// The log.
@@ -148,6 +160,11 @@ fn main() -> ExitCode {
             None => run_bundled(output.as_deref(), force, quiet, duration),
         },
         Some(Command::Check { file, package_path }) => check(&file, &package_path),
+        Some(Command::Export {
+            model,
+            output,
+            force,
+        }) => export(&model, &output, force),
         Some(Command::Summary { log }) => summary(&log),
         Some(Command::Recover { log, output, force }) => recover(&log, &output, force),
         // `smm` alone: the help, on standard output, as `smm --help` prints it.
@@ -351,6 +368,28 @@ fn summary(path: &Path) -> Result<u8, Failure> {
 }
 
 /// `smm recover`: the log rewritten into a finished file; what was recovered.
+/// `smm export`: the model at `path` written to `output` as URDF (not over an existing file
+/// unless `force`).
+fn export(path: &Path, output: &Path, force: bool) -> Result<u8, Failure> {
+    let file = smm::model_file::load_model(path).map_err(bad_input)?;
+    if output.exists() && !force {
+        return Err(bad_input(format!(
+            "{}: exists; pass --force to replace it",
+            output.display()
+        )));
+    }
+    std::fs::write(output, smm::model_file::to_urdf(&file))
+        .map_err(|e| failed(format!("{}: {e}", output.display())))?;
+    print(format_args!(
+        "model `{}` written to {} ({} links, {} moving joints)\n",
+        file.name,
+        output.display(),
+        file.model.n_bodies(),
+        file.model.n_joints()
+    ))?;
+    Ok(0)
+}
+
 fn recover(log: &Path, output: &Path, force: bool) -> Result<u8, Failure> {
     let r = smm::log::recover(log, output, force).map_err(|e| match e {
         LogError::Output { .. } | LogError::Unreadable { .. } | LogError::Io { .. } => bad_input(e),

@@ -36,6 +36,7 @@
 mod annotations;
 mod build;
 mod error;
+mod export;
 mod locate;
 mod mount;
 mod schema;
@@ -48,6 +49,7 @@ use smm_dynamics::Model;
 
 pub use annotations::{Frame, JointLimits, Mimic};
 pub use error::{Location, ModelFileError};
+pub use export::to_urdf;
 pub use urdf::{PACKAGE_PATH_VAR, PackagePath, parse_urdf};
 
 use crate::toml_input;

@@ -6,6 +6,7 @@
 //! bodies and joints. Meshes are looked up only to warn when one is missing: the dynamics never
 //! need them.
 
+mod chains;
 pub(super) mod tree;
 pub(super) mod xml;
 

@@ -26,6 +26,7 @@ then fails by far: the agreement is not an artefact of a lenient check.
 
 from __future__ import annotations
 
+import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -190,7 +191,7 @@ def errors(pair: Pair, s) -> dict:
     # Tool frames' Jacobians (joint columns, [v; ω] in the frame's axes at its origin).
     pin.computeJointJacobians(model, data, q)
     worst = 0.0
-    for tool in TOOLS[pair.name]:
+    for tool in pair.tools:
         body, in_body = pair.frames[tool]
         jac = np.asarray(ours.jacobian(x, body))
         frame_from_body = inverse(in_body)
@@ -209,7 +210,7 @@ def pairs():
     def get(name, path=None):
         if name not in cache or path is not None:
             pair = Pair(path or URDFS / f"{name}.urdf")
-            pair.name = name
+            pair.tools = TOOLS[name]
             if path is not None:
                 return pair
             cache[name] = pair
@@ -226,6 +227,27 @@ def worst_errors(pair: Pair, samples: int, seed: int) -> dict:
             for key, e in errors(pair, sample(pair, rng, moving)).items():
                 worst[key] = max(worst.get(key, 0.0), e)
     return worst
+
+
+EXPORTED = [m for m in sorted((ROOT / "models").glob("*.toml")) if m.stem != "scu_chain"]
+
+
+@pytest.mark.parametrize("model", EXPORTED, ids=[m.stem for m in EXPORTED])
+def test_exported_models_match_pinocchio(binary, tmp_path, model):
+    """`smm export` of each bundled model (but scu_chain, whose S, C and U joints become
+    chains with other coordinates), opened by Pinocchio: the same comparison, 100 states each
+    way. With tests/export.rs (the export read back is our model) this is our model in
+    Pinocchio."""
+    out = tmp_path / f"{model.stem}.urdf"
+    subprocess.run(
+        [str(binary), "export", str(model), "-o", str(out)], check=True, capture_output=True
+    )
+    pair = Pair(out)
+    pair.tools = [pair.ours.body_names[-1]]
+    worst = worst_errors(pair, 100, 13)
+    print(f"\n{model.stem} exported: " + ", ".join(f"{k} {v:.1e}" for k, v in worst.items()))
+    for key, e in worst.items():
+        assert e <= TOLERANCE, f"{model.stem}: {key} differs by {e:.1e} relative"
 
 
 @pytest.mark.parametrize("name", sorted(TOOLS))
@@ -256,7 +278,7 @@ def test_comparison_detects_a_turned_finger_axis(pairs, tmp_path):
     ours_path.write_text(turned)
     pair = pairs("panda")
     wrong = Pair(ours_path)
-    wrong.name = "panda"
+    wrong.tools = TOOLS["panda"]
     wrong.pin, wrong.data = pair.pin, pair.data  # Pinocchio keeps the true axis
     wrong.joints = [pair.pin.joints[pair.pin.getJointId(n)] for n in wrong.ours.joint_names]
     worst = worst_errors(wrong, 20, 5)

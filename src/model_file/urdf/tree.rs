@@ -15,9 +15,10 @@
 
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use smm_dynamics::{
-    Body, JointSpec, JointType, Model, ModelBuilder, ModelError, TRIANGLE_TOLERANCE,
+    Body, JointSpec, JointType, MAX_LENGTH, Model, ModelBuilder, ModelError, TRIANGLE_TOLERANCE,
 };
 
+use super::chains::{Chain, chain_at, unit_axis};
 use super::xml::{Joint, Kind, Link, Robot};
 use crate::model_file::annotations::{Frame, JointLimits, Mimic};
 use crate::model_file::error::{Location, ModelFileError};
@@ -263,26 +264,31 @@ fn check_inertial(link: &Link) -> Result<(), ModelFileError> {
 }
 
 /// The rotation taking Z onto the unit `axis`.
-fn axis_rotation(axis: &Vector3<f64>) -> UnitQuaternion<f64> {
+pub(super) fn axis_rotation(axis: &Vector3<f64>) -> UnitQuaternion<f64> {
     UnitQuaternion::rotation_between(&Vector3::z(), axis).unwrap_or_else(|| {
         // Opposite to Z: half a turn about X.
         UnitQuaternion::from_axis_angle(&Vector3::x_axis(), core::f64::consts::PI)
     })
 }
 
-/// The joint's limits (positions ignored on continuous joints), refused if inverted, negative
-/// or non-finite.
+/// The joint's limits (positions ignored on continuous joints, a zero speed or effort and a
+/// position bound beyond `MAX_LENGTH` read as none), refused if inverted or negative.
 fn limits(joint: &Joint) -> Result<JointLimits, ModelFileError> {
     let Some(limit) = &joint.limit else {
         return Ok(JointLimits::default());
     };
     let name = &joint.name;
     let positions = joint.kind != Kind::Continuous;
+    // URDF requires `velocity` and `effort` on revolute and prismatic joints; 0 is what writers
+    // (`smm export` among them) put where they know none, so it reads as no limit.
+    let given = |v: Option<f64>| v.filter(|&v| v != 0.0);
+    // A position bound at `MAX_LENGTH` or beyond bounds nothing (`smm export` writes ±MAX_LENGTH
+    // for prismatic joints without limits, since URDF's readers take a missing one as 0).
     let out = JointLimits {
-        lower: limit.lower.filter(|_| positions),
-        upper: limit.upper.filter(|_| positions),
-        velocity: limit.velocity,
-        effort: limit.effort,
+        lower: limit.lower.filter(|&v| positions && v > -MAX_LENGTH),
+        upper: limit.upper.filter(|&v| positions && v < MAX_LENGTH),
+        velocity: given(limit.velocity),
+        effort: given(limit.effort),
     };
     if let (Some(lower), Some(upper)) = (out.lower, out.upper)
         && lower > upper
@@ -341,12 +347,44 @@ pub(crate) fn parts(robot: &Robot, mounted: bool) -> Result<Parts, ModelFileErro
     let order = depth_first(robot, root, &parent_joint)?;
     let mut warnings = Vec::new();
     let links = &robot.links;
+    let link_index = |name: &str| links.iter().position(|p| p.name == name).unwrap_or(0);
+    // Chains of joints through massless links that are one S, C or U joint: by first joint;
+    // per link, whether it is inside one and the chain it ends.
+    let mut chains: Vec<Option<Chain>> = vec![None; robot.joints.len()];
+    let mut inside = vec![false; links.len()];
+    let mut ends: Vec<Option<usize>> = vec![None; links.len()];
+    for &l in &order {
+        let Some(j) = parent_joint[l] else { continue };
+        if inside[link_index(&robot.joints[j].parent)] || ends[l].is_some() || inside[l] {
+            continue;
+        }
+        if let Some(chain) = chain_at(robot, j) {
+            let (last, between) = chain.joints.split_last().unwrap_or((&j, &[]));
+            for &k in between {
+                inside[link_index(&robot.joints[k].child)] = true;
+            }
+            ends[link_index(&robot.joints[*last].child)] = Some(j);
+            chains[j] = Some(chain);
+        }
+    }
     // Per link: the body carrying it and its pose in that body's link frame.
     let mut carrier = vec![(usize::MAX, Isometry3::identity()); links.len()];
     let mut lumps: Vec<Lump> = Vec::new();
     for &l in &order {
         let link = &links[l];
         check_inertial(link)?;
+        if inside[l] {
+            continue; // moves with the chain: no body, no frame
+        }
+        if let Some(first) = ends[l] {
+            lumps.push(Lump::new(l, Some(first)));
+            carrier[l] = (lumps.len() - 1, Isometry3::identity());
+            if let Some(inertial) = &link.inertial {
+                let last = lumps.len() - 1;
+                lumps[last].add(&inertial.origin, inertial.mass, &inertial.inertia);
+            }
+            continue;
+        }
         let (body, pose) = match parent_joint[l].map(|j| (j, &robot.joints[j])) {
             None => {
                 lumps.push(Lump::new(l, None));
@@ -401,46 +439,43 @@ pub(crate) fn parts(robot: &Robot, mounted: bool) -> Result<Parts, ModelFileErro
         });
         let Some(j) = lump.joint else { continue };
         let joint = &robot.joints[j];
-        let axis = match &joint.axis {
-            Some((a, at)) => {
-                let norm = a.norm();
-                if norm < 1e-9 {
-                    return Err(error(
-                        at,
-                        format!("joint `{}`: the axis is zero", joint.name),
+        let (kind, turn) = match &chains[j] {
+            Some(chain) => (chain.kind, chain.frame),
+            None => {
+                if joint.axis.is_none() {
+                    warnings.push(format!(
+                        "{}: joint `{}` has no <axis>: the URDF default (1, 0, 0) is used",
+                        joint.at, joint.name
                     ));
                 }
-                a / norm
-            }
-            None => {
-                warnings.push(format!(
-                    "{}: joint `{}` has no <axis>: the URDF default (1, 0, 0) is used",
-                    joint.at, joint.name
-                ));
-                Vector3::x()
+                let axis = unit_axis(joint).ok_or_else(|| {
+                    let at = joint.axis.as_ref().map_or(&joint.at, |(_, at)| at);
+                    error(at, format!("joint `{}`: the axis is zero", joint.name))
+                })?;
+                let kind = if joint.kind == Kind::Prismatic {
+                    JointType::Prismatic
+                } else {
+                    JointType::Revolute
+                };
+                (kind, axis_rotation(&axis))
             }
         };
-        let parent = links
-            .iter()
-            .position(|p| p.name == joint.parent)
-            .unwrap_or(0);
-        let (parent_body, parent_pose) = carrier[parent];
+        let (parent_body, parent_pose) = carrier[link_index(&joint.parent)];
         let joint_in_link = parent_pose * joint.origin;
-        let r_a = axis_rotation(&axis);
         joints.push(JointSpec {
             name: joint.name.clone(),
-            kind: if joint.kind == Kind::Prismatic {
-                JointType::Prismatic
-            } else {
-                JointType::Revolute
-            },
+            kind,
             parent: links[lumps[parent_body].link].name.clone(),
             child: link.name.clone(),
-            q_joint_parent: (joint_in_link.rotation * r_a).into(),
+            q_joint_parent: (joint_in_link.rotation * turn).into(),
             r_joint_parent: joint_in_link.translation.vector - lumps[parent_body].com(),
-            q_child_joint: r_a.inverse().into(),
+            q_child_joint: turn.inverse().into(),
             r_child_joint: lump.com(),
         });
+        if chains[j].is_some() {
+            limits_out.push(JointLimits::default());
+            continue;
+        }
         limits_out.push(limits(joint)?);
         if let Some(m) = &joint.mimic {
             warnings.push(format!(
@@ -458,6 +493,7 @@ pub(crate) fn parts(robot: &Robot, mounted: bool) -> Result<Parts, ModelFileErro
     }
     let frames = order
         .iter()
+        .filter(|&&l| !inside[l])
         .map(|&l| {
             let (body, pose) = carrier[l];
             let lump = &lumps[body];

@@ -1,0 +1,112 @@
+//! `smm export`: every bundled model written as URDF and read back is the same model (the same
+//! joints in the same order, the same dynamics to 1e-12), S, C and U joints included through
+//! their chains of single-axis joints; and the command itself.
+
+mod twins;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use smm::model_file::{PackagePath, load_model, parse_urdf, to_urdf};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn bundled() -> Vec<PathBuf> {
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(root().join("models"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    paths.push(root().join("models/example-robot-data/panda.urdf"));
+    paths.sort();
+    paths
+}
+
+#[test]
+fn every_bundled_model_survives_the_round_trip() {
+    let paths = bundled();
+    assert!(paths.len() >= 6);
+    for path in paths {
+        let original = load_model(&path).unwrap();
+        let text = to_urdf(&original);
+        let back = parse_urdf(
+            &text,
+            "export.urdf",
+            Path::new("."),
+            &PackagePath::default(),
+        )
+        .unwrap_or_else(|e| panic!("{}: {e}\n{text}", path.display()));
+        let (a, b) = (&original.model, &back.model);
+        let names = |m: &smm_dynamics::Model| -> Vec<(String, &'static str)> {
+            m.joints()
+                .iter()
+                .map(|j| (j.name.clone(), j.kind.letter()))
+                .collect()
+        };
+        assert_eq!(names(a), names(b), "{}", path.display());
+        let map: Vec<usize> = a
+            .bodies()
+            .iter()
+            .map(|body| b.body_index(&body.name).unwrap())
+            .collect();
+        assert_eq!(a.total_mass(), b.total_mass());
+        let worst = twins::worst_difference(a, b, &map, 100, 9);
+        println!("{}: round trip differs by {worst:.1e}", path.display());
+        assert!(worst < 1e-12, "{}: {worst:e}", path.display());
+        // Limits and frames come back.
+        assert_eq!(
+            original.joint_limits,
+            back.joint_limits,
+            "{}",
+            path.display()
+        );
+        for frame in &original.frames {
+            let again = back.frame(&frame.name).unwrap();
+            assert_eq!(a.bodies()[frame.body].name, b.bodies()[again.body].name);
+        }
+    }
+}
+
+#[test]
+fn the_round_trip_notices_a_wrong_export() {
+    // The check above is not vacuous: a model exported with one inertia changed differs.
+    let original = load_model(&root().join("models/scu_chain.toml")).unwrap();
+    let text = to_urdf(&original).replacen("<mass value=\"200\"/>", "<mass value=\"201\"/>", 1);
+    let back = parse_urdf(&text, "x.urdf", Path::new("."), &PackagePath::default()).unwrap();
+    let map: Vec<usize> = (0..original.model.n_bodies()).collect();
+    let worst = twins::worst_difference(&original.model, &back.model, &map, 20, 9);
+    assert!(worst > 1e-6, "{worst:e}");
+}
+
+#[test]
+fn smm_export_writes_a_urdf_and_keeps_an_existing_file() {
+    let dir = std::env::temp_dir().join(format!("smm_export_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("two_arm.urdf");
+    let run = |extra: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_smm"))
+            .arg("export")
+            .arg(root().join("models/two_arm_spacecraft.toml"))
+            .arg("-o")
+            .arg(&out)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let first = run(&[]);
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    assert!(String::from_utf8_lossy(&first.stdout).contains("13 links, 12 moving joints"));
+    let back = load_model(&out).unwrap();
+    assert_eq!(back.model.dof(), 12);
+    let again = run(&[]);
+    assert_eq!(again.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&again.stderr).contains("exists; pass --force"));
+    assert!(run(&["--force"]).status.success());
+    let _ = std::fs::remove_dir_all(&dir);
+}
