@@ -184,3 +184,35 @@ fn two_arm_spacecraft_tracks_two_hands() {
         assert!(model.body_index(n).is_some(), "{n}");
     }
 }
+
+#[test]
+fn a_urdf_panda_on_a_bus_moves_its_hand_with_the_qp() {
+    let (summary, log, s) = run("panda_bus_tracking", 8.0);
+    common_checks("panda_bus_tracking", &summary, &log, Path::new(&s.origin));
+    println!("{summary:?}");
+    assert_eq!(summary.outcome, "completed");
+    // The QP tracks the 11 cm move to within 0.1 mm, and every barrier stays positive.
+    assert!(summary.position_error_max.unwrap() < 1e-4);
+    assert!(summary.position_error_final.unwrap() < 1e-5);
+    assert_eq!(summary.barrier_min.len(), 3);
+    assert!(summary.barrier_min.iter().all(|(_, h)| *h > 0.0));
+    // The hand did move: its last logged position is the offset away from its first.
+    let frames = log.topic("/tf");
+    let hand = |i: usize| -> Vec<f64> {
+        let transforms = frames[i].1["transforms"].as_array().unwrap();
+        let t = transforms
+            .iter()
+            .find(|t| t["child_frame_id"] == "panda_link7")
+            .unwrap();
+        ["x", "y", "z"]
+            .iter()
+            .map(|k| t["translation"][k].as_f64().unwrap())
+            .collect()
+    };
+    let (first, last) = (hand(0), hand(frames.len() - 1));
+    let moved: Vec<f64> = last.iter().zip(&first).map(|(a, b)| a - b).collect();
+    println!("hand moved {moved:?}");
+    for (m, want) in moved.iter().zip([0.1, 0.0, -0.05]) {
+        assert!((m - want).abs() < 1e-4, "{moved:?}");
+    }
+}

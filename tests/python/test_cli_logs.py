@@ -20,6 +20,7 @@ EXPECTED = {
     "tracking_cbf": {"/tracking", "/barriers", "/qp"},
     "relocate_and_track_cbf": {"/phase"},
     "two_arm_tracking": {"/tracking"},
+    "panda_bus_tracking": {"/tracking", "/barriers", "/qp"},
 }
 
 
