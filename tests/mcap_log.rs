@@ -8,6 +8,7 @@ mod write_sample_log;
 
 use std::path::PathBuf;
 
+use dq::DualQuaternion;
 use serde_json::Value;
 use smm::log::{Channel, LogError, LogMeta, LogThread, McapLog, read_log, read_log_topics};
 use smm::sample::Sample;
@@ -42,10 +43,11 @@ fn round_trip_of_every_channel() {
     let bytes = std::fs::metadata(&path).unwrap().len();
     println!("{} samples → {bytes} bytes", samples.len());
 
-    // Channels: every group plus /summary, schema names and encodings.
+    // Channels: every group plus /summary and, with the frames, /scene; schema names and
+    // encodings.
     let topics: Vec<&str> = log.channels.iter().map(|c| c.topic.as_str()).collect();
     let mut expected: Vec<&str> = Channel::ALL.iter().map(|c| c.topic()).collect();
-    expected.push("/summary");
+    expected.extend(["/summary", "/scene"]);
     assert_eq!(topics, expected);
     for c in &log.channels {
         println!(
@@ -56,7 +58,7 @@ fn round_trip_of_every_channel() {
         assert_eq!(c.message_encoding, "json");
         assert!(c.schema.is_object(), "{} has a JSON schema", c.topic);
         assert_eq!(c.schema["title"], c.schema_name.as_str());
-        let n = if c.topic == "/summary" {
+        let n = if matches!(c.topic.as_str(), "/summary" | "/scene") {
             1
         } else {
             samples.len() as u64
@@ -68,7 +70,7 @@ fn round_trip_of_every_channel() {
         "foxglove.FrameTransforms"
     );
     let stats = log.statistics.as_ref().expect("a summary section");
-    assert_eq!(stats.message_count, 10 * samples.len() as u64 + 1);
+    assert_eq!(stats.message_count, 10 * samples.len() as u64 + 2);
     assert_eq!(
         stats.message_end_time,
         (samples.last().unwrap().t * 1e9).round() as u64
@@ -158,33 +160,49 @@ fn round_trip_of_every_channel() {
         assert_eq!(q["solve_time_us"].as_f64(), Some(qp.solve_time_us));
         assert_eq!(at("/phase")["phase"], s.phase.unwrap());
 
-        // Frames: every body, then every joint frame, in the inertial frame "world".
+        // Frames: every body, then every joint frame, each in its parent of the kinematic
+        // tree: the base in the inertial frame "world", a joint frame in its parent body's, a
+        // body in its parent joint's.
         let tf = at("/tf");
         let transforms = tf["transforms"].as_array().unwrap();
         assert_eq!(transforms.len(), model.n_bodies() + model.n_joints());
         // Joint frames are named after their joints, `joint/`-prefixed where a body has the
         // name (the UR10e's wrist_1..3 are bodies and joints).
         let is_body = |n: &str| model.bodies().iter().any(|b| b.name == n);
-        let ids = model
-            .bodies()
-            .iter()
-            .map(|b| b.name.clone())
-            .chain(model.joints().iter().map(|j| {
-                if is_body(&j.name) {
-                    format!("joint/{}", j.name)
-                } else {
-                    j.name.clone()
-                }
-            }));
+        let joint_id = |j: usize| {
+            let name = &model.joints()[j].name;
+            if is_body(name) {
+                format!("joint/{name}")
+            } else {
+                name.clone()
+            }
+        };
+        let body_id = |b: usize| model.bodies()[b].name.clone();
+        let ids = (0..model.n_bodies())
+            .map(body_id)
+            .chain((0..model.n_joints()).map(joint_id));
+        let parents = (0..model.n_bodies())
+            .map(|b| match model.parent_joint(b) {
+                None => ("world".to_owned(), DualQuaternion::IDENTITY),
+                Some(j) => (joint_id(j), s.joint_frame_poses[j]),
+            })
+            .chain(
+                model
+                    .joints()
+                    .iter()
+                    .map(|j| (body_id(j.parent), s.body_poses[j.parent])),
+            );
         let poses = s.body_poses.iter().chain(&s.joint_frame_poses);
-        for ((x, id), q) in transforms.iter().zip(ids).zip(poses) {
+        for (((x, id), (parent, q_parent)), q) in transforms.iter().zip(ids).zip(parents).zip(poses)
+        {
             assert_eq!(x["child_frame_id"], id.as_str());
             if k == 0 {
                 print!("{id} ");
             }
-            assert_eq!(x["parent_frame_id"], "world");
+            assert_eq!(x["parent_frame_id"], parent.as_str());
             assert_eq!(x["timestamp"]["sec"].as_u64(), Some(ns / 1_000_000_000));
             assert_eq!(x["timestamp"]["nsec"].as_u64(), Some(ns % 1_000_000_000));
+            let q = q_parent.conj() * *q;
             let r = q.translation_reference();
             let tr = &x["translation"];
             assert_eq!(
@@ -381,7 +399,11 @@ fn every_message_has_the_fields_types_and_sizes_of_its_schema() {
             checked += 1;
         }
     }
-    assert_eq!(checked, 10 * samples.len() + 1);
+    assert_eq!(
+        checked,
+        10 * samples.len() + 2,
+        "every sample's, /summary and /scene"
+    );
 
     // The summary's optional `non_finite`, and `null` where a figure is not finite.
     let diverged = smm::summary::Summary {
@@ -437,7 +459,8 @@ fn channel_selection_and_absent_data() {
             ("/joints", 20),
             ("/tracking", 10),
             ("/tf", 20),
-            ("/summary", 1)
+            ("/summary", 1),
+            ("/scene", 1)
         ]
     );
 
@@ -535,7 +558,11 @@ fn non_finite_is_refused_and_the_file_stays_readable() {
     let read = read_log(&path).expect("readable after the refusals");
     assert!(read.statistics.is_some() && read.complete());
     for c in &read.channels {
-        let n = if c.topic == "/summary" { 1 } else { 5 };
+        let n = if matches!(c.topic.as_str(), "/summary" | "/scene") {
+            1
+        } else {
+            5
+        };
         assert_eq!(c.message_count, n, "{}", c.topic);
     }
     let raw = &read.topic("/summary")[0].1;
@@ -584,7 +611,10 @@ fn a_log_dropped_unfinished_is_readable_with_its_summary_section() {
     let log = read_log(&path).unwrap();
     let stats = log.statistics.as_ref().expect("a summary section");
     println!("dropped log: {} bytes, {stats:?}", bytes.len());
-    assert_eq!(stats.message_count, 70);
+    assert_eq!(
+        stats.message_count, 71,
+        "7 samples × 10 channels and /scene"
+    );
     assert_eq!(log.metadata["scenario"]["name"], "dropped");
     assert!(log.summary.is_none());
     assert_eq!(log.topic("/joints").len(), 7);
@@ -631,9 +661,9 @@ fn write_throughput_40_s_at_100_hz() {
         messages as f64 / wall,
         wall / samples.len() as f64 * 1e6
     );
-    assert_eq!(messages, 40_001);
+    assert_eq!(messages, 40_002);
     let read = read_log(&path).unwrap();
-    assert_eq!(read.statistics.unwrap().message_count, 40_001);
+    assert_eq!(read.statistics.unwrap().message_count, 40_002);
 }
 
 #[test]
@@ -696,7 +726,7 @@ fn the_log_thread_writes_the_same_file_and_refuses_bad_samples_at_once() {
         }
     }
     let read = read_log(&dropped).unwrap();
-    assert_eq!(read.statistics.as_ref().unwrap().message_count, 300);
+    assert_eq!(read.statistics.as_ref().unwrap().message_count, 301);
     assert!(read.summary.is_none());
     assert_eq!(read.topic("/joints").len(), 30);
 }

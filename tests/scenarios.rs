@@ -78,6 +78,84 @@ fn common_checks(name: &str, summary: &Summary, log: &LogContents, scenario_path
         *times.last().unwrap(),
         (summary.simulated_time * 1e9).round() as u64
     );
+    // The frames form the kinematic tree: every parent is `world` or another frame of the
+    // message, and every chain of parents ends at `world`.
+    let (_, tf) = &log.topic("/tf")[0];
+    let parents: std::collections::BTreeMap<&str, &str> = tf["transforms"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| {
+            (
+                x["child_frame_id"].as_str().unwrap(),
+                x["parent_frame_id"].as_str().unwrap(),
+            )
+        })
+        .collect();
+    for mut frame in parents.keys().copied() {
+        for _ in 0..=parents.len() {
+            if frame == "world" {
+                break;
+            }
+            frame = parents[frame];
+        }
+        assert_eq!(frame, "world", "{name}: a chain of parents ends at world");
+    }
+    assert_eq!(
+        parents.values().filter(|p| **p == "world").count(),
+        1,
+        "{name}: only the base hangs from world"
+    );
+    // One scene, at t = 0: an entity per body, drawn in the body's frame.
+    let scene = log.topic("/scene");
+    assert_eq!(scene.len(), 1, "{name}");
+    assert_eq!(
+        log.channel("/scene").unwrap().schema_name,
+        "foxglove.SceneUpdate"
+    );
+    let entities = scene[0].1["entities"].as_array().unwrap();
+    let model = &log_model_names(log);
+    assert_eq!(entities.len(), model.len(), "{name}");
+    for (e, body) in entities.iter().zip(model) {
+        assert_eq!(e["id"], body.as_str());
+        assert_eq!(e["frame_id"], body.as_str());
+        assert!(parents.contains_key(body.as_str()));
+        assert_eq!(e["cubes"].as_array().unwrap().len(), 1);
+    }
+}
+
+/// The body names of the log's model, from the `/tracking`-independent `/scene` ids' frames:
+/// the `/tf` bodies come first, as many as the scene's entities.
+fn log_model_names(log: &LogContents) -> Vec<String> {
+    let (_, scene) = &log.topic("/scene")[0];
+    let n = scene["entities"].as_array().unwrap().len();
+    let (_, tf) = &log.topic("/tf")[0];
+    tf["transforms"].as_array().unwrap()[..n]
+        .iter()
+        .map(|x| x["child_frame_id"].as_str().unwrap().to_owned())
+        .collect()
+}
+
+/// The inertial pose of `frame` in a `/tf` message: its transforms composed up to `world`.
+fn inertial_pose(tf: &serde_json::Value, frame: &str) -> dq::DualQuaternion {
+    let transforms = tf["transforms"].as_array().unwrap();
+    let mut pose = dq::DualQuaternion::IDENTITY;
+    let mut at = frame.to_owned();
+    while at != "world" {
+        let x = transforms
+            .iter()
+            .find(|x| x["child_frame_id"] == at.as_str())
+            .unwrap();
+        let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap();
+        let (t, r) = (&x["translation"], &x["rotation"]);
+        let q = dq::DualQuaternion::from_rotation_translation_reference(
+            dq::Quaternion::new(f(r, "w"), f(r, "x"), f(r, "y"), f(r, "z")),
+            nalgebra::Vector3::new(f(t, "x"), f(t, "y"), f(t, "z")),
+        );
+        pose = q * pose;
+        at = x["parent_frame_id"].as_str().unwrap().to_owned();
+    }
+    pose
 }
 
 #[test]
@@ -199,15 +277,8 @@ fn a_urdf_panda_on_a_bus_moves_its_hand_with_the_qp() {
     // The hand did move: its last logged position is the offset away from its first.
     let frames = log.topic("/tf");
     let hand = |i: usize| -> Vec<f64> {
-        let transforms = frames[i].1["transforms"].as_array().unwrap();
-        let t = transforms
-            .iter()
-            .find(|t| t["child_frame_id"] == "panda_link7")
-            .unwrap();
-        ["x", "y", "z"]
-            .iter()
-            .map(|k| t["translation"][k].as_f64().unwrap())
-            .collect()
+        let r = inertial_pose(&frames[i].1, "panda_link7").translation_reference();
+        vec![r.x, r.y, r.z]
     };
     let (first, last) = (hand(0), hand(frames.len() - 1));
     let moved: Vec<f64> = last.iter().zip(&first).map(|(a, b)| a - b).collect();

@@ -1,6 +1,8 @@
 //! `foxglove.FrameTransforms`, the `/tf` message: the pose of every body frame o_i
-//! (`child_frame_id` = the body's name) and every joint frame i (the joint's name) in the
-//! inertial frame I (`parent_frame_id` = `"world"`), at the simulated time t.
+//! (`child_frame_id` = the body's name) and every joint frame i (the joint's name) in its
+//! parent of the kinematic tree, at the simulated time t: the base in the inertial frame I
+//! (`"world"`), each joint frame in its parent body's frame, each other body in its parent
+//! joint's frame.
 //!
 //! Foxglove recognises the schema by its exact name, so the schema derived from these types is
 //! the official one, `schemas/jsonschema/FrameTransforms.json` of the foxglove-sdk (MIT): its
@@ -25,6 +27,28 @@ pub(crate) struct FrameTransforms<'a> {
     pub transforms: Frames<'a>,
 }
 
+/// Each frame's parent in the kinematic tree: a body's its parent joint's frame (the base's
+/// the inertial frame), a joint frame its parent body's.
+#[derive(Debug)]
+pub(crate) struct FrameTree {
+    /// Per body, its parent joint (`None` for the base).
+    body_parent: Vec<Option<usize>>,
+    /// Per joint, its parent body.
+    joint_parent: Vec<usize>,
+}
+
+impl FrameTree {
+    /// The tree of `model`.
+    pub fn of(model: &smm_dynamics::Model) -> Self {
+        Self {
+            body_parent: (0..model.n_bodies())
+                .map(|b| model.parent_joint(b))
+                .collect(),
+            joint_parent: model.joints().iter().map(|j| j.parent).collect(),
+        }
+    }
+}
+
 /// Every body's and joint frame's [`FrameTransform`] at `ns`, serialized as a sequence
 /// straight from the poses (no list is built).
 pub(crate) struct Frames<'a> {
@@ -38,17 +62,31 @@ pub(crate) struct Frames<'a> {
     pub joint_frames: &'a [String],
     /// The joint frames' poses.
     pub joint_poses: &'a [DualQuaternion],
+    /// The parents.
+    pub tree: &'a FrameTree,
 }
 
 impl Serialize for Frames<'_> {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let bodies = self.body_frames.iter().zip(self.body_poses);
-        let joints = self.joint_frames.iter().zip(self.joint_poses);
-        s.collect_seq(
-            bodies
-                .chain(joints)
-                .map(|(id, q)| FrameTransform::new(self.ns, id, q)),
-        )
+        let world = ("world", &DualQuaternion::IDENTITY);
+        let bodies = (0..self.body_frames.len()).map(|b| {
+            let parent = match self.tree.body_parent[b] {
+                None => world,
+                Some(j) => (self.joint_frames[j].as_str(), &self.joint_poses[j]),
+            };
+            (parent, (self.body_frames[b].as_str(), &self.body_poses[b]))
+        });
+        let joints = (0..self.joint_frames.len()).map(|j| {
+            let p = self.tree.joint_parent[j];
+            let parent = (self.body_frames[p].as_str(), &self.body_poses[p]);
+            (
+                parent,
+                (self.joint_frames[j].as_str(), &self.joint_poses[j]),
+            )
+        });
+        s.collect_seq(bodies.chain(joints).map(|((parent, q_parent), (id, q))| {
+            FrameTransform::new(self.ns, parent, id, &(q_parent.conj() * *q))
+        }))
     }
 }
 
@@ -71,7 +109,7 @@ pub(crate) struct FrameTransform<'a> {
     /// Timestamp of transform
     timestamp: Time,
     /// Name of the parent frame
-    parent_frame_id: &'static str,
+    parent_frame_id: &'a str,
     /// Name of the child frame
     child_frame_id: &'a str,
     /// Translation component of the transform, representing the position of the child frame's
@@ -83,9 +121,9 @@ pub(crate) struct FrameTransform<'a> {
 }
 
 impl<'a> FrameTransform<'a> {
-    /// The frame `id` at pose `q` = q_{X/I} at `ns` \[ns\]: translation r^I_{X/I} = 2 q_d q_r*
-    /// \[m\], rotation q_r, parent the inertial frame `world`.
-    fn new(ns: u64, id: &'a str, q: &DualQuaternion) -> Self {
+    /// The frame `id` at pose `q` = q_{X/P} in its parent `parent` at `ns` \[ns\]: translation
+    /// r^P_{X/P} = 2 q_d q_r* \[m\], rotation q_r.
+    fn new(ns: u64, parent: &'a str, id: &'a str, q: &DualQuaternion) -> Self {
         let r = q.translation_reference();
         let a = q.rotation();
         Self {
@@ -93,7 +131,7 @@ impl<'a> FrameTransform<'a> {
                 sec: ns / 1_000_000_000,
                 nsec: ns % 1_000_000_000,
             },
-            parent_frame_id: "world",
+            parent_frame_id: parent,
             child_frame_id: id,
             translation: Vector3 {
                 x: r.x,

@@ -38,6 +38,7 @@ mod reader;
 mod recompute;
 mod recover;
 mod scan;
+mod scene;
 mod schemas;
 mod thread;
 mod writer;
@@ -54,6 +55,10 @@ pub use writer::{FLUSH_EVERY, LogMeta, McapLog, SampleCheck};
 pub const SUMMARY_TOPIC: &str = "/summary";
 /// The schema name of [`SUMMARY_TOPIC`].
 pub const SUMMARY_SCHEMA: &str = "smm.Summary";
+/// The topic of the one `foxglove.SceneUpdate` message, at t = 0, of every log with `/tf`.
+pub const SCENE_TOPIC: &str = "/scene";
+/// The schema name of [`SCENE_TOPIC`].
+pub const SCENE_SCHEMA: &str = "foxglove.SceneUpdate";
 
 /// A selectable group of the log: one channel each.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]

@@ -12,9 +12,11 @@ use mcap::{Compression, WriteOptions, Writer};
 use serde::Serialize;
 use smm_dynamics::Model;
 
-use super::foxglove::{FrameTransforms, Frames};
+use super::foxglove::{FrameTransforms, FrameTree, Frames};
 use super::messages::{self, Column};
-use super::{Channel, LogError, SUMMARY_SCHEMA, SUMMARY_TOPIC, schemas};
+use super::{
+    Channel, LogError, SCENE_SCHEMA, SCENE_TOPIC, SUMMARY_SCHEMA, SUMMARY_TOPIC, scene, schemas,
+};
 use crate::sample::Sample;
 use crate::summary::Summary;
 
@@ -55,6 +57,8 @@ pub struct McapLog {
     /// Frame ids: bodies then joint frames.
     body_frames: Vec<String>,
     joint_frames: Vec<String>,
+    /// Each frame's parent in the kinematic tree.
+    tree: FrameTree,
     body_names: Vec<String>,
     check: SampleCheck,
     last_log_time: u64,
@@ -66,8 +70,9 @@ pub struct McapLog {
 struct Out {
     path: PathBuf,
     writer: Option<Writer<BufWriter<File>>>,
-    /// Next sequence number per channel slot (`Channel as usize`, 10 for the summary).
-    sequence: [u32; 11],
+    /// Next sequence number per channel slot (`Channel as usize`, 10 for the summary, 11 for
+    /// the scene).
+    sequence: [u32; 12],
     messages: u64,
     /// `messages` at the last flush: more since, a chunk is open.
     flushed: u64,
@@ -205,6 +210,20 @@ impl McapLog {
         let summary_id = writer
             .add_channel(schema_id, SUMMARY_TOPIC, "json", &no_metadata)
             .map_err(&mcap)?;
+        // With the frames, the scene that draws the bodies in them.
+        let scene_id = match ids[Channel::Frames as usize] {
+            None => None,
+            Some(_) => {
+                let schema_id = writer
+                    .add_schema(SCENE_SCHEMA, "jsonschema", scene::SCHEMA.as_bytes())
+                    .map_err(&mcap)?;
+                Some(
+                    writer
+                        .add_channel(schema_id, SCENE_TOPIC, "json", &no_metadata)
+                        .map_err(&mcap)?,
+                )
+            }
+        };
 
         let record = |name: &str, pairs: &[(&str, &str)]| Metadata {
             name: name.to_string(),
@@ -229,19 +248,25 @@ impl McapLog {
         writer.flush().map_err(&mcap)?;
 
         let (body_frames, joint_frames) = frame_ids(model);
+        let mut out = Out {
+            path: path.to_path_buf(),
+            writer: Some(writer),
+            sequence: [0; 12],
+            messages: 0,
+            flushed: 0,
+            buf: Vec::with_capacity(1 << 14),
+        };
+        if let Some(id) = scene_id {
+            out.put(11, id, 0, &scene::scene_update(model, &body_frames))?;
+        }
+        let tree = FrameTree::of(model);
         Ok(Self {
-            out: Out {
-                path: path.to_path_buf(),
-                writer: Some(writer),
-                sequence: [0; 11],
-                messages: 0,
-                flushed: 0,
-                buf: Vec::with_capacity(1 << 14),
-            },
+            out,
             ids,
             summary_id,
             body_frames,
             joint_frames,
+            tree,
             body_names: model.bodies().iter().map(|b| b.name.clone()).collect(),
             check: SampleCheck::new(model),
             last_log_time: 0,
@@ -407,6 +432,7 @@ impl McapLog {
                     body_poses: &s.body_poses,
                     joint_frames: &self.joint_frames,
                     joint_poses: &s.joint_frame_poses,
+                    tree: &self.tree,
                 },
             };
             self.out.put(Channel::Frames as usize, id, ns, &m)?;

@@ -35,13 +35,17 @@ def check_recovered(binary: Path, cut: Path, fixed: Path) -> dict:
     assert "incomplete log" in summary.stdout, summary.stdout
     run = pydq.read_mcap(cut)
     assert run.complete is False
-    assert "recomputed from" in run.summary["outcome"]
+    # A cut after the /summary message (but before the file's end) keeps the stored summary.
+    kept = "recomputed from" not in run.summary["outcome"]
     recover = smm(binary, "recover", str(cut), "-o", str(fixed))
     assert recover.returncode == 0, recover.stderr
     read = validate_log(fixed)
     assert read["summary"] is not None and read["summary"].statistics is not None
     (_, stored), = read["messages"]["/summary"]
-    assert stored["outcome"].startswith("recovered from an incomplete log")
+    if kept:
+        assert stored == run.summary
+    else:
+        assert stored["outcome"].startswith("recovered from an incomplete log")
     assert read["counts"].get("/joints", 0) == len(run)
     again = pydq.read_mcap(fixed)
     assert again.complete is True and len(again) == len(run)

@@ -28,8 +28,9 @@ SECONDS, RATE = 2.0, 50.0
 SAMPLES = int(SECONDS * RATE)
 TOPICS = [
     "/joints", "/actuation", "/reactions", "/tracking", "/energy", "/manipulability",
-    "/barriers", "/qp", "/phase", "/tf", "/summary",
+    "/barriers", "/qp", "/phase", "/tf", "/summary", "/scene",
 ]
+ONCE = ("/summary", "/scene")
 
 
 @pytest.fixture(scope="session")
@@ -114,7 +115,7 @@ def test_every_message_validates_against_its_schema(sample_log):
     print({topic: n for topic, n in read["counts"].items()})
     assert sorted(read["counts"]) == sorted(TOPICS)
     for topic in TOPICS:
-        assert read["counts"][topic] == (1 if topic == "/summary" else SAMPLES), topic
+        assert read["counts"][topic] == (1 if topic in ONCE else SAMPLES), topic
     for topic, schema in read["schemas"].items():
         if read["names"][topic].startswith("smm."):
             assert schema["$schema"] == "https://json-schema.org/draft/2020-12/schema", topic
@@ -148,12 +149,40 @@ def test_frames_are_foxglove_frame_transforms(sample_log):
     frames = [x["child_frame_id"] for x in tf["transforms"]]
     assert frames[:3] == ["base", "cart", "shoulder"]
     assert "rail" in frames and "wrist_3" in frames
-    assert all(x["parent_frame_id"] == "world" for x in tf["transforms"])
+    # The kinematic tree: the base in world, the rail's joint frame in the base, the cart in the
+    # rail's frame; every chain of parents ends at world.
+    parent = {x["child_frame_id"]: x["parent_frame_id"] for x in tf["transforms"]}
+    assert [parent["base"], parent["rail"], parent["cart"]] == ["world", "base", "rail"]
+    for frame in parent:
+        for _ in range(len(parent) + 1):
+            frame = parent.get(frame, frame)
+        assert frame == "world"
     stamp = tf["transforms"][0]["timestamp"]
     assert stamp["sec"] * 10**9 + stamp["nsec"] == log_time
     for x in tf["transforms"]:
         q = x["rotation"]
         assert abs(q["x"] ** 2 + q["y"] ** 2 + q["z"] ** 2 + q["w"] ** 2 - 1.0) < 1e-12
+
+
+def test_scene_is_foxglove_official_scene_update(sample_log):
+    """`/scene`: one `foxglove.SceneUpdate` at t = 0, its schema the official
+    `SceneUpdate.json`, an entity per body in that body's `/tf` frame (frame-locked), each with
+    its equivalent-inertia box."""
+    read = validate_log(sample_log)
+    official = json.loads((FOXGLOVE / "SceneUpdate.json").read_text())
+    assert read["schemas"]["/scene"] == official
+    assert read["names"]["/scene"] == "foxglove.SceneUpdate"
+    [(log_time, scene)] = read["messages"]["/scene"]
+    assert log_time == 0
+    jsonschema.validators.validator_for(official)(official).validate(scene)
+    _, tf = read["messages"]["/tf"][0]
+    bodies = ["base", "cart", "shoulder", "upper_arm", "forearm", "wrist_1", "wrist_2", "wrist_3"]
+    assert [e["id"] for e in scene["entities"]] == bodies
+    assert [e["frame_id"] for e in scene["entities"]] == bodies
+    frames = {x["child_frame_id"] for x in tf["transforms"]}
+    for e in scene["entities"]:
+        assert e["frame_locked"] and e["frame_id"] in frames
+        assert len(e["cubes"]) == 1 and all(v > 0 for v in e["cubes"][0]["size"].values())
 
 
 def test_metadata_and_summary_section(sample_log):
@@ -168,7 +197,7 @@ def test_metadata_and_summary_section(sample_log):
     summary = read["summary"]
     assert summary is not None and summary.statistics is not None
     stats = summary.statistics
-    assert stats.message_count == 10 * SAMPLES + 1
+    assert stats.message_count == 10 * SAMPLES + 2  # and /summary, /scene
     assert stats.metadata_count == 2
     assert stats.chunk_count >= 1
     topics = {c.topic for c in summary.channels.values()}
