@@ -95,3 +95,31 @@ def test_every_foxglove_message_of_every_bundled_scenario_is_official(binary, tm
     assert ids == [x["child_frame_id"] for x in tf["transforms"]][: len(ids)]
     assert all(e["frame_id"] in parent for e in scene["entities"])
     print(scenario, f"{checked} foxglove messages valid, {len(ids)} bodies drawn")
+
+
+def test_the_foxglove_layout_names_what_the_logs_hold(binary, tmp_path):
+    """docs/foxglove/smm-layout.json: its 3D panel follows `world` and shows `/scene`, and every
+    plot path is a field of a message of a tracking scenario's log."""
+    layout = json.loads((ROOT / "docs" / "foxglove" / "smm-layout.json").read_text())
+    panels = layout["configById"]
+    three_d = next(v for k, v in panels.items() if k.startswith("3D!"))
+    assert three_d["followTfFrame"] == "world" and three_d["topics"]["/scene"]["visible"]
+    log = tmp_path / "tracking.mcap"
+    run = subprocess.run(
+        [str(binary), "run", "scenarios/two_arm_tracking.toml", "--quiet", "--duration", "0.1", "-o", str(log)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+    )
+    assert run.returncode == 0, run.stderr
+    read = validate_log(log)
+    paths = [p["value"] for k, v in panels.items() if k.startswith("Plot!") for p in v["paths"]]
+    assert paths
+    for path in paths:
+        topic, field = path.split(".", 1)
+        name, _, index = field.partition("[")
+        _, message = read["messages"][topic][0]
+        value = message[name]
+        if index:
+            value = value[int(index.rstrip("]"))]
+        assert isinstance(value, (int, float)), path
