@@ -193,6 +193,7 @@ pub fn write_log(
         scenario_origin: "examples/write_sample_log.rs",
         scenario_text: SCENARIO_TEXT,
         model,
+        visuals: &[],
         smm_version: env!("CARGO_PKG_VERSION"),
     };
     let mut log = McapLog::create(path, &meta, channels)?;

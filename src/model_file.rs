@@ -47,7 +47,7 @@ use std::path::Path;
 use nalgebra::DVector;
 use smm_dynamics::Model;
 
-pub use annotations::{Frame, JointLimits, Mimic};
+pub use annotations::{Frame, JointLimits, Mimic, Shape, Visual};
 pub use error::{Location, ModelFileError};
 pub use export::to_urdf;
 pub use urdf::{PACKAGE_PATH_VAR, PackagePath, parse_urdf};
@@ -76,6 +76,8 @@ pub struct ModelFile {
     pub mimics: Vec<Mimic>,
     /// What the reader noticed but accepted (a URDF's mimic joints, missing meshes).
     pub warnings: Vec<String>,
+    /// The bodies' visual geometry: a URDF's `<visual>`s (mounted ones included).
+    pub visuals: Vec<Visual>,
 }
 
 impl ModelFile {
@@ -172,7 +174,18 @@ pub fn parse_model(text: &str, origin: &str) -> Result<ModelFile, ModelFileError
             pose: pose.into(),
         })
         .collect();
+    let visuals = mounted
+        .visuals
+        .into_iter()
+        .map(|(body, pose, shape, color)| Visual {
+            body: model.body_index(&body).unwrap_or(0),
+            pose: pose.into(),
+            shape,
+            color,
+        })
+        .collect();
     Ok(ModelFile {
+        visuals,
         name: file.name,
         description: file.description,
         joint_limits,

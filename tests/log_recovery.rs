@@ -29,6 +29,7 @@ fn chunked_log(path: &Path) -> Vec<smm::sample::Sample> {
         scenario_origin: "examples/write_sample_log.rs",
         scenario_text: SCENARIO_TEXT,
         model: &model,
+        visuals: &[],
         smm_version: env!("CARGO_PKG_VERSION"),
     };
     let mut log = McapLog::create(path, &meta, &[]).unwrap();
@@ -401,6 +402,7 @@ fn a_full_disk_names_the_file_and_the_os_error() {
         scenario_origin: "test",
         scenario_text: "",
         model: &meta_model,
+        visuals: &[],
         smm_version: "0",
     };
     let err = McapLog::create(Path::new("/dev/full"), &meta, &[]).unwrap_err();

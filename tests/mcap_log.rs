@@ -469,6 +469,7 @@ fn channel_selection_and_absent_data() {
         scenario_origin: "x",
         scenario_text: "",
         model: &model,
+        visuals: &[],
         smm_version: "0",
     };
     let err = McapLog::create(
@@ -491,6 +492,7 @@ fn non_finite_is_refused_and_the_file_stays_readable() {
         scenario_origin: "test",
         scenario_text: "",
         model: &model,
+        visuals: &[],
         smm_version: "0",
     };
     let mut log = McapLog::create(&path, &meta, &[]).unwrap();
@@ -592,6 +594,7 @@ fn a_log_dropped_unfinished_is_readable_with_its_summary_section() {
         scenario_origin: "test",
         scenario_text: "t",
         model: &model,
+        visuals: &[],
         smm_version: "0",
     };
     let result = std::panic::catch_unwind(|| {
@@ -674,6 +677,7 @@ fn the_log_thread_writes_the_same_file_and_refuses_bad_samples_at_once() {
         scenario_origin: "examples/write_sample_log.rs",
         scenario_text: SCENARIO_TEXT,
         model: &model,
+        visuals: &[],
         smm_version: env!("CARGO_PKG_VERSION"),
     };
     let direct = temp("direct.mcap");

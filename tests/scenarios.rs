@@ -27,6 +27,7 @@ fn run(name: &str, seconds: f64) -> (Summary, LogContents, smm::scenario::Scenar
         scenario_origin: &scenario.origin,
         scenario_text: &scenario.source,
         model: &scenario.model.model,
+        visuals: &scenario.model.visuals,
         smm_version: env!("CARGO_PKG_VERSION"),
     };
     let mut log = McapLog::create(&log_path, &meta, &scenario.log.channels).unwrap();
@@ -106,7 +107,8 @@ fn common_checks(name: &str, summary: &Summary, log: &LogContents, scenario_path
         1,
         "{name}: only the base hangs from world"
     );
-    // One scene, at t = 0: an entity per body, drawn in the body's frame.
+    // One scene, at t = 0: an entity per body, drawn in the body's frame (by its visuals, or its
+    // equivalent-inertia box).
     let scene = log.topic("/scene");
     assert_eq!(scene.len(), 1, "{name}");
     assert_eq!(
@@ -120,7 +122,11 @@ fn common_checks(name: &str, summary: &Summary, log: &LogContents, scenario_path
         assert_eq!(e["id"], body.as_str());
         assert_eq!(e["frame_id"], body.as_str());
         assert!(parents.contains_key(body.as_str()));
-        assert_eq!(e["cubes"].as_array().unwrap().len(), 1);
+        let drawn: usize = ["cubes", "cylinders", "spheres", "models"]
+            .iter()
+            .map(|k| e[k].as_array().unwrap().len())
+            .sum();
+        assert!(drawn >= 1, "{name}: {body} is drawn");
     }
 }
 

@@ -277,3 +277,79 @@ fn package_path_finds_a_mesh() {
     assert!(!stderr.contains("mesh file(s)"), "{stderr}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn visuals_are_kept_on_their_bodies_and_drawn_in_the_scene() {
+    let text = ARM
+        .replace(
+            "<link name=\"tcp\">",
+            "<link name=\"tcp\"><visual><origin xyz=\"0 0 0.05\"/><geometry><box size=\"0.1 0.2 0.3\"/></geometry><material name=\"red\"/></visual>",
+        )
+        .replace(
+            "<link name=\"wheel\">",
+            "<link name=\"wheel\"><visual><geometry><cylinder radius=\"0.05\" length=\"0.02\"/></geometry><material name=\"m\"><color rgba=\"0 0 1 1\"/></material></visual><visual><geometry><mesh filename=\"package://nowhere/w.stl\" scale=\"2 2 2\"/></geometry></visual>",
+        )
+        .replace(
+            "<robot name=\"arm\">",
+            "<robot name=\"arm\">\n  <material name=\"red\"><color rgba=\"1 0 0 1\"/></material>",
+        );
+    let file = parse_urdf(&text, "arm.urdf", Path::new("."), &PackagePath::default()).unwrap();
+    assert_eq!(file.visuals.len(), 3);
+    let (tcp_box, wheel, mesh) = (&file.visuals[0], &file.visuals[1], &file.visuals[2]);
+    // The tcp's box sits on the arm body (merged), at the tcp frame + 0.05 m.
+    assert_eq!(file.model.bodies()[tcp_box.body].name, "arm");
+    let expected =
+        file.frame("tcp").unwrap().pose.translation_reference() + Vector3::new(0.0, 0.0, 0.05);
+    assert!((tcp_box.pose.translation_reference() - expected).norm() < 1e-15);
+    assert_eq!(tcp_box.shape, smm::model_file::Shape::Box([0.1, 0.2, 0.3]));
+    assert_eq!(tcp_box.color, Some([1.0, 0.0, 0.0, 1.0]));
+    assert_eq!(wheel.color, Some([0.0, 0.0, 1.0, 1.0]));
+    assert_eq!(
+        mesh.shape,
+        smm::model_file::Shape::Mesh {
+            url: "package://nowhere/w.stl".into(),
+            scale: [2.0; 3]
+        }
+    );
+
+    // In a log: the arm's entity draws the box, the wheel's its cylinder and mesh, the others
+    // their equivalent-inertia boxes.
+    let path = std::env::temp_dir().join(format!("smm_visuals_{}.mcap", std::process::id()));
+    let meta = smm::log::LogMeta {
+        scenario_name: "visuals",
+        scenario_origin: "test",
+        scenario_text: "",
+        model: &file.model,
+        visuals: &file.visuals,
+        smm_version: "0",
+    };
+    let mut log = smm::log::McapLog::create(&path, &meta, &[]).unwrap();
+    log.finish(&Default::default()).unwrap();
+    let read = smm::log::read_log(&path).unwrap();
+    let _ = std::fs::remove_file(&path);
+    let (_, scene) = &read.topic("/scene")[0];
+    let entity = |id: &str| {
+        scene["entities"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|e| e["id"] == id)
+            .unwrap()
+            .clone()
+    };
+    let count = |e: &serde_json::Value, list: &str| e[list].as_array().unwrap().len();
+    let arm = entity("arm");
+    assert_eq!((count(&arm, "cubes"), count(&arm, "cylinders")), (1, 0));
+    assert_eq!(arm["cubes"][0]["size"]["z"], 0.3);
+    assert_eq!(arm["cubes"][0]["color"]["r"], 1.0);
+    let wheel = entity("wheel");
+    assert_eq!(
+        (count(&wheel, "cylinders"), count(&wheel, "models")),
+        (1, 1)
+    );
+    assert_eq!(wheel["cylinders"][0]["size"]["x"], 0.1);
+    assert_eq!(wheel["models"][0]["url"], "package://nowhere/w.stl");
+    let base = entity("base");
+    // The base carries the hinge (0.5 m up) and the slide (at its CoM: no cylinder).
+    assert_eq!((count(&base, "cubes"), count(&base, "cylinders")), (1, 1));
+}

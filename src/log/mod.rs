@@ -17,6 +17,7 @@
 //!     scenario_origin: "scenarios/tracking_cbf.toml",
 //!     scenario_text: "…",
 //!     model,
+//!     visuals: &[], // or a model file's `visuals`
 //!     smm_version: env!("CARGO_PKG_VERSION"),
 //! };
 //! let mut log = McapLog::create("run.mcap".as_ref(), &meta, &[])?; // [] = every channel

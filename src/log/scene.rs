@@ -1,6 +1,8 @@
 //! `foxglove.SceneUpdate`, the `/scene` message written once at the start of every log: an
 //! entity per body, drawn in that body's frame (`frame_locked`, so it moves with the body's
-//! `/tf` transform) by primitives computed from the model alone:
+//! `/tf` transform): by the body's visuals when its model file gives some (a URDF's `<visual>`
+//! boxes, cylinders, spheres and meshes, a mesh as a `ModelPrimitive` by URL), else by
+//! primitives computed from the model alone:
 //!
 //! - the body's equivalent-inertia box: the uniform box with the body's mass and principal
 //!   moments, at its centre of mass, on its principal axes (edges `a_x² = 6 (I_y + I_z − I_x) /
@@ -14,6 +16,8 @@ use dq::DualQuaternion;
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 use serde_json::{Value, json};
 use smm_dynamics::Model;
+
+use crate::model_file::{Shape, Visual};
 
 /// The official schema, `schemas/jsonschema/SceneUpdate.json` of the foxglove-sdk (MIT; the
 /// vendored copy and its licence are in `tests/python/foxglove_schemas/`).
@@ -39,6 +43,45 @@ fn color(body: usize) -> Value {
         PALETTE[(body - 1) % PALETTE.len()]
     };
     json!({"r": r, "g": g, "b": b, "a": 0.8})
+}
+
+/// `[r, g, b, a]` as Foxglove's colour.
+fn rgba([r, g, b, a]: [f64; 4]) -> Value {
+    json!({"r": r, "g": g, "b": b, "a": a})
+}
+
+/// The primitives of one visual, added to `entity`'s lists.
+fn add_visual(entity: &mut Value, visual: &Visual, fallback: &Value) {
+    let (r, t) = (visual.pose.rotation(), visual.pose.translation_reference());
+    let at = pose(t, UnitQuaternion::from(r));
+    let color = visual.color.map_or_else(|| fallback.clone(), rgba);
+    let (list, item) = match &visual.shape {
+        Shape::Box([x, y, z]) => (
+            "cubes",
+            json!({"pose": at, "size": {"x": x, "y": y, "z": z}, "color": color}),
+        ),
+        Shape::Cylinder { radius, length } => (
+            "cylinders",
+            json!({"pose": at, "size": {"x": 2.0 * radius, "y": 2.0 * radius, "z": length},
+                   "bottom_scale": 1.0, "top_scale": 1.0, "color": color}),
+        ),
+        Shape::Sphere(radius) => {
+            let d = 2.0 * radius;
+            (
+                "spheres",
+                json!({"pose": at, "size": {"x": d, "y": d, "z": d}, "color": color}),
+            )
+        }
+        Shape::Mesh { url, scale } => (
+            "models",
+            json!({"pose": at, "scale": {"x": scale[0], "y": scale[1], "z": scale[2]},
+                   "color": color, "override_color": visual.color.is_some(), "url": url,
+                   "media_type": "", "data": ""}),
+        ),
+    };
+    if let Some(items) = entity[list].as_array_mut() {
+        items.push(item);
+    }
 }
 
 fn pose(position: Vector3<f64>, orientation: UnitQuaternion<f64>) -> Value {
@@ -94,8 +137,8 @@ fn link_diameter(model: &Model) -> f64 {
     (longest / 20.0).clamp(0.005, 0.05)
 }
 
-/// The `/scene` message for `model`, each body's entity in its frame `frames[b]`.
-pub(crate) fn scene_update(model: &Model, frames: &[String]) -> Value {
+/// The `/scene` message for `model` with `visuals`, each body's entity in its frame `frames[b]`.
+pub(crate) fn scene_update(model: &Model, frames: &[String], visuals: &[Visual]) -> Value {
     let zero = json!({"sec": 0, "nsec": 0});
     let diameter = link_diameter(model);
     let entities: Vec<Value> = model
@@ -129,7 +172,7 @@ pub(crate) fn scene_update(model: &Model, frames: &[String]) -> Value {
                     })
                 })
                 .collect();
-            json!({
+            let mut entity = json!({
                 "timestamp": zero,
                 "frame_id": frames[b],
                 "id": body.name,
@@ -137,14 +180,23 @@ pub(crate) fn scene_update(model: &Model, frames: &[String]) -> Value {
                 "frame_locked": true,
                 "metadata": [{"key": "mass_kg", "value": body.mass.to_string()}],
                 "arrows": [],
-                "cubes": [cube],
+                "cubes": [],
                 "spheres": [],
-                "cylinders": cylinders,
+                "cylinders": [],
                 "lines": [],
                 "triangles": [],
                 "texts": [],
                 "models": [],
-            })
+            });
+            let own: Vec<&Visual> = visuals.iter().filter(|v| v.body == b).collect();
+            if own.is_empty() {
+                entity["cubes"] = json!([cube]);
+                entity["cylinders"] = Value::Array(cylinders);
+            }
+            for v in own {
+                add_visual(&mut entity, v, &color(b));
+            }
+            entity
         })
         .collect();
     json!({"deletions": [], "entities": entities})

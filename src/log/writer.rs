@@ -17,6 +17,7 @@ use super::messages::{self, Column};
 use super::{
     Channel, LogError, SCENE_SCHEMA, SCENE_TOPIC, SUMMARY_SCHEMA, SUMMARY_TOPIC, scene, schemas,
 };
+use crate::model_file::Visual;
 use crate::sample::Sample;
 use crate::summary::Summary;
 
@@ -38,6 +39,8 @@ pub struct LogMeta<'a> {
     pub scenario_text: &'a str,
     /// The model simulated: body and joint names for the frames, sizes of the vectors.
     pub model: &'a Model,
+    /// Its bodies' visuals, drawn by `/scene` (`ModelFile::visuals`; none: computed boxes).
+    pub visuals: &'a [Visual],
     /// `smm`'s version.
     pub smm_version: &'a str,
 }
@@ -257,7 +260,12 @@ impl McapLog {
             buf: Vec::with_capacity(1 << 14),
         };
         if let Some(id) = scene_id {
-            out.put(11, id, 0, &scene::scene_update(model, &body_frames))?;
+            out.put(
+                11,
+                id,
+                0,
+                &scene::scene_update(model, &body_frames, meta.visuals),
+            )?;
         }
         let tree = FrameTree::of(model);
         Ok(Self {

@@ -1,5 +1,5 @@
 //! What a model file carries beside the dynamics: named frames fixed to bodies (a URDF's links,
-//! a tool centre point), joint limits and mimic couplings. The dynamics never read them, so
+//! a tool centre point), joint limits, mimic couplings and the bodies' visual geometry. The dynamics never read them, so
 //! they live here, in the model-file layer, not in `smm_dynamics::Model`.
 
 use dq::DualQuaternion;
@@ -51,4 +51,42 @@ pub struct Mimic {
     pub multiplier: f64,
     /// Added to the product.
     pub offset: f64,
+}
+
+/// A visual shape of URDF's `<geometry>`, in its own frame (boxes, cylinders and spheres centred
+/// on its origin, a cylinder's axis along its Z) [m].
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shape {
+    /// Edges along x, y, z.
+    Box([f64; 3]),
+    /// Radius and length.
+    Cylinder {
+        /// Radius.
+        radius: f64,
+        /// Length along Z.
+        length: f64,
+    },
+    /// Radius.
+    Sphere(f64),
+    /// A mesh file: the URDF's `filename` resolved to a path when found (else as written), and
+    /// its scale per axis.
+    Mesh {
+        /// `file://…` of the resolved file, or the URDF's `filename` (`package://…`).
+        url: String,
+        /// Scale per axis.
+        scale: [f64; 3],
+    },
+}
+
+/// A visual fixed to a body: a URDF link's `<visual>`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Visual {
+    /// Index of the body.
+    pub body: usize,
+    /// The shape's frame in the body's frame, `q_{v/o_b}`.
+    pub pose: DualQuaternion,
+    /// The shape.
+    pub shape: Shape,
+    /// `[r, g, b, a]` in 0..1, if the URDF gives a colour.
+    pub color: Option<[f64; 4]>,
 }

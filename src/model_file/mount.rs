@@ -16,7 +16,7 @@ use toml::Spanned;
 use super::annotations::{JointLimits, Mimic};
 use super::error::{ModelFileError, Source};
 use super::schema::MountToml;
-use super::urdf::{PackagePath, tree, xml};
+use super::urdf::{PackagePath, Placed, tree, xml};
 
 /// What the mounts add beside bodies and joints.
 #[derive(Default)]
@@ -27,6 +27,8 @@ pub(super) struct Mounted {
     pub limits: Vec<(String, JointLimits)>,
     pub mimics: Vec<Mimic>,
     pub warnings: Vec<String>,
+    /// Visuals: body name, pose in that body's frame, shape, colour.
+    pub visuals: Vec<Placed<String>>,
 }
 
 /// A joint's fixed pose `q_{i/o_k}(0)` as an isometry of the parent's frame.
@@ -152,6 +154,11 @@ fn mount(
             *pose = Translation3::from(-shift) * *pose;
         }
     }
+    for (body, pose, _, _) in out.visuals.iter_mut() {
+        if *body == host_name {
+            *pose = Translation3::from(-shift) * *pose;
+        }
+    }
     let to_host = Translation3::from(-shift) * root_body;
     for b in &parts.bodies[1..] {
         bodies.push(Body {
@@ -182,6 +189,14 @@ fn mount(
         };
         out.frames.push((name(frame), body, pose));
     }
+    let frames = &out.frames;
+    let frame_of = |link: &str| {
+        let named = name(link);
+        let (_, body, pose) = frames.iter().find(|(f, _, _)| *f == named)?;
+        Some((body.clone(), *pose))
+    };
+    let visuals = super::urdf::link_visuals(&robot, frame_of, urdf_dir, &PackagePath::from_env());
+    out.visuals.extend(visuals);
     for mimic in &parts.mimics {
         out.mimics.push(Mimic {
             joint: name(&mimic.joint),

@@ -12,7 +12,10 @@ pub(super) mod xml;
 
 use std::path::{Path, PathBuf};
 
+use nalgebra::Isometry3;
+
 use super::ModelFile;
+use super::annotations::{Shape, Visual};
 use super::error::{Location, ModelFileError};
 
 /// The environment variable holding extra directories (`:`-separated, `;` on Windows) where
@@ -86,6 +89,41 @@ pub(super) fn missing_meshes(
     })
 }
 
+/// A visual placed on a body `B`: the body, the shape's pose in its frame, shape, colour.
+pub(super) type Placed<B> = (B, Isometry3<f64>, Shape, Option<[f64; 4]>);
+
+/// The `<visual>`s of `robot`'s links, each on the body its link's frame is on: `frame_of`
+/// gives a link's (body, pose in that body's frame), `None` for a link without a fixed frame
+/// (inside a merged chain), whose visuals are dropped. Mesh files are resolved from `dir`
+/// through `packages` to `file://` URLs, or kept as written.
+pub(super) fn link_visuals<B>(
+    robot: &xml::Robot,
+    frame_of: impl Fn(&str) -> Option<(B, Isometry3<f64>)>,
+    dir: &Path,
+    packages: &PackagePath,
+) -> Vec<Placed<B>> {
+    let mut out = Vec::new();
+    for link in &robot.links {
+        for (origin, shape, color) in &link.visuals {
+            let Some((body, pose)) = frame_of(&link.name) else {
+                continue;
+            };
+            let shape = match shape {
+                Shape::Mesh { url, scale } => Shape::Mesh {
+                    url: packages
+                        .resolve(url, dir)
+                        .and_then(|p| std::path::absolute(p).ok())
+                        .map_or_else(|| url.clone(), |p| format!("file://{}", p.display())),
+                    scale: *scale,
+                },
+                other => other.clone(),
+            };
+            out.push((body, pose * origin, shape, *color));
+        }
+    }
+    out
+}
+
 /// Parses URDF `text` (named `origin` in errors) into a model; mesh paths resolve from `dir`
 /// and `packages`, and a missing mesh only adds a warning.
 pub fn parse_urdf(
@@ -104,7 +142,22 @@ pub fn parse_urdf(
     let assembled = tree::assemble(&robot)?;
     let mut warnings = assembled.warnings;
     warnings.extend(missing_meshes(&robot, dir, packages));
+    let frames = &assembled.frames;
+    let frame_of = |link: &str| {
+        let f = frames.iter().find(|f| f.name == link)?;
+        Some((f.body, Isometry3::from(f.pose)))
+    };
+    let visuals = link_visuals(&robot, frame_of, dir, packages)
+        .into_iter()
+        .map(|(body, pose, shape, color)| Visual {
+            body,
+            pose: pose.into(),
+            shape,
+            color,
+        })
+        .collect();
     Ok(ModelFile {
+        visuals,
         name: robot.name,
         description: String::new(),
         model: assembled.model,

@@ -61,6 +61,7 @@ pub fn simulate_logged(
                 scenario_origin: &scenario.origin,
                 scenario_text: &scenario.source,
                 model: &scenario.model.model,
+                visuals: &scenario.model.visuals,
                 smm_version: crate::VERSION,
             };
             let partial = partial_path(target.path);

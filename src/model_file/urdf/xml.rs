@@ -5,6 +5,7 @@
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use roxmltree::{Document, Node};
 
+use crate::model_file::annotations::Shape;
 use crate::model_file::error::{Location, ModelFileError};
 
 /// A URDF `<robot>`: its name, links and joints in file order.
@@ -15,6 +16,10 @@ pub(crate) struct Robot {
     pub joints: Vec<Joint>,
 }
 
+/// A `<visual>`: its pose in the link frame, its shape (a mesh's `filename` as written) and
+/// its colour.
+pub(crate) type LinkVisual = (Isometry3<f64>, Shape, Option<[f64; 4]>);
+
 /// A `<link>`.
 #[derive(Debug)]
 pub(crate) struct Link {
@@ -23,6 +28,9 @@ pub(crate) struct Link {
     pub inertial: Option<Inertial>,
     /// The `filename` of every `<mesh>` of its `<visual>` and `<collision>` elements.
     pub meshes: Vec<(String, Location)>,
+    /// Its `<visual>` elements: pose in the link frame, shape (a mesh's `filename` as written)
+    /// and colour.
+    pub visuals: Vec<LinkVisual>,
 }
 
 /// A link's `<inertial>`: the centre-of-mass frame in the link frame, the mass and the
@@ -134,9 +142,15 @@ pub(crate) fn read(text: &str, origin: &str) -> Result<Robot, ModelFileError> {
     let name = root.attribute("name").unwrap_or_default().to_owned();
     let mut links = Vec::new();
     let mut joints = Vec::new();
+    // Named materials of the robot, for a link's `<material name="…"/>`.
+    let materials: Vec<(String, [f64; 4])> = root
+        .children()
+        .filter(|n| n.is_element() && n.tag_name().name() == "material")
+        .filter_map(|m| Some((m.attribute("name")?.to_owned(), reader.color(m).ok()??)))
+        .collect();
     for node in root.children().filter(Node::is_element) {
         match node.tag_name().name() {
-            "link" => links.push(reader.link(node)?),
+            "link" => links.push(reader.link(node, &materials)?),
             "joint" => joints.push(reader.joint(node)?),
             _ => {}
         }
@@ -229,7 +243,70 @@ impl Reader<'_, '_> {
         ))
     }
 
-    fn link(&self, node: Node<'_, '_>) -> Result<Link, ModelFileError> {
+    /// The `rgba` of a `<material>`'s `<color>`, if it has one.
+    fn color(&self, material: Node<'_, '_>) -> Result<Option<[f64; 4]>, ModelFileError> {
+        match Self::child(material, "color") {
+            None => Ok(None),
+            Some(c) => self.numbers::<4>(c, "rgba", "a material"),
+        }
+    }
+
+    /// A `<visual>`'s pose, shape and colour; `None` for a geometry URDF does not define.
+    fn visual(
+        &self,
+        node: Node<'_, '_>,
+        what: &str,
+        materials: &[(String, [f64; 4])],
+    ) -> Result<Option<LinkVisual>, ModelFileError> {
+        let Some(geometry) = Self::child(node, "geometry") else {
+            return Ok(None);
+        };
+        let Some(shape) = geometry.children().find(Node::is_element) else {
+            return Ok(None);
+        };
+        let one = |key: &str| -> Result<f64, ModelFileError> {
+            let [v] = self.numbers::<1>(shape, key, what)?.ok_or_else(|| {
+                self.error(
+                    shape,
+                    format!("{what}: <{}> has no `{key}`", shape.tag_name().name()),
+                )
+            })?;
+            Ok(v)
+        };
+        let shape = match shape.tag_name().name() {
+            "box" => Shape::Box(
+                self.numbers::<3>(shape, "size", what)?
+                    .ok_or_else(|| self.error(shape, format!("{what}: <box> has no `size`")))?,
+            ),
+            "cylinder" => Shape::Cylinder {
+                radius: one("radius")?,
+                length: one("length")?,
+            },
+            "sphere" => Shape::Sphere(one("radius")?),
+            "mesh" => Shape::Mesh {
+                url: self.required(shape, "filename", what)?.to_owned(),
+                scale: self.numbers::<3>(shape, "scale", what)?.unwrap_or([1.0; 3]),
+            },
+            _ => return Ok(None),
+        };
+        let color = match Self::child(node, "material") {
+            None => None,
+            Some(m) => match self.color(m)? {
+                Some(c) => Some(c),
+                None => m
+                    .attribute("name")
+                    .and_then(|n| materials.iter().find(|(k, _)| k == n))
+                    .map(|(_, c)| *c),
+            },
+        };
+        Ok(Some((self.origin(node, what)?, shape, color)))
+    }
+
+    fn link(
+        &self,
+        node: Node<'_, '_>,
+        materials: &[(String, [f64; 4])],
+    ) -> Result<Link, ModelFileError> {
         let name = self.required(node, "name", "a link")?.to_owned();
         let what = format!("link `{name}`");
         let inertial = match Self::child(node, "inertial") {
@@ -247,11 +324,16 @@ impl Reader<'_, '_> {
                 meshes.push((file.to_owned(), self.at(mesh)));
             }
         }
+        let mut visuals = Vec::new();
+        for v in node.children().filter(|c| c.tag_name().name() == "visual") {
+            visuals.extend(self.visual(v, &what, materials)?);
+        }
         Ok(Link {
             name,
             at: self.at(node),
             inertial,
             meshes,
+            visuals,
         })
     }
 
