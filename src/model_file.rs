@@ -41,6 +41,7 @@ mod locate;
 mod mount;
 mod schema;
 pub mod urdf;
+mod visual;
 
 use std::path::Path;
 
@@ -174,7 +175,7 @@ pub fn parse_model(text: &str, origin: &str) -> Result<ModelFile, ModelFileError
             pose: pose.into(),
         })
         .collect();
-    let visuals = mounted
+    let mut visuals: Vec<Visual> = mounted
         .visuals
         .into_iter()
         .map(|(body, pose, shape, color)| Visual {
@@ -184,6 +185,7 @@ pub fn parse_model(text: &str, origin: &str) -> Result<ModelFile, ModelFileError
             color,
         })
         .collect();
+    visuals.extend(visual::visuals(&file.visual, &model, src)?);
     Ok(ModelFile {
         visuals,
         name: file.name,

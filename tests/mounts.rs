@@ -171,3 +171,51 @@ body = "bus"
         "{alone}"
     );
 }
+
+#[test]
+fn visual_tables_draw_shapes_on_bodies_and_refuse_bad_ones() {
+    let base = r#"name = "v"
+[[body]]
+name = "bus"
+mass = 5.0
+inertia = [[0.1, 0, 0], [0, 0.1, 0], [0, 0, 0.1]]
+[[visual]]
+body = "bus"
+shape = "box"
+size = [1, 2, 3]
+r_visual_body = [0, 0, 0.5]
+color = [0.5, 0.5, 0.5, 1]
+"#;
+    let file = parse_model(base, "v.toml").unwrap();
+    assert_eq!(file.visuals.len(), 1);
+    let v = &file.visuals[0];
+    assert_eq!(v.shape, smm::model_file::Shape::Box([1.0, 2.0, 3.0]));
+    assert_eq!(
+        v.pose.translation_reference(),
+        nalgebra::Vector3::new(0.0, 0.0, 0.5)
+    );
+    assert_eq!(v.color, Some([0.5, 0.5, 0.5, 1.0]));
+    let refused = |text: String| parse_model(&text, "v.toml").unwrap_err().to_string();
+    let e = refused(base.replace("body = \"bus\"\nshape", "body = \"hull\"\nshape"));
+    assert_eq!(e, "v.toml:7:8: visual: no body `hull`");
+    let e = refused(base.replace("shape = \"box\"", "shape = \"cone\""));
+    assert!(
+        e.starts_with("v.toml:8:9: visual on `bus`: unknown shape `cone`"),
+        "{e}"
+    );
+    let e = refused(base.replace("size = [1, 2, 3]", "size = [1, 2, 3]\nradius = 1.0"));
+    assert!(
+        e.starts_with("v.toml:10:10: visual on `bus`: `radius` is not a key of a box"),
+        "{e}"
+    );
+    let e = refused(base.replace("size = [1, 2, 3]", "size = [1, 0, 3]"));
+    assert!(
+        e.starts_with("v.toml:9:8: visual on `bus`: `size` must be positive"),
+        "{e}"
+    );
+    let e = refused(base.replace("color = [0.5, 0.5, 0.5, 1]", "color = [2, 0, 0, 1]"));
+    assert!(
+        e.starts_with("v.toml:11:9: visual on `bus`: `color` entries must lie in 0..1"),
+        "{e}"
+    );
+}

@@ -32,6 +32,8 @@ pub(super) struct FileToml {
     pub joint: Vec<Spanned<JointToml>>,
     #[serde(default)]
     pub mount: Vec<Spanned<MountToml>>,
+    #[serde(default)]
+    pub visual: Vec<Spanned<VisualToml>>,
 }
 
 /// `[reference]`, refused as an array ([`Table`]).
@@ -40,6 +42,33 @@ pub(super) type ReferenceToml = Table<ReferenceFields>;
 pub(super) type BodyToml = Table<BodyFields>;
 /// `[[joint]]` items, each refused as an array.
 pub(super) type JointToml = Table<JointFields>;
+/// `[[visual]]` items, each refused as an array.
+pub(super) type VisualToml = Table<VisualFields>;
+
+/// `[[visual]]`: a shape drawn on a body (`docs/models.md`), as a URDF `<visual>`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct VisualFields {
+    /// The body it is drawn on.
+    pub body: Spanned<String>,
+    /// `box`, `cylinder`, `sphere` or `mesh`.
+    pub shape: Spanned<String>,
+    /// A box's edges [m].
+    pub size: Option<Spanned<Vector>>,
+    /// A cylinder's or sphere's radius [m].
+    pub radius: Option<Spanned<f64>>,
+    /// A cylinder's length along the shape's Z [m].
+    pub length: Option<Spanned<f64>>,
+    /// A mesh's file or URL.
+    pub file: Option<Spanned<String>>,
+    /// The shape's frame's attitude in the body's frame (default 1).
+    pub q_visual_body: Option<Spanned<Quat>>,
+    /// The shape's centre from the body's CoM, body axes [m] (default 0).
+    pub r_visual_body: Option<Spanned<Vector>>,
+    /// `[r, g, b, a]` in 0..1.
+    pub color: Option<Spanned<[f64; 4]>>,
+}
+
 /// `[[mount]]` items, each refused as an array.
 pub(super) type MountToml = Table<MountFields>;
 
@@ -175,8 +204,12 @@ pub(super) fn context(text: &str, offset: usize) -> String {
                 let start = key.span().start.min(value.span().start);
                 tables.push((start, "[reference]: ".to_owned()));
             }
-            ("body" | "joint" | "mount", DeValue::Array(items)) => {
-                let key = if kind == "mount" { "urdf" } else { "name" };
+            ("body" | "joint" | "mount" | "visual", DeValue::Array(items)) => {
+                let key = match kind {
+                    "mount" => "urdf",
+                    "visual" => "body",
+                    _ => "name",
+                };
                 for item in items.iter() {
                     let DeValue::Table(table) = item.get_ref() else {
                         continue;
