@@ -257,10 +257,7 @@ impl Columns {
                 let transforms = field("transforms")?
                     .as_array()
                     .ok_or_else(|| Error("`transforms` is not an array".into()))?;
-                let poses = transforms
-                    .iter()
-                    .map(transform_pose)
-                    .collect::<Result<Vec<_>, _>>()?;
+                let poses = inertial_poses(transforms)?;
                 // Bodies first (N), then joint frames (N − 1).
                 let n = poses.len().div_ceil(2);
                 let flat = |p: &[DualQuaternion]| -> Vec<f64> {
@@ -317,6 +314,68 @@ fn strings(v: &Value) -> Result<Vec<String>, Error> {
 }
 
 /// The pose `q + ε ½ r q` of a `foxglove.Transform`.
+/// Every transform's frame in the inertial frame `world`: each composed with its parent's
+/// (`/tf` holds the kinematic tree, each frame in its parent's; logs from before held every
+/// frame in `world`). Refuses a parent that is not in the message, and a cycle.
+fn inertial_poses(transforms: &[Value]) -> Result<Vec<DualQuaternion>, Error> {
+    let id = |tf: &Value, key: &str| -> Result<String, Error> {
+        tf.get(key)
+            .and_then(Value::as_str)
+            .map(str::to_owned)
+            .ok_or_else(|| Error(format!("transform without `{key}`")))
+    };
+    let relative = transforms
+        .iter()
+        .map(transform_pose)
+        .collect::<Result<Vec<_>, _>>()?;
+    let children = transforms
+        .iter()
+        .map(|tf| id(tf, "child_frame_id"))
+        .collect::<Result<Vec<_>, _>>()?;
+    let parents = transforms
+        .iter()
+        .map(|tf| id(tf, "parent_frame_id"))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut inertial: Vec<Option<DualQuaternion>> = vec![None; transforms.len()];
+    // Each pass places the frames whose parent is placed; a tree of N frames needs ≤ N passes.
+    for _ in 0..transforms.len() {
+        let mut progressed = false;
+        for k in 0..transforms.len() {
+            if inertial[k].is_some() {
+                continue;
+            }
+            let parent = if parents[k] == "world" {
+                Some(DualQuaternion::IDENTITY)
+            } else {
+                let p = children
+                    .iter()
+                    .position(|c| *c == parents[k])
+                    .ok_or_else(|| {
+                        Error(format!(
+                            "transform of `{}`: no frame `{}`",
+                            children[k], parents[k]
+                        ))
+                    })?;
+                inertial[p]
+            };
+            if let Some(parent) = parent {
+                inertial[k] = Some(parent * relative[k]);
+                progressed = true;
+            }
+        }
+        if !progressed {
+            break;
+        }
+    }
+    inertial
+        .into_iter()
+        .zip(&children)
+        .map(|(q, c)| {
+            q.ok_or_else(|| Error(format!("transform of `{c}`: its parents form a cycle")))
+        })
+        .collect()
+}
+
 fn transform_pose(tf: &Value) -> Result<DualQuaternion, Error> {
     let num = |obj: &Value, key: &str| -> Result<f64, Error> {
         obj.get(key)

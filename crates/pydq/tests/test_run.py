@@ -89,7 +89,8 @@ def test_simulate_agrees_with_the_cli(cli_log, py_run):
     assert set(cli.fields) == set(run.fields) == set(ours.fields)
     assert np.array_equal(cli.t, run.t)
     for name in cli.fields:
-        # JSON round-trips floats exactly; only /tf's poses are rebuilt from r and q.
+        # JSON round-trips floats exactly; only /tf's poses are rebuilt from r and q, composed
+        # up the kinematic tree.
         tol = 1e-14 if name in ("body_poses", "joint_frame_poses") else 0
         assert np.allclose(cli[name], run[name], atol=tol, rtol=0), name
         assert np.array_equal(cli[name], ours[name]), name
