@@ -26,7 +26,7 @@ use std::process::ExitCode;
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use smm::log::{LogError, read_summary};
-use smm::model_file::load_model;
+use smm::model_file::{PackagePath, load_model_with};
 use smm::run::{LogTarget, simulate_logged};
 use smm::scenario::{Override, load_scenario};
 use smm::signals::Signals;
@@ -92,8 +92,24 @@ enum Command {
     },
     /// Validates a scenario or a model file and prints its topology.
     Check {
-        /// A scenario or a model file.
+        /// A scenario or a model file (a model TOML or a URDF).
         file: PathBuf,
+        /// A directory where a URDF's `package://NAME/...` meshes are looked up (as
+        /// DIR/NAME/...), before those of SMM_PACKAGE_PATH; may be repeated.
+        #[arg(long, value_name = "DIR")]
+        package_path: Vec<PathBuf>,
+    },
+    /// Writes a model (a model TOML or a URDF) as a URDF whose root link is the free-floating
+    /// base (docs/models.md, "Export").
+    Export {
+        /// The model file.
+        model: PathBuf,
+        /// The URDF to write.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Replace an existing file at `-o`.
+        #[arg(long)]
+        force: bool,
     },
     /// Prints the summary stored in a run's MCAP log (recomputed if the log was cut short).
     Summary {
@@ -188,7 +204,12 @@ fn main() -> ExitCode {
             quiet,
             force,
         }) => run_campaign(&campaign, &output, jobs, log_dir.as_deref(), quiet, force),
-        Some(Command::Check { file }) => check(&file),
+        Some(Command::Check { file, package_path }) => check(&file, &package_path),
+        Some(Command::Export {
+            model,
+            output,
+            force,
+        }) => export(&model, &output, force),
         Some(Command::Summary { log }) => summary(&log),
         Some(Command::Recover { log, output, force }) => recover(&log, &output, force),
         // `smm` alone: the help, on standard output, as `smm --help` prints it.
@@ -375,12 +396,17 @@ fn run_campaign(
     Ok(signals.exit_code().unwrap_or(0))
 }
 
-/// `smm check`: a model file has `[[body]]` tables; anything else is read as a scenario.
-fn check(path: &Path) -> Result<u8, Failure> {
+/// `smm check`: a URDF, or a model file with `[[body]]` tables; anything else is read as a
+/// scenario. A model's warnings go to standard error.
+fn check(path: &Path, package_path: &[PathBuf]) -> Result<u8, Failure> {
     let text =
         std::fs::read_to_string(path).map_err(|e| bad_input(format!("{}: {e}", path.display())))?;
-    if smm::model_file::is_model(&text) {
-        let file = load_model(path).map_err(bad_input)?;
+    if smm::model_file::is_urdf(path, &text) || smm::model_file::is_model(&text) {
+        let packages = PackagePath::from_env().with(package_path);
+        let file = load_model_with(path, &packages).map_err(bad_input)?;
+        for warning in &file.warnings {
+            eprintln!("warning: {warning}");
+        }
         print(format_args!("model `{}`: valid\n", file.name))?;
         print(describe(&file.model))?;
     } else {
@@ -476,6 +502,28 @@ fn summary(path: &Path) -> Result<u8, Failure> {
 }
 
 /// `smm recover`: the log rewritten into a finished file; what was recovered.
+/// `smm export`: the model at `path` written to `output` as URDF (not over an existing file
+/// unless `force`).
+fn export(path: &Path, output: &Path, force: bool) -> Result<u8, Failure> {
+    let file = smm::model_file::load_model(path).map_err(bad_input)?;
+    if output.exists() && !force {
+        return Err(bad_input(format!(
+            "{}: exists; pass --force to replace it",
+            output.display()
+        )));
+    }
+    std::fs::write(output, smm::model_file::to_urdf(&file))
+        .map_err(|e| failed(format!("{}: {e}", output.display())))?;
+    print(format_args!(
+        "model `{}` written to {} ({} links, {} moving joints)\n",
+        file.name,
+        output.display(),
+        file.model.n_bodies(),
+        file.model.n_joints()
+    ))?;
+    Ok(0)
+}
+
 fn recover(log: &Path, output: &Path, force: bool) -> Result<u8, Failure> {
     let r = smm::log::recover(log, output, force).map_err(|e| match e {
         LogError::Output { .. } | LogError::Unreadable { .. } | LogError::Io { .. } => bad_input(e),

@@ -136,7 +136,7 @@ impl PyModel {
 
 #[pymethods]
 impl PyModel {
-    /// Reads a model file (TOML, `docs/models.md`).
+    /// Reads a model file: a model TOML or a URDF (`docs/models.md`).
     #[staticmethod]
     fn load(path: PathBuf) -> PyResult<Self> {
         load_model(&path).map(Self::new).map_err(smm_err)
@@ -147,6 +147,13 @@ impl PyModel {
     #[pyo3(signature = (text, origin = "<string>"))]
     fn from_toml(text: &str, origin: &str) -> PyResult<Self> {
         parse_model(text, origin).map(Self::new).map_err(smm_err)
+    }
+
+    /// The model of `__reduce__`'s state: a model TOML's or a URDF's text, and where it was
+    /// read from (where its mounts and meshes are looked up).
+    #[staticmethod]
+    fn _from_source(text: &str, origin: &str) -> PyResult<Self> {
+        model_from_source(text, origin).map(Self::new)
     }
 
     /// The model's name.
@@ -225,6 +232,40 @@ impl PyModel {
             .iter()
             .map(|j| j.name.clone())
             .collect()
+    }
+
+    /// The named frames fixed to bodies (a URDF's links; none for a model TOML): one
+    /// `(name, body index, pose q_{f/o_b} as an 8-array)` per frame.
+    #[getter]
+    fn frames<'py>(&self, py: Python<'py>) -> Vec<(String, usize, Bound<'py, PyArray1<f64>>)> {
+        self.file
+            .frames
+            .iter()
+            .map(|f| {
+                (
+                    f.name.clone(),
+                    f.body,
+                    out1(py, f.pose.to_vec8().as_slice()),
+                )
+            })
+            .collect()
+    }
+
+    /// Each joint's limits, joint order: `[lower, upper, velocity, effort]`, SI, `None` where
+    /// the file gives none.
+    #[getter]
+    fn joint_limits(&self) -> Vec<[Option<f64>; 4]> {
+        self.file
+            .joint_limits
+            .iter()
+            .map(|l| [l.lower, l.upper, l.velocity, l.effort])
+            .collect()
+    }
+
+    /// What the reader noticed but accepted (a URDF's mimic joints, missing meshes).
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.file.warnings.clone()
     }
 
     /// The model file's reference Γ, if it has one.
@@ -556,7 +597,7 @@ impl PyModel {
     /// Pickled as its file's text: rebuilt without reading a file.
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
         let restore = py.import("pydq._restore")?.getattr("model")?;
-        let state = (self.file.source.as_str(), self.file.name.as_str());
+        let state = (self.file.source.as_str(), self.file.origin.as_str());
         PyTuple::new(py, [restore, state.into_pyobject(py)?.into_any()])
     }
 
@@ -593,4 +634,11 @@ impl PyModel {
 /// Adds the class to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyModel>()
+}
+
+/// The model file of `text` read from `origin`: a URDF or a model TOML
+/// (`smm::model_file::parse_model_at`), meshes looked up through `SMM_PACKAGE_PATH`.
+pub fn model_from_source(text: &str, origin: &str) -> PyResult<smm::model_file::ModelFile> {
+    let packages = smm::model_file::PackagePath::from_env();
+    smm::model_file::parse_model_at(text, std::path::Path::new(origin), &packages).map_err(smm_err)
 }

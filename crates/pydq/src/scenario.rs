@@ -8,7 +8,6 @@ use std::path::{Path, PathBuf};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
-use smm::model_file::parse_model;
 use smm::scenario::{Override, Scenario, load_scenario, parse_scenario, parse_scenario_with_model};
 use toml::{Table, Value};
 
@@ -267,7 +266,7 @@ impl PyScenario {
             s.origin.as_str(),
             s.dir.clone(),
             s.model.source.as_str(),
-            s.model.name.as_str(),
+            s.model.origin.as_str(),
         );
         PyTuple::new(py, [restore, state.into_pyobject(py)?.into_any()])
     }
@@ -279,9 +278,9 @@ impl PyScenario {
         origin: &str,
         dir: PathBuf,
         model_text: &str,
-        model_name: &str,
+        model_origin: &str,
     ) -> PyResult<Self> {
-        let model = parse_model(model_text, model_name).map_err(smm_err)?;
+        let model = crate::model::model_from_source(model_text, model_origin)?;
         let scenario = parse_scenario_with_model(text, origin, &dir, model).map_err(smm_err)?;
         Ok(Self { scenario })
     }

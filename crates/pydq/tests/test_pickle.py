@@ -39,6 +39,20 @@ def test_model_and_scenario(x0):
         assert c == s and c.duration == 0.1 and c.model.name == "ur10e_rail"
 
 
+@pytest.mark.parametrize("name", [
+    "example-robot-data/panda.urdf", "panda_on_bus.toml", "two_arm_spacecraft_mounted.toml",
+])
+def test_urdf_and_mounted_models(name):
+    """A URDF, and model files that mount URDFs, pickle and come back with the same dynamics."""
+    model = pydq.Model.load(ROOT / "models" / name)
+    rng = np.random.default_rng(3)
+    x = model.initial_state(rng.uniform(-1, 1, model.dof), rng.uniform(-1, 1, model.dof))
+    tau = rng.uniform(-1, 1, model.dof)
+    for m in roundtrips(model):
+        assert repr(m) == repr(model) and m.joint_names == model.joint_names
+        assert np.array_equal(m.dynamics(x, tau)[0], model.dynamics(x, tau)[0])
+
+
 def test_a_pickled_scenario_needs_no_file(tmp_path):
     model_file = tmp_path / "m.toml"
     model_file.write_text(MODEL.read_text())

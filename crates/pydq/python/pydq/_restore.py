@@ -4,14 +4,14 @@ text and arrays, never from a file, so that a worker elsewhere rebuilds them."""
 from . import _pydq
 
 
-def scenario(text, origin, base_dir, model_text, model_name):
+def scenario(text, origin, base_dir, model_text, model_origin):
     """A ``Scenario`` from its text, origin, folder and its model's text."""
-    return _pydq.Scenario._from_state(text, origin, base_dir, model_text, model_name)
+    return _pydq.Scenario._from_state(text, origin, base_dir, model_text, model_origin)
 
 
-def model(text, name):
-    """A ``Model`` from its file's text."""
-    return _pydq.Model.from_toml(text, name)
+def model(text, origin):
+    """A ``Model`` from its file's text (a model TOML or a URDF) and where it was read from."""
+    return _pydq.Model._from_source(text, origin)
 
 
 def run(state):
