@@ -171,15 +171,7 @@ pub fn parse_model(text: &str, origin: &str) -> Result<ModelFile, ModelFileError
             given.map_or_else(JointLimits::default, |(_, l)| *l)
         })
         .collect();
-    let frames = mounted
-        .frames
-        .into_iter()
-        .map(|(name, body, pose)| Frame {
-            name,
-            body: model.body_index(&body).unwrap_or(0),
-            pose: pose.into(),
-        })
-        .collect();
+    let frames = Frame::on_bodies(&model, mounted.frames);
     let mut visuals: Vec<Visual> = mounted
         .visuals
         .into_iter()

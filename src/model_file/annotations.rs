@@ -18,6 +18,22 @@ pub struct Frame {
 }
 
 impl Frame {
+    /// The frames named `(name, body name, pose in the body's frame)` on `model` (a body the
+    /// model does not have reads as the base: the assemblers only name bodies they built).
+    pub(crate) fn on_bodies(
+        model: &smm_dynamics::Model,
+        named: Vec<(String, String, nalgebra::Isometry3<f64>)>,
+    ) -> Vec<Frame> {
+        named
+            .into_iter()
+            .map(|(name, body, pose)| Frame {
+                name,
+                body: model.body_index(&body).unwrap_or(0),
+                pose: pose.into(),
+            })
+            .collect()
+    }
+
     /// Its inertial pose `q_{f/I} = q_{o_b/I} q_{f/o_b}`, from the body poses of `ws`
     /// (after `smm_dynamics::forward_kinematics`).
     pub fn inertial_pose(&self, ws: &Workspace) -> DualQuaternion {

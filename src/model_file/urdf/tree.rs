@@ -322,15 +322,7 @@ pub(super) fn assemble(robot: &Robot) -> Result<Assembled, ModelFileError> {
         builder.joint(j.clone());
     }
     let model = builder.build().map_err(|e| located(robot, e))?;
-    let frames = parts
-        .frames
-        .into_iter()
-        .map(|(name, body, pose)| Frame {
-            name,
-            body: model.body_index(&body).unwrap_or(0),
-            pose: pose.into(),
-        })
-        .collect();
+    let frames = Frame::on_bodies(&model, parts.frames);
     Ok(Assembled {
         model,
         frames,
