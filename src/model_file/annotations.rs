@@ -70,7 +70,7 @@ pub struct Mimic {
 }
 
 /// A visual shape of URDF's `<geometry>`, in its own frame (boxes, cylinders and spheres centred
-/// on its origin, a cylinder's axis along its Z) [m].
+/// on its origin, a cylinder's axis along its Z) \[m\].
 #[derive(Clone, Debug, PartialEq)]
 pub enum Shape {
     /// Edges along x, y, z.

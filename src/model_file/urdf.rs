@@ -2,8 +2,8 @@
 //! is the free-floating base (`docs/models.md`, "URDF").
 //!
 //! The XML is read by roxmltree, which gives every element its line and column, so that each
-//! refusal names the element and where it is ([`xml`]); [`tree`] turns links and joints into
-//! bodies and joints. Meshes are looked up only to warn when one is missing: the dynamics never
+//! refusal names the element and where it is (the `xml` module); the `tree` module turns links
+//! and joints into bodies and joints. Meshes are looked up only to warn when one is missing: the dynamics never
 //! need them.
 
 mod chains;
