@@ -53,9 +53,10 @@ pub struct Summary {
     /// Uncontrolled runs: `|H − H₀| / |H₀|` at most \[-\]; none (`null`) otherwise.
     pub momentum_drift: Option<f64>,
     /// QP steps answered by a fallback (not Clarabel's polished or raw solution, nor the
-    /// previous active set reused) \[count\].
+    /// previous active set reused or the active-set method from it) \[count\].
     pub qp_fallbacks: u64,
-    /// QP steps on which Clarabel ran (the others reused the previous active set) \[count\].
+    /// QP steps on which Clarabel ran (the others reused the previous active set, or reached
+    /// the new one by the active-set method from it) \[count\].
     /// Absent from logs written before it existed: read back as 0.
     #[serde(default)]
     pub qp_clarabel: u64,

@@ -187,11 +187,11 @@ impl Recorder {
         if let Some(report) = tracker.command().qp {
             if !matches!(
                 report.source,
-                QpSource::Polished | QpSource::Clarabel | QpSource::Reused
+                QpSource::Polished | QpSource::Clarabel | QpSource::Reused | QpSource::Exchanged
             ) {
                 s.qp_fallbacks += 1;
             }
-            if report.source != QpSource::Reused {
+            if !matches!(report.source, QpSource::Reused | QpSource::Exchanged) {
                 s.qp_clarabel += 1;
             }
             if report.delta > 1e-9 {

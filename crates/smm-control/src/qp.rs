@@ -16,8 +16,9 @@
 //!   runs, its answer polished by one exact KKT solve on the active set it found; any status
 //!   other than `Solved` goes through the documented fallback of [`ClarabelSolver::solve`].
 //!   Before calling Clarabel it tries the previous solve's active set, kept if it passes the
-//!   KKT conditions of the new data: at a control rate Clarabel then runs only when the
-//!   active set changes.
+//!   KKT conditions of the new data, and then a few exchanges of one row from it (the
+//!   active-set method), each set checked the same way: at a control rate Clarabel then runs
+//!   only when the active set changes by more than those exchanges reach.
 //! - [`ActiveSetSolver`], exact: it enumerates the active sets (at most 2^rows of them) and
 //!   keeps the one satisfying the KKT conditions. It is the cross-check of the tests and
 //!   Clarabel's fallback.
@@ -171,6 +172,11 @@ pub enum QpSource {
     /// solver's tolerance: the optimum, found without calling Clarabel (see
     /// [`ClarabelSolver::solve`]).
     Reused,
+    /// The active-set method run from the previous solve's active set (from the empty set
+    /// when there is none): rows exchanged one at a time until the exact solution of the KKT
+    /// system on the set satisfies the KKT conditions of this problem to the exact solver's
+    /// tolerance — the optimum, found without calling Clarabel (see [`ClarabelSolver::solve`]).
+    Exchanged,
     /// The exact active-set enumeration of the full problem (4.53): the answer of
     /// [`ActiveSetSolver`]; from [`ClarabelSolver`], the fallback when Clarabel did not report
     /// `Solved` but the problem is feasible, or when polishing failed on a problem of few rows.

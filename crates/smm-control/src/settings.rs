@@ -119,7 +119,8 @@ pub struct QpSettings {
     /// `|ũ_j| ≤ τ_j`, one per actuator, if given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub torque_bounds: Option<Vec<f64>>,
-    /// Whether the QP tries the previous step's active set before calling Clarabel.
+    /// Whether the QP tries the previous step's active set, and the active-set method from it,
+    /// before calling Clarabel.
     #[serde(default = "reuse_by_default")]
     pub reuse_active_set: bool,
 }

@@ -2,6 +2,7 @@
 //! fallback and polishing of [`ClarabelSolver`](super::ClarabelSolver); its method is
 //! described in `active_set.rs`.
 
+mod exchange;
 mod polish;
 
 use super::{DenseQp, MAX_ROWS, QpError, QpSolution, QpSource, QpStatus};
@@ -345,10 +346,12 @@ impl Enumeration {
     /// the KKT conditions of the full problem to the tolerance, writes it into `out` (u and
     /// multipliers) and returns true. Needs [`load`](Self::load) and [`factor`](Self::factor).
     fn accept_set(&mut self, k: usize, out: &mut QpSolution) -> bool {
+        self.solve_kkt(k) && self.accept_solved(k, out)
+    }
+
+    /// The same for a KKT system already solved into `x` by [`solve_kkt`](Self::solve_kkt).
+    fn accept_solved(&mut self, k: usize, out: &mut QpSolution) -> bool {
         self.best_score = f64::INFINITY;
-        if !self.solve_kkt(k) {
-            return false;
-        }
         self.score(k, self.rows);
         if self.best_score > self.tolerance {
             return false;

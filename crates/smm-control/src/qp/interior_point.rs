@@ -1,5 +1,6 @@
 //! The real-time solver of (4.53): one Clarabel interior-point solver, set up once for a dense
-//! pattern and updated in place whenever it runs, after a try of the previous active set.
+//! pattern and updated in place whenever it runs, after the active-set method from the previous
+//! active set.
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
@@ -50,6 +51,11 @@ impl std::fmt::Debug for ClarabelSolver {
             .finish_non_exhaustive()
     }
 }
+
+/// The most row exchanges the active-set method makes from the previous active set before
+/// Clarabel runs: enough for the changes of a control step (one or two rows entering or
+/// leaving), few enough to cost less than Clarabel when it fails.
+const EXCHANGES: usize = 4;
 
 /// Up to this many rows, a polishing that fails is followed by the exact enumeration
 /// (at most 2^6 = 64 small solves, a few microseconds); above, Clarabel's iterate stays.
@@ -129,14 +135,18 @@ impl ClarabelSolver {
     /// Solves (4.53) for new data with the same (n, rows).
     ///
     /// Data of the wrong shape, or with a NaN or ±∞ in an entry that is read, are refused with
-    /// an error before Clarabel sees them. Then, with active-set reuse on (the default) and an
-    /// exact answer from the previous solve, the KKT system is solved exactly on that answer's
-    /// active set; if the solution satisfies the KKT conditions of this problem to the exact
-    /// solver's tolerance it is the optimum (H positive definite) and is returned at once,
-    /// status `Solved`, 0 iterations ([`QpSource::Reused`]): one small solve instead of an
-    /// interior-point run, and the same answer as the polished one below whenever Clarabel
-    /// finds the same active set. At a control rate the active set rarely changes from one
-    /// step to the next. Otherwise Clarabel runs; the result carries its status and iteration
+    /// an error before Clarabel sees them. Then, with active-set reuse on (the default), the
+    /// KKT system is solved exactly on the active set of the previous solve's exact answer (the
+    /// empty set if there is none); if the solution satisfies the KKT conditions of this
+    /// problem to the exact solver's tolerance it is the optimum (H positive definite) and is
+    /// returned at once, status `Solved`, 0 iterations ([`QpSource::Reused`]): one small solve
+    /// instead of an interior-point run, and the same answer as the polished one below
+    /// whenever Clarabel finds the same active set. At a control rate the active set rarely
+    /// changes from one step to the next; when it does, the active-set method goes on from
+    /// there, one row leaving (the most negative multiplier) or entering (the most violated
+    /// row) per exchange, each new set checked the same way, at most 4 exchanges
+    /// ([`QpSource::Exchanged`], also `Solved` with 0 iterations). Only if that fails does
+    /// Clarabel run; the result carries its status and iteration
     /// count, and u is chosen as follows ([`QpSolution::source`] says which):
     ///
     /// 1. `Solved`: Clarabel's answer, polished: the KKT system of (4.53) solved exactly on
@@ -164,13 +174,17 @@ impl ClarabelSolver {
         // Kept again only if this solve ends with an exact answer.
         let previous = self.previous.take();
         qp.validate(n, rows)?;
-        if let Some(guess) = previous.filter(|_| self.reuse) {
+        if self.reuse {
             let out = &mut self.solution;
-            if self.exact.certify(qp, guess, out) {
+            let guess = previous.unwrap_or(0);
+            if let Some(made) = self.exact.exchange(qp, guess, EXCHANGES, out) {
                 out.status = QpStatus::Solved;
                 out.iterations = 0;
-                out.source = QpSource::Reused;
-                self.previous = Some(guess);
+                out.source = match (previous, made) {
+                    (Some(_), 0) => QpSource::Reused,
+                    _ => QpSource::Exchanged,
+                };
+                self.previous = Some(self.exact.active_set());
                 return Ok(&self.solution);
             }
         }

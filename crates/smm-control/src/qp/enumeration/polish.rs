@@ -1,5 +1,4 @@
-//! Polishing of an interior-point answer by one exact KKT solve on its active set, and the
-//! certification of a guessed active set the same way.
+//! Polishing of an interior-point answer by one exact KKT solve on its active set.
 
 use super::Enumeration;
 use crate::qp::{DenseQp, QpSolution};
@@ -52,32 +51,5 @@ impl Enumeration {
             }
         }
         false
-    }
-
-    /// Certification of a guessed active set `guess` (bit r for row r), the active set of the
-    /// previous solve: the KKT system of (4.53) solved exactly on those rows, its solution
-    /// written into `out` (u and multipliers) if it satisfies the KKT conditions of the full
-    /// problem to the tolerance — then it is the optimum, H being positive definite. False if
-    /// it does not, if the guess has more than n rows, or if H is not positive definite. One
-    /// (n + |guess|)-square solve.
-    pub(in crate::qp) fn certify(
-        &mut self,
-        qp: &DenseQp,
-        guess: u32,
-        out: &mut QpSolution,
-    ) -> bool {
-        self.load(qp);
-        if self.factor().is_err() {
-            return false;
-        }
-        let mut k = 0;
-        for r in (0..self.rows).filter(|r| guess & (1 << r) != 0) {
-            if k == self.n {
-                return false;
-            }
-            self.set[k] = r;
-            k += 1;
-        }
-        self.accept_set(k, out)
     }
 }
