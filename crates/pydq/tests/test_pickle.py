@@ -39,6 +39,20 @@ def test_model_and_scenario(x0):
         assert c == s and c.duration == 0.1 and c.model.name == "ur10e_rail"
 
 
+@pytest.mark.parametrize("name", [
+    "example-robot-data/panda.urdf", "panda_on_bus.toml", "two_arm_spacecraft_mounted.toml",
+])
+def test_urdf_and_mounted_models(name):
+    """A URDF, and model files that mount URDFs, pickle and come back with the same dynamics."""
+    model = pydq.Model.load(ROOT / "models" / name)
+    rng = np.random.default_rng(3)
+    x = model.initial_state(rng.uniform(-1, 1, model.dof), rng.uniform(-1, 1, model.dof))
+    tau = rng.uniform(-1, 1, model.dof)
+    for m in roundtrips(model):
+        assert repr(m) == repr(model) and m.joint_names == model.joint_names
+        assert np.array_equal(m.dynamics(x, tau)[0], model.dynamics(x, tau)[0])
+
+
 def test_a_pickled_scenario_needs_no_file(tmp_path):
     model_file = tmp_path / "m.toml"
     model_file.write_text(MODEL.read_text())
@@ -84,8 +98,26 @@ def test_stateful_objects_refuse_with_what_to_pickle_instead():
         pickle.dumps(tracker)
     with pytest.raises(TypeError, match="PoseTracker.from_settings"):
         copy.deepcopy(tracker)
-    with pytest.raises(TypeError, match="Reference.constant"):
-        pickle.dumps(pydq.Reference.circle())
+
+
+@pytest.mark.parametrize("make", [
+    lambda: pydq.Reference.circle(),
+    lambda: pydq.Reference.circle([2.0, 1.0, -0.08]),
+    lambda: pydq.Reference.constant(
+        pydq.DualQuaternion.from_rotation_translation(
+            pydq.Quaternion.from_axis_angle([0, 0, 1], 0.4), [0.3, -0.2, 1.0])),
+    lambda: pydq.Reference.point_to_point(
+        pydq.DualQuaternion.identity(),
+        pydq.DualQuaternion.from_rotation_translation(
+            pydq.Quaternion.from_axis_angle([1, 0, 0], 0.7), [1.0, 0.5, 0.0]), 4.0),
+], ids=["thesis circle", "circle elsewhere", "constant", "point to point"])
+def test_references_pickle_and_copy_as_what_built_them(make):
+    ref = make()
+    for back in (pickle.loads(pickle.dumps(ref)), copy.deepcopy(ref)):
+        assert type(back) is pydq.Reference and back is not ref
+        for t in (0.0, 1.3, 2.9, 17.0):
+            for a, b in zip(ref.sample(t), back.sample(t)):
+                assert np.array_equal(a.to_array(), b.to_array())
 
 
 def test_run_to_pandas(run):
