@@ -36,15 +36,43 @@ pub fn lu_factor(a: &mut DMatrix<f64>, pivots: &mut [usize]) -> Option<()> {
 /// Solves `A x = b` in place from the factors of [`lu_factor`]. Allocates nothing.
 pub fn lu_solve(lu: &DMatrix<f64>, pivots: &[usize], b: &mut DVector<f64>) {
     let n = lu.nrows();
+    // Column-major: entry (i, c) is lu[c n + i]. Slices instead of indexing by (i, c) spare
+    // the bounds checks of this small hot loop (the barrier gradients solve with it per row).
+    let (lu, b) = (&lu.as_slice()[..n * n], &mut b.as_mut_slice()[..n]);
     for (k, &p) in pivots.iter().enumerate() {
-        b.swap_rows(k, p);
+        b.swap(k, p);
     }
     for i in 0..n {
-        let s: f64 = (0..i).map(|c| lu[(i, c)] * b[c]).sum();
+        let s: f64 = (0..i).map(|c| lu[c * n + i] * b[c]).sum();
         b[i] -= s;
     }
     for i in (0..n).rev() {
-        let s: f64 = (i + 1..n).map(|c| lu[(i, c)] * b[c]).sum();
-        b[i] = (b[i] - s) / lu[(i, i)];
+        let s: f64 = (i + 1..n).map(|c| lu[c * n + i] * b[c]).sum();
+        b[i] = (b[i] - s) / lu[i * n + i];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_factors_solve_a_system_that_needs_pivoting() {
+        // A zero leading entry forces a row swap; entries spread over orders of magnitude.
+        let n = 7;
+        let a = DMatrix::from_fn(n, n, |i, j| {
+            if i == 0 && j == 0 {
+                0.0
+            } else {
+                ((3 * i + 5 * j) % 11) as f64 - 5.0 + if i == j { 20.0 } else { 0.0 }
+            }
+        });
+        let x = DVector::from_fn(n, |i, _| (i as f64 - 3.0) * 0.7 + 0.1);
+        let b = &a * &x;
+        let (mut lu, mut pivots, mut solved) = (a.clone(), vec![0; n], b.clone());
+        lu_factor(&mut lu, &mut pivots).expect("regular");
+        assert!(pivots.iter().enumerate().any(|(k, &p)| k != p), "no swap");
+        lu_solve(&lu, &pivots, &mut solved);
+        assert!((&solved - &x).amax() < 1e-13, "{}", (&solved - &x).amax());
     }
 }
