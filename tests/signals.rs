@@ -93,10 +93,14 @@ fn sigint_and_sigterm_at_random_instants_of_tracking_cbf_leave_finished_logs() {
         .enumerate()
     {
         let dir = scratch("signals", &format!("random-{k}"));
-        let child = spawn(
-            Path::new("scenarios/tracking_cbf.toml"),
-            &dir.join("cbf.mcap"),
+        // 400 s of simulated time take ≈ 13 s on a quiet machine: every signal lands mid-run.
+        let path = scenario_copy(
+            &dir,
+            "tracking_cbf",
+            &[("duration = 40.0", "duration = 400.0")],
+            "",
         );
+        let child = spawn(&path, &dir.join("cbf.mcap"));
         let delay = rng.range(0.1, 1.5);
         std::thread::sleep(Duration::from_secs_f64(delay));
         let (exit, took, stderr) = signal_and_wait(child, signal);
@@ -111,7 +115,7 @@ fn sigint_and_sigterm_at_random_instants_of_tracking_cbf_leave_finished_logs() {
         );
         assert_eq!(exit, Some(*code), "{stderr}");
         assert_eq!(summary.outcome, "interrupted");
-        assert!(summary.simulated_time < 40.0);
+        assert!(summary.simulated_time < 400.0);
         // The summary's time is the last sample's: nothing logged was lost.
         assert_eq!((summary.simulated_time * 1e9).round() as u64, last);
     }
