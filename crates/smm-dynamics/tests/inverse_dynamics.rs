@@ -15,17 +15,7 @@ use smm_dynamics::{
     generalized_forces, generalized_jacobian, inverse_dynamics, joint_rates, joint_reactions,
     mass_matrix, momentum_matrix, nonlinear_effects, set_body_velocities, state_derivative,
 };
-
-fn relative_gap(a: &[f64], b: &[f64]) -> f64 {
-    let diff = a
-        .iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).powi(2))
-        .sum::<f64>()
-        .sqrt();
-    let scale = b.iter().map(|x| x * x).sum::<f64>().sqrt().max(1e-300);
-    diff / scale
-}
+use smm_testkit::relative_gap;
 
 /// `ν = [v_b, ω_b, Γ̇]` of `state` (needs nothing evaluated).
 fn generalized_velocity(model: &Model, ws: &mut Workspace, state: &State) -> DVector<f64> {

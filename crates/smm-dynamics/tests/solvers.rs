@@ -7,17 +7,7 @@ use common::{ALL_KINDS, Rng, random_input, random_state, random_tree};
 use smm_dynamics::dense::{DenseWorkspace, forward_dynamics_dense};
 use smm_dynamics::tree::{TreeWorkspace, forward_dynamics_tree};
 use smm_dynamics::{Terms, Workspace, factorize, forward_dynamics, joint_reactions, solve};
-
-fn relative_gap(a: &[f64], b: &[f64]) -> f64 {
-    let diff = a
-        .iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).powi(2))
-        .sum::<f64>()
-        .sqrt();
-    let scale = a.iter().map(|x| x * x).sum::<f64>().sqrt().max(1e-300);
-    diff / scale
-}
+use smm_testkit::relative_gap;
 
 #[test]
 fn articulated_tree_and_dense_solvers_agree_on_random_trees() {

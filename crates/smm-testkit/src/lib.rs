@@ -5,6 +5,7 @@
 //!   [`allocations_in`], to prove that a hot path allocates nothing. A test binary installs it
 //!   with `#[global_allocator] static GLOBAL: smm_testkit::Counting = smm_testkit::Counting;`.
 //! - [`SplitMix64`], a tiny seeded generator for reproducible random test data.
+//! - [`relative_gap`], how far one computation of a vector is from another.
 
 // A `GlobalAlloc` implementation is `unsafe` by definition; the workspace denies it elsewhere.
 #![allow(unsafe_code)]
@@ -75,4 +76,22 @@ impl SplitMix64 {
     pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
         lo + (hi - lo) * self.unit()
     }
+}
+
+/// ‖a − b‖ / ‖b‖ (Euclidean norms; ‖b‖ floored at 1e-300 so that b = 0 gives ‖a‖ / 1e-300):
+/// how far `a` is from the reference `b`, relative to it.
+pub fn relative_gap(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(
+        a.len(),
+        b.len(),
+        "relative_gap of vectors of different lengths"
+    );
+    let diff = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    let scale = b.iter().map(|x| x * x).sum::<f64>().sqrt().max(1e-300);
+    diff / scale
 }

@@ -32,6 +32,7 @@ from ._pydq import (
     simulate,
     tracker_settings,
 )
+from . import campaign as _campaign
 from .campaign import Campaign, campaign, choice, grid, log_uniform, normal, uniform
 
 
@@ -53,13 +54,7 @@ _copyreg.pickle(
 )
 
 __all__ = [
-    "Campaign",
-    "campaign",
-    "choice",
-    "grid",
-    "log_uniform",
-    "normal",
-    "uniform",
+    *_campaign.__all__,
     "DualQuaternion",
     "Model",
     "PoseTracker",
