@@ -321,7 +321,7 @@ fn required<'a>(
 
 /// A quaternion the file layer uses itself (not handed to the builder), checked to be a unit
 /// one to [`UNIT_TOLERANCE`], as the builder checks its own.
-fn unit_quaternion(
+pub(super) fn unit_quaternion(
     q: &Spanned<Quat>,
     what: &str,
     src: Source<'_>,

@@ -8,12 +8,12 @@
 
 use std::path::Path;
 
-use dq::Quaternion;
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
-use smm_dynamics::{Body, JointSpec, UNIT_TOLERANCE};
+use smm_dynamics::{Body, JointSpec};
 use toml::Spanned;
 
 use super::annotations::{JointLimits, Mimic};
+use super::build::unit_quaternion;
 use super::error::{ModelFileError, Source};
 use super::schema::MountToml;
 use super::urdf::{PackagePath, Placed, tree, xml};
@@ -79,20 +79,11 @@ fn mount(
     };
     let rotation = match &t.q_root_body {
         None => UnitQuaternion::identity(),
-        Some(q) => {
-            let [w, x, y, z] = *q.get_ref();
-            let quat = Quaternion::new(w, x, y, z);
-            if !(quat.norm() - 1.0).abs().le(&UNIT_TOLERANCE) {
-                return Err(src.format(
-                    &q.span(),
-                    format!(
-                        "mount of `{file}`: `q_root_body` is not a unit quaternion (norm {})",
-                        quat.norm()
-                    ),
-                ));
-            }
-            UnitQuaternion::from(quat)
-        }
+        Some(q) => UnitQuaternion::from(unit_quaternion(
+            q,
+            &format!("mount of `{file}`: `q_root_body`"),
+            src,
+        )?),
     };
     let r = t.r_root_body.as_ref().map_or([0.0; 3], |r| *r.get_ref());
     if !r.iter().all(|x| x.is_finite()) {

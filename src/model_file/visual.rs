@@ -3,10 +3,11 @@
 
 use dq::{DualQuaternion, Quaternion};
 use nalgebra::Vector3;
-use smm_dynamics::{Model, UNIT_TOLERANCE};
+use smm_dynamics::Model;
 use toml::Spanned;
 
 use super::annotations::{Shape, Visual};
+use super::build::unit_quaternion;
 use super::error::{ModelFileError, Source};
 use super::schema::VisualToml;
 
@@ -99,17 +100,7 @@ fn visual(
     };
     let q = match &t.q_visual_body {
         None => Quaternion::IDENTITY,
-        Some(q) => {
-            let [w, x, y, z] = *q.get_ref();
-            let quat = Quaternion::new(w, x, y, z);
-            if !(quat.norm() - 1.0).abs().le(&UNIT_TOLERANCE) {
-                return Err(src.format(
-                    &q.span(),
-                    format!("{} is not a unit quaternion", what("q_visual_body")),
-                ));
-            }
-            quat
-        }
+        Some(q) => unit_quaternion(q, &what("q_visual_body"), src)?,
     };
     let r = t.r_visual_body.as_ref().map_or([0.0; 3], |r| *r.get_ref());
     if !r.iter().all(|x| x.is_finite()) {
