@@ -78,6 +78,7 @@ fn tracker(model: &Model, name: &str) -> PoseTracker {
     // Sec. 5.5: the cart and the hand, the seven joints, Table 5.13's gains.
     let settings = TrackerSettings {
         end_effector: model.n_bodies() - 1,
+        end_effector_offset: dq::DualQuaternion::IDENTITY,
         allocation,
         ..TrackerSettings::default()
     };

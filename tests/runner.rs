@@ -120,6 +120,7 @@ fn pinv_tracking_matches_a_hand_written_loop() {
             tracker: TrackerSettings {
                 base: cart,
                 end_effector: hand,
+                end_effector_offset: DualQuaternion::IDENTITY,
                 actuators: (0..7).map(Actuator::Joint).collect(),
                 base_gains: TrackingGains::new(1.0, 1.0),
                 end_effector_gains: TrackingGains::new(3.0, 3.0),

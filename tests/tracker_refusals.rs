@@ -52,6 +52,7 @@ fn new_tracker(
     let settings = TrackerSettings {
         base: bodies.0,
         end_effector: bodies.1,
+        end_effector_offset: DualQuaternion::IDENTITY,
         actuators: actuators.to_vec(),
         base_gains: gains.clone(),
         end_effector_gains: gains,

@@ -8,7 +8,7 @@ use smm_control::{
     Circle, ConstantPose, Controller as Control, Delayed, JointStabilizer, PointToPoint,
     PoseTracker,
 };
-use smm_dynamics::{Model, State, Workspace, forward_kinematics};
+use smm_dynamics::{Model, State, Workspace, forward_kinematics, frame_pose};
 
 use crate::scenario::{Controller, ReferenceSpec};
 
@@ -32,7 +32,7 @@ pub(super) fn build(
                 reference(&tracking.base_reference, ws.body_pose(settings.base))?,
                 reference(
                     &tracking.end_effector_reference,
-                    ws.body_pose(settings.end_effector),
+                    frame_pose(&ws, settings.end_effector, &settings.end_effector_offset),
                 )?,
             ))
         }
@@ -56,7 +56,7 @@ pub(super) fn build(
                 maneuver,
                 reference(
                     &tracking.end_effector_reference,
-                    ws.body_pose(tracker.end_effector),
+                    frame_pose(&ws, tracker.end_effector, &tracker.end_effector_offset),
                 )?,
             ))
         }

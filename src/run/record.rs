@@ -1,11 +1,12 @@
 //! What a run measures: the [`Sample`] of a log instant, and the [`Summary`] accumulated over
 //! control and log instants.
 
+use dq::DualQuaternion;
 use smm_control::QpSource;
 use smm_control::maneuver::Phase;
 use smm_control::settings::AllocationSettings;
 use smm_dynamics::diagnostics::{center_of_mass, dual_momentum, kinetic_energy};
-use smm_dynamics::{Input, State, body_jacobian, joint_reactions, manipulability};
+use smm_dynamics::{Input, State, frame_jacobian, joint_reactions, manipulability};
 
 use super::{RunError, Simulation};
 use crate::sample::{BarrierSample, QpSample, Sample, TrackingSample};
@@ -34,8 +35,16 @@ impl Simulation {
             t,
             source: e.into(),
         })?;
-        let end_effector = end_effector(scenario).unwrap_or(model.n_bodies() - 1);
-        body_jacobian(model, ws, state.gamma(), end_effector, &mut self.jacobian);
+        let (end_effector, offset) =
+            end_effector(scenario).unwrap_or((model.n_bodies() - 1, DualQuaternion::IDENTITY));
+        frame_jacobian(
+            model,
+            ws,
+            state.gamma(),
+            end_effector,
+            &offset,
+            &mut self.jacobian,
+        );
         let mut sample = Sample {
             t,
             gamma: state.gamma().to_vec(),
@@ -111,11 +120,12 @@ fn array<const N: usize>(v: &[f64]) -> [f64; N] {
     std::array::from_fn(|i| v[i])
 }
 
-/// The tracked end effector of the scenario's controller, if it tracks one.
-fn end_effector(scenario: &Scenario) -> Option<usize> {
+/// The tracked end effector of the scenario's controller, if it tracks one: its body and the
+/// tracked frame's pose in it `q_{e/o_8}`.
+fn end_effector(scenario: &Scenario) -> Option<(usize, DualQuaternion)> {
     match &scenario.control.as_ref()?.controller {
         Controller::Tracking(t) | Controller::RelocateAndTrack { tracking: t, .. } => {
-            Some(t.tracker.end_effector)
+            Some((t.tracker.end_effector, t.tracker.end_effector_offset))
         }
         Controller::JointStabilization { .. } => None,
     }

@@ -28,7 +28,7 @@ use smm_control::settings::{
     StabilizerSettings, TrackerSettings,
 };
 use smm_control::{Actuator, TrackingGains};
-use smm_dynamics::{JointType, Model, State, Workspace, forward_kinematics};
+use smm_dynamics::{JointType, Model, State, Workspace, forward_kinematics, frame_pose};
 use toml::Spanned;
 
 use self::{
@@ -39,12 +39,12 @@ use super::error::{ScenarioError, Source};
 use super::schema::{
     AllocatorKind, BarrierToml, ConditionKind, ControlToml, ControllerKind, DisturbanceKind,
     DisturbanceToml, FunctionKind, GainsToml, IndexOrName, InitialToml, IntegratorToml, LogToml,
-    Method, Names, Quat, ReferenceKind, ReferenceToml, ScenarioToml, Vector,
+    Method, Names, Quat, ReferenceKind, ReferenceToml, ScenarioToml, TorqueBounds, Vector,
 };
 use super::spec::{
     Control, Controller, Initial, Integrator, LogSettings, ReferenceSpec, Scenario, Tracking,
 };
-use crate::model_file::{ModelFile, PackagePath, parse_model_at};
+use crate::model_file::{Frame, JointLimits, ModelFile, PackagePath, parse_model_at};
 
 /// The log's channel groups (`docs/mcap.md`), in the order they are written: the names of
 /// [`crate::log::Channel::ALL`].
@@ -95,6 +95,8 @@ pub(super) fn build(
     let ctx = Context {
         src,
         model: &model.model,
+        frames: &model.frames,
+        limits: &model.joint_limits,
         initial: &initial,
     };
     let control = file
@@ -152,6 +154,10 @@ pub(super) fn build(
 struct Context<'a> {
     src: Source<'a>,
     model: &'a Model,
+    /// The model file's named frames (`ModelFile::frames`).
+    frames: &'a [Frame],
+    /// Its joints' limits, model joint order (`ModelFile::joint_limits`).
+    limits: &'a [JointLimits],
     initial: &'a Initial,
 }
 
@@ -159,21 +165,41 @@ impl Context<'_> {
     /// The body named `name`, or an error at its span that lists the model's bodies.
     fn body(&self, name: &Spanned<String>, key: &str) -> Result<usize> {
         self.model.body_index(name.get_ref()).ok_or_else(|| {
-            let names: Vec<&str> = self
-                .model
-                .bodies()
-                .iter()
-                .map(|b| b.name.as_str())
-                .collect();
             self.src.invalid(
                 &name.span(),
                 format!(
                     "`{key}`: the model has no body `{}`; its bodies are {}",
                     name.get_ref(),
-                    quoted(&names)
+                    quoted(&body_names(self.model))
                 ),
             )
         })
+    }
+
+    /// The body or the named frame (`ModelFile::frames`) called `name`, as the body and the
+    /// frame's pose in it `q_{e/o_b}` (the identity for a body), or an error at its span that
+    /// lists the model's bodies and frames. A body's name wins over a frame's.
+    fn body_or_frame(&self, name: &Spanned<String>, key: &str) -> Result<(usize, DualQuaternion)> {
+        if let Some(b) = self.model.body_index(name.get_ref()) {
+            return Ok((b, DualQuaternion::IDENTITY));
+        }
+        if let Some(f) = self.frames.iter().find(|f| f.name == *name.get_ref()) {
+            return Ok((f.body, f.pose));
+        }
+        if self.frames.is_empty() {
+            return self.body(name, key).map(|b| (b, DualQuaternion::IDENTITY));
+        }
+        let frames: Vec<&str> = self.frames.iter().map(|f| f.name.as_str()).collect();
+        Err(self.src.invalid(
+            &name.span(),
+            format!(
+                "`{key}`: the model has no body or frame `{}`; its bodies are {}; its frames \
+                 are {}",
+                name.get_ref(),
+                quoted(&body_names(self.model)),
+                quoted(&frames)
+            ),
+        ))
     }
 
     /// The joint named `name`, or an error at `span` that lists the model's joints.
@@ -189,8 +215,25 @@ impl Context<'_> {
         })
     }
 
-    /// The pose of `body` at t = 0, from the initial state.
-    fn pose_at_start(&self, body: usize) -> DualQuaternion {
+    /// The joint that moves coordinate `k` of Γ, and its limits from the model file when it
+    /// has one coordinate (limits are given per one-coordinate joint, as in a URDF).
+    fn coordinate_limits(&self, k: usize) -> (&smm_dynamics::Joint, Option<JointLimits>) {
+        let j = self
+            .model
+            .joints()
+            .iter()
+            .position(|j| (j.gamma_offset..j.gamma_offset + j.dof()).contains(&k))
+            .unwrap_or(0);
+        let joint = &self.model.joints()[j];
+        let limits = (joint.dof() == 1)
+            .then(|| self.limits.get(j).copied())
+            .flatten();
+        (joint, limits)
+    }
+
+    /// The pose at t = 0, from the initial state, of the frame at `offset = q_{e/o_b}` on
+    /// `body` (the body's own frame for the identity).
+    fn pose_at_start(&self, (body, offset): (usize, DualQuaternion)) -> DualQuaternion {
         let mut state = State::new(self.model);
         state
             .gamma_mut()
@@ -198,8 +241,12 @@ impl Context<'_> {
         state.set_q_base(&self.initial.base_pose);
         let mut ws = Workspace::new(self.model);
         forward_kinematics(self.model, &mut ws, &state);
-        ws.body_pose(body)
+        frame_pose(&ws, body, &offset)
     }
+}
+
+pub(super) fn body_names(model: &Model) -> Vec<&str> {
+    model.bodies().iter().map(|b| b.name.as_str()).collect()
 }
 
 pub(super) fn joint_names(model: &Model) -> Vec<&str> {

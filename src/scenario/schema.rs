@@ -121,7 +121,7 @@ pub(super) struct ControlFields {
     pub k_sigma: Option<Spanned<f64>>,
     pub p_delta: Option<Spanned<f64>>,
     pub reuse_active_set: Option<Spanned<bool>>,
-    pub torque_bounds: Option<Spanned<Vec<f64>>>,
+    pub torque_bounds: Option<Spanned<TorqueBounds>>,
     #[serde(default)]
     pub barrier: Vec<Spanned<BarrierToml>>,
     pub base_reference: Option<Spanned<ReferenceToml>>,
@@ -325,6 +325,45 @@ impl<'de> Deserialize<'de> for Names {
         }
 
         deserializer.deserialize_any(NamesVisitor)
+    }
+}
+
+/// `torque_bounds`: one value per actuated input, or `"effort"`, the model's effort limits.
+#[derive(Debug)]
+pub(super) enum TorqueBounds {
+    Effort,
+    Values(Vec<f64>),
+}
+
+impl<'de> Deserialize<'de> for TorqueBounds {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct BoundsVisitor;
+
+        impl<'de> Visitor<'de> for BoundsVisitor {
+            type Value = TorqueBounds;
+
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("\"effort\" or an array of numbers")
+            }
+
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<TorqueBounds, E> {
+                if v == "effort" {
+                    Ok(TorqueBounds::Effort)
+                } else {
+                    Err(E::invalid_value(de::Unexpected::Str(v), &self))
+                }
+            }
+
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<TorqueBounds, A::Error> {
+                let mut values = Vec::new();
+                while let Some(x) = seq.next_element::<f64>()? {
+                    values.push(x);
+                }
+                Ok(TorqueBounds::Values(values))
+            }
+        }
+
+        deserializer.deserialize_any(BoundsVisitor)
     }
 }
 

@@ -24,7 +24,7 @@ use smm_control::{
     Actuator, Circle, ClfCbfQp, ConstantPose, PointToPoint, PoseTracker, Reference,
     ReferenceSample, SvdMethod, TrackingGains,
 };
-use smm_dynamics::{Input, Workspace, forward_kinematics};
+use smm_dynamics::{Input, Workspace, forward_kinematics, frame_pose};
 
 use crate::algebra::{PyDualQuaternion, dual_quaternion_arg, vector3_arg};
 use crate::arrays::{finite, out1};
@@ -317,9 +317,11 @@ impl PyPoseTracker {
                 )));
             }
         };
+        let (end_effector, end_effector_offset) = m.frame_arg(end_effector)?;
         let settings = TrackerSettings {
             base: m.body_arg(base)?,
-            end_effector: m.body_arg(end_effector)?,
+            end_effector,
+            end_effector_offset,
             actuators,
             base_gains: TrackingGains::new(base_gains.0, base_gains.1),
             end_effector_gains: TrackingGains::new(end_effector_gains.0, end_effector_gains.1),
@@ -353,7 +355,7 @@ impl PyPoseTracker {
             .extract()?;
         let mut value: serde_json::Value = serde_json::from_str(&json)
             .map_err(|e| PyValueError::new_err(format!("settings: {e}")))?;
-        resolve_names(model.get().model(), &mut value)?;
+        resolve_names(model.get(), &mut value)?;
         let settings: TrackerSettings = serde_json::from_value(value)
             .map_err(|e| PyValueError::new_err(format!("settings: {e}")))?;
         let tracker =
@@ -391,6 +393,7 @@ impl PyPoseTracker {
         let mut guard = self.inner();
         let s = &mut *guard;
         let bodies = [s.tracker.base(), s.tracker.end_effector()];
+        let offsets = [DualQuaternion::IDENTITY, s.tracker.end_effector_offset()];
         let mut samples = Vec::with_capacity(2);
         for k in 0..2 {
             samples.push(match sampled[k] {
@@ -401,7 +404,7 @@ impl PyPoseTracker {
                         None => {
                             let mut ws = Workspace::new(model);
                             forward_kinematics(model, &mut ws, &state);
-                            let p = ws.body_pose(bodies[k]);
+                            let p = frame_pose(&ws, bodies[k], &offsets[k]);
                             s.held[k] = Some(p);
                             p
                         }
@@ -466,8 +469,9 @@ impl PyPoseTracker {
 /// `settings` (a `TrackerSettings` as JSON) with every body and joint given by name replaced
 /// by its index: `base`, `end_effector`, `{"joint": name}` actuators (one per coordinate of the
 /// joint), and a barrier function's `index` (a one-coordinate joint) and `bodies`.
-fn resolve_names(model: &smm_dynamics::Model, settings: &mut serde_json::Value) -> PyResult<()> {
+fn resolve_names(file: &PyModel, settings: &mut serde_json::Value) -> PyResult<()> {
     use serde_json::Value;
+    let model = file.model();
     let body = |v: &mut Value, key: &str| -> PyResult<()> {
         if let Value::String(name) = v {
             let i = model.body_index(name).ok_or_else(|| {
@@ -496,9 +500,31 @@ fn resolve_names(model: &smm_dynamics::Model, settings: &mut serde_json::Value) 
     let Value::Object(map) = settings else {
         return Ok(()); // serde refuses it with its own message
     };
-    for key in ["base", "end_effector"] {
-        if let Some(v) = map.get_mut(key) {
-            body(v, key)?;
+    if let Some(v) = map.get_mut("base") {
+        body(v, "base")?;
+    }
+    // A named frame (a tool centre point) is its body and its pose in it.
+    let frame = match map.get("end_effector") {
+        Some(Value::String(name)) if model.body_index(name).is_none() => file.file.frame(name),
+        _ => None,
+    };
+    match frame {
+        Some(f) if map.contains_key("end_effector_offset") => {
+            return Err(PyValueError::new_err(format!(
+                "settings: end_effector names the frame {:?}, which sets end_effector_offset: \
+                 give one or the other",
+                f.name
+            )));
+        }
+        Some(f) => {
+            let offset: Vec<f64> = f.pose.to_vec8().iter().copied().collect();
+            map.insert("end_effector".into(), Value::from(f.body));
+            map.insert("end_effector_offset".into(), Value::from(offset));
+        }
+        None => {
+            if let Some(v) = map.get_mut("end_effector") {
+                body(v, "end_effector")?;
+            }
         }
     }
     if let Some(Value::Array(actuators)) = map.get_mut("actuators") {

@@ -26,7 +26,7 @@ use pyo3::types::PyTuple;
 use smm::model_file::{ModelFile, load_model, parse_model};
 use smm_dynamics::diagnostics::{center_of_mass, dual_momentum, kinetic_energy};
 use smm_dynamics::{
-    Input, Model, State, Workspace, body_jacobian, forward_dynamics, forward_kinematics,
+    Input, Model, State, Workspace, forward_dynamics, forward_kinematics, frame_jacobian,
     generalized_forces, generalized_jacobian, inverse_dynamics, joint_reactions, manipulability,
     mass_matrix, momentum_matrix, nonlinear_effects, state_derivative, state_from_joints,
 };
@@ -105,6 +105,36 @@ impl PyModel {
             )));
         }
         Ok(i as usize)
+    }
+
+    /// A frame from an int or a body name (the body's own frame), or the name of one of the
+    /// model file's named frames (`Model.frames`): its body and its pose in it `q_{e/o_b}`.
+    pub fn frame_arg(&self, frame: &Bound<'_, PyAny>) -> PyResult<(usize, DualQuaternion)> {
+        let model = self.model();
+        if let Ok(name) = frame.extract::<String>()
+            && model.body_index(&name).is_none()
+        {
+            return self
+                .file
+                .frame(&name)
+                .map(|f| (f.body, f.pose))
+                .ok_or_else(|| {
+                    let bodies: Vec<&str> =
+                        model.bodies().iter().map(|b| b.name.as_str()).collect();
+                    let frames: Vec<&str> =
+                        self.file.frames.iter().map(|f| f.name.as_str()).collect();
+                    PyValueError::new_err(format!(
+                        "body: no body or frame named {name:?} (bodies: {}; frames: {})",
+                        bodies.join(", "),
+                        if frames.is_empty() {
+                            "none".to_owned()
+                        } else {
+                            frames.join(", ")
+                        }
+                    ))
+                });
+        }
+        Ok((self.body_arg(frame)?, DualQuaternion::IDENTITY))
     }
 
     /// The input of `tau` (D), `wrenches` (N × 8, body axes about each CoM) and `base_wrench` (8).
@@ -529,7 +559,9 @@ impl PyModel {
         Ok(out2(py, n, 8, v))
     }
 
-    /// The body Jacobian (2.54) of `body` (index or name), 8 × D: `ω^{o_b}_{o_b/o_1} = J Γ̇`.
+    /// The body Jacobian (2.54) of `body` (index or name), 8 × D: `ω^{o_b}_{o_b/o_1} = J Γ̇`;
+    /// for a named frame of the model file (`Model.frames`, e.g. a tool centre point), the
+    /// frame's Jacobian, each column moved to the frame by (2.27): `ω^e_{e/o_1} = J Γ̇`.
     fn jacobian<'py>(
         &self,
         py: Python<'py>,
@@ -540,7 +572,8 @@ impl PyModel {
         Ok(crate::arrays::out_matrix(py, &jac))
     }
 
-    /// The manipulability index (5.4) `√det(J̃ J̃ᵀ)` of `body` (default the last body).
+    /// The manipulability index (5.4) `√det(J̃ J̃ᵀ)` of `body` (default the last body) or of a
+    /// named frame, from its `jacobian`.
     #[pyo3(signature = (x, body = None))]
     fn manipulability(
         &self,
@@ -621,11 +654,11 @@ impl PyModel {
     ) -> PyResult<DMatrix<f64>> {
         let model = self.model();
         let state = self.state(x)?;
-        let b = self.body_arg(body)?;
+        let (b, offset) = self.frame_arg(body)?;
         let mut ws = self.ws();
         forward_kinematics(model, &mut ws, &state);
         let mut jac = DMatrix::zeros(8, model.dof());
-        body_jacobian(model, &ws, state.gamma(), b, &mut jac);
+        frame_jacobian(model, &ws, state.gamma(), b, &offset, &mut jac);
         finite_output(jac.as_slice(), "jacobian")?;
         Ok(jac)
     }

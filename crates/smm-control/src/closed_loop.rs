@@ -33,6 +33,7 @@
 //! let settings = TrackerSettings {
 //!     base: 0,
 //!     end_effector: 1,
+//!     end_effector_offset: DualQuaternion::IDENTITY,
 //!     actuators: (0..6).map(Actuator::Base).chain((0..3).map(Actuator::Joint)).collect(),
 //!     base_gains: TrackingGains::new(6.0, 18.0),
 //!     end_effector_gains: TrackingGains::new(6.0, 18.0),

@@ -21,6 +21,7 @@
 //! [`PoseTracker::from_settings`]: crate::PoseTracker::from_settings
 //! [`JointStabilizer::from_settings`]: crate::JointStabilizer::from_settings
 
+use dq::DualQuaternion;
 use serde::{Deserialize, Serialize};
 use smm_dynamics::Model;
 
@@ -44,6 +45,16 @@ pub struct TrackerSettings {
     pub base: usize,
     /// Index of the end effector `o_8` (the thesis: the last body, 7).
     pub end_effector: usize,
+    /// `q_{e/o_8}`: the pose of the tracked frame `e` in the end effector's body frame, a unit
+    /// dual quaternion, constant (a tool centre point: a URDF frame merged by a fixed joint).
+    /// The tracker then tracks `q_{e/I} = q_{o_8/I} q_{e/o_8}`. As the 8-array `[r0, r1, r2,
+    /// r3, d0, d1, d2, d3]`; the identity (the body's own frame) if absent.
+    #[serde(
+        default = "body_frame",
+        skip_serializing_if = "is_body_frame",
+        with = "pose_array"
+    )]
+    pub end_effector_offset: DualQuaternion,
     /// The actuated inputs, in the order of `ũ` (the thesis: the rail and the six joints).
     pub actuators: Vec<Actuator>,
     /// Gains of the base (Table 5.13).
@@ -60,6 +71,7 @@ impl Default for TrackerSettings {
         Self {
             base: thesis::CART,
             end_effector: thesis::HAND,
+            end_effector_offset: DualQuaternion::IDENTITY,
             actuators: (0..thesis::COORDINATES).map(Actuator::Joint).collect(),
             base_gains: TrackingGains::new(thesis::BASE_GAINS.0, thesis::BASE_GAINS.1),
             end_effector_gains: TrackingGains::new(
@@ -68,6 +80,32 @@ impl Default for TrackerSettings {
             ),
             allocation: AllocationSettings::Qp(QpSettings::default()),
         }
+    }
+}
+
+/// The end effector's own frame: no offset.
+fn body_frame() -> DualQuaternion {
+    DualQuaternion::IDENTITY
+}
+
+/// Whether `c` is the end effector's own frame (then not written).
+fn is_body_frame(c: &DualQuaternion) -> bool {
+    *c == DualQuaternion::IDENTITY
+}
+
+/// A pose as its 8-array `[r0, r1, r2, r3, d0, d1, d2, d3]`.
+mod pose_array {
+    use dq::DualQuaternion;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub(super) fn serialize<S: Serializer>(q: &DualQuaternion, s: S) -> Result<S::Ok, S::Error> {
+        let v: [f64; 8] = q.to_vec8().into();
+        v.serialize(s)
+    }
+
+    pub(super) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<DualQuaternion, D::Error> {
+        let v = <[f64; 8]>::deserialize(d)?;
+        Ok(DualQuaternion::from_vec8(&v.into()))
     }
 }
 

@@ -118,6 +118,30 @@ pub struct Command {
     pub qp: Option<QpReport>,
 }
 
+/// The pose `q_{e/I}`, dual velocity `ω^e_{e/I}` and drift `(Φ̃(x))_e` of the frame `e` fixed to
+/// `body` at `offset = q_{e/o_b}` (the body's own frame if `None`), at the linearization's
+/// state. With `c = q_{e/o_b}` constant, `q_{e/I} = q_{o_b/I} c`, and every dual velocity and
+/// acceleration of the body, in its axes about its origin, moves to `e` by the frame change
+/// (2.27) `c* ω^{o_b} c` (`ω^{o_b}_{e/o_b} = 0`, and `c` commutes with `d/dt`) — as the input
+/// map's columns do.
+fn frame_motion(
+    lin: &Linearization,
+    state: &State,
+    body: usize,
+    offset: Option<DualQuaternion>,
+) -> (DualQuaternion, DualQuaternion, Vector6) {
+    let (q, w, drift) = (lin.body_pose(body), state.y(body), lin.body_drift(body));
+    match offset {
+        None => (q, w, drift),
+        Some(c) => (q * c, c.to_local(w), to_frame(&c, &drift)),
+    }
+}
+
+/// A tilde dual velocity or acceleration of a body moved to the frame `c = q_{e/o_b}` (2.27).
+fn to_frame(c: &DualQuaternion, v: &Vector6) -> Vector6 {
+    c.to_local(DualQuaternion::from_vec6(v)).to_vec6()
+}
+
 /// The pose-tracking controller of (3.106), with every buffer it needs.
 ///
 /// A base actuated by its six wrench components carries a hand on a Cartesian and a spherical
@@ -167,6 +191,7 @@ pub struct Command {
 /// let settings = TrackerSettings {
 ///     base,
 ///     end_effector: hand,
+///     end_effector_offset: DualQuaternion::IDENTITY,
 ///     actuators,
 ///     base_gains: gains.clone(),
 ///     end_effector_gains: gains,
@@ -213,6 +238,8 @@ pub struct PoseTracker {
     lin: Linearization,
     base: usize,
     end_effector: usize,
+    /// `q_{e/o_8}` of the tracked frame, `None` for the body's own frame.
+    end_effector_offset: Option<DualQuaternion>,
     base_gains: TrackingGains,
     end_effector_gains: TrackingGains,
     allocator: SvdMethod,
@@ -244,6 +271,7 @@ impl PoseTracker {
         let TrackerSettings {
             base,
             end_effector,
+            end_effector_offset,
             actuators,
             base_gains,
             end_effector_gains,
@@ -262,6 +290,14 @@ impl PoseTracker {
         if base == end_effector {
             return Err(ControlError::Settings(format!(
                 "the base and the end effector must be different bodies (both are body {base})"
+            )));
+        }
+        let deviation = smm_dynamics::unit_deviation(end_effector_offset);
+        if deviation.is_nan() || deviation > smm_dynamics::POSE_TOLERANCE {
+            return Err(ControlError::Settings(format!(
+                "the end effector offset q_{{e/o_8}} must be a unit dual quaternion (deviation \
+                 {deviation:e} from the unit set, tolerance {:e})",
+                smm_dynamics::POSE_TOLERANCE
             )));
         }
         if actuators.is_empty() {
@@ -300,6 +336,8 @@ impl PoseTracker {
             lin: Linearization::new(model, actuators)?,
             base,
             end_effector,
+            end_effector_offset: (*end_effector_offset != DualQuaternion::IDENTITY)
+                .then(|| end_effector_offset.normalize()),
             base_gains: base_gains.clone(),
             end_effector_gains: end_effector_gains.clone(),
             allocator,
@@ -326,6 +364,12 @@ impl PoseTracker {
     /// Index of the end effector `o_8`.
     pub fn end_effector(&self) -> usize {
         self.end_effector
+    }
+
+    /// `q_{e/o_8}`, the tracked frame's pose in the end effector's body frame (the identity
+    /// for the body's own frame).
+    pub fn end_effector_offset(&self) -> DualQuaternion {
+        self.end_effector_offset.unwrap_or(DualQuaternion::IDENTITY)
     }
 
     /// Gains of the base and of the end effector.
@@ -363,17 +407,17 @@ impl PoseTracker {
         samples[1].check("the end effector reference's sample")?;
         self.lin.update(model, state, &self.exogenous)?;
         let tracked = [
-            (self.base, samples[0], self.base_gains.clone()),
+            (self.base, None, samples[0], self.base_gains.clone()),
             (
                 self.end_effector,
+                self.end_effector_offset,
                 samples[1],
                 self.end_effector_gains.clone(),
             ),
         ];
         self.psi0 = 0.0;
-        for (slot, (body, sample, gains)) in tracked.into_iter().enumerate() {
-            let q = self.lin.body_pose(body);
-            let w = state.y(body);
+        for (slot, (body, offset, sample, gains)) in tracked.into_iter().enumerate() {
+            let (q, w, drift) = frame_motion(&self.lin, state, body, offset);
             let a = q.to_local(sample.velocity); // (3.85)
             let a_dot = q.to_local(sample.acceleration); // (3.85)
             let pose = sample.pose.conj() * q; // (3.86)
@@ -384,11 +428,16 @@ impl PoseTracker {
             let mu = (velocity.to_vec6() * -gains.k - pull.to_vec6() * gains.p)
                 .component_div(&gains.k_tilde);
             // (3.105), with the error acceleration's a × ω term (see the module docs)
-            let xi = self.lin.body_drift(body) - a_dot.to_vec6() - a.cross(&w).to_vec6();
+            let xi = drift - a_dot.to_vec6() - a.cross(&w).to_vec6();
             self.b.fixed_rows_mut::<6>(6 * slot).copy_from(&(mu - xi));
-            self.e
-                .rows_mut(6 * slot, 6)
-                .copy_from(&self.lin.body_input_map(body));
+            let mut rows = self.e.rows_mut(6 * slot, 6);
+            rows.copy_from(&self.lin.body_input_map(body));
+            if let Some(c) = offset {
+                for mut column in rows.column_iter_mut() {
+                    let moved = to_frame(&c, &Vector6::from_iterator(column.iter().copied()));
+                    column.copy_from(&moved);
+                }
+            }
             // The CLF row of (4.47): V̇ + W = ψ₀ + ψ₁ᵀ ũ (see `clf_cbf`).
             let w_e = velocity.to_vec6();
             let weights = w_e.component_mul(&gains.k_tilde);

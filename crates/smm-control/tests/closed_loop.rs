@@ -40,6 +40,7 @@ fn closed_loop(integrator: Integrator, rate: f64) -> ClosedLoop {
     let settings = TrackerSettings {
         base: 0,
         end_effector: 1,
+        end_effector_offset: DualQuaternion::IDENTITY,
         actuators: (0..6)
             .map(Actuator::Base)
             .chain((0..3).map(Actuator::Joint))
@@ -137,6 +138,7 @@ fn a_control_rate_must_be_positive_and_finite() {
             &TrackerSettings {
                 base: 0,
                 end_effector: 1,
+                end_effector_offset: DualQuaternion::IDENTITY,
                 actuators: (0..3).map(Actuator::Joint).collect(),
                 allocation: AllocationSettings::Pseudoinverse,
                 ..TrackerSettings::default()

@@ -1,7 +1,7 @@
 //! Forward kinematics (2.40), (2.44), joint rates (2.58), body velocities from joint rates
 //! (5.6), the body Jacobian (2.54) and the manipulability index (5.4).
 
-use dq::DualQuaternion;
+use dq::{DualQuaternion, Vector8};
 use nalgebra::{DMatrix, SMatrix};
 
 use crate::frame::FrameChange;
@@ -130,6 +130,40 @@ pub fn body_jacobian(
             jac.set_column(joint.gamma_offset + c, &q_b_j.to_local(screw).to_vec8());
         }
         b = joint.parent;
+    }
+}
+
+/// The inertial pose `q_{e/I} = q_{o_b/I} q_{e/o_b}` of the frame `e` fixed to `body` at
+/// `offset = q_{e/o_b}`, composed by (2.26); the body's pose itself for the identity `offset`. Needs
+/// [`forward_kinematics`] first.
+pub fn frame_pose(ws: &Workspace, body: usize, offset: &DualQuaternion) -> DualQuaternion {
+    let pose = ws.body_pose(body);
+    if *offset == DualQuaternion::IDENTITY {
+        pose
+    } else {
+        pose * *offset
+    }
+}
+
+/// The Jacobian of the frame `e` fixed to `body` at `offset = q_{e/o_b}` (a tool centre
+/// point), `8 × D`: the body Jacobian (2.54) with each column moved to `e` by the frame change
+/// (2.27), `q*_{e/o_b} ζ q_{e/o_b}`; so `ω^e_{e/o_1} = J Γ̇`. The identity `offset` leaves the
+/// body Jacobian as it is. Needs [`forward_kinematics`] first; `jac` must be `8 × D`.
+pub fn frame_jacobian(
+    model: &Model,
+    ws: &Workspace,
+    gamma: &[f64],
+    body: usize,
+    offset: &DualQuaternion,
+    jac: &mut DMatrix<f64>,
+) {
+    body_jacobian(model, ws, gamma, body, jac);
+    if *offset == DualQuaternion::IDENTITY {
+        return;
+    }
+    for mut column in jac.column_iter_mut() {
+        let zeta = DualQuaternion::from_vec8(&Vector8::from_iterator(column.iter().copied()));
+        column.copy_from(&offset.to_local(zeta).to_vec8());
     }
 }
 

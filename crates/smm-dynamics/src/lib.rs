@@ -58,8 +58,8 @@ pub use integrate::{
 pub use inverse::{generalized_forces, inverse_dynamics, nonlinear_effects};
 pub use joint::{JointType, UnknownJointType, euler_rate_inverse, euler_rate_matrix};
 pub use kinematics::{
-    body_jacobian, forward_kinematics, joint_rates, manipulability, project_velocities,
-    set_body_velocities, state_from_joints,
+    body_jacobian, forward_kinematics, frame_jacobian, frame_pose, joint_rates, manipulability,
+    project_velocities, set_body_velocities, state_from_joints,
 };
 pub use mass::mass_matrix;
 pub use model::{

@@ -7,8 +7,9 @@ pub(super) fn allocation(
     t: &ControlToml,
     ctx: &Context<'_>,
     tracked: (usize, usize),
-    n_actuators: usize,
+    actuators: &[Actuator],
 ) -> Result<AllocationSettings> {
+    let n_actuators = actuators.len();
     let src = ctx.src;
     let kind = t
         .allocator
@@ -69,29 +70,11 @@ pub(super) fn allocation(
                 }
                 barriers.push(spec);
             }
-            let torque_bounds = match &t.torque_bounds {
-                None => None,
-                Some(bounds) => {
-                    let v = bounds.get_ref();
-                    if v.len() != n_actuators {
-                        return Err(src.invalid(
-                            &bounds.span(),
-                            format!(
-                                "`torque_bounds` has {} value(s), but the tracker has {n_actuators} \
-                                 actuated inputs",
-                                v.len()
-                            ),
-                        ));
-                    }
-                    if !v.iter().all(|&x| x.is_finite() && x > 0.0) {
-                        return Err(src.invalid(
-                            &bounds.span(),
-                            "`torque_bounds` must hold positive finite numbers [N m or N]",
-                        ));
-                    }
-                    Some(v.clone())
-                }
-            };
+            let torque_bounds = t
+                .torque_bounds
+                .as_ref()
+                .map(|b| torque_bounds(b, ctx, actuators))
+                .transpose()?;
             // The QP (4.53) has the CLF row, one row per barrier and 2m torque-bound rows.
             let rows = 1 + barriers.len() + torque_bounds.as_ref().map_or(0, |b| 2 * b.len());
             if rows > smm_control::qp::MAX_ROWS {
@@ -121,6 +104,66 @@ pub(super) fn allocation(
             }))
         }
     }
+}
+
+/// `torque_bounds`: the values given, one per actuated input, or with `"effort"` each
+/// actuated joint coordinate's effort limit from the model file (a URDF's `<limit effort>`).
+fn torque_bounds(
+    bounds: &Spanned<TorqueBounds>,
+    ctx: &Context<'_>,
+    actuators: &[Actuator],
+) -> Result<Vec<f64>> {
+    let src = ctx.src;
+    let n = actuators.len();
+    let values = match bounds.get_ref() {
+        TorqueBounds::Values(v) => {
+            if v.len() != n {
+                return Err(src.invalid(
+                    &bounds.span(),
+                    format!(
+                        "`torque_bounds` has {} value(s), but the tracker has {n} actuated inputs",
+                        v.len()
+                    ),
+                ));
+            }
+            v.clone()
+        }
+        TorqueBounds::Effort => actuators
+            .iter()
+            .map(|a| match *a {
+                Actuator::Joint(k) => {
+                    let (joint, limits) = ctx.coordinate_limits(k);
+                    limits.and_then(|l| l.effort).ok_or_else(|| {
+                        src.invalid(
+                            &bounds.span(),
+                            format!(
+                                "`torque_bounds = \"effort\"`: the model gives no effort limit \
+                                 for joint `{}` (coordinate {k}); give `torque_bounds` as one \
+                                 value per actuated input [N m or N]",
+                                joint.name
+                            ),
+                        )
+                    })
+                }
+                Actuator::Base(k) => Err(src.invalid(
+                    &bounds.span(),
+                    format!(
+                        "`torque_bounds = \"effort\"`: the base wrench component `{}` has no \
+                         effort limit in the model; give `torque_bounds` as one value per \
+                         actuated input [N m or N]",
+                        BASE_COMPONENTS[k]
+                    ),
+                )),
+            })
+            .collect::<Result<Vec<_>>>()?,
+    };
+    if !values.iter().all(|&x| x.is_finite() && x > 0.0) {
+        return Err(src.invalid(
+            &bounds.span(),
+            "`torque_bounds` must hold positive finite numbers [N m or N]",
+        ));
+    }
+    Ok(values)
 }
 
 pub(super) fn barrier(
@@ -205,25 +248,38 @@ pub(super) fn barrier(
         FunctionKind::Limits => {
             refuse(
                 &[("bodies", span(&t.bodies))],
-                &format!("barrier `{name}`: function `limits` (it takes `index`, `min`, `max`)"),
+                &format!(
+                    "barrier `{name}`: function `limits` (it takes `index`, and `min`, `max` \
+                     unless the model gives them)"
+                ),
                 src,
             )?;
             let index = index()?;
-            let bound = |v: &Option<Spanned<f64>>, key: &str| -> Result<f64> {
-                match v {
-                    Some(v) => finite(v, key, src),
-                    None => Err(src.invalid(
+            // Absent, a bound is the model's own (a URDF's `<limit lower upper>`).
+            let (joint, limits) = ctx.coordinate_limits(index);
+            let bound = |v: &Option<Spanned<f64>>, key: &str, model: Option<f64>| -> Result<f64> {
+                match (v, model) {
+                    (Some(v), _) => finite(v, key, src),
+                    (None, Some(x)) => Ok(x),
+                    (None, None) => Err(src.invalid(
                         &t.function.span(),
-                        format!("barrier `{name}`: function `limits` needs `{key}` [rad or m]"),
+                        format!(
+                            "barrier `{name}`: function `limits` needs `{key}` [rad or m]: the \
+                             model gives no {} limit for joint `{}` (coordinate {index})",
+                            if key == "min" { "lower" } else { "upper" },
+                            joint.name
+                        ),
                     )),
                 }
             };
-            let (min, max) = (bound(&t.min, "min")?, bound(&t.max, "max")?);
-            if min >= max
-                && let Some(m) = &t.max
-            {
+            let min = bound(&t.min, "min", limits.and_then(|l| l.lower))?;
+            let max = bound(&t.max, "max", limits.and_then(|l| l.upper))?;
+            if min >= max {
+                let at = span(&t.max)
+                    .or_else(|| span(&t.min))
+                    .unwrap_or_else(|| t.function.span());
                 return Err(src.invalid(
-                    &m.span(),
+                    &at,
                     format!("barrier `{name}`: `max` ({max}) must exceed `min` ({min})"),
                 ));
             }

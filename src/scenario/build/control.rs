@@ -182,11 +182,17 @@ pub(super) fn tracking(
         }
     };
     let base = body(&t.base, "base")?;
-    let end_effector = body(&t.end_effector, "end_effector")?;
+    let (end_effector, end_effector_offset) = match &t.end_effector {
+        Some(name) => ctx.body_or_frame(name, "end_effector")?,
+        None => (body(&None, "end_effector")?, DualQuaternion::IDENTITY),
+    };
     if base == end_effector
         && let Some(e) = &t.end_effector
     {
-        return Err(src.invalid(&e.span(), "`end_effector` must be another body than `base`"));
+        return Err(src.invalid(
+            &e.span(),
+            "`end_effector` must be another body than `base`, or a frame on another body",
+        ));
     }
     let mut actuators: Vec<Actuator> = actuated_coordinates(t, ctx)?
         .into_iter()
@@ -205,7 +211,7 @@ pub(super) fn tracking(
         thesis::END_EFFECTOR_GAINS,
         src,
     )?;
-    let allocation = allocation(t, ctx, (base, end_effector), actuators.len())?;
+    let allocation = allocation(t, ctx, (base, end_effector), &actuators)?;
     // E of (3.104) is 12 × m: with more inputs than rows EᵀE is singular, which the
     // pseudoinverse refuses and SDA's single regularized direction does not repair.
     if actuators.len() > 12 && !matches!(allocation, AllocationSettings::Qp(_)) {
@@ -232,11 +238,16 @@ pub(super) fn tracking(
             },
         ),
         None => (
-            reference(&t.base_reference, "base_reference", base, ctx)?,
+            reference(
+                &t.base_reference,
+                "base_reference",
+                (base, DualQuaternion::IDENTITY),
+                ctx,
+            )?,
             reference(
                 &t.end_effector_reference,
                 "end_effector_reference",
-                end_effector,
+                (end_effector, end_effector_offset),
                 ctx,
             )?,
         ),
@@ -245,6 +256,7 @@ pub(super) fn tracking(
         tracker: TrackerSettings {
             base,
             end_effector,
+            end_effector_offset,
             actuators,
             base_gains,
             end_effector_gains,

@@ -6,7 +6,7 @@ use smm_control::thesis;
 pub(super) fn reference(
     r: &Option<Spanned<ReferenceToml>>,
     key: &str,
-    body: usize,
+    frame: (usize, DualQuaternion),
     ctx: &Context<'_>,
 ) -> Result<ReferenceSpec> {
     let src = ctx.src;
@@ -29,7 +29,7 @@ pub(super) fn reference(
         ("normal", span(&t.normal)),
     ];
     let pose = || -> Result<DualQuaternion> {
-        let start = ctx.pose_at_start(body);
+        let start = ctx.pose_at_start(frame);
         let position = match one_of(("position", &t.position), ("offset", &t.offset), src)? {
             Some((p, false)) => to_vector(vector3(p, "position", src)?),
             Some((o, true)) => {
