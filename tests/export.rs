@@ -7,7 +7,9 @@ mod twins;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use smm::model_file::{PackagePath, load_model, parse_urdf, to_urdf};
+use nalgebra::{Matrix3, Vector3};
+use smm::model_file::{ModelFile, PackagePath, Shape, load_model, parse_urdf, to_urdf};
+use smm_dynamics::{State, Workspace, forward_kinematics};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -67,6 +69,83 @@ fn every_bundled_model_survives_the_round_trip() {
             assert_eq!(a.bodies()[frame.body].name, b.bodies()[again.body].name);
         }
     }
+}
+
+/// Each visual's placement in the inertial frame at `gamma` (base at rest at the identity), by
+/// its body's name: `(body, rotation matrix, translation, shape, colour)` — the frame in which
+/// a round trip must keep them (the importer may turn a body's frame: its axes are the link's).
+fn placed_visuals(
+    file: &ModelFile,
+    gamma: &[f64],
+) -> Vec<(String, Matrix3<f64>, Vector3<f64>, Shape, Option<[f64; 4]>)> {
+    let model = &file.model;
+    let mut state = State::new(model);
+    state.gamma_mut().copy_from_slice(gamma);
+    let mut ws = Workspace::new(model);
+    forward_kinematics(model, &mut ws, &state);
+    let mut out: Vec<_> = file
+        .visuals
+        .iter()
+        .map(|v| {
+            let pose = ws.body_pose(v.body) * v.pose;
+            (
+                model.bodies()[v.body].name.clone(),
+                pose.rotation().to_rotation_matrix(),
+                pose.translation_reference(),
+                v.shape.clone(),
+                v.color,
+            )
+        })
+        .collect();
+    // By body, in file order within each (the export groups them so).
+    out.sort_by(|a, b| a.0.cmp(&b.0));
+    out
+}
+
+#[test]
+fn the_round_trip_keeps_the_visuals() {
+    let (mut drawn, mut worst) = (Vec::new(), 0.0_f64);
+    let urdfs = ["baxter.urdf", "ur10_robot.urdf"]
+        .map(|n| root().join("models/example-robot-data").join(n));
+    for path in bundled().into_iter().chain(urdfs) {
+        let original = load_model(&path).unwrap();
+        let text = to_urdf(&original);
+        let back = parse_urdf(
+            &text,
+            "export.urdf",
+            Path::new("."),
+            &PackagePath::default(),
+        )
+        .unwrap();
+        let gamma: Vec<f64> = (0..original.model.dof())
+            .map(|k| 0.3 * (k as f64 + 1.0).sin())
+            .collect();
+        let (a, b) = (
+            placed_visuals(&original, &gamma),
+            placed_visuals(&back, &gamma),
+        );
+        assert_eq!(a.len(), b.len(), "{}", path.display());
+        for (va, vb) in a.iter().zip(&b) {
+            assert_eq!(
+                (&va.0, &va.3, va.4),
+                (&vb.0, &vb.3, vb.4),
+                "{}",
+                path.display()
+            );
+            let gap = (va.1 - vb.1).abs().max() + (va.2 - vb.2).abs().max();
+            // Poses pass through the URDF's printed rpy angles, joint after joint: Baxter's
+            // fingertips, a dozen joints out, come back within 2e-11.
+            assert!(gap < 1e-10, "{}: {} moved by {gap:e}", path.display(), va.0);
+            worst = worst.max(gap);
+        }
+        drawn.extend(a.into_iter().map(|v| v.3));
+    }
+    // Boxes, cylinders, spheres and meshes all went through (Baxter has each).
+    println!("{} visuals kept, placed within {worst:e}", drawn.len());
+    assert!(drawn.iter().any(|s| matches!(s, Shape::Box(_))));
+    assert!(drawn.iter().any(|s| matches!(s, Shape::Cylinder { .. })));
+    assert!(drawn.iter().any(|s| matches!(s, Shape::Sphere(_))));
+    assert!(drawn.iter().any(|s| matches!(s, Shape::Mesh { .. })));
 }
 
 #[test]

@@ -11,6 +11,8 @@
 //! (the importer merges such chains back): S as revolute joints about z, y, x (the 3-2-1
 //! angles ψ, θ, φ), C as prismatic then revolute along and about z, U as prismatic joints along
 //! x, y, z. Named frames that are not a body's link frame become massless links on fixed joints.
+//! Each body's visuals (`ModelFile::visuals`: boxes, cylinders, spheres, meshes by their URL,
+//! colours) are `<visual>`s of its link, so the round trip keeps them.
 
 use core::fmt::Write;
 
@@ -18,7 +20,7 @@ use dq::DualQuaternion;
 use nalgebra::{Isometry3, Matrix3};
 use smm_dynamics::{JointType, MAX_LENGTH};
 
-use super::ModelFile;
+use super::{ModelFile, Shape, Visual};
 
 /// `name` with XML's special characters escaped, for an attribute value.
 fn escape(name: &str) -> String {
@@ -61,11 +63,9 @@ pub fn to_urdf(file: &ModelFile) -> String {
         Some(j) => iso(&model.joints()[j].pose_child_joint),
     };
     for (b, body) in model.bodies().iter().enumerate() {
-        link(
-            &mut out,
-            &body.name,
-            Some((body.mass, &body.inertia, &in_link(b))),
-        );
+        let inertial = (body.mass, &body.inertia, &in_link(b));
+        let visuals: Vec<_> = file.visuals.iter().filter(|v| v.body == b).collect();
+        link(&mut out, &body.name, Some((inertial, &visuals)));
     }
     for (j, joint) in model.joints().iter().enumerate() {
         let parent = &model.bodies()[joint.parent].name;
@@ -217,11 +217,17 @@ pub fn to_urdf(file: &ModelFile) -> String {
     out
 }
 
-/// A `<link>`, with an `<inertial>` (mass, inertia in body axes, body pose in the link frame)
-/// or massless.
-fn link(out: &mut String, name: &str, inertial: Option<(f64, &Matrix3<f64>, &Isometry3<f64>)>) {
+/// A body's link: its `<inertial>` (mass, inertia in body axes, body pose in the link frame)
+/// and its visuals (each `q_{v/o_b}` on the body, in the link frame by the body's pose there).
+type BodyLink<'a> = (
+    (f64, &'a Matrix3<f64>, &'a Isometry3<f64>),
+    &'a [&'a Visual],
+);
+
+/// A `<link>`: a body's ([`BodyLink`]), or massless.
+fn link(out: &mut String, name: &str, body: Option<BodyLink<'_>>) {
     let name = escape(name);
-    let Some((mass, i, pose)) = inertial else {
+    let Some(((mass, i, pose), visuals)) = body else {
         let _ = writeln!(out, "  <link name=\"{name}\"/>");
         return;
     };
@@ -240,5 +246,41 @@ fn link(out: &mut String, name: &str, inertial: Option<(f64, &Matrix3<f64>, &Iso
         i[(2, 2)]
     );
     let _ = writeln!(out, "    </inertial>");
+    for (k, v) in visuals.iter().enumerate() {
+        let material = format!("{name}__visual{k}");
+        visual(out, &material, &(pose * iso(&v.pose)), &v.shape, v.color);
+    }
     let _ = writeln!(out, "  </link>");
+}
+
+/// A `<visual>` at `pose` in the link frame: its `<geometry>` and, with a colour, an inline
+/// `<material>` called `material` (escaped).
+fn visual(
+    out: &mut String,
+    material: &str,
+    pose: &Isometry3<f64>,
+    shape: &Shape,
+    color: Option<[f64; 4]>,
+) {
+    let geometry = match shape {
+        Shape::Box([x, y, z]) => format!("<box size=\"{x} {y} {z}\"/>"),
+        Shape::Cylinder { radius, length } => {
+            format!("<cylinder radius=\"{radius}\" length=\"{length}\"/>")
+        }
+        Shape::Sphere(radius) => format!("<sphere radius=\"{radius}\"/>"),
+        Shape::Mesh {
+            url,
+            scale: [x, y, z],
+        } => format!("<mesh filename=\"{}\" scale=\"{x} {y} {z}\"/>", escape(url)),
+    };
+    let _ = writeln!(out, "    <visual>");
+    let _ = writeln!(out, "      {}", origin(pose));
+    let _ = writeln!(out, "      <geometry>{geometry}</geometry>");
+    if let Some([r, g, b, a]) = color {
+        let _ = writeln!(
+            out,
+            "      <material name=\"{material}\"><color rgba=\"{r} {g} {b} {a}\"/></material>"
+        );
+    }
+    let _ = writeln!(out, "    </visual>");
 }

@@ -150,21 +150,25 @@ def sample(pair: Pair, rng, moving: bool):
     }
 
 
-def errors(pair: Pair, s) -> dict:
-    """The relative errors of one sample, per quantity."""
-    ours, model, data = pair.ours, pair.pin, pair.data
+def states(pair: Pair, s):
+    """The state of one sample: ours `x`, Pinocchio's `q`, `v`."""
     base_dq = pydq.DualQuaternion.from_rotation_translation(
         s["rotation"].tolist(), s["translation"].tolist()
     )
-    x = ours.initial_state(
+    x = pair.ours.initial_state(
         s["gamma"].tolist(),
         s["gamma_dot"].tolist(),
         base_pose=base_dq,
         base_velocity=pydq.DualQuaternion.pure(s["omega"].tolist(), s["v"].tolist()),
     )
     base = pose_of(base_dq.to_array())
-    q = pair.q(base, s["gamma"])
-    v = pair.v(s["omega"], s["v"], s["gamma_dot"])
+    return x, pair.q(base, s["gamma"]), pair.v(s["omega"], s["v"], s["gamma_dot"])
+
+
+def errors(pair: Pair, s) -> dict:
+    """The relative errors of one sample, per quantity."""
+    ours, model, data = pair.ours, pair.pin, pair.data
+    x, q, v = states(pair, s)
     tau = np.zeros(model.nv)
     for joint, t in zip(pair.joints, s["tau"]):
         tau[joint.idx_v] = t

@@ -242,7 +242,8 @@ fn tracker_settings(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
 
 #[pymethods]
 impl PyPoseTracker {
-    /// `actuated`: the joint coordinates driven (default all), each an index into Γ or a joint's
+    /// `end_effector`: a body (index or name) or a named frame of the model (`Model.frames`, a
+    /// tool centre point), tracked as that frame. `actuated`: the joint coordinates driven (default all), each an index into Γ or a joint's
     /// name (all its coordinates), as a scenario's `actuated`; `base_actuated`: components of
     /// the base wrench `[f_x, f_y, f_z, τ_x, τ_y, τ_z]` driven (default none). References: a
     /// `pydq.Reference`, a constant pose, a callable `t -> (pose, velocity, acceleration)`, or
@@ -332,7 +333,8 @@ impl PyPoseTracker {
     }
 
     /// The tracker of `settings`, a dict of `smm_control::settings::TrackerSettings` (bodies
-    /// by index or name, actuators as `{"joint": k}` — `k` a coordinate of Γ, or a joint's name
+    /// by index or name, `end_effector` also a named frame of the model, `Model.frames`, which
+    /// sets `end_effector_offset` to the frame's pose in its body; actuators as `{"joint": k}` — `k` a coordinate of Γ, or a joint's name
     /// for all its coordinates — or `{"base": k}`, the allocation with its barriers, whose
     /// `index` may be a one-coordinate joint's name and `bodies` names;
     /// `pydq.tracker_settings()` gives the thesis's), validated as a scenario's. References as

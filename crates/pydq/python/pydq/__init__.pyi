@@ -177,7 +177,7 @@ class Model:
     def momentum_matrix(self, x: ArrayLike) -> Array: ...  # (6, 6 + D)
     def generalized_jacobian(self, x: ArrayLike, body: Optional[Body] = None) -> Array: ...  # (6, D)
     def body_poses(self, x: ArrayLike) -> Array: ...
-    def jacobian(self, x: ArrayLike, body: Body) -> Array: ...
+    def jacobian(self, x: ArrayLike, body: Body) -> Array: ...  # a body, or a frame's name (`frames`)
     def manipulability(self, x: ArrayLike, body: Optional[Body] = None) -> float: ...
     def kinetic_energy(self, x: ArrayLike) -> float: ...
     def dual_momentum(self, x: ArrayLike) -> Array: ...
@@ -344,7 +344,7 @@ class PoseTracker:
         self,
         model: Model,
         base: Body,
-        end_effector: Body,
+        end_effector: Body,  # a body, or a named frame of the model (`Model.frames`, a TCP)
         base_reference: ReferenceLike = None,
         end_effector_reference: ReferenceLike = None,
         allocator: Literal["pinv", "sda", "qp"] = "pinv",
