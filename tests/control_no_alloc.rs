@@ -4,8 +4,10 @@
 use smm_testkit::allocations_in;
 mod common;
 
-use smm_control::settings::{AllocationSettings, StabilizerSettings};
-use smm_control::{ConstantPose, JointStabilizer};
+use dq::{DualQuaternion, Quaternion};
+use nalgebra::Vector3;
+use smm_control::settings::{AllocationSettings, StabilizerSettings, TrackerSettings};
+use smm_control::{ConstantPose, JointStabilizer, PoseTracker};
 use smm_dynamics::{Input, Workspace, forward_kinematics};
 
 #[global_allocator]
@@ -56,25 +58,36 @@ fn pose_tracker_step_does_not_allocate() {
             k_sigma: 10.0, // Table 5.14
         },
     ] {
-        let mut tracker = common::thesis_tracker(&model, allocator.clone());
-        let n = allocations_in(|| {
-            for k in 0..10 {
-                tracker
-                    .step(&model, &state, k as f64 * 1e-3, &base_ref, &hand_ref)
-                    .unwrap();
-                tracker.apply(&mut input);
-            }
-        });
-        assert_eq!(
-            n, 0,
-            "PoseTracker::step with {allocator:?} allocated {n} times in 10 steps"
+        // The hand's own frame, and a tool centre point 0.2 m beyond it, turned.
+        let tcp = DualQuaternion::from_rotation_translation_reference(
+            Quaternion::from_axis_angle(Vector3::new(0.0, 0.6, 0.8), 0.4),
+            Vector3::new(0.05, 0.0, 0.2),
         );
+        for offset in [DualQuaternion::IDENTITY, tcp] {
+            let settings = TrackerSettings {
+                end_effector_offset: offset,
+                ..common::thesis_settings(&model, allocator.clone())
+            };
+            let mut tracker = PoseTracker::from_settings(&model, &settings).unwrap();
+            let n = allocations_in(|| {
+                for k in 0..10 {
+                    tracker
+                        .step(&model, &state, k as f64 * 1e-3, &base_ref, &hand_ref)
+                        .unwrap();
+                    tracker.apply(&mut input);
+                }
+            });
+            assert_eq!(
+                n, 0,
+                "PoseTracker::step with {allocator:?}, end effector offset {offset:?}, \
+                 allocated {n} times in 10 steps"
+            );
+        }
     }
 }
 
 #[test]
 fn relocate_and_track_step_does_not_allocate() {
-    use nalgebra::Vector3;
     use smm_control::{Circle, ManeuverSettings, Phase, RelocateAndTrack};
 
     let (model, gamma0, state) = common::ur10e_at_rest();

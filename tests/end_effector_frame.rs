@@ -34,8 +34,17 @@ fn panda() -> (ModelFile, usize, DualQuaternion) {
 
 /// The Panda's "ready" pose, a little off so no coordinate is special, fingers 2 cm open.
 fn gamma(model: &Model) -> Vec<f64> {
+    use std::f64::consts::FRAC_PI_4;
     let ready = [
-        0.0, -0.785398, 0.0, -2.356194, 0.0, 1.570796, 0.785398, 0.02, 0.02,
+        0.0,
+        -FRAC_PI_4,
+        0.0,
+        -3.0 * FRAC_PI_4,
+        0.0,
+        2.0 * FRAC_PI_4,
+        FRAC_PI_4,
+        0.02,
+        0.02,
     ];
     assert_eq!(model.dof(), ready.len());
     (0..ready.len())
@@ -247,4 +256,48 @@ fn tracking_the_tcp_brings_the_tcp_to_the_reference() {
         out.summary.position_error_final,
         Some(logged.position_error[1])
     );
+}
+
+#[test]
+fn the_offset_is_checked_and_serialized_as_an_8_array() {
+    let (file, body, offset) = panda();
+    let settings = TrackerSettings {
+        base: 0,
+        end_effector: body,
+        end_effector_offset: offset,
+        actuators: (0..7).map(Actuator::Joint).collect(),
+        base_gains: TrackingGains::new(1.0, 1.0),
+        end_effector_gains: TrackingGains::new(3.0, 3.0),
+        allocation: AllocationSettings::Pseudoinverse,
+    };
+    let json = serde_json::to_value(&settings).unwrap();
+    let written: Vec<f64> = serde_json::from_value(json["end_effector_offset"].clone()).unwrap();
+    assert_eq!(written.as_slice(), offset.to_vec8().as_slice());
+    assert_eq!(
+        serde_json::from_value::<TrackerSettings>(json).unwrap(),
+        settings
+    );
+    // The body's own frame is not written, and is the default.
+    let own = TrackerSettings {
+        end_effector_offset: DualQuaternion::IDENTITY,
+        ..settings.clone()
+    };
+    let json = serde_json::to_value(&own).unwrap();
+    assert!(json.get("end_effector_offset").is_none());
+    assert_eq!(
+        serde_json::from_value::<TrackerSettings>(json).unwrap(),
+        own
+    );
+    // Not a pose: refused when the tracker is built.
+    for bad in [offset * 1.1, offset * f64::NAN] {
+        let e = PoseTracker::from_settings(
+            &file.model,
+            &TrackerSettings {
+                end_effector_offset: bad,
+                ..settings.clone()
+            },
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("end effector offset"), "{e}");
+    }
 }

@@ -71,13 +71,13 @@ fn every_bundled_model_survives_the_round_trip() {
     }
 }
 
+/// A visual's body name, inertial rotation and position, shape and colour.
+type Placed = (String, Matrix3<f64>, Vector3<f64>, Shape, Option<[f64; 4]>);
+
 /// Each visual's placement in the inertial frame at `gamma` (base at rest at the identity), by
 /// its body's name: `(body, rotation matrix, translation, shape, colour)` — the frame in which
 /// a round trip must keep them (the importer may turn a body's frame: its axes are the link's).
-fn placed_visuals(
-    file: &ModelFile,
-    gamma: &[f64],
-) -> Vec<(String, Matrix3<f64>, Vector3<f64>, Shape, Option<[f64; 4]>)> {
+fn placed_visuals(file: &ModelFile, gamma: &[f64]) -> Vec<Placed> {
     let model = &file.model;
     let mut state = State::new(model);
     state.gamma_mut().copy_from_slice(gamma);

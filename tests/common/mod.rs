@@ -28,7 +28,6 @@ pub fn ur10e_at_rest() -> (Model, DVector<f64>, State) {
 pub fn thesis_settings(model: &Model, allocation: AllocationSettings) -> TrackerSettings {
     TrackerSettings {
         end_effector: model.n_bodies() - 1,
-        end_effector_offset: dq::DualQuaternion::IDENTITY,
         allocation,
         ..TrackerSettings::default()
     }

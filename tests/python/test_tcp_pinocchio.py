@@ -43,6 +43,7 @@ def test_tracked_frame_matches_pinocchio(name):
     ours, model, data = pair.ours, pair.pin, pair.data
     tool, other = FRAMES[name]
     assert ours.frames and tool not in ours.body_names and other not in ours.body_names
+    arm = [k for k, t in enumerate(ours.joint_types) if t == "R"]
     rng = np.random.default_rng(3)
     worst = {"pose": 0.0, "other frame": 0.0, "Jacobian": 0.0, "manipulability": 0.0}
     for _ in range(SAMPLES):
@@ -51,9 +52,8 @@ def test_tracked_frame_matches_pinocchio(name):
         tool_pose, tool_placement = placement(model, data, tool)
         other_pose, other_placement = placement(model, data, other)
         for reference, key in ((tool_pose, "pose"), (other_pose, "other frame")):
-            tracker = pydq.PoseTracker(
-                ours, 0, tool, end_effector_reference=reference, actuated=list(range(ours.dof))
-            )
+            # The arm's revolute joints drive (the pose errors do not depend on which).
+            tracker = pydq.PoseTracker(ours, 0, tool, end_effector_reference=reference, actuated=arm)
             tracker.step(x, 0.0)
             gap = tool_placement.actInv(other_placement) if key == "other frame" else pin.SE3.Identity()
             distance = np.linalg.norm(gap.translation)
@@ -74,3 +74,33 @@ def test_tracked_frame_matches_pinocchio(name):
     print(f"\n{name} {tool}: " + ", ".join(f"{k} {v:.1e}" for k, v in worst.items()))
     for key, e in worst.items():
         assert e <= TOLERANCE, f"{name}: {key} differs by {e:.1e}"
+
+
+def test_settings_take_the_frame_by_name():
+    pair = Pair(URDFS / "panda.urdf")
+    ours = pair.ours
+    x, q, _ = states(pair, sample(pair, np.random.default_rng(5), moving=True))
+    pin.framesForwardKinematics(pair.pin, pair.data, q)
+    flange, _ = placement(pair.pin, pair.data, "panda_link8")
+    settings = pydq.tracker_settings()
+    settings.update(
+        base=0,
+        end_effector="panda_hand_tcp",
+        actuators=[{"joint": f"panda_joint{k}"} for k in range(1, 8)],
+        allocation={"method": "pseudoinverse"},
+    )
+    by_settings = pydq.PoseTracker.from_settings(ours, settings, end_effector_reference=flange)
+    by_name = pydq.PoseTracker(
+        ours, 0, "panda_hand_tcp", end_effector_reference=flange, actuated=list(range(7))
+    )
+    for tracker in (by_settings, by_name):
+        tracker.step(x, 0.0)
+    # The TCP is 0.1034 m from the flange (panda.urdf's panda_hand_tcp_joint).
+    assert abs(by_settings.position_error[1] - 0.1034) < 1e-12
+    assert np.array_equal(by_settings.position_error, by_name.position_error)
+    assert np.array_equal(by_settings.attitude_error, by_name.attitude_error)
+    # A frame sets the offset: giving both is refused; an unknown name lists the frames.
+    with pytest.raises(ValueError, match="give one or the other"):
+        pydq.PoseTracker.from_settings(ours, {**settings, "end_effector_offset": [1] + [0] * 7})
+    with pytest.raises(ValueError, match='no body or frame named "tcp".*panda_hand_tcp'):
+        ours.jacobian(x, "tcp")

@@ -108,11 +108,13 @@ impl PyModel {
     }
 
     /// A frame from an int or a body name (the body's own frame), or the name of one of the
-    /// model file's named frames (`Model.frames`): its body and its pose in it `q_{e/o_b}`.
+    /// model file's named frames (`Model.frames`): its body and its pose in it `q_{e/o_b}`. A
+    /// model without frames refuses a name as [`Self::body_arg`] does.
     pub fn frame_arg(&self, frame: &Bound<'_, PyAny>) -> PyResult<(usize, DualQuaternion)> {
         let model = self.model();
         if let Ok(name) = frame.extract::<String>()
             && model.body_index(&name).is_none()
+            && !self.file.frames.is_empty()
         {
             return self
                 .file
