@@ -38,6 +38,7 @@ mod build;
 mod error;
 mod export;
 mod locate;
+mod mass_properties;
 mod mount;
 mod schema;
 pub mod urdf;

@@ -12,8 +12,9 @@ mod watch;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, Vector3};
 use smm_control::closed_loop::same_instant;
+use smm_control::mismatch::{translated, velocity_at};
 use smm_control::{Advance, ClosedLoop, ControlError};
 use smm_dynamics::{IntegrationError, State, state_from_joints};
 use thiserror::Error;
@@ -84,14 +85,21 @@ pub struct RunOutput {
     pub error: Option<RunError>,
 }
 
-/// The initial state (2.97) of `scenario`: base pose and velocity, Γ, and every body's
-/// velocity from the base's and Γ̇ by (5.6).
+/// The initial state (2.97) of `scenario`'s plant: base pose and velocity, Γ, and every
+/// body's velocity from the base's and Γ̇ by (5.6). `[initial]` gives the base frame of the
+/// scenario's model; a plant whose base centre of mass sits `c_1` from it starts at
+/// `q_{o_1/I} (1 + ε ½ c_1)` with `ω + ε (v + ω × c_1)`, the same motion
+/// ([`smm_control::mismatch`]).
 pub fn initial_state(scenario: &Scenario) -> State {
     let initial = &scenario.initial;
+    let c = scenario
+        .plant
+        .as_ref()
+        .map_or_else(Vector3::zeros, |p| p.com_offset[0]);
     state_from_joints(
-        &scenario.model.model,
-        &initial.base_pose,
-        &initial.base_velocity,
+        &scenario.plant_model().model,
+        &translated(&initial.base_pose, &c),
+        &velocity_at(&initial.base_velocity, &c),
         initial.gamma.as_slice(),
         initial.gamma_dot.as_slice(),
     )
@@ -143,14 +151,18 @@ enum Advanced {
 
 impl Simulation {
     fn new(scenario: &Scenario) -> Result<Self, RunError> {
-        let model = &scenario.model.model;
+        let model = &scenario.plant_model().model;
         let state = initial_state(scenario);
         let mut closed = ClosedLoop::new(model.clone(), state, scenario.integrator)
             .with_min_step(scenario.min_adaptive_step())
             .with_disturbances(scenario.disturbances.clone());
         if let Some(control) = &scenario.control {
-            let controller = controller::build(model, closed.state(), &control.controller)
-                .map_err(RunError::Setup)?;
+            let controller = if scenario.mismatched() {
+                controller::mismatched(scenario, closed.state(), &control.controller)
+            } else {
+                controller::build(model, closed.state(), &control.controller)
+            }
+            .map_err(RunError::Setup)?;
             closed = closed
                 .with_controller(controller, control.rate)
                 .map_err(|e| RunError::Setup(e.to_string()))?;

@@ -46,6 +46,7 @@ fn scenario(model: &str, duration: f64) -> Scenario {
         duration,
         integrator: Integrator::Rk4 { step: 1e-3 },
         control: None,
+        plant: None,
         disturbances: Vec::new(),
         log: LogSettings {
             rate: 100.0,
@@ -116,6 +117,7 @@ fn pinv_tracking_matches_a_hand_written_loop() {
     let center = Vector3::new(0.5, 1.0, -0.08);
     s.control = Some(Control {
         rate: 1000.0,
+        model: None,
         controller: Controller::Tracking(Tracking {
             tracker: TrackerSettings {
                 base: cart,

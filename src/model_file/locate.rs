@@ -56,7 +56,9 @@ pub(super) fn locate(error: &ModelError, file: &FileToml) -> Range<usize> {
         children.next().map(|j| j.child.span())
     };
     let span = match error {
-        ModelError::NoBodies => None,
+        ModelError::NoBodies
+        | ModelError::ComOffsetTooLong { .. }
+        | ModelError::BodyCount { .. } => None,
         ModelError::DuplicateBody(name) => bodies(name).nth(1).map(|b| b.get_ref().name.span()),
         ModelError::DuplicateJoint(name) => joints(name).nth(1).map(|j| j.get_ref().name.span()),
         ModelError::NonPositiveMass { body: name, .. }

@@ -2,15 +2,17 @@
 //! the scenario layer, and the references that start from the initial state.
 
 use dq::Quaternion;
+use nalgebra::Vector3;
 use smm_control::controller::{BoxedReference, Maneuver, Tracking};
 use smm_control::maneuver::RelocateAndTrack;
+use smm_control::mismatch::{Mismatched, to_controller};
 use smm_control::{
     Circle, ConstantPose, Controller as Control, Delayed, JointStabilizer, PointToPoint,
     PoseTracker,
 };
 use smm_dynamics::{Model, State, Workspace, forward_kinematics};
 
-use crate::scenario::{Controller, ReferenceSpec};
+use crate::scenario::{Controller, ReferenceSpec, Scenario};
 
 /// Builds the controller of `spec` at the initial `state`.
 pub(super) fn build(
@@ -61,6 +63,27 @@ pub(super) fn build(
             ))
         }
     })
+}
+
+/// The controller of `spec` on `scenario`'s controller model, driving its plant from the
+/// plant's initial `state` ([`Mismatched`]): built at that state seen in the controller's
+/// frames.
+pub(super) fn mismatched(
+    scenario: &Scenario,
+    state: &State,
+    spec: &Controller,
+) -> Result<Box<dyn Control>, String> {
+    let model = &scenario.controller_model().model;
+    let com_offset = scenario.plant.as_ref().map_or_else(
+        || vec![Vector3::zeros(); model.n_bodies()],
+        |p| p.com_offset.clone(),
+    );
+    let mut view = State::new(model);
+    to_controller(state, &com_offset, &mut view);
+    let inner = build(model, &view, spec)?;
+    Mismatched::new(inner, model.clone(), com_offset)
+        .map(|c| Box::new(c) as Box<dyn Control>)
+        .map_err(|e| e.to_string())
 }
 
 /// The reference of `spec` for a body whose pose at t = 0 is `start`.

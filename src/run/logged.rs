@@ -60,8 +60,8 @@ pub fn simulate_logged(
                 scenario_name: &scenario.name,
                 scenario_origin: &scenario.origin,
                 scenario_text: &scenario.source,
-                model: &scenario.model.model,
-                visuals: &scenario.model.visuals,
+                model: &scenario.plant_model().model,
+                visuals: &scenario.plant_model().visuals,
                 smm_version: crate::VERSION,
             };
             let partial = partial_path(target.path);
@@ -128,17 +128,18 @@ fn inputs(scenario: &Scenario) -> Vec<(&'static str, PathBuf)> {
         return Vec::new();
     }
     let mut inputs = vec![("the run's scenario file", file.to_path_buf())];
-    let model = scenario
-        .source
-        .parse::<toml::Table>()
-        .ok()
-        .and_then(|t| t.get("model")?.as_str().map(str::to_owned));
-    if let Some(model) = model {
-        let dir = match file.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d,
-            _ => Path::new("."),
-        };
-        inputs.push(("the run's model file", dir.join(model)));
+    let table = scenario.source.parse::<toml::Table>().ok();
+    let dir = match file.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let path = |v: Option<&toml::Value>| v.and_then(toml::Value::as_str).map(|p| dir.join(p));
+    if let Some(model) = path(table.as_ref().and_then(|t| t.get("model"))) {
+        inputs.push(("the run's model file", model));
+    }
+    let control = table.as_ref().and_then(|t| t.get("control"));
+    if let Some(model) = path(control.and_then(|c| c.get("model"))) {
+        inputs.push(("the run's controller model file", model));
     }
     inputs
 }

@@ -8,10 +8,12 @@
 
 mod allocation;
 mod control;
+mod controller_model;
 mod disturbance;
 mod initial;
 mod integrator;
 mod log;
+mod plant;
 mod reference;
 mod values;
 
@@ -19,7 +21,7 @@ use core::ops::Range;
 use std::path::Path;
 
 use dq::{DualQuaternion, Quaternion};
-use nalgebra::{DVector, Vector3};
+use nalgebra::{DVector, Matrix3, Vector3};
 use smm_control::Circle;
 use smm_control::disturbance::Disturbance;
 use smm_control::maneuver::ManeuverSettings;
@@ -28,21 +30,24 @@ use smm_control::settings::{
     StabilizerSettings, TrackerSettings,
 };
 use smm_control::{Actuator, TrackingGains};
-use smm_dynamics::{JointType, Model, State, Workspace, forward_kinematics};
+use smm_dynamics::{
+    JointType, MassProperties, Model, ModelError, State, Workspace, forward_kinematics,
+};
 use toml::Spanned;
 
 use self::{
-    allocation::*, control::*, disturbance::*, initial::*, integrator::*, log::*, reference::*,
-    values::*,
+    allocation::*, control::*, controller_model::*, disturbance::*, initial::*, integrator::*,
+    log::*, plant::*, reference::*, values::*,
 };
 use super::error::{ScenarioError, Source};
 use super::schema::{
-    AllocatorKind, BarrierToml, ConditionKind, ControlToml, ControllerKind, DisturbanceKind,
-    DisturbanceToml, FunctionKind, GainsToml, IndexOrName, InitialToml, IntegratorToml, LogToml,
-    Method, Names, Quat, ReferenceKind, ReferenceToml, ScenarioToml, Vector,
+    AllocatorKind, BarrierToml, BodySelector, ConditionKind, ControlToml, ControllerKind,
+    DisturbanceKind, DisturbanceToml, FunctionKind, GainsToml, IndexOrName, InitialToml,
+    IntegratorToml, LogToml, Method, Names, PlantToml, Quat, ReferenceKind, ReferenceToml,
+    ScenarioToml, Vector,
 };
 use super::spec::{
-    Control, Controller, Initial, Integrator, LogSettings, ReferenceSpec, Scenario, Tracking,
+    Control, Controller, Initial, Integrator, LogSettings, Plant, ReferenceSpec, Scenario, Tracking,
 };
 use crate::model_file::{ModelFile, PackagePath, parse_model_at};
 
@@ -97,11 +102,20 @@ pub(super) fn build(
         model: &model.model,
         initial: &initial,
     };
-    let control = file
+    let mut control = file
         .control
         .as_ref()
         .map(|c| control(c, &ctx))
         .transpose()?;
+    if let (Some(c), Some(path)) = (
+        control.as_mut(),
+        file.control
+            .as_ref()
+            .and_then(|t| t.get_ref().model.as_ref()),
+    ) {
+        c.model = Some(controller_model(path, &model.model, src, dir)?);
+    }
+    let plant = plant(file.plant.as_ref(), &model, src)?;
     let disturbances = file
         .disturbance
         .iter()
@@ -119,6 +133,7 @@ pub(super) fn build(
         duration,
         integrator,
         control,
+        plant,
         disturbances,
         log,
         limits: super::limits::limits(file.limits.as_ref(), src)?,

@@ -34,6 +34,10 @@ pub(super) type DisturbanceToml = Table<DisturbanceFields>;
 pub(super) type LogToml = Table<LogFields>;
 /// `[limits]`.
 pub(super) type LimitsToml = Table<LimitsFields>;
+/// `[plant]`.
+pub(super) type PlantToml = Table<PlantFields>;
+/// `[[plant.perturbation]]` items.
+pub(super) type PerturbationToml = Table<PerturbationFields>;
 
 /// The whole file.
 #[derive(Debug, Deserialize)]
@@ -53,6 +57,7 @@ pub(super) struct ScenarioToml {
     pub disturbance: Vec<Spanned<DisturbanceToml>>,
     pub log: Option<LogToml>,
     pub limits: Option<LimitsToml>,
+    pub plant: Option<PlantToml>,
 }
 
 /// `[initial]`: the state at t = 0.
@@ -107,6 +112,8 @@ pub(super) struct ControlFields {
     /// Control rate [Hz].
     pub rate: Option<Spanned<f64>>,
     pub controller: Spanned<ControllerKind>,
+    /// The controller's own model file, relative to the scenario file.
+    pub model: Option<Spanned<String>>,
     // --- tracking (and the tracking phase of relocate_and_track) ---
     pub base: Option<Spanned<String>>,
     pub end_effector: Option<Spanned<String>>,
@@ -278,6 +285,70 @@ pub(super) struct LimitsFields {
     pub steps: Option<Spanned<f64>>,
     /// Log messages at most.
     pub log_messages: Option<Spanned<f64>>,
+}
+
+/// `[plant]`: how the simulated plant differs from the scenario's model.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct PlantFields {
+    #[serde(default)]
+    pub perturbation: Vec<Spanned<PerturbationToml>>,
+}
+
+/// `[[plant.perturbation]]`: changes of the mass properties of the bodies `body` selects.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct PerturbationFields {
+    /// A label, by which overrides address the item.
+    pub name: Option<Spanned<String>>,
+    pub body: Spanned<BodySelector>,
+    pub mass_scale: Option<Spanned<f64>>,
+    /// [kg]
+    pub mass_add: Option<Spanned<f64>>,
+    pub inertia_scale: Option<Spanned<f64>>,
+    /// [kg m²], row by row.
+    pub inertia_add: Option<Spanned<[[f64; 3]; 3]>>,
+    /// [m], body axes.
+    pub com_offset: Option<Spanned<Vector>>,
+}
+
+/// The bodies a perturbation changes: one by its index from 0 or its name, or `"*"`, all.
+#[derive(Debug)]
+pub(super) enum BodySelector {
+    All,
+    Index(i64),
+    Name(String),
+}
+
+impl<'de> Deserialize<'de> for BodySelector {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct BodyVisitor;
+
+        impl Visitor<'_> for BodyVisitor {
+            type Value = BodySelector;
+
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a body index (an integer from 0), a body name, or \"*\" (all bodies)")
+            }
+
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<BodySelector, E> {
+                Ok(BodySelector::Index(v))
+            }
+
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<BodySelector, E> {
+                Ok(BodySelector::Index(i64::try_from(v).unwrap_or(i64::MAX)))
+            }
+
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<BodySelector, E> {
+                Ok(match v {
+                    "*" => BodySelector::All,
+                    name => BodySelector::Name(name.to_owned()),
+                })
+            }
+        }
+
+        deserializer.deserialize_any(BodyVisitor)
+    }
 }
 
 /// `[log]`.

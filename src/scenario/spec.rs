@@ -39,6 +39,9 @@ pub struct Scenario {
     pub integrator: Integrator,
     /// The controller, if any (none: the free response).
     pub control: Option<Control>,
+    /// The simulated plant, when `[[plant.perturbation]]` changes [`Self::model`]'s mass
+    /// properties (none: the plant is [`Self::model`]).
+    pub plant: Option<Plant>,
     /// Exogenous wrenches, validated against the model.
     pub disturbances: Vec<Disturbance>,
     /// What is logged, and how often.
@@ -73,6 +76,27 @@ impl Scenario {
             .map_err(|e| applied.locate(e, &self.origin, overrides))?;
         scenario.origin.clone_from(&self.origin);
         Ok(scenario)
+    }
+
+    /// The simulated plant's model: [`Plant::model`] if the scenario perturbs it, else
+    /// [`Self::model`].
+    pub fn plant_model(&self) -> &ModelFile {
+        self.plant.as_ref().map_or(&self.model, |p| &p.model)
+    }
+
+    /// The controller's model: `[control] model` if given, else [`Self::model`] (the nominal
+    /// model, never the perturbed plant's).
+    pub fn controller_model(&self) -> &ModelFile {
+        self.control
+            .as_ref()
+            .and_then(|c| c.model.as_ref())
+            .unwrap_or(&self.model)
+    }
+
+    /// Whether the controller and the plant run on different models (`[control] model` or
+    /// `[[plant.perturbation]]`).
+    pub fn mismatched(&self) -> bool {
+        self.plant.is_some() || self.control.as_ref().is_some_and(|c| c.model.is_some())
     }
 
     /// Simulates `duration` seconds instead of the file's (`smm run --duration`,
@@ -114,6 +138,20 @@ pub struct Control {
     pub rate: f64,
     /// What runs.
     pub controller: Controller,
+    /// Its own model (`[control] model`, the scenario model's topology), if not the
+    /// scenario's.
+    pub model: Option<ModelFile>,
+}
+
+/// The simulated plant when it differs from the scenario's model (`[[plant.perturbation]]`).
+#[derive(Clone, Debug)]
+pub struct Plant {
+    /// The scenario's model with the perturbed masses, inertias and centres of mass
+    /// ([`ModelFile::with_mass_properties`]).
+    pub model: ModelFile,
+    /// `c_i`: each body's perturbed centre of mass from its frame in the scenario's model, body
+    /// axes \[m\] (where the plant's body frames sit).
+    pub com_offset: Vec<Vector3<f64>>,
 }
 
 /// The controllers a scenario can run.

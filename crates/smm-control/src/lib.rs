@@ -20,6 +20,8 @@
 //!   Dormand–Prince with disturbances.
 //! - [`maneuver`]: the maneuver logic of Sec. 5.6, (5.12)–(5.13): relocate the base along its
 //!   rail while the arm holds its configuration, then switch to pose tracking.
+//! - [`mismatch`]: a controller on its own model, driving a plant with other masses, inertias
+//!   and centres of mass.
 //! - [`disturbance`]: the sinusoidal force (5.14) of Sec. 5.6.1 and constant wrenches, in
 //!   inertial axes on any body.
 //!
@@ -38,6 +40,7 @@ pub mod disturbance;
 mod error;
 pub mod linearization;
 pub mod maneuver;
+pub mod mismatch;
 pub mod qp;
 pub mod reference;
 pub mod settings;

@@ -150,6 +150,27 @@ pub enum ModelError {
         /// A body on the cycle.
         body: String,
     },
+    /// A centre-of-mass offset ([`crate::Model::with_mass_properties`]) longer than
+    /// [`crate::MAX_LENGTH`].
+    #[error(
+        "body `{body}`: the centre-of-mass offset is {length:e} m long, beyond the bound of {max:e} m"
+    )]
+    ComOffsetTooLong {
+        /// The body.
+        body: String,
+        /// Its length.
+        length: f64,
+        /// [`crate::MAX_LENGTH`].
+        max: f64,
+    },
+    /// [`crate::Model::with_mass_properties`] given another number of bodies than the model's.
+    #[error("mass properties given for {got} bodies, the model has {expected}")]
+    BodyCount {
+        /// How many were given.
+        got: usize,
+        /// The model's bodies.
+        expected: usize,
+    },
 }
 
 /// Why an evaluation of the dynamics failed.

@@ -63,7 +63,7 @@ pub use kinematics::{
 };
 pub use mass::mass_matrix;
 pub use model::{
-    Body, Joint, JointSpec, MAX_INERTIA, MAX_LENGTH, MAX_MASS, Model, ModelBuilder,
+    Body, Joint, JointSpec, MAX_INERTIA, MAX_LENGTH, MAX_MASS, MassProperties, Model, ModelBuilder,
     TRIANGLE_TOLERANCE, UNIT_TOLERANCE,
 };
 pub use momentum::{generalized_jacobian, momentum_matrix};

@@ -10,6 +10,10 @@ use crate::joint::JointType;
 use crate::tree::h_block;
 use crate::workspace::Matrix6;
 
+mod mass_properties;
+
+pub use mass_properties::MassProperties;
+
 /// Tolerance on `|q| − 1` for the joint orientations a model is given.
 pub const UNIT_TOLERANCE: f64 = 1e-9;
 

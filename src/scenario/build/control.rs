@@ -73,7 +73,11 @@ pub(super) fn control(c: &Spanned<ControlToml>, ctx: &Context<'_>) -> Result<Con
             relocate_and_track(t, ctx)?
         }
     };
-    Ok(Control { rate, controller })
+    Ok(Control {
+        rate,
+        controller,
+        model: None,
+    })
 }
 
 /// The joint coordinates named by `actuated` (default: all of them), in the order the names are listed.
