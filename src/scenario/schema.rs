@@ -196,6 +196,8 @@ pub(super) struct BarrierFields {
     pub lambda: Option<Spanned<f64>>,
     pub k1: Option<Spanned<f64>>,
     pub k0: Option<Spanned<f64>>,
+    /// `exponential`: add the discrete-time condition over the control period.
+    pub sampled: Option<Spanned<bool>>,
 }
 
 /// `function`.

@@ -248,6 +248,20 @@ impl PyScenario {
         PyModel::new(self.scenario.model.clone())
     }
 
+    /// The simulated plant's model, as a `pydq.Model`: `model` with the mass properties of
+    /// `[[plant.perturbation]]`, or `model` itself without perturbation.
+    #[getter]
+    fn plant_model(&self) -> PyModel {
+        PyModel::new(self.scenario.plant_model().clone())
+    }
+
+    /// The controller's model, as a `pydq.Model`: `[control] model` if given, else `model`
+    /// (never the perturbed plant's).
+    #[getter]
+    fn controller_model(&self) -> PyModel {
+        PyModel::new(self.scenario.controller_model().clone())
+    }
+
     /// Equal scenarios have the same text, folder, origin and model text.
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
         other.cast::<PyScenario>().is_ok_and(|o| {

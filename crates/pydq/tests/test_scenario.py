@@ -93,3 +93,25 @@ def test_a_sweep_of_the_w_t_margin_without_files(base):
         run = pydq.simulate(base.with_overrides({"duration": 6.0, "control.barrier.w_T.h_min": h_min}))
         minima.append(dict(run.summary["barrier_min"])["w_T"])
     assert minima[0] != minima[1]
+
+
+def test_a_perturbed_plant_and_the_nominal_controller(base):
+    # The study's ±10 % inertial error: the plant's masses move, the controller's model does not.
+    perturbed = base.with_overrides(
+        {"plant.perturbation": [{"name": "all", "body": "*", "mass_scale": 1.1}], "duration": 0.05}
+    )
+    assert perturbed.controller_model.total_mass == base.model.total_mass
+    assert np.isclose(perturbed.plant_model.total_mass, 1.1 * base.model.total_mass, rtol=1e-14)
+    again = perturbed.with_overrides({"plant.perturbation.all.mass_scale": 1.0})
+    assert again.plant_model.total_mass == base.model.total_mass
+    run = pydq.simulate(perturbed)
+    assert run.complete
+    # A zero perturbation runs as none does, to the last bit.
+    nominal = pydq.simulate(base.with_overrides({"duration": 0.05}))
+    assert np.array_equal(pydq.simulate(again).joint_actuation, nominal.joint_actuation)
+    with pytest.raises(pydq.SmmError, match="not positive definite"):
+        base.with_overrides(
+            {"plant.perturbation": [{"body": "wrist_3", "inertia_add": [[-1, 0, 0], [0, 0, 0], [0, 0, 0]]}]}
+        )
+    with pytest.raises(pydq.SmmError, match="control.model"):
+        base.with_overrides({"control.model": "../models/two_arm_spacecraft.toml"})

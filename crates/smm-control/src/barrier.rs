@@ -56,7 +56,9 @@ use nalgebra::{DMatrixView, Dyn, MatrixViewMut, U1};
 use thiserror::Error;
 
 mod manipulability;
+mod sampled;
 pub use manipulability::TaskManipulability;
+pub use sampled::Sampled;
 
 /// A mutable row of `m` entries, as `DMatrix::row_mut(i)` (and `.columns_mut(0, m)` of it)
 /// gives: the place where [`Barrier::write_row`] writes `a` of the row `a ũ ≤ b` of (4.48).

@@ -27,7 +27,7 @@ use smm_dynamics::Model;
 use crate::allocation::SvdMethod;
 use crate::barrier::{
     Barrier, BarrierError, Configuration, Exponential, JointFunction, Reciprocal, ReciprocalGains,
-    TaskManipulability,
+    Sampled, TaskManipulability,
 };
 use crate::clf_cbf::ClfCbfQp;
 use crate::error::ControlError;
@@ -284,6 +284,18 @@ pub enum ConditionSettings {
         /// `k₀` \[1/s²\].
         k0: f64,
     },
+    /// `ḧ + k₁ ḣ + k₀ (h − h_min) ≥ 0` and its discrete-time condition over the control
+    /// period `period` ([`crate::barrier::Sampled`]): `h ≥ h_min` at every control instant.
+    SampledExponential {
+        /// The margin `h_min`.
+        h_min: f64,
+        /// `k₁` \[1/s\].
+        k1: f64,
+        /// `k₀` \[1/s²\].
+        k0: f64,
+        /// The control period `T` \[s\].
+        period: f64,
+    },
 }
 
 impl ConditionSettings {
@@ -297,6 +309,12 @@ impl ConditionSettings {
                 Box::new(Reciprocal::new(h, ReciprocalGains { alpha, b, gamma })?)
             }
             Self::Exponential { h_min, k1, k0 } => Box::new(Exponential::new(h, h_min, k1, k0)?),
+            Self::SampledExponential {
+                h_min,
+                k1,
+                k0,
+                period,
+            } => Box::new(Sampled::new(Exponential::new(h, h_min, k1, k0)?, period)?),
         })
     }
 }

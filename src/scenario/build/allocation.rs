@@ -60,7 +60,8 @@ pub(super) fn allocation(
             let reuse_active_set = t.reuse_active_set.as_ref().is_none_or(|r| *r.get_ref());
             let mut barriers: Vec<BarrierSettings> = Vec::with_capacity(t.barrier.len());
             for b in &t.barrier {
-                let spec = barrier(b, ctx, tracked)?;
+                let period = 1.0 / opt_positive(&t.rate, "rate", DEFAULT_CONTROL_RATE, src)?;
+                let spec = barrier(b, ctx, tracked, period)?;
                 if barriers.iter().any(|other| other.name == spec.name) {
                     return Err(src.invalid(
                         &b.get_ref().name.span(),
@@ -127,6 +128,7 @@ pub(super) fn barrier(
     b: &Spanned<BarrierToml>,
     ctx: &Context<'_>,
     tracked: (usize, usize),
+    period: f64,
 ) -> Result<BarrierSettings> {
     let src = ctx.src;
     let t = b.get_ref();
@@ -255,6 +257,7 @@ pub(super) fn barrier(
                     ("lambda", span(&t.lambda)),
                     ("k1", span(&t.k1)),
                     ("k0", span(&t.k0)),
+                    ("sampled", span(&t.sampled)),
                 ],
                 &format!("barrier `{name}`: condition `reciprocal` (it takes `a`, `b`, `c`)"),
                 src,
@@ -325,7 +328,26 @@ pub(super) fn barrier(
                     ));
                 }
             };
-            ConditionSettings::Exponential { h_min, k1, k0 }
+            match &t.sampled {
+                Some(sampled) if *sampled.get_ref() => {
+                    if k1 * k1 < 4.0 * k0 {
+                        return Err(src.invalid(
+                            &sampled.span(),
+                            format!(
+                                "barrier `{name}`: `sampled` needs real roots, k1² ≥ 4 k0 (got \
+                                 k1 = {k1}, k0 = {k0}); `lambda` gives k1² = 4 k0"
+                            ),
+                        ));
+                    }
+                    ConditionSettings::SampledExponential {
+                        h_min,
+                        k1,
+                        k0,
+                        period,
+                    }
+                }
+                _ => ConditionSettings::Exponential { h_min, k1, k0 },
+            }
         }
     };
     Ok(BarrierSettings {

@@ -270,6 +270,12 @@ class Scenario:
     def base_dir(self) -> Path: ...
     @property
     def model(self) -> Model: ...
+    @property
+    def plant_model(self) -> Model:
+        """The simulated plant's model: `model` with `[[plant.perturbation]]` applied."""
+    @property
+    def controller_model(self) -> Model:
+        """The controller's model: `[control] model`, else `model` (never the perturbed plant's)."""
 
 Distribution = dict[str, Any]
 

@@ -1,0 +1,125 @@
+//! [`Sampled`]: the exponential CBF of [`Exponential`] with a discrete-time condition over the
+//! control period added, so that the margin holds at every control instant of a zero-order
+//! hold, not only in continuous time.
+
+use nalgebra::DMatrixView;
+
+use super::{
+    Barrier, BarrierError, Configuration, Exponential, JointFunction, RowMut, finite_row, jet,
+    parameter,
+};
+
+/// The exponential CBF `ḧ + k₁ ḣ + k₀ (h − h_min) ≥ 0` sampled with period `T`, with the
+/// discrete-time exponential CBF condition (Agrawal & Sreenath 2017, "Discrete control
+/// barrier functions", their (12) for `e = h − h_min − δ`)
+///
+/// ```text
+/// ê_{k+1} − e_k ≥ −γ e_k,   γ = 1 − exp(−λ₁ T),   e = h − h_min − δ,
+/// ê_{k+1} = e_k + T ḣ_k + ½ T² ḧ_k(ũ)          (second-order Taylor step under the hold)
+/// ```
+///
+/// added, `λ₁` the continuous condition's certified rate ([`Exponential::certified_rate`]):
+/// the discrete condition lets `e` decay at most as the continuous one's invariant set does
+/// (`ė ≥ −λ₁ e`), one period at a time. Divided by `½ T²` it is
+/// `ḧ + (2/T) ḣ + (2γ/T²) e ≥ 0`: the row of [`Exponential`] with other gains, the same `a`.
+/// Both conditions hold when `b` is the smaller of the two right-hand sides, so the row is
+/// `a = −∇hᵀ H V_map`, `b = ∇h · Δ + Γ̇ᵀ ∇²h Γ̇ + min(k₁ ḣ + k₀ (h − h_min),
+/// (2/T) ḣ + (2γ/T²) e)`.
+///
+/// Why `δ`. The Taylor step is exact when `ḧ` stays at its sampled value over the period;
+/// under the hold it drifts with the state, and by Taylor's theorem with the Lagrange
+/// remainder `h(t_k + T) = h_k + T ḣ_k + ½ T² ḧ_k + T³/6 h⃛(ξ)`. The discrete condition then
+/// gives `e_{k+1} ≥ (1 − γ) e_k − T³/6 |h⃛|`, whose fixed point is `−T³ |h⃛| / (6γ)` ≈
+/// `−T² |h⃛| / (6 λ₁)`: a dip of order T², what the continuous condition shows sampled
+/// (`tests/sampled_margin.rs`: w_T of `tracking_cbf` reaches h_min − 1.4e-8 at 1 kHz,
+/// − 1.4e-7 at 100 Hz). The margin is tightened by `δ = T² k₀ |h_min| / λ₁`, which covers that
+/// fixed point whenever `|h⃛| ≤ 6 k₀ |h_min| (1 − λ₁ T / 2)` near the margin. That bound is an
+/// assumption on the closed loop, not something the row enforces: the guarantee
+/// `h ≥ h_min` at every control instant holds under it (on `tracking_cbf` at 100 Hz, 250 Hz
+/// and 1 kHz the sampled runs stay at or above `h_min + δ`). `δ / |h_min| = T² k₀ / λ₁`:
+/// 2e-6 at 1 kHz and 2e-4 at 100 Hz with λ = 2, vanishing as `T → 0`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sampled<C = JointFunction> {
+    exponential: Exponential<C>,
+    period: f64,
+    gamma: f64,
+    delta: f64,
+}
+
+impl<C: Configuration> Sampled<C> {
+    /// `exponential` sampled every `period` \[s\]. Refuses a period that is not finite and
+    /// positive, and gains with `k₁² < 4 k₀` (no certified rate λ₁).
+    pub fn new(exponential: Exponential<C>, period: f64) -> Result<Self, BarrierError> {
+        if !(period.is_finite() && period > 0.0) {
+            return Err(parameter("period", period, "must be finite and positive"));
+        }
+        let (k1, k0) = exponential.gains();
+        let Some(lambda) = exponential.certified_rate() else {
+            return Err(parameter(
+                "k1",
+                k1,
+                "a sampled exponential barrier needs k1² ≥ 4 k0 (real roots)",
+            ));
+        };
+        Ok(Self {
+            gamma: -(-lambda * period).exp_m1(),
+            delta: period * period * k0 * exponential.h_min().abs() / lambda,
+            exponential,
+            period,
+        })
+    }
+
+    /// The continuous condition under the discrete one.
+    pub fn exponential(&self) -> &Exponential<C> {
+        &self.exponential
+    }
+
+    /// The control period `T` \[s\].
+    pub fn period(&self) -> f64 {
+        self.period
+    }
+
+    /// `γ = 1 − exp(−λ₁ T)` of the discrete condition.
+    pub fn gamma(&self) -> f64 {
+        self.gamma
+    }
+
+    /// The tightening `δ = T² k₀ |h_min| / λ₁` of the margin.
+    pub fn delta(&self) -> f64 {
+        self.delta
+    }
+}
+
+impl<C: Configuration> Barrier for Sampled<C> {
+    fn h(&self, gamma: &[f64]) -> f64 {
+        self.exponential.h(gamma)
+    }
+
+    fn h_dot(&self, gamma: &[f64], gamma_dot: &[f64]) -> f64 {
+        self.exponential.h_dot(gamma, gamma_dot)
+    }
+
+    fn value(&self, gamma: &[f64], gamma_dot: &[f64]) -> f64 {
+        self.exponential.value(gamma, gamma_dot)
+    }
+
+    /// `a = −∇hᵀ H V_map`, `b = ∇h · Δ + Γ̇ᵀ ∇²h Γ̇ + min(k₁ ḣ + k₀ (h − h_min),
+    /// (2/T) ḣ + (2γ/T²) (h − h_min − δ))`.
+    fn write_row(
+        &self,
+        gamma: &[f64],
+        gamma_dot: &[f64],
+        drift: &[f64],
+        input_map: DMatrixView<'_, f64>,
+        mut a: RowMut<'_>,
+    ) -> Result<f64, BarrierError> {
+        let e = &self.exponential;
+        let j = jet(&e.config, gamma, gamma_dot, drift, &input_map, &mut a)?;
+        a.neg_mut();
+        let t = self.period;
+        let continuous = e.k1 * j.h_dot + e.k0 * (j.h - e.h_min);
+        let discrete =
+            2.0 / t * j.h_dot + 2.0 * self.gamma / (t * t) * (j.h - e.h_min - self.delta);
+        finite_row(&a, j.h_ddot_drift + continuous.min(discrete))
+    }
+}
