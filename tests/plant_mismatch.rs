@@ -95,13 +95,13 @@ fn the_perturbed_plant_keeps_the_nominal_geometry() {
     }
     let (mut wn, mut wp) = (Workspace::new(nominal), Workspace::new(plant));
     forward_kinematics(nominal, &mut wn, &state);
-    forward_kinematics(plant, &mut wp, &state);
     let c0 = offsets[0];
     // The plant's base frame sits c₀ from the nominal one: placed there, the plant's joint
     // frames are the nominal model's, and its body frames at the points c_i of the nominal
     // body frames.
     let mut shifted = state.clone();
-    shifted.set_q_base(&smm_control::mismatch::translated(&state.q_base(), &c0));
+    let to_c0 = dq::DualQuaternion::from_rotation_translation_local(dq::Quaternion::IDENTITY, c0);
+    shifted.set_q_base(&(state.q_base() * to_c0));
     forward_kinematics(plant, &mut wp, &shifted);
     for j in 0..nominal.n_joints() {
         let d = (wp.joint_frame_pose(j).to_vec8() - wn.joint_frame_pose(j).to_vec8())

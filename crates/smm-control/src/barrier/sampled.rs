@@ -123,3 +123,58 @@ impl<C: Configuration> Barrier for Sampled<C> {
         finite_row(&a, j.h_ddot_drift + continuous.min(discrete))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::DMatrix;
+
+    use super::*;
+
+    /// On one coordinate with `θ̈ = ũ`: where the row is active, the second-order step
+    /// `ĥ_{k+1} = h + T ḣ + ½ T² ḧ` lands on the discrete condition's boundary when it is the
+    /// tighter one, and `ḧ` on the continuous condition's boundary otherwise.
+    #[test]
+    fn the_active_row_is_the_tighter_of_the_two_conditions() {
+        let (h_min, lambda, t) = (0.01, 2.0, 0.01);
+        let exponential =
+            Exponential::critically_damped(JointFunction::wrist(0), h_min, lambda).unwrap();
+        let sampled = Sampled::new(exponential, t).unwrap();
+        let (k1, k0) = exponential.gains();
+        let input_map = DMatrix::from_element(1, 1, 1.0);
+        for (theta, theta_dot) in [(0.2, -3.0), (0.2, -0.01), (0.15, 0.5)] {
+            let mut a = DMatrix::zeros(1, 1);
+            let b = sampled
+                .write_row(
+                    &[theta],
+                    &[theta_dot],
+                    &[0.0],
+                    input_map.as_view(),
+                    a.row_mut(0).columns_mut(0, 1),
+                )
+                .unwrap();
+            let u = b / a[(0, 0)];
+            let [h, dh, ddh] = crate::barrier::Shape::SinSquared.eval(theta);
+            let (h_dot, h_ddot) = (dh * theta_dot, dh * u + ddh * theta_dot * theta_dot);
+            let e = h - h_min - sampled.delta();
+            let stepped = h + t * h_dot + 0.5 * t * t * h_ddot - h_min - sampled.delta();
+            let discrete = stepped - (1.0 - sampled.gamma()) * e;
+            let continuous = h_ddot + k1 * h_dot + k0 * (h - h_min);
+            assert!(
+                discrete >= -1e-12 && continuous >= -1e-12,
+                "{discrete}, {continuous}"
+            );
+            assert!(
+                discrete.abs() < 1e-12 || continuous.abs() < 1e-12,
+                "θ̇ = {theta_dot}: {discrete}, {continuous}"
+            );
+        }
+        assert!(
+            Sampled::new(
+                Exponential::new(JointFunction::wrist(0), h_min, 1.0, 1.0).unwrap(),
+                t
+            )
+            .is_err()
+        );
+        assert!(Sampled::new(exponential, 0.0).is_err());
+    }
+}
