@@ -31,7 +31,7 @@ use smm_control::settings::{
 };
 use smm_control::{Actuator, TrackingGains};
 use smm_dynamics::{
-    JointType, MassProperties, Model, ModelError, State, Workspace, forward_kinematics, frame_pose,
+    JointType, MassProperties, Model, State, Workspace, forward_kinematics, frame_pose,
 };
 use toml::Spanned;
 

@@ -173,6 +173,24 @@ pub enum ModelError {
     },
 }
 
+impl ModelError {
+    /// The body whose physical properties (mass, inertia, centre-of-mass offset, finiteness)
+    /// are refused, for the errors that name one.
+    pub fn body(&self) -> Option<&str> {
+        match self {
+            Self::NonPositiveMass { body, .. }
+            | Self::MassTooLarge { body, .. }
+            | Self::InertiaNotSymmetric { body, .. }
+            | Self::InertiaNotPositiveDefinite { body }
+            | Self::InertiaNotPhysical { body, .. }
+            | Self::InertiaTooLarge { body, .. }
+            | Self::NonFiniteBody { body, .. }
+            | Self::ComOffsetTooLong { body, .. } => Some(body),
+            _ => None,
+        }
+    }
+}
+
 /// Why an evaluation of the dynamics failed.
 #[derive(Clone, Debug, Error, PartialEq)]
 pub enum DynamicsError {

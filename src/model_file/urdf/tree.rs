@@ -594,18 +594,15 @@ fn located(robot: &Robot, error: ModelError) -> ModelFileError {
             .find(|j| j.name == name)
             .map(|j| j.at.clone())
     };
-    let at = match &error {
-        ModelError::NonPositiveMass { body, .. }
-        | ModelError::MassTooLarge { body, .. }
-        | ModelError::InertiaNotSymmetric { body, .. }
-        | ModelError::InertiaNotPositiveDefinite { body }
-        | ModelError::InertiaNotPhysical { body, .. }
-        | ModelError::InertiaTooLarge { body, .. }
-        | ModelError::NonFiniteBody { body, .. } => link_at(body),
-        ModelError::NonUnitQuaternion { joint, .. }
-        | ModelError::NonFiniteJoint { joint, .. }
-        | ModelError::OffsetTooLong { joint, .. }
-        | ModelError::UnknownBody { joint, .. } => joint_at(joint),
+    let at = match (error.body(), &error) {
+        (Some(body), _) => link_at(body),
+        (
+            None,
+            ModelError::NonUnitQuaternion { joint, .. }
+            | ModelError::NonFiniteJoint { joint, .. }
+            | ModelError::OffsetTooLong { joint, .. }
+            | ModelError::UnknownBody { joint, .. },
+        ) => joint_at(joint),
         _ => None,
     };
     let at = at.unwrap_or_else(|| {

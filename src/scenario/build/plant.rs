@@ -67,7 +67,8 @@ pub(super) fn plant(
         }
     }
     let perturbed = model.with_mass_properties(&properties).map_err(|e| {
-        let k = body_of(&e)
+        let k = e
+            .body()
             .and_then(|name| m.body_index(name))
             .and_then(|b| changed_by[b])
             .unwrap_or(0);
@@ -112,21 +113,6 @@ fn selected(body: &Spanned<BodySelector>, model: &Model, src: Source<'_>) -> Res
                 ),
             )
         }),
-    }
-}
-
-/// The body a refusal of [`ModelFile::with_mass_properties`] names.
-fn body_of(e: &ModelError) -> Option<&str> {
-    match e {
-        ModelError::NonPositiveMass { body, .. }
-        | ModelError::MassTooLarge { body, .. }
-        | ModelError::InertiaNotSymmetric { body, .. }
-        | ModelError::InertiaNotPositiveDefinite { body }
-        | ModelError::InertiaNotPhysical { body, .. }
-        | ModelError::InertiaTooLarge { body, .. }
-        | ModelError::NonFiniteBody { body, .. }
-        | ModelError::ComOffsetTooLong { body, .. } => Some(body),
-        _ => None,
     }
 }
 
