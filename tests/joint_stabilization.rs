@@ -1,16 +1,15 @@
 //! Joint-space stabilization (3.75)–(3.82) on the thesis model: from a perturbed start the arm
 //! returns to Table 5.5's configuration with Table 5.17's gains, the controller running at
-//! 1 kHz with its command held between samples (zero-order hold), and the Lyapunov function
-//! (3.75) falls as (3.78) says. Feedback linearization makes each controlled joint obey
+//! 1 kHz in a `ClosedLoop`, its command held between samples (zero-order hold), and the
+//! Lyapunov function (3.75) falls as (3.78) says. Feedback linearization makes each controlled joint obey
 //! `K_v ë + K_s ė + K_p e = 0` exactly: with all gains 5, `ë + ė + e = 0`, whose solution from
 //! rest is `e₀ e^{−t/2} (cos ω t + sin ω t / (2ω))`, `ω = √3/2`.
 
 mod common;
 
 use nalgebra::DVector;
-use smm_control::JointStabilizer;
 use smm_control::settings::StabilizerSettings;
-use smm_dynamics::{Input, Rk4, Workspace, state_derivative};
+use smm_control::{ClosedLoop, Integrator, JointStabilizer};
 
 #[test]
 fn arm_returns_to_its_configuration() {
@@ -25,29 +24,35 @@ fn arm_returns_to_its_configuration() {
         kv: 5.0,
         ks: 5.0,
     };
-    let mut controller = JointStabilizer::from_settings(&model, &settings).unwrap();
+    let controller = JointStabilizer::from_settings(&model, &settings).unwrap();
 
     for (n, &k) in arm.iter().enumerate() {
         state.gamma_mut()[k] += 0.05 * (n as f64 + 1.0) * if n % 2 == 0 { 1.0 } else { -1.0 };
     }
-    let mut ws = Workspace::new(&model);
-
-    let mut input = Input::zero(&model);
-    let mut rk4 = Rk4::new(&model);
     let (dt, steps) = (1e-3, 30_000);
     let e0: Vec<f64> = arm
         .iter()
         .enumerate()
         .map(|(r, &k)| state.gamma()[k] - target[r])
         .collect();
+    let mut closed_loop = ClosedLoop::new(model, state, Integrator::Rk4 { step: dt })
+        .with_controller(Box::new(controller), 1.0 / dt)
+        .unwrap();
     let mut worst_shape: f64 = 0.0;
     let mut v_start = None;
     let mut v_prev = f64::INFINITY;
     let mut worst_rise: f64 = 0.0;
     for n in 0..steps {
-        controller.step(&model, &state).unwrap();
-        controller.apply(&mut input);
-        let v = controller.lyapunov(&state);
+        assert!(
+            closed_loop.control().unwrap(),
+            "step {n} is a control instant"
+        );
+        let state = closed_loop.state();
+        let v = closed_loop
+            .controller()
+            .and_then(|c| c.stabilizer())
+            .unwrap()
+            .lyapunov(state);
         v_start.get_or_insert(v);
         worst_rise = worst_rise.max(v - v_prev);
         v_prev = v;
@@ -60,14 +65,10 @@ fn arm_returns_to_its_configuration() {
                     .max(((state.gamma()[k] - target[r]) - e0[r] * shape).abs() / e0[r].abs());
             }
         }
-        rk4.step(
-            |_, s, dx| state_derivative(&model, &mut ws, s, &input, dx),
-            &mut state,
-            t,
-            dt,
-        )
-        .unwrap();
+        let next = closed_loop.next_control_time();
+        closed_loop.advance_to(next, &mut |_| false).unwrap();
     }
+    let state = closed_loop.state();
     let v0 = v_start.unwrap();
     let error = arm
         .iter()

@@ -1,6 +1,7 @@
 //! One interface for the three controllers: [`Controller`], a step at a state and a time
 //! followed by writing the command into the input, with what a closed loop reads back (the
-//! linearization to reuse, the pose tracker's errors and QP report, the maneuver's phase).
+//! linearization to reuse, the pose tracker's errors and QP report, the joint stabilizer's
+//! Lyapunov function, the maneuver's phase).
 //! The trackers own their references here ([`Tracking`], [`Maneuver`]).
 
 use smm_dynamics::{Input, Model, State};
@@ -34,6 +35,11 @@ pub trait Controller: Send {
         None
     }
 
+    /// The joint stabilizer, while it is the one in charge (its Lyapunov function (3.75)).
+    fn stabilizer(&self) -> Option<&JointStabilizer> {
+        None
+    }
+
     /// The maneuver's phase (Sec. 5.6), for the controllers that have one.
     fn phase(&self) -> Option<Phase> {
         None
@@ -56,6 +62,10 @@ impl Controller for JointStabilizer {
 
     fn linearization(&self) -> Option<&Linearization> {
         Some(JointStabilizer::linearization(self))
+    }
+
+    fn stabilizer(&self) -> Option<&JointStabilizer> {
+        Some(self)
     }
 }
 
@@ -172,6 +182,10 @@ impl Controller for Maneuver {
 
     fn tracker(&self) -> Option<&PoseTracker> {
         (self.maneuver.phase() == Phase::Tracking).then(|| self.maneuver.tracker())
+    }
+
+    fn stabilizer(&self) -> Option<&JointStabilizer> {
+        (self.maneuver.phase() != Phase::Tracking).then(|| self.maneuver.stabilizer())
     }
 
     fn phase(&self) -> Option<Phase> {

@@ -18,6 +18,7 @@ use crate::controller::Controller;
 use crate::error::ControlError;
 use crate::linearization::Linearization;
 use crate::maneuver::Phase;
+use crate::stabilization::JointStabilizer;
 use crate::tracking::PoseTracker;
 
 /// `inner` on `model`, driving a plant whose body frames sit `com_offset[i]` from the
@@ -121,6 +122,11 @@ impl Controller for Mismatched {
 
     fn tracker(&self) -> Option<&PoseTracker> {
         self.inner.tracker()
+    }
+
+    /// The inner controller's, which sees the state in the controller model's frames.
+    fn stabilizer(&self) -> Option<&JointStabilizer> {
+        self.inner.stabilizer()
     }
 
     fn phase(&self) -> Option<Phase> {
