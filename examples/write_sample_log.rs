@@ -129,6 +129,8 @@ pub fn synthetic_samples(model: &Model, gamma0: &[f64], seconds: f64, rate: f64)
                 t if t < 0.75 * seconds => "Settling",
                 _ => "Tracking",
             }),
+            task_sigma_min: Some(0.03 + 0.01 * decay),
+            monitors: Vec::new(),
             gamma,
             gamma_dot,
         });
@@ -156,7 +158,9 @@ pub fn summary(samples: &[Sample]) -> Summary {
             .and_then(|s| s.tracking.as_ref())
             .map(|tr| tr.attitude_error[1]),
         manipulability_min: samples.iter().map(|s| s.manipulability).reduce(f64::min),
+        task_sigma_min: samples.iter().filter_map(|s| s.task_sigma_min).reduce(f64::min),
         barrier_min: vec![("w_T".into(), 1e-3), ("elbow".into(), 0.5)],
+        monitor_min: Vec::new(),
         actuation_max: (0..d)
             .map(|i| {
                 samples

@@ -13,6 +13,7 @@ use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 use nalgebra::{DMatrix, Vector3};
+use smm_control::barrier::Configuration;
 use smm_control::closed_loop::same_instant;
 use smm_control::mismatch::{translated, velocity_at};
 use smm_control::{Advance, ClosedLoop, ControlError};
@@ -134,6 +135,8 @@ pub fn simulate(
 /// The state of a run in progress: the closed loop, and what the runner measures of it.
 struct Simulation {
     closed: ClosedLoop,
+    /// The scenario's `[[monitor]]` functions, on the plant's model.
+    monitors: Vec<Box<dyn Configuration + Send>>,
     jacobian: DMatrix<f64>,
     /// Wall time of the last controller step [µs].
     step_time: f64,
@@ -167,8 +170,18 @@ impl Simulation {
                 .with_controller(controller, control.rate)
                 .map_err(|e| RunError::Setup(e.to_string()))?;
         }
+        let monitors = scenario
+            .monitors
+            .iter()
+            .map(|m| {
+                m.function
+                    .build(model)
+                    .map_err(|e| RunError::Setup(format!("monitor `{}`: {e}", m.name)))
+            })
+            .collect::<Result<_, _>>()?;
         Ok(Self {
             closed,
+            monitors,
             jacobian: DMatrix::zeros(8, model.dof()),
             step_time: 0.0,
             steps: 0.0,

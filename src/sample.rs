@@ -41,6 +41,12 @@ pub struct Sample {
     pub qp: Option<QpSample>,
     /// The maneuver's phase (`Relocating`, `Settling`, `Tracking`), when it runs.
     pub phase: Option<&'static str>,
+    /// The smallest singular value of the tracker's `E` (3.104) at its last step, each tracked
+    /// body's rows without their weight (`TrackingGains::weight`), when a tracker runs. For the
+    /// summary; not logged.
+    pub task_sigma_min: Option<f64>,
+    /// `h(Γ)` of each `[[monitor]]`, in the scenario's order. For the summary; not logged.
+    pub monitors: Vec<f64>,
 }
 
 /// Errors of the two tracked bodies, `[base, end effector]` (3.86)–(3.88).

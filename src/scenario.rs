@@ -39,7 +39,8 @@ pub use error::ScenarioError;
 pub use limits::{DEFAULT_MAX_LOG_MESSAGES, DEFAULT_MAX_STEPS, Estimate, Limits};
 pub use overrides::Override;
 pub use spec::{
-    Control, Controller, Initial, Integrator, LogSettings, Plant, ReferenceSpec, Scenario, Tracking,
+    Control, Controller, Initial, Integrator, LogSettings, Monitor, Plant, ReferenceSpec, Scenario,
+    Tracking,
 };
 
 /// The largest magnitude of any number in a scenario: far beyond any duration \[s\], rate \[Hz\],

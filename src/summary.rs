@@ -39,6 +39,16 @@ pub struct Summary {
     /// The smallest manipulability index (5.4) seen \[as `/manipulability`\]; none (`null`) if
     /// the run stopped before its first sample.
     pub manipulability_min: Option<f64>,
+    /// The smallest singular value of the tracker's `E` (3.104) at the log instants, each
+    /// tracked body's rows without their weight \[as `E`\]; none (`null`) when no tracker runs.
+    /// Absent from logs written before it existed.
+    #[serde(default)]
+    pub task_sigma_min: Option<f64>,
+    /// The smallest h of each `[[monitor]]` at the log instants, by name, in the file's order,
+    /// as \[name, h_min\] pairs \[text, unit of h\]. Absent from logs written before it existed.
+    #[serde(default, deserialize_with = "barriers_nan_if_null")]
+    #[schemars(with = "Vec<(String, Option<f64>)>")]
+    pub monitor_min: Vec<(String, f64)>,
     /// The smallest h of each barrier, by name, in row order, as \[name, h_min\] pairs (barriers
     /// never evaluated left out) \[text, unit of h\].
     #[serde(deserialize_with = "barriers_nan_if_null")]
@@ -109,6 +119,7 @@ impl Summary {
             ("attitude_error_max", self.attitude_error_max),
             ("attitude_error_final", self.attitude_error_final),
             ("manipulability_min", self.manipulability_min),
+            ("task_sigma_min", self.task_sigma_min),
             ("energy_drift", self.energy_drift),
             ("momentum_drift", self.momentum_drift),
         ];
@@ -119,6 +130,9 @@ impl Summary {
         }
         for (name, h) in &self.barrier_min {
             note(format!("barrier_min[{name}]"), *h);
+        }
+        for (name, h) in &self.monitor_min {
+            note(format!("monitor_min[{name}]"), *h);
         }
         for (i, u) in self.actuation_max.iter().enumerate() {
             note(format!("actuation_max[{i}]"), *u);
@@ -180,8 +194,14 @@ impl Summary {
         if let Some(w) = self.manipulability_min {
             rows.push(("min manipulability index w (5.4)".into(), rounded(w)));
         }
+        if let Some(sigma) = self.task_sigma_min {
+            rows.push(("min σ of the tracker's E (3.104)".into(), rounded(sigma)));
+        }
         for (name, h) in &self.barrier_min {
             rows.push((format!("min h of barrier `{name}`"), rounded(*h)));
+        }
+        for (name, h) in &self.monitor_min {
+            rows.push((format!("min h of monitor `{name}`"), rounded(*h)));
         }
         let coordinates: Vec<String> = self
             .actuation_max

@@ -48,6 +48,7 @@ fn scenario(model: &str, duration: f64) -> Scenario {
         control: None,
         plant: None,
         disturbances: Vec::new(),
+        monitors: Vec::new(),
         log: LogSettings {
             rate: 100.0,
             channels: Vec::new(),
@@ -134,6 +135,7 @@ fn pinv_tracking_matches_a_hand_written_loop() {
                 radius: 0.2,
                 rate: 0.2,
                 plane: dq::Quaternion::IDENTITY,
+                attitude: dq::Quaternion::IDENTITY,
             },
         }),
     });

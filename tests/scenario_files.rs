@@ -219,6 +219,7 @@ type = "circle"
             radius: 0.2,
             rate: 0.2,
             plane: dq::Quaternion::IDENTITY,
+            attitude: dq::Quaternion::IDENTITY,
         }
     );
 }
@@ -255,6 +256,27 @@ fn a_circle_takes_its_radius_rate_and_plane() {
         &with(&text, "radius = 0.1", "radius = -0.1"),
         "-0.1",
         &["`radius`"],
+    );
+    // Its constant attitude (5.8), by quaternion or roll-pitch-yaw; no position.
+    let turned = with(&text, "radius = 0.1", "radius = 0.1\nrpy_deg = [0, 0, 90]");
+    let Some(Controller::Tracking(t)) = parse(&turned).unwrap().control.map(|c| c.controller)
+    else {
+        panic!("not tracking");
+    };
+    let ReferenceSpec::Circle { attitude, .. } = t.end_effector_reference else {
+        panic!("not a circle");
+    };
+    let x = attitude.to_reference(dq::Quaternion::pure(nalgebra::Vector3::x()));
+    assert!((x.vector() - nalgebra::Vector3::y()).norm() < 1e-15, "{x:?}");
+    refused(
+        &with(&text, "radius = 0.1", "radius = 0.1\nattitude = [2, 0, 0, 0]"),
+        "[2, 0, 0, 0]",
+        &["attitude"],
+    );
+    refused(
+        &with(&text, "radius = 0.1", "radius = 0.1\noffset = [0, 0, 0.1]"),
+        "[0, 0, 0.1]",
+        &["`offset`", "circle"],
     );
 }
 
@@ -907,9 +929,11 @@ kp = 2.0
 #[test]
 fn the_documented_example_parses() {
     let doc = std::fs::read_to_string("docs/scenarios.md").unwrap();
-    let start = doc
-        .find("```toml\n")
-        .expect("docs/scenarios.md has a TOML example")
+    let example = doc.find("\n## Example").expect("docs/scenarios.md has an example");
+    let start = example
+        + doc[example..]
+            .find("```toml\n")
+            .expect("docs/scenarios.md has a TOML example")
         + 8;
     let end = start + doc[start..].find("```").unwrap();
     let s = parse_scenario(

@@ -148,6 +148,7 @@ fn figures(row: &mut Row, s: &Summary, coordinates: &[String]) {
     push("attitude_error_max", opt(s.attitude_error_max));
     push("attitude_error_final", opt(s.attitude_error_final));
     push("manipulability_min", opt(s.manipulability_min));
+    push("task_sigma_min", opt(s.task_sigma_min));
     push("energy_drift", opt(s.energy_drift));
     push("momentum_drift", opt(s.momentum_drift));
     push("qp_clarabel", count(s.qp_clarabel));
@@ -155,6 +156,9 @@ fn figures(row: &mut Row, s: &Summary, coordinates: &[String]) {
     push("qp_relaxed", count(s.qp_relaxed));
     for (name, h) in &s.barrier_min {
         push(&format!("barrier_min.{name}"), Cell::Float(*h));
+    }
+    for (name, h) in &s.monitor_min {
+        push(&format!("monitor_min.{name}"), Cell::Float(*h));
     }
     for (k, a) in s.actuation_max.iter().enumerate() {
         let name = coordinates.get(k).cloned().unwrap_or_else(|| k.to_string());

@@ -1,7 +1,6 @@
 //! The controller of a scenario, built from its [`Controller`] spec: the settings resolved by
 //! the scenario layer, and the references that start from the initial state.
 
-use dq::Quaternion;
 use nalgebra::Vector3;
 use smm_control::controller::{BoxedReference, Maneuver, Tracking};
 use smm_control::maneuver::RelocateAndTrack;
@@ -97,9 +96,8 @@ fn reference(spec: &ReferenceSpec, start: dq::DualQuaternion) -> Result<BoxedRef
             radius,
             rate,
             plane,
-        } => Box::new(
-            Circle::new(*center, *radius, *rate, *plane, Quaternion::IDENTITY).map_err(error)?,
-        ),
+            attitude,
+        } => Box::new(Circle::new(*center, *radius, *rate, *plane, *attitude).map_err(error)?),
         ReferenceSpec::PointToPoint {
             pose,
             start: delay,

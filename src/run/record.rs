@@ -2,9 +2,9 @@
 //! control and log instants.
 
 use dq::DualQuaternion;
-use smm_control::QpSource;
 use smm_control::maneuver::Phase;
 use smm_control::settings::AllocationSettings;
+use smm_control::{PoseTracker, QpSource};
 use smm_dynamics::diagnostics::{center_of_mass, dual_momentum, kinetic_energy};
 use smm_dynamics::{Input, State, frame_jacobian, joint_reactions, manipulability};
 
@@ -78,6 +78,7 @@ impl Simulation {
                 attitude_error: [base.attitude(), hand.attitude()],
                 lyapunov: tracker.lyapunov(),
             });
+            sample.task_sigma_min = Some(task_sigma_min(tracker));
             if let Some(qp) = tracker.qp() {
                 let names = barrier_names(scenario);
                 sample.barriers = qp
@@ -101,9 +102,19 @@ impl Simulation {
                 });
             }
         }
+        sample.monitors = self.monitors.iter().map(|h| h.h(state.gamma())).collect();
         sample.gamma_dot = gamma_dot;
         Ok(sample)
     }
+}
+
+/// σ_min of the tracker's `E` (3.104), each tracked body's six rows divided by its weight.
+fn task_sigma_min(tracker: &PoseTracker) -> f64 {
+    let mut e = tracker.task_matrix().clone();
+    for (slot, gains) in tracker.gains().into_iter().enumerate() {
+        e.rows_mut(6 * slot, 6).scale_mut(1.0 / gains.weight);
+    }
+    e.singular_values().min()
 }
 
 /// The log's name of the maneuver's `phase`.
@@ -159,6 +170,11 @@ impl Recorder {
                 scenario: scenario.name.clone(),
                 barrier_min: barrier_names(scenario)
                     .map(|n| (n.to_owned(), f64::INFINITY))
+                    .collect(),
+                monitor_min: scenario
+                    .monitors
+                    .iter()
+                    .map(|m| (m.name.clone(), f64::INFINITY))
                     .collect(),
                 actuation_max: vec![0.0; d],
                 ..Summary::default()
@@ -219,10 +235,14 @@ impl Recorder {
     pub(super) fn sample(&mut self, sample: &Sample) {
         let s = &mut self.summary;
         s.simulated_time = sample.t;
-        s.manipulability_min = Some(
-            s.manipulability_min
-                .map_or(sample.manipulability, |w| w.min(sample.manipulability)),
-        );
+        let min = |m: Option<f64>, v: f64| Some(m.map_or(v, |m| m.min(v)));
+        s.manipulability_min = min(s.manipulability_min, sample.manipulability);
+        if let Some(sigma) = sample.task_sigma_min {
+            s.task_sigma_min = min(s.task_sigma_min, sigma);
+        }
+        for ((_, min), h) in s.monitor_min.iter_mut().zip(&sample.monitors) {
+            *min = min.min(*h);
+        }
         if !self.uncontrolled {
             return;
         }
@@ -236,6 +256,7 @@ impl Recorder {
         let s = &mut self.summary;
         // A barrier never evaluated (the maneuver stopped before tracking) has no minimum.
         s.barrier_min.retain(|(_, h)| h.is_finite());
+        s.monitor_min.retain(|(_, h)| *h != f64::INFINITY);
         s.outcome = outcome;
         s.wall_time = wall_time;
         s.real_time_factor = s.simulated_time / wall_time.max(f64::MIN_POSITIVE);

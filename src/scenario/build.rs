@@ -3,16 +3,19 @@
 //! rule of `docs/scenarios.md` checked with the position of the offending value.
 //!
 //! One module per section of the file (`initial`, `integrator`, `log`, `disturbance`,
-//! `control` with its `allocation` and `reference`), and `values` for the numbers, coordinates
+//! `monitor`, `control` with its `allocation` and `reference`), `function` for the
+//! configuration functions of barriers and monitors, and `values` for the numbers, coordinates
 //! and poses they share; this module holds the imports they share and the model's context.
 
 mod allocation;
 mod control;
 mod controller_model;
 mod disturbance;
+mod function;
 mod initial;
 mod integrator;
 mod log;
+mod monitor;
 mod plant;
 mod reference;
 mod values;
@@ -36,18 +39,19 @@ use smm_dynamics::{
 use toml::Spanned;
 
 use self::{
-    allocation::*, control::*, controller_model::*, disturbance::*, initial::*, integrator::*,
-    log::*, plant::*, reference::*, values::*,
+    allocation::*, control::*, controller_model::*, disturbance::*, function::*, initial::*,
+    integrator::*, log::*, monitor::*, plant::*, reference::*, values::*,
 };
 use super::error::{ScenarioError, Source};
 use super::schema::{
     AllocatorKind, BarrierToml, BodySelector, ConditionKind, ControlToml, ControllerKind,
     DisturbanceKind, DisturbanceToml, FunctionKind, GainsToml, IndexOrName, InitialToml,
-    IntegratorToml, LogToml, Method, Names, PlantToml, Quat, ReferenceKind, ReferenceToml,
-    ScenarioToml, TorqueBounds, Vector,
+    IntegratorToml, LogToml, Method, MonitorToml, Names, PlantToml, Quat, ReferenceKind,
+    ReferenceToml, ScenarioToml, TorqueBounds, Vector,
 };
 use super::spec::{
-    Control, Controller, Initial, Integrator, LogSettings, Plant, ReferenceSpec, Scenario, Tracking,
+    Control, Controller, Initial, Integrator, LogSettings, Monitor, Plant, ReferenceSpec, Scenario,
+    Tracking,
 };
 use crate::model_file::{Frame, JointLimits, ModelFile, PackagePath, parse_model_at};
 
@@ -123,6 +127,8 @@ pub(super) fn build(
         .iter()
         .map(|d| disturbance(d, &ctx))
         .collect::<Result<Vec<_>>>()?;
+    let tracked = control.as_ref().and_then(|c| c.controller.tracked());
+    let monitors = monitors(&file.monitor, tracked, &ctx)?;
     let log = log(file.log.as_ref(), src)?;
     let scenario = Scenario {
         name: file.name,
@@ -137,6 +143,7 @@ pub(super) fn build(
         control,
         plant,
         disturbances,
+        monitors,
         log,
         limits: super::limits::limits(file.limits.as_ref(), src)?,
     };

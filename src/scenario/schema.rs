@@ -28,6 +28,8 @@ pub(super) type GainsToml = Table<GainsFields>;
 pub(super) type BarrierToml = Table<BarrierFields>;
 /// `[control.*_reference]`.
 pub(super) type ReferenceToml = Table<ReferenceFields>;
+/// `[[monitor]]` items.
+pub(super) type MonitorToml = Table<MonitorFields>;
 /// `[[disturbance]]` items.
 pub(super) type DisturbanceToml = Table<DisturbanceFields>;
 /// `[log]`.
@@ -55,6 +57,8 @@ pub(super) struct ScenarioToml {
     pub control: Option<Spanned<ControlToml>>,
     #[serde(default)]
     pub disturbance: Vec<Spanned<DisturbanceToml>>,
+    #[serde(default)]
+    pub monitor: Vec<Spanned<MonitorToml>>,
     pub log: Option<LogToml>,
     pub limits: Option<LimitsToml>,
     pub plant: Option<PlantToml>,
@@ -173,6 +177,8 @@ pub(super) struct GainsFields {
     pub p: Option<Spanned<f64>>,
     /// The diagonal of `K̃`, `[ω; v]` order.
     pub k_tilde: Option<Spanned<[f64; 6]>>,
+    /// The weight β of the body's task (tracking only).
+    pub weight: Option<Spanned<f64>>,
 }
 
 /// `[[control.barrier]]`.
@@ -198,6 +204,19 @@ pub(super) struct BarrierFields {
     pub k0: Option<Spanned<f64>>,
     /// `exponential`: add the discrete-time condition over the control period.
     pub sampled: Option<Spanned<bool>>,
+}
+
+/// `[[monitor]]`: a configuration function evaluated at every log instant, not enforced.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct MonitorFields {
+    pub name: Spanned<String>,
+    pub function: Spanned<FunctionKind>,
+    /// As [`BarrierFields`].
+    pub index: Option<Spanned<IndexOrName>>,
+    pub min: Option<Spanned<f64>>,
+    pub max: Option<Spanned<f64>>,
+    pub bodies: Option<Spanned<Vec<Spanned<String>>>>,
 }
 
 /// `function`.

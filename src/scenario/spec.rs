@@ -8,7 +8,7 @@ use nalgebra::{DVector, Vector3};
 pub use smm_control::Integrator;
 use smm_control::disturbance::Disturbance;
 use smm_control::maneuver::ManeuverSettings;
-use smm_control::settings::{StabilizerSettings, TrackerSettings};
+use smm_control::settings::{FunctionSettings, StabilizerSettings, TrackerSettings};
 
 use super::ScenarioError;
 use super::limits::Limits;
@@ -44,6 +44,8 @@ pub struct Scenario {
     pub plant: Option<Plant>,
     /// Exogenous wrenches, validated against the model.
     pub disturbances: Vec<Disturbance>,
+    /// Configuration functions watched at every log instant (`[[monitor]]`).
+    pub monitors: Vec<Monitor>,
     /// What is logged, and how often.
     pub log: LogSettings,
     /// The run's budget of steps and log messages.
@@ -174,6 +176,28 @@ pub enum Controller {
     },
 }
 
+impl Controller {
+    /// The tracker's two bodies `(o_B, o_8)`, when a tracker runs (in every phase of
+    /// relocate-and-track).
+    pub fn tracked(&self) -> Option<(usize, usize)> {
+        match self {
+            Self::JointStabilization(_) => None,
+            Self::Tracking(t) | Self::RelocateAndTrack { tracking: t, .. } => {
+                Some((t.tracker.base, t.tracker.end_effector))
+            }
+        }
+    }
+}
+
+/// A configuration function watched at the log instants, not enforced (`[[monitor]]`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Monitor {
+    /// Its name in the summary (`monitor_min`).
+    pub name: String,
+    /// `h(Γ)` (4.34).
+    pub function: FunctionSettings,
+}
+
 /// The pose tracker's configuration: its settings, resolved against the model, and its
 /// references.
 #[derive(Clone, Debug)]
@@ -196,8 +220,8 @@ pub enum ReferenceSpec {
         /// The pose `q_{R/I}`.
         pose: DualQuaternion,
     },
-    /// The circle (5.7)–(5.11) with centre r̄₀ \[m\] (Tables 5.12, 5.16), radius, rate and plane;
-    /// the attitude is the inertial frame's (5.8).
+    /// The circle (5.7)–(5.11) with centre r̄₀ \[m\] (Tables 5.12, 5.16), radius, rate, plane
+    /// and the constant attitude of (5.8) (the thesis's: the inertial frame's).
     Circle {
         /// r̄₀ \[m\].
         center: Vector3<f64>,
@@ -207,6 +231,8 @@ pub enum ReferenceSpec {
         rate: f64,
         /// The attitude of the circle's plane (its XY plane holds the circle; Table 5.12: 1).
         plane: Quaternion,
+        /// The reference frame's constant attitude `q_{R/I}` (5.8) (the thesis's: 1).
+        attitude: Quaternion,
     },
     /// A minimum-jerk ScLERP from the body's pose at t = 0 to `pose`, starting at `start` and lasting
     /// `duration`.

@@ -240,28 +240,8 @@ impl BarrierSettings {
     pub fn build(&self, model: &Model) -> Result<Box<dyn Barrier + Send>, ControlError> {
         let named =
             |e: BarrierError| ControlError::Settings(format!("barrier `{}`: {e}", self.name));
-        match &self.function {
-            FunctionSettings::Elbow { index } => self
-                .condition
-                .on(JointFunction::elbow(*index))
-                .map_err(named),
-            FunctionSettings::ThesisWrist { index } => self
-                .condition
-                .on(JointFunction::thesis_wrist(*index))
-                .map_err(named),
-            FunctionSettings::Wrist { index } => self
-                .condition
-                .on(JointFunction::wrist(*index))
-                .map_err(named),
-            FunctionSettings::Limits { index, min, max } => {
-                let h = JointFunction::limits(*index, *min, *max).map_err(named)?;
-                self.condition.on(h).map_err(named)
-            }
-            FunctionSettings::TaskManipulability { bodies } => {
-                let h = TaskManipulability::new(model, bodies).map_err(named)?;
-                self.condition.on(h).map_err(named)
-            }
-        }
+        let h = self.function.build(model).map_err(named)?;
+        self.condition.on(h).map_err(named)
     }
 }
 
@@ -298,6 +278,24 @@ pub enum FunctionSettings {
         /// Bodies whose Jacobians are stacked.
         bodies: Vec<usize>,
     },
+}
+
+impl FunctionSettings {
+    /// The function `h(Γ)` (4.34) on `model`: a barrier's, or a monitor's (evaluated, not
+    /// enforced).
+    pub fn build(&self, model: &Model) -> Result<Box<dyn Configuration + Send>, BarrierError> {
+        Ok(match self {
+            Self::Elbow { index } => Box::new(JointFunction::elbow(*index)),
+            Self::ThesisWrist { index } => Box::new(JointFunction::thesis_wrist(*index)),
+            Self::Wrist { index } => Box::new(JointFunction::wrist(*index)),
+            Self::Limits { index, min, max } => {
+                Box::new(JointFunction::limits(*index, *min, *max)?)
+            }
+            Self::TaskManipulability { bodies } => {
+                Box::new(TaskManipulability::new(model, bodies)?)
+            }
+        })
+    }
 }
 
 /// The barrier condition on `h`.

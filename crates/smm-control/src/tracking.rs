@@ -29,7 +29,7 @@ use crate::settings::{AllocationSettings, TrackerSettings};
 
 /// Gains of one tracked body: `k`, `p` of (3.92)–(3.103) and the diagonal of `K̃` (the thesis
 /// prints `K̃` as 3×3 identities; it is 6×6, the tilde of the 8×8 `K` of (3.92)), acting on
-/// `[ω; v]` as in (3.103).
+/// `[ω; v]` as in (3.103); and the weight of the body's task.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(from = "GainsData", into = "GainsData")]
 pub struct TrackingGains {
@@ -39,20 +39,28 @@ pub struct TrackingGains {
     pub p: f64,
     /// The diagonal of `K̃`.
     pub k_tilde: Vector6,
+    /// `β`, the weight of this body's six rows of `E ũ = b` (3.104), 1 in the thesis: the
+    /// allocation sees `β E_X ũ = β b_X`, so where `E ũ = b` cannot hold exactly (a tall `E`, a
+    /// barrier or torque bound active in the QP) a body of smaller weight gives way first, and
+    /// the CLF (3.92) weighs its share by `β²` (`V = Σ β_X² V_X`). A square `E` of full rank
+    /// solved exactly is unchanged.
+    pub weight: f64,
 }
 
 impl TrackingGains {
-    /// `k`, `p` and `K̃ = I₆`, as Table 5.13.
+    /// `k`, `p`, `K̃ = I₆` and weight 1, as Table 5.13.
     pub fn new(k: f64, p: f64) -> Self {
         Self {
             k,
             p,
             k_tilde: Vector6::from_element(1.0),
+            weight: 1.0,
         }
     }
 }
 
-/// [`TrackingGains`] as serde reads and writes them: `K̃` as an array, `I₆` if absent.
+/// [`TrackingGains`] as serde reads and writes them: `K̃` as an array, `I₆` if absent; the
+/// weight 1 if absent (and then not written).
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct GainsData {
@@ -60,11 +68,23 @@ struct GainsData {
     p: f64,
     #[serde(default = "unit_k_tilde")]
     k_tilde: [f64; 6],
+    #[serde(default = "unit_weight", skip_serializing_if = "is_unit_weight")]
+    weight: f64,
 }
 
 /// The diagonal of `K̃ = I₆`.
 fn unit_k_tilde() -> [f64; 6] {
     [1.0; 6]
+}
+
+/// The thesis's weight of a tracked body's task, 1.
+fn unit_weight() -> f64 {
+    1.0
+}
+
+/// Whether `w` is [`unit_weight`].
+fn is_unit_weight(w: &f64) -> bool {
+    *w == 1.0
 }
 
 impl From<GainsData> for TrackingGains {
@@ -73,6 +93,7 @@ impl From<GainsData> for TrackingGains {
             k: g.k,
             p: g.p,
             k_tilde: Vector6::from(g.k_tilde),
+            weight: g.weight,
         }
     }
 }
@@ -83,6 +104,7 @@ impl From<TrackingGains> for GainsData {
             k: g.k,
             p: g.p,
             k_tilde: g.k_tilde.into(),
+            weight: g.weight,
         }
     }
 }
@@ -308,9 +330,13 @@ impl PoseTracker {
         allocator.check()?;
         let positive = |x: f64| x > 0.0 && x.is_finite();
         for g in [base_gains, end_effector_gains] {
-            if !(positive(g.k) && positive(g.p) && g.k_tilde.iter().all(|&x| positive(x))) {
+            if !(positive(g.k)
+                && positive(g.p)
+                && g.k_tilde.iter().all(|&x| positive(x))
+                && positive(g.weight))
+            {
                 return Err(ControlError::Settings(
-                    "tracking gains k, p and K̃ must be positive and finite".into(),
+                    "tracking gains k, p, K̃ and the weight must be positive and finite".into(),
                 ));
             }
         }
@@ -429,7 +455,11 @@ impl PoseTracker {
                 .component_div(&gains.k_tilde);
             // (3.105), with the error acceleration's a × ω term (see the module docs)
             let xi = drift - a_dot.to_vec6() - a.cross(&w).to_vec6();
-            self.b.fixed_rows_mut::<6>(6 * slot).copy_from(&(mu - xi));
+            // The body's rows weighted by β (`TrackingGains::weight`).
+            let beta = gains.weight;
+            self.b
+                .fixed_rows_mut::<6>(6 * slot)
+                .copy_from(&((mu - xi) * beta));
             let mut rows = self.e.rows_mut(6 * slot, 6);
             rows.copy_from(&self.lin.body_input_map(body));
             if let Some(c) = offset {
@@ -438,15 +468,19 @@ impl PoseTracker {
                     column.copy_from(&moved);
                 }
             }
-            // The CLF row of (4.47): V̇ + W = ψ₀ + ψ₁ᵀ ũ (see `clf_cbf`).
+            rows.scale_mut(beta);
+            // The CLF row of (4.47): V̇ + W = ψ₀ + ψ₁ᵀ ũ (see `clf_cbf`), the body's share
+            // weighted by β², of which the weighted rows of E carry one β.
             let w_e = velocity.to_vec6();
             let weights = w_e.component_mul(&gains.k_tilde);
             self.clf_weights
                 .fixed_rows_mut::<6>(6 * slot)
-                .copy_from(&weights);
-            self.psi0 += weights.dot(&xi)
-                + gains.p * w_e.dot(&pull.to_vec6())
-                + gains.k * w_e.norm_squared();
+                .copy_from(&(weights * beta));
+            self.psi0 += beta
+                * beta
+                * (weights.dot(&xi)
+                    + gains.p * w_e.dot(&pull.to_vec6())
+                    + gains.k * w_e.norm_squared());
         }
         match &mut self.qp {
             Some(qp) => qp.solve(
@@ -499,7 +533,8 @@ impl PoseTracker {
         &self.errors
     }
 
-    /// The CLF (3.92) at the last [`Self::step`], with `K = K̃` on the vector parts.
+    /// The CLF (3.92) at the last [`Self::step`], with `K = K̃` on the vector parts, each
+    /// body's share weighted by `β²` ([`TrackingGains::weight`]).
     pub fn lyapunov(&self) -> f64 {
         let gains = [&self.base_gains, &self.end_effector_gains];
         self.errors
@@ -508,7 +543,9 @@ impl PoseTracker {
             .map(|(e, g)| {
                 let w = e.velocity.to_vec6();
                 let d = e.pose - DualQuaternion::IDENTITY;
-                0.5 * w.dot(&w.component_mul(&g.k_tilde)) + g.p * d.circle(&d)
+                g.weight
+                    * g.weight
+                    * (0.5 * w.dot(&w.component_mul(&g.k_tilde)) + g.p * d.circle(&d))
             })
             .sum()
     }
@@ -525,6 +562,17 @@ impl PoseTracker {
                 .sum::<f64>()
         };
         self.psi0 + (0..12).map(|r| self.clf_weights[r] * e_u(r)).sum::<f64>()
+    }
+
+    /// `E` of (3.104) at the last step, 12 × m, as the allocation saw it: each tracked body's
+    /// six rows multiplied by its weight ([`TrackingGains::weight`]).
+    pub fn task_matrix(&self) -> &DMatrix<f64> {
+        &self.e
+    }
+
+    /// `b` of (3.104) at the last step, 12, weighted as [`Self::task_matrix`].
+    pub fn task_rhs(&self) -> &DVector<f64> {
+        &self.b
     }
 
     /// The smallest singular value of `E(x)` (3.104) at the last step (pseudoinverse and SDA).

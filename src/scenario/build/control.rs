@@ -162,6 +162,7 @@ pub(super) fn gains(
         }
         gains.k_tilde = dq::Vector6::from_row_slice(&v);
     }
+    gains.weight = opt_positive(&t.weight, &format!("{key}.weight"), 1.0, src)?;
     Ok(gains)
 }
 
@@ -239,6 +240,7 @@ pub(super) fn tracking(
                 radius: Circle::thesis().radius(),
                 rate: Circle::thesis().rate(),
                 plane: Circle::thesis().plane(),
+                attitude: Circle::thesis().attitude(),
             },
         ),
         None => (
@@ -366,6 +368,17 @@ pub(super) fn relocate_and_track(t: &ControlToml, ctx: &Context<'_>) -> Result<C
             src,
         )?,
     };
+    if let Some(w) = t
+        .relocation_gains
+        .as_ref()
+        .and_then(|g| g.get_ref().weight.as_ref())
+    {
+        return Err(src.invalid(
+            &w.span(),
+            "`relocation_gains.weight`: a weight belongs to the tracked bodies' gains \
+             (`base_gains`, `end_effector_gains`); the relocation tracks the base alone",
+        ));
+    }
     Ok(Controller::RelocateAndTrack {
         tracking,
         hold: ctx.initial.gamma.clone(),

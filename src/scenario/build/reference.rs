@@ -15,9 +15,8 @@ pub(super) fn reference(
     };
     let t = r.get_ref();
     let kind = *t.kind.get_ref();
-    let pose_keys = [
-        ("position", span(&t.position)),
-        ("offset", span(&t.offset)),
+    let position_keys = [("position", span(&t.position)), ("offset", span(&t.offset))];
+    let attitude_keys = [
         ("attitude", span(&t.attitude)),
         ("rpy_deg", span(&t.rpy_deg)),
     ];
@@ -55,16 +54,18 @@ pub(super) fn reference(
     match kind {
         ReferenceKind::Hold => {
             let choice = format!("`{key}` of type `hold` (the body's pose at t = 0)");
-            refuse(&pose_keys, &choice, src)?;
+            refuse(&position_keys, &choice, src)?;
+            refuse(&attitude_keys, &choice, src)?;
             refuse(&motion_keys, &choice, src)?;
             refuse(&center_key, &choice, src)?;
             Ok(ReferenceSpec::Hold)
         }
         ReferenceKind::Circle => {
             let choice = format!(
-                "`{key}` of type `circle` (it takes `center`, `radius`, `rate` and `normal`)"
+                "`{key}` of type `circle` (it takes `center`, `radius`, `rate`, `normal` and \
+                 `attitude` or `rpy_deg`)"
             );
-            refuse(&pose_keys, &choice, src)?;
+            refuse(&position_keys, &choice, src)?;
             refuse(&motion_keys, &choice, src)?;
             let center = t
                 .center
@@ -82,11 +83,14 @@ pub(super) fn reference(
                 Some(n) => Circle::plane_normal_to(to_vector(vector3(n, "normal", src)?))
                     .ok_or_else(|| src.invalid(&n.span(), "`normal` must be a non-zero vector"))?,
             };
+            let attitude = attitude(&t.attitude, "attitude", &t.rpy_deg, "rpy_deg", src)?
+                .unwrap_or_else(|| Circle::thesis().attitude());
             Ok(ReferenceSpec::Circle {
                 center: to_vector(center),
                 radius,
                 rate,
                 plane,
+                attitude,
             })
         }
         ReferenceKind::Constant => {

@@ -136,6 +136,8 @@ class Model:
     @property
     def joint_names(self) -> list[str]: ...
     @property
+    def joint_limits(self) -> list[list[Optional[float]]]: ...  # [lower, upper, velocity, effort]
+    @property
     def reference_gamma(self) -> Optional[Array]: ...
     def initial_state(
         self,

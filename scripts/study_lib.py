@@ -1,0 +1,417 @@
+"""The singularity study (docs/study.md): when does the CLF-CBF-QP keep arms off singularities, and
+at what cost? Sampled tasks (pydq.tasks) on three robots, under three conditions, each run with
+ten allocators through pydq.campaign; the tables of docs/study.md and its figures are rewritten
+from the rows of this run.
+
+Run through ./scripts/study (it sets up .venv). `--quick` runs about 50 tasks (the test suite's
+check, under 5 minutes on 2 cores) and writes into `--out` instead of docs/.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import platform
+import re
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+import pydq
+
+ROOT = Path(__file__).resolve().parent.parent
+SCENARIOS = ROOT / "scenarios"
+
+DURATION = 10.0  # [s] of every run
+TRACKED = 5e-3  # [m]: a run "tracks" if it completes with the hand's final error below this
+W_T_MIN = 5e-3  # the recommended exponential barrier on w_T (scenarios/tracking_cbf.toml)
+LAMBDA = 2.0  # [1/s] of every exponential barrier: critically damped, k1 = 2λ, k0 = λ²
+MARGINS = (0.05, 0.1, 0.2)  # [rad]: the margin-tuned QPs keep |sin Γ| ≥ sin θ at elbow and wrist
+LIGHT_BASE = 0.01  # the base task's weight β of the QPs that use the redundancy
+CONDITIONS = ("nominal", "inertia ±10 %", "disturbance (5.14)")
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A robot of the study: its bundled scenario, the joints whose singularities are watched
+    (the elbow's and the wrist's, sin²Γ = 0 there), the bodies of its task manipulability w_T,
+    and the body the disturbance (5.14) pushes."""
+
+    scenario: str
+    elbow: str
+    wrist: str
+    w_t_bodies: tuple[str, ...] | None  # None: the tracker's two bodies
+    pushed: str
+
+
+ROBOTS = {
+    "ur10e_rail": Robot("tracking_cbf.toml", "elbow", "wrist_2", None, "cart"),
+    "two_arm_spacecraft": Robot("two_arm_tracking.toml", "arm_b_elbow", "arm_b_wrist_2", None, "bus"),
+    "panda_on_bus": Robot("panda_bus_tracking.toml", "panda_joint4", "panda_joint6", ("panda_link7",), "bus"),
+}
+
+# The allocators, in the tables' order; the margin-tuned ones are named `margin θ` (β = 1) and
+# `margin θ, light base` (β = LIGHT_BASE).
+VARIANTS = (
+    ["pinv", "SDA", "QP (thesis)", "QP (recommended)"]
+    + [f"margin {t}" for t in MARGINS]
+    + [f"margin {t}, light base" for t in MARGINS]
+)
+
+# Keys of [control] that belong to one allocator; removed before another is set.
+ALLOCATOR_KEYS = ("allocator", "alpha0", "k_sigma", "p_delta", "reuse_active_set", "torque_bounds", "barrier")
+
+
+def barrier_rows(robot: Robot, variant: str) -> list[dict]:
+    """The [[control.barrier]] tables of a QP variant."""
+    thesis = [
+        {"name": "elbow", "function": "elbow", "index": robot.elbow, "condition": "reciprocal",
+         "a": 1.0, "b": 1.0, "c": 1.0},
+        {"name": "wrist", "function": "thesis_wrist", "index": robot.wrist, "condition": "reciprocal",
+         "a": 150.0, "b": 50.0, "c": 10.0},
+    ]
+    w_t = {"name": "w_T", "function": "task_manipulability", "condition": "exponential",
+           "h_min": W_T_MIN, "lambda": LAMBDA}
+    if robot.w_t_bodies:
+        w_t["bodies"] = list(robot.w_t_bodies)
+    if variant == "QP (thesis)":
+        return thesis
+    if variant == "QP (recommended)":
+        return thesis + [w_t]
+    theta = margin_of(variant)
+    h_min = math.sin(theta) ** 2
+    return [
+        {"name": name, "function": "wrist", "index": joint, "condition": "exponential",
+         "h_min": h_min, "lambda": LAMBDA, "sampled": True}
+        for name, joint in (("elbow", robot.elbow), ("wrist", robot.wrist))
+    ]
+
+
+def margin_of(variant: str) -> float | None:
+    """θ of a margin-tuned variant [rad], None for the others."""
+    m = re.match(r"margin ([0-9.]+)", variant)
+    return float(m.group(1)) if m else None
+
+
+def monitors(robot: Robot) -> list[dict]:
+    """The [[monitor]] tables every run carries: sin² of the elbow and the wrist, and w_T."""
+    w_t = {"name": "w_T", "function": "task_manipulability"}
+    if robot.w_t_bodies:
+        w_t["bodies"] = list(robot.w_t_bodies)
+    return [
+        {"name": "elbow", "function": "wrist", "index": robot.elbow},
+        {"name": "wrist", "function": "wrist", "index": robot.wrist},
+        w_t,
+    ]
+
+
+def variant_dict(base: dict, robot: Robot, variant: str) -> dict:
+    """The scenario of `variant`, as a dict, from the robot's bundled scenario."""
+    d = {k: v for k, v in base.items() if k not in ("disturbance", "plant", "monitor")}
+    control = {k: v for k, v in base["control"].items() if k not in ALLOCATOR_KEYS}
+    control["base_gains"] = dict(control.get("base_gains", {"k": 1.0, "p": 1.0}))
+    if variant == "pinv":
+        control["allocator"] = "pinv"
+    elif variant == "SDA":
+        control["allocator"] = "sda"
+    else:
+        control["allocator"] = "qp"
+        control["barrier"] = barrier_rows(robot, variant)
+        if variant.endswith("light base"):
+            control["base_gains"]["weight"] = LIGHT_BASE
+    d["control"] = control
+    d["duration"] = DURATION
+    d["monitor"] = monitors(robot)
+    d["log"] = {"rate": 100}
+    return d
+
+
+def condition_overrides(robot: Robot, model: pydq.Model, condition: str, rng) -> dict:
+    """The overrides of a condition: the plant's bodies' mass and inertia scaled by factors
+    drawn on [0.9, 1.1] each, or the thesis's disturbance (5.14) on the base."""
+    if condition == "inertia ±10 %":
+        return {"plant.perturbation": [
+            {"name": name, "body": name, "mass_scale": float(rng.uniform(0.9, 1.1)),
+             "inertia_scale": float(rng.uniform(0.9, 1.1))}
+            for name in model.body_names
+        ]}
+    if condition == "disturbance (5.14)":
+        return {"disturbance": [{"type": "sinusoid", "body": robot.pushed, "axis": [1, 0, 0],
+                                 "amplitude": 0.25, "omega": 10.0, "phase": 0.0}]}
+    return {}
+
+
+@dataclass
+class Plan:
+    """The runs of the study, in order, and what each one is."""
+
+    scenarios: list
+    labels: list  # dicts: robot, condition, task, variant, and the task's parameters
+
+
+def plan(tasks_per_cell: int, seed: int) -> Plan:
+    """`tasks_per_cell` tasks for each robot and condition (half circles, half point-to-point
+    moves), each run with every variant."""
+    scenarios, labels = [], []
+    for r, (robot_name, robot) in enumerate(ROBOTS.items()):
+        path = SCENARIOS / robot.scenario
+        bundled = pydq.Scenario.load(path)
+        base = bundled.to_dict()
+        model = bundled.controller_model
+        built = {v: pydq.Scenario.from_dict(variant_dict(base, robot, v), base_dir=str(SCENARIOS))
+                 for v in VARIANTS}
+        for c, condition in enumerate(CONDITIONS):
+            cell_seed = seed * 100 + 10 * r + c
+            circles = tasks_per_cell // 2
+            drawn = pydq.tasks.circles(built["pinv"], circles, cell_seed) + pydq.tasks.point_to_point(
+                built["pinv"], tasks_per_cell - circles, cell_seed, duration=(2.0, 6.0))
+            for k, task in enumerate(drawn):
+                rng = np.random.default_rng([cell_seed, k, 7])
+                extra = condition_overrides(robot, model, condition, rng)
+                for variant in VARIANTS:
+                    scenarios.append(task.apply(built[variant]).with_overrides(extra))
+                    labels.append({"robot": robot_name, "condition": condition,
+                                   "task": f"{robot_name}/{c}/{k}", "variant": variant,
+                                   **{f"task.{p}": v for p, v in task.parameters.items()}})
+    return Plan(scenarios, labels)
+
+
+def executor_of(dask: str | None):
+    """A Dask executor (`local`: a LocalCluster on this machine's cores; else a scheduler's
+    address), or None: pydq.campaign's local process pool."""
+    if dask is None:
+        return None, None
+    from distributed import Client, LocalCluster
+
+    if dask == "local":
+        cluster = LocalCluster(n_workers=os.cpu_count(), threads_per_worker=1, processes=True)
+        client = Client(cluster)
+        return client.get_executor(), (client, cluster)
+    client = Client(dask)
+    return client.get_executor(), (client,)
+
+
+def derived(rows):
+    """The study's figures from the campaign's columns."""
+    rows["completed"] = rows["outcome"] == "completed"
+    rows["tracked"] = rows["completed"] & (rows["position_error_final"] < TRACKED)
+    for joint in ("elbow", "wrist"):
+        s = np.sqrt(np.clip(rows[f"monitor_min.{joint}"].astype(float), 0.0, 1.0))
+        rows[f"{joint}_approach_deg"] = np.degrees(np.arcsin(s))
+    torques = [c for c in rows.columns if c.startswith("actuation_max.")]
+    rows["peak_actuation"] = rows[torques].max(axis=1)
+    rows["margin"] = rows["variant"].map(margin_of)
+    return rows
+
+
+def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """The Wilson score interval of k successes in n trials (95 % with z = 1.96)."""
+    if n == 0:
+        return (math.nan, math.nan)
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+def rate(series) -> str:
+    """`87 % [81, 91]`: the share of true values with its 95 % Wilson interval."""
+    k, n = int(series.sum()), int(series.count())
+    lo, hi = wilson(k, n)
+    return f"{100 * k / n:.0f} % [{100 * lo:.0f}, {100 * hi:.0f}]" if n else "—"
+
+
+def number(x: float, digits: int = 3) -> str:
+    return "—" if x is None or not np.isfinite(x) else f"{x:.{digits}g}"
+
+
+def success_table(rows) -> str:
+    """Per robot and variant: completed and tracked rates, minima and costs (medians)."""
+    out = ["| robot | allocator | runs | completed | tracked (< 5 mm) | median min σ(E) | median min w | "
+           "median min w_T | median closest wrist / elbow [deg] | median final error [mm] | "
+           "median max error [mm] | p95 peak actuation | QP fallbacks |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for robot in ROBOTS:
+        for variant in VARIANTS:
+            g = rows[(rows["robot"] == robot) & (rows["variant"] == variant)]
+            if g.empty:
+                continue
+            done = g[g["completed"]]
+            out.append(
+                f"| {robot} | {variant} | {len(g)} | {rate(g['completed'])} | {rate(g['tracked'])} | "
+                f"{number(done['task_sigma_min'].median())} | {number(done['manipulability_min'].median())} | "
+                f"{number(done['monitor_min.w_T'].median())} | "
+                f"{number(done['wrist_approach_deg'].median(), 2)} / {number(done['elbow_approach_deg'].median(), 2)} | "
+                f"{number(1e3 * done['position_error_final'].median())} | "
+                f"{number(1e3 * done['position_error_max'].median())} | "
+                f"{number(done['peak_actuation'].quantile(0.95))} | {int(g['qp_fallbacks'].sum())} |")
+    return "\n".join(out)
+
+
+def condition_table(rows) -> str:
+    """Tracked rate per robot, variant and condition."""
+    out = ["| robot | allocator | " + " | ".join(CONDITIONS) + " |",
+           "|---|---|" + "---|" * len(CONDITIONS)]
+    for robot in ROBOTS:
+        for variant in VARIANTS:
+            g = rows[(rows["robot"] == robot) & (rows["variant"] == variant)]
+            if g.empty:
+                continue
+            cells = [rate(g[g["condition"] == c]["tracked"]) for c in CONDITIONS]
+            out.append(f"| {robot} | {variant} | " + " | ".join(cells) + " |")
+    return "\n".join(out)
+
+
+def failures_table(rows) -> str:
+    """Why the runs that did not complete failed, grouped by the message's kind."""
+    failed = rows[~rows["completed"]].copy()
+    if failed.empty:
+        return "Every run completed."
+    failed["why"] = failed["outcome"].str.replace(r"t = [0-9.]+ s: ", "", regex=True).str.slice(0, 90)
+    counts = failed.groupby(["robot", "variant", "why"]).size().reset_index(name="runs")
+    out = ["| robot | allocator | why (first 90 characters) | runs |", "|---|---|---|---|"]
+    for _, r in counts.sort_values(["robot", "runs"], ascending=[True, False]).iterrows():
+        out.append(f"| {r['robot']} | {r['variant']} | {r['why']} | {r['runs']} |")
+    return "\n".join(out)
+
+
+def sampled_margin(rows) -> tuple[str, int]:
+    """The sampled-data margin: h − h_min at its smallest over every control instant of every run
+    of a margin-tuned QP (barrier_min is taken at every control step), and how many runs went
+    below h_min."""
+    g = rows[rows["margin"].notna()].copy()
+    h_min = np.sin(g["margin"].astype(float)) ** 2
+    gaps = np.minimum(g["barrier_min.elbow"], g["barrier_min.wrist"]) - h_min
+    below = int((gaps < 0).sum())
+    worst = float((gaps / h_min).min())
+    text = (f"{len(g)} runs of the margin-tuned QPs (`sampled = true`): the smallest (h − h_min)/h_min "
+            f"over every control instant of all of them is {worst:.3g}; {below} runs went below h_min.")
+    return text, below
+
+
+def figures(rows, out: Path) -> list[str]:
+    """The distributions of the minimum manipulability, and the Pareto front of singularity
+    margin against tracking error; returns the files written."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    written = []
+    fig, axes = plt.subplots(1, len(ROBOTS), figsize=(15, 4.2))
+    for ax, robot in zip(axes, ROBOTS):
+        for variant in VARIANTS:
+            w = np.sort(rows[(rows["robot"] == robot) & (rows["variant"] == variant) & rows["completed"]]
+                        ["manipulability_min"].dropna().to_numpy())
+            if w.size:
+                style = "--" if "light base" in variant else "-"
+                ax.step(w, np.arange(1, w.size + 1) / w.size, style, where="post", label=variant, lw=1.2)
+        ax.set_xscale("log")
+        ax.set_title(robot)
+        ax.set_xlabel("minimum manipulability w (5.4) of a run")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("fraction of completed runs ≤ w")
+    axes[-1].legend(fontsize=7, loc="lower right")
+    fig.tight_layout()
+    path = out / "study_manipulability.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    written.append(path.name)
+
+    fig, axes = plt.subplots(1, len(ROBOTS), figsize=(15, 4.2))
+    for ax, robot in zip(axes, ROBOTS):
+        g = rows[(rows["robot"] == robot) & rows["completed"]]
+        for light, marker in ((False, "o-"), (True, "s--")):
+            pts = []
+            for theta in MARGINS:
+                v = f"margin {theta}" + (", light base" if light else "")
+                m = g[g["variant"] == v]
+                if not m.empty:
+                    pts.append((1e3 * m["position_error_final"].median(), m["wrist_approach_deg"].quantile(0.1), theta))
+            if pts:
+                x, y, t = zip(*pts)
+                ax.plot(x, y, marker, label="margin θ, light base" if light else "margin θ (β = 1)")
+                for xi, yi, ti in pts:
+                    ax.annotate(f"θ={ti}", (xi, yi), fontsize=7, xytext=(3, 3), textcoords="offset points")
+        for v, m in (("pinv", "kx"), ("SDA", "k+"), ("QP (thesis)", "r^"), ("QP (recommended)", "bv")):
+            s = g[g["variant"] == v]
+            if not s.empty:
+                ax.plot(1e3 * s["position_error_final"].median(), s["wrist_approach_deg"].quantile(0.1), m, label=v)
+        ax.set_xscale("log")
+        ax.set_title(robot)
+        ax.set_xlabel("median final hand error [mm]")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("closest wrist approach, 10th percentile [deg]")
+    axes[-1].legend(fontsize=7)
+    fig.tight_layout()
+    path = out / "study_pareto.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    written.append(path.name)
+    return written
+
+
+def replace_block(text: str, name: str, body: str) -> str:
+    """`text` with the block between `<!-- study:name -->` and `<!-- /study:name -->` replaced."""
+    pattern = re.compile(rf"(<!-- study:{name} -->\n).*?(\n<!-- /study:{name} -->)", re.S)
+    if not pattern.search(text):
+        raise SystemExit(f"docs/study.md has no block `study:{name}`")
+    return pattern.sub(lambda m: m.group(1) + body + m.group(2), text)
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--quick", action="store_true", help="6 tasks per robot and condition (54 in all)")
+    p.add_argument("--tasks", type=int, default=112, help="tasks per robot and condition (default 112: 1008 tasks)")
+    p.add_argument("--seed", type=int, default=2026)
+    p.add_argument("--dask", help="run on Dask: a scheduler's address, or `local` for a LocalCluster")
+    p.add_argument("--out", type=Path, help="write study.md, the figures and rows.parquet here (default: docs/, runs/study/)")
+    p.add_argument("--no-progress", action="store_true")
+    a = p.parse_args(argv)
+    per_cell = 6 if a.quick else a.tasks
+    started = time.time()
+    study = plan(per_cell, a.seed)
+    planned = time.time() - started
+    executor, keep = executor_of(a.dask)
+    try:
+        rows = pydq.campaign(study.scenarios, executor=executor, progress=not a.no_progress)
+    finally:
+        for k in keep or ():
+            k.close()
+    wall = time.time() - started
+    import pandas as pd
+
+    rows = pd.concat([pd.DataFrame(study.labels), rows.drop(columns=["scenario"])], axis=1)
+    rows = derived(rows)
+    out_docs = a.out or ROOT / "docs"
+    out_figures = a.out or ROOT / "docs" / "figures"
+    out_rows = a.out or ROOT / "runs" / "study"
+    for d in (out_docs, out_figures, out_rows):
+        d.mkdir(parents=True, exist_ok=True)
+    rows.to_parquet(out_rows / "rows.parquet")
+    written = figures(rows, out_figures)
+    margin_text, below = sampled_margin(rows)
+    n_tasks = rows["task"].nunique()
+    setup = (f"{n_tasks} tasks ({per_cell} per robot and condition, half circles, half point-to-point "
+             f"moves, seed {a.seed}) × {len(VARIANTS)} allocators = {len(rows)} runs of {DURATION:g} s; "
+             f"{int(rows['completed'].sum())} completed. Wall time {wall / 60:.1f} min ({planned:.0f} s "
+             f"drawing the tasks) on {os.cpu_count()} cores ({platform.processor() or platform.machine()}, "
+             f"{'Dask ' + a.dask if a.dask else 'a local process pool'}), "
+             f"{time.strftime('%Y-%m-%d')}.")
+    doc = (ROOT / "docs" / "study.md").read_text()
+    for name, body in (("setup", setup), ("success", success_table(rows)), ("conditions", condition_table(rows)),
+                       ("failures", failures_table(rows)), ("sampled", margin_text)):
+        doc = replace_block(doc, name, body)
+    (out_docs / "study.md").write_text(doc)
+    print(setup)
+    print(margin_text)
+    print("wrote", out_docs / "study.md", *(out_figures / w for w in written), out_rows / "rows.parquet")
+    return 1 if below else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
