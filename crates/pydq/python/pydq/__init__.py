@@ -7,6 +7,8 @@ manipulators (the `smm` Rust crates) from Python. numpy float64 arrays in and ou
 - ``simulate``, ``read_mcap``, ``Run``: scenario runs and their MCAP logs.
 - ``campaign``, ``Campaign`` and the distributions ``uniform``, ``normal``, ``log_uniform``,
   ``choice``, ``grid``: many runs on any ``concurrent.futures.Executor`` (Dask, …), one row each.
+- ``tasks``: sampled tasks for campaigns (initial configurations away from singularities,
+  reachable circles and point-to-point moves), reproducible from a seed.
 - ``PoseTracker``, ``Reference``: the pose tracker one step at a time, its references;
   ``tracker_settings``: the thesis's tracker settings, for ``PoseTracker.from_settings``.
 - ``SmmError``: every error of the Rust crates (a ``ValueError``).
@@ -33,6 +35,7 @@ from ._pydq import (
     tracker_settings,
 )
 from . import campaign as _campaign
+from . import tasks
 from .campaign import Campaign, campaign, choice, grid, log_uniform, normal, uniform
 
 
@@ -66,5 +69,6 @@ __all__ = [
     "__version__",
     "read_mcap",
     "simulate",
+    "tasks",
     "tracker_settings",
 ]

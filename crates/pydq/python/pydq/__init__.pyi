@@ -6,6 +6,8 @@ from typing import Any, Callable, Dict, Literal, Optional, Sequence, Tuple, Unio
 import numpy as np
 import numpy.typing as npt
 
+from . import tasks as tasks
+
 __version__: str
 
 Array = npt.NDArray[np.float64]

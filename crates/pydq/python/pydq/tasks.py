@@ -1,0 +1,564 @@
+"""Sampled tasks for campaigns (``docs/campaigns.md``, "Sampled tasks"): initial configurations
+away from singularities, circles and point-to-point moves of the end effector that start at its
+pose at t = 0 and that a damped-least-squares IK reaches, drawn reproducibly from a seed.
+
+Task ``i`` of seed ``s`` is drawn from its own generator ``numpy.random.default_rng([s, i])``:
+the same seed gives the same tasks, and task ``i`` is the same however many are drawn.
+
+The singularity measure σ of a tracked body is the smallest singular value of its body Jacobian
+(2.54) (``Model.jacobian``, 8 × D, the dual velocity ``ω + ε v`` of its frame in its own axes:
+rows 1–3 are ω, rows 5–7 the frame origin's velocity v, rows 0 and 4 are zero) restricted to the
+six twist rows and to the columns of the controlled joints that move the body.
+"""
+
+import math
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._pydq import DualQuaternion, Quaternion, Scenario, simulate
+
+__all__ = ["Task", "circles", "configurations", "point_to_point"]
+
+# The twist rows [ω; v] of an 8-row body Jacobian (the rows `manipulability` keeps, (5.4)).
+TWIST_ROWS = [1, 2, 3, 5, 6, 7]
+# The IK's tolerances: position [m] and attitude [rad] errors of every tracked frame.
+IK_TOLERANCE = 1e-6
+IK_DAMPING = 1e-2
+IK_MAX_STEP = 0.3  # [rad or m] per iteration, per coordinate
+IK_ITERATIONS = 200
+
+
+@dataclass(frozen=True)
+class Task:
+    """One sampled task: ``overrides`` for ``Scenario.with_overrides``, ``parameters``, a flat
+    dict of numbers and strings (a row of a results table), and ``path``, the Γ the IK reached
+    at each point it checked (none for a configuration). Pickles (plain values only)."""
+
+    kind: str
+    overrides: dict
+    parameters: dict
+    path: tuple = ()
+
+    def apply(self, scenario):
+        """``scenario`` (a ``Scenario`` or a path) with the task's overrides."""
+        return _scenario(scenario).with_overrides(self.overrides)
+
+
+@dataclass
+class _Tracked:
+    """A tracked body or named frame: its name, body index, pose in that body (None: the body's
+    own frame) and the columns of Γ (controlled coordinates) that move it."""
+
+    name: str
+    body: int
+    offset: object
+    columns: list
+
+
+class _Setup:
+    """What every draw of a scenario needs: its nominal model, initial state, the sampled
+    coordinates with their ranges, the controlled ones and the tracked frames."""
+
+    def __init__(self, scenario, joints, ranges, what):
+        self.scenario = _scenario(scenario)
+        self.what = what
+        doc = self.scenario.to_dict()
+        self.control = control = doc.get("control", {})
+        if control.get("controller") != "tracking":
+            raise ValueError(
+                f"{what}: the scenario must have `controller = \"tracking\"` "
+                f"(got {control.get('controller')!r})"
+            )
+        self.model = model = self.scenario.model
+        self.gamma0, self.base_pose = _initial_state(self.scenario)
+        self.initial = dict(doc.get("initial", {}))
+        names = model.joint_names
+        offsets = np.cumsum([0] + [_joint_dof(k) for k in model.joint_types])
+        actuated = control.get("actuated", "all")
+        actuated = names if actuated == "all" else list(actuated)
+        ranges = dict(ranges or {})
+        for name in ranges:
+            if name not in names:
+                raise ValueError(f"{what}: `ranges` names no joint {name!r} (joints: {', '.join(names)})")
+        explicit = joints is not None
+        joints = list(actuated if joints is None else joints)
+        self.joints, self.coordinates, low, high = [], [], [], []
+        for name in joints:
+            if name not in names:
+                raise ValueError(f"{what}: no joint named {name!r} (joints: {', '.join(names)})")
+            j = names.index(name)
+            kind = model.joint_types[j]
+            if kind not in ("R", "P"):
+                raise ValueError(
+                    f"{what}: joint {name!r} has {_joint_dof(kind)} coordinates ({kind}); only "
+                    "one-coordinate joints (R, P) are sampled"
+                )
+            lo, hi = _range(name, kind, ranges.get(name), model.joint_limits[j], what)
+            if lo is None:
+                if explicit:
+                    raise ValueError(
+                        f"{what}: prismatic joint {name!r} has no limits in the model: give its "
+                        "range in `ranges`"
+                    )
+                continue  # an unlimited prismatic joint keeps its scenario value
+            self.joints.append(name)
+            self.coordinates.append(int(offsets[j]))
+            low.append(lo)
+            high.append(hi)
+        if not self.joints:
+            raise ValueError(f"{what}: no joint to sample")
+        self.low, self.high = np.array(low), np.array(high)
+        # The IK moves the sampled joints the tracker actuates; σ is over their columns.
+        self.controlled = [c for c, n in zip(self.coordinates, self.joints) if n in actuated]
+        frames = {f[0]: (f[1], DualQuaternion(f[2])) for f in model.frames}
+        x0 = self.state(self.gamma0)
+        self.tracked = []
+        for key in ("base", "end_effector"):
+            name = control[key]
+            body, offset = (
+                (model.body_names.index(name), None) if name in model.body_names else frames[name]
+            )
+            jac = model.jacobian(x0, name)
+            columns = [c for c in self.controlled if np.any(jac[:, c] != 0.0)]
+            self.tracked.append(_Tracked(name, body, offset, columns))
+        self.base, self.end_effector = self.tracked
+
+    def state(self, gamma):
+        """The state at rest with joints at ``gamma`` and the base at its initial pose."""
+        return self.model.initial_state(gamma, base_pose=self.base_pose)
+
+    def pose(self, x, poses, tracked):
+        """The inertial pose of ``tracked`` in the state ``x`` (``poses``: its body poses)."""
+        pose = DualQuaternion(poses[tracked.body])
+        return pose if tracked.offset is None else pose * tracked.offset
+
+    def sigma(self, x):
+        """σ: the smallest singular value over the tracked frames that a controlled joint moves
+        (the module's docstring); infinite if none."""
+        sigmas = [
+            np.linalg.svd(self.model.jacobian(x, t.name)[TWIST_ROWS][:, t.columns], compute_uv=False)[-1]
+            for t in self.tracked
+            if t.columns
+        ]
+        return min(sigmas, default=math.inf)
+
+    def gamma_overrides(self, gamma):
+        """The overrides that start the scenario at ``gamma``: ``initial.gamma``, after an
+        ``initial`` table without ``gamma_deg`` when the scenario gives its Γ in degrees."""
+        out = {}
+        if "gamma_deg" in self.initial:
+            out["initial"] = {k: v for k, v in self.initial.items() if k != "gamma_deg"}
+        out["initial.gamma"] = [float(g) for g in gamma]
+        return out
+
+    def parameters(self, kind, index, seed, attempts, gamma, sigma_0):
+        """The parameters every task has: kind, index, seed, draws, each sampled Γ, σ at t = 0."""
+        out = {
+            "kind": kind,
+            "scenario": self.scenario.name,
+            "index": index,
+            "seed": seed,
+            "attempts": attempts,
+        }
+        for name, c in zip(self.joints, self.coordinates):
+            out[f"gamma.{name}"] = float(gamma[c])
+        out["sigma_0"] = float(sigma_0)
+        return out
+
+    def draw_configuration(self, rng, min_sigma):
+        """Γ uniform in the ranges on the sampled joints, the others at their initial values,
+        with its σ; None if σ < ``min_sigma``."""
+        gamma = self.gamma0.copy()
+        gamma[self.coordinates] = rng.uniform(self.low, self.high)
+        sigma = self.sigma(self.state(gamma))
+        return (gamma, sigma) if sigma >= min_sigma else None
+
+    def solve(self, gamma, target):
+        """The damped-least-squares IK: the controlled joints from ``gamma`` moving the end
+        effector to the pose ``target`` while the base's tracked frame keeps its pose (its
+        ``hold``), the system's base fixed at its initial pose, every iterate clipped into the
+        ranges. Γ at the solution with its σ, or None if it does not reach ``IK_TOLERANCE``."""
+        x = self.state(gamma)
+        poses = self.model.body_poses(x)
+        tasks = [(self.end_effector, target)]
+        if self.base.columns:
+            tasks.append((self.base, self.pose(x, poses, self.base)))
+        columns = sorted({c for t, _ in tasks for c in t.columns})
+        bounds = {c: (lo, hi) for c, lo, hi in zip(self.coordinates, self.low, self.high)}
+        low = np.array([bounds[c][0] for c in columns])
+        high = np.array([bounds[c][1] for c in columns])
+        gamma = gamma.copy()
+        for _ in range(IK_ITERATIONS):
+            rows, errors, worst = [], [], 0.0
+            for tracked, goal in tasks:
+                pose = self.pose(x, poses, tracked)
+                position = goal.translation() - pose.translation()
+                attitude = _rotation_vector(goal.rotation() * pose.rotation().conj())
+                worst = max(worst, np.linalg.norm(position), np.linalg.norm(attitude))
+                r = pose.rotation().to_matrix()
+                jac = self.model.jacobian(x, tracked.name)[:, columns]
+                rows += [r @ jac[1:4], r @ jac[5:8]]  # inertial ω and origin velocity
+                errors += [attitude, position]
+            if worst <= IK_TOLERANCE:
+                return gamma, self.sigma(x)
+            a, e = np.vstack(rows), np.concatenate(errors)
+            step = np.linalg.solve(a.T @ a + IK_DAMPING**2 * np.eye(len(columns)), a.T @ e)
+            largest = np.abs(step).max()
+            if largest > IK_MAX_STEP:
+                step *= IK_MAX_STEP / largest
+            gamma[columns] = np.clip(gamma[columns] + step, low, high)
+            x = self.state(gamma)
+            poses = self.model.body_poses(x)
+        return None
+
+    def reachable(self, gamma, targets, min_sigma_path):
+        """Whether the IK reaches each of ``targets`` in turn, from ``gamma`` then from the
+        previous solution, with σ ≥ ``min_sigma_path`` at each: the smallest σ and the solutions
+        (as tuples), or None."""
+        smallest, path = math.inf, []
+        for target in targets:
+            solved = self.solve(gamma, target)
+            if solved is None or solved[1] < min_sigma_path:
+                return None
+            gamma, sigma = solved
+            smallest = min(smallest, sigma)
+            path.append(tuple(float(g) for g in gamma))
+        return smallest, tuple(path)
+
+
+def configurations(
+    scenario, count, seed=0, *, joints=None, ranges=None, min_sigma=0.05, max_attempts=200
+):
+    """``count`` initial configurations of ``scenario`` (a ``Scenario`` or a path, a
+    ``tracking`` one), each a ``Task`` whose overrides set ``initial.gamma``: the ``joints``
+    (names; default the actuated ones) uniform within ``ranges`` (``{joint: (low, high)}``;
+    default the model's limits, else ±π for a revolute joint; an unlimited prismatic joint
+    needs one, or keeps its scenario value when not named), the others at their scenario
+    values, with σ ≥ ``min_sigma`` for each tracked frame a controlled joint moves."""
+    setup, count, seed = _begin(scenario, count, seed, joints, ranges, "configurations")
+    _non_negative(min_sigma, "min_sigma", "configurations")
+    tasks = []
+    for i in range(count):
+        rng = np.random.default_rng([seed, i])
+        for attempt in range(1, _attempts(max_attempts, "configurations") + 1):
+            drawn = setup.draw_configuration(rng, min_sigma)
+            if drawn is not None:
+                gamma, sigma = drawn
+                parameters = setup.parameters("configuration", i, seed, attempt, gamma, sigma)
+                tasks.append(Task("configuration", setup.gamma_overrides(gamma), parameters))
+                break
+        else:
+            raise ValueError(_exhausted("configurations", i, seed, max_attempts, min_sigma, 0))
+    return tasks
+
+
+def circles(
+    scenario,
+    count,
+    seed=0,
+    *,
+    radius=(0.05, 0.2),
+    rate=(0.1, 0.4),
+    both_directions=True,
+    joints=None,
+    ranges=None,
+    min_sigma=0.05,
+    min_sigma_path=None,
+    points=8,
+    max_attempts=200,
+):
+    """``count`` circles of the end effector of ``scenario``, each a ``Task`` setting
+    ``initial.gamma`` (drawn as ``configurations``) and ``control.end_effector_reference`` to
+    a circle that starts at the end effector's pose at t = 0 (``center`` placed so), with the
+    radius uniform in ``radius`` [m], the rate's magnitude uniform in ``rate`` [rad/s] and its
+    sign random (``both_directions``, else positive), the normal uniform on the sphere and the
+    attitude the end effector's at t = 0. Only circles the IK reaches at ``points`` evenly
+    spaced points, within the ranges and with σ ≥ ``min_sigma_path`` (default ``min_sigma / 2``)
+    at each, are kept."""
+    what = "circles"
+    setup, count, seed = _begin(scenario, count, seed, joints, ranges, what)
+    radius = _interval(radius, "radius", what)
+    rate = _interval(rate, "rate", what)
+    min_sigma, min_sigma_path = _sigmas(min_sigma, min_sigma_path, what)
+    points = _points(points, what)
+    _movable(setup, what)
+    tasks = []
+    for i in range(count):
+        rng = np.random.default_rng([seed, i])
+        for attempt in range(1, _attempts(max_attempts, what) + 1):
+            drawn = setup.draw_configuration(rng, min_sigma)
+            if drawn is None:
+                continue
+            gamma, sigma_0 = drawn
+            rho = rng.uniform(*radius)
+            omega = rng.uniform(*rate) * (rng.choice([-1.0, 1.0]) if both_directions else 1.0)
+            normal = _unit_vector(rng)
+            x = setup.state(gamma)
+            hand = setup.pose(x, setup.model.body_poses(x), setup.end_effector)
+            attitude = hand.rotation()
+            plane = _plane_normal_to(normal)
+            center = hand.translation() - rho * plane[:, 0]
+            turn = -1.0 if omega < 0.0 else 1.0
+            phases = turn * 2.0 * np.pi * np.arange(points) / points
+            targets = [
+                DualQuaternion.from_rotation_translation(
+                    attitude, center + rho * plane @ [math.cos(p), math.sin(p), 0.0]
+                )
+                for p in phases
+            ]
+            reached = setup.reachable(gamma, targets, min_sigma_path)
+            if reached is None:
+                continue
+            sigma_path, path = reached
+            reference = {
+                "type": "circle",
+                "center": [float(c) for c in center],
+                "radius": float(rho),
+                "rate": float(omega),
+                "normal": [float(n) for n in normal],
+                "attitude": [float(q) for q in attitude.to_array()],
+            }
+            overrides = setup.gamma_overrides(gamma)
+            overrides["control.end_effector_reference"] = reference
+            parameters = setup.parameters("circle", i, seed, attempt, gamma, sigma_0)
+            parameters.update(radius=float(rho), rate=float(omega))
+            parameters.update(_components("normal", normal))
+            parameters.update(_components("center", center))
+            parameters["sigma_path"] = float(sigma_path)
+            tasks.append(Task("circle", overrides, parameters, path))
+            break
+        else:
+            raise ValueError(_exhausted(what, i, seed, max_attempts, min_sigma, min_sigma_path))
+    return tasks
+
+
+def point_to_point(
+    scenario,
+    count,
+    seed=0,
+    *,
+    distance=(0.05, 0.2),
+    start=1.0,
+    duration=(2.0, 6.0),
+    joints=None,
+    ranges=None,
+    min_sigma=0.05,
+    min_sigma_path=None,
+    points=4,
+    max_attempts=200,
+):
+    """``count`` point-to-point moves of the end effector of ``scenario``, each a ``Task``
+    setting ``initial.gamma`` (drawn as ``configurations``) and
+    ``control.end_effector_reference`` to a minimum-jerk move by ``offset`` from the end
+    effector's position at t = 0 (its attitude kept), in a direction uniform on the sphere,
+    ``distance`` [m], ``start`` and ``duration`` [s] uniform in their ranges (a number: fixed).
+    Only moves the IK reaches at ``points`` evenly spaced points of the segment (the last one
+    its end), within the ranges and with σ ≥ ``min_sigma_path`` (default ``min_sigma / 2``) at
+    each, are kept. The move must end within the scenario's duration."""
+    what = "point_to_point"
+    setup, count, seed = _begin(scenario, count, seed, joints, ranges, what)
+    distance = _interval(distance, "distance", what)
+    start = _interval(start, "start", what)
+    duration = _interval(duration, "duration", what)
+    if duration[0] <= 0.0:
+        raise ValueError(f"{what}: `duration` must be positive, got {duration[0]}")
+    if start[1] + duration[1] > setup.scenario.duration:
+        raise ValueError(
+            f"{what}: a move may end at {start[1] + duration[1]} s, after the scenario's "
+            f"duration {setup.scenario.duration} s: override `duration` first"
+        )
+    min_sigma, min_sigma_path = _sigmas(min_sigma, min_sigma_path, what)
+    points = _points(points, what)
+    _movable(setup, what)
+    tasks = []
+    for i in range(count):
+        rng = np.random.default_rng([seed, i])
+        for attempt in range(1, _attempts(max_attempts, what) + 1):
+            drawn = setup.draw_configuration(rng, min_sigma)
+            if drawn is None:
+                continue
+            gamma, sigma_0 = drawn
+            length = rng.uniform(*distance)
+            direction = _unit_vector(rng)
+            t_start, t_move = rng.uniform(*start), rng.uniform(*duration)
+            x = setup.state(gamma)
+            hand = setup.pose(x, setup.model.body_poses(x), setup.end_effector)
+            offset = length * direction
+            targets = [
+                DualQuaternion.from_rotation_translation(
+                    hand.rotation(), hand.translation() + (k / points) * offset
+                )
+                for k in range(1, points + 1)
+            ]
+            reached = setup.reachable(gamma, targets, min_sigma_path)
+            if reached is None:
+                continue
+            sigma_path, path = reached
+            reference = {
+                "type": "point_to_point",
+                "offset": [float(o) for o in offset],
+                "start": float(t_start),
+                "duration": float(t_move),
+            }
+            overrides = setup.gamma_overrides(gamma)
+            overrides["control.end_effector_reference"] = reference
+            parameters = setup.parameters("point_to_point", i, seed, attempt, gamma, sigma_0)
+            parameters["distance"] = float(length)
+            parameters.update(_components("direction", direction))
+            parameters.update(start=float(t_start), duration=float(t_move))
+            parameters["sigma_path"] = float(sigma_path)
+            tasks.append(Task("point_to_point", overrides, parameters, path))
+            break
+        else:
+            raise ValueError(_exhausted(what, i, seed, max_attempts, min_sigma, min_sigma_path))
+    return tasks
+
+
+def _scenario(scenario):
+    """A ``Scenario`` from a ``Scenario`` or a path."""
+    if isinstance(scenario, Scenario):
+        return scenario
+    if isinstance(scenario, (str, os.PathLike)):
+        return Scenario.load(scenario)
+    raise TypeError(f"expected a pydq.Scenario or a path, got {type(scenario).__name__}")
+
+
+def _initial_state(scenario):
+    """Γ(0) and the base's pose at t = 0 as the scenario's run starts them (read from the first
+    sample of a run of no length, the plant unperturbed so that the base is the nominal's)."""
+    run = simulate(scenario.with_overrides({"plant.perturbation": []}), duration=1e-9)
+    return np.array(run.gamma[0]), np.array(run.body_poses[0, 0])
+
+
+def _joint_dof(kind):
+    """The coordinates of a joint type (`Model.joint_types` letters)."""
+    return {"R": 1, "P": 1, "C": 2, "S": 3, "U": 3}[kind]
+
+
+def _range(name, kind, given, limits, what):
+    """The sampling range of joint ``name``: ``given``, else its limits, else ±π for a
+    revolute joint; (None, None) for an unlimited prismatic joint."""
+    if given is not None:
+        lo, hi = _interval(given, f"ranges[{name!r}]", what, signed=True)
+        return lo, hi
+    if limits[0] is not None and limits[1] is not None:
+        return float(limits[0]), float(limits[1])
+    if kind == "R":
+        return -math.pi, math.pi
+    return None, None
+
+
+def _interval(value, name, what, signed=False):
+    """``(low, high)`` from a pair or a number (fixed); finite, ``low ≤ high``, and ≥ 0 unless
+    ``signed``."""
+    try:
+        lo, hi = (value, value) if np.ndim(value) == 0 else value
+        lo, hi = float(lo), float(hi)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what}: `{name}` must be a number or a pair (low, high), got {value!r}") from None
+    if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
+        raise ValueError(f"{what}: `{name}` must be finite with low <= high, got ({lo}, {hi})")
+    if not signed and lo < 0.0:
+        raise ValueError(f"{what}: `{name}` must not be negative, got ({lo}, {hi})")
+    return lo, hi
+
+
+def _non_negative(value, name, what):
+    """``value`` as a float, refused unless finite and ≥ 0."""
+    value = float(value)
+    if not (math.isfinite(value) and value >= 0.0):
+        raise ValueError(f"{what}: `{name}` must be a finite number >= 0, got {value}")
+    return value
+
+
+def _sigmas(min_sigma, min_sigma_path, what):
+    """``min_sigma`` and ``min_sigma_path`` (default ``min_sigma / 2``), checked."""
+    min_sigma = _non_negative(min_sigma, "min_sigma", what)
+    path = min_sigma / 2 if min_sigma_path is None else min_sigma_path
+    return min_sigma, _non_negative(path, "min_sigma_path", what)
+
+
+def _points(points, what):
+    """The IK's number of points, ≥ 1."""
+    if int(points) != points or points < 1:
+        raise ValueError(f"{what}: `points` must be a positive integer, got {points!r}")
+    return int(points)
+
+
+def _attempts(max_attempts, what):
+    """The draws allowed per task, ≥ 1."""
+    if int(max_attempts) != max_attempts or max_attempts < 1:
+        raise ValueError(f"{what}: `max_attempts` must be a positive integer, got {max_attempts!r}")
+    return int(max_attempts)
+
+
+def _begin(scenario, count, seed, joints, ranges, what):
+    """The setup of a draw, with ``count`` and ``seed`` checked."""
+    if int(count) != count or count < 0:
+        raise ValueError(f"{what}: `count` must be an integer >= 0, got {count!r}")
+    if int(seed) != seed or seed < 0:
+        raise ValueError(f"{what}: `seed` must be an integer >= 0, got {seed!r}")
+    return _Setup(scenario, joints, ranges, what), int(count), int(seed)
+
+
+def _movable(setup, what):
+    """Refuses a scenario whose end effector no controlled joint moves, or whose base frame's
+    reference is not ``hold`` (the IK holds it)."""
+    if not setup.end_effector.columns:
+        raise ValueError(f"{what}: no sampled, actuated joint moves `{setup.end_effector.name}`")
+    base = setup.control.get("base_reference", {"type": "hold"})
+    if base.get("type") != "hold":
+        raise ValueError(
+            f"{what}: the base's reference must be `hold` (the IK holds the base's frame), "
+            f"got {base.get('type')!r}"
+        )
+
+
+def _exhausted(what, index, seed, attempts, min_sigma, min_sigma_path):
+    """The error of a task that no draw gave."""
+    return (
+        f"{what}: task {index} (seed {seed}): none of {attempts} draws was accepted (σ ≥ "
+        f"{min_sigma} at t = 0" + ("" if what == "configurations" else f", reached by the IK with "
+        f"σ ≥ {min_sigma_path}") + "); lower `min_sigma`, widen `ranges`, shorten the path or "
+        "raise `max_attempts`"
+    )
+
+
+def _unit_vector(rng):
+    """A direction uniform on the sphere."""
+    while True:
+        v = rng.standard_normal(3)
+        n = np.linalg.norm(v)
+        if n > 1e-9:
+            return v / n
+
+
+def _plane_normal_to(normal):
+    """The rotation matrix of the circle's plane with Z along ``normal`` (unit): the shortest
+    rotation taking ẑ to it, about x̂ by π for −ẑ, as ``Circle::plane_normal_to`` (the circle
+    reference of ``docs/scenarios.md``)."""
+    axis = np.cross([0.0, 0.0, 1.0], normal)
+    angle = math.atan2(np.linalg.norm(axis), normal[2])
+    if np.linalg.norm(axis) > 1e-12:
+        q = Quaternion.from_axis_angle(axis / np.linalg.norm(axis), angle)
+    elif normal[2] < 0.0:
+        q = Quaternion.from_axis_angle([1.0, 0.0, 0.0], math.pi)
+    else:
+        q = Quaternion.identity()
+    return q.to_matrix()
+
+
+def _rotation_vector(q):
+    """The rotation vector (axis × angle, angle in [0, π]) of the unit quaternion ``q``."""
+    w, v = q.w, np.array([q.x, q.y, q.z])
+    if w < 0.0:
+        w, v = -w, -v
+    s = np.linalg.norm(v)
+    return np.zeros(3) if s == 0.0 else (2.0 * math.atan2(s, w) / s) * v
+
+
+def _components(name, v):
+    """``{name_x: v[0], name_y: v[1], name_z: v[2]}`` as floats."""
+    return {f"{name}_{a}": float(c) for a, c in zip("xyz", v)}
