@@ -228,7 +228,8 @@ def test_point_to_point_runs_start_on_their_reference(robot, drawn):
 def _circle_attitude():
     """Whether this wheel's circle reference takes an `attitude`."""
     try:
-        _scenario("tracking_cbf").with_overrides({"control.end_effector_reference.attitude": [1, 0, 0, 0]})
+        key = "control.end_effector_reference.attitude"
+        _scenario("tracking_cbf").with_overrides({key: [1, 0, 0, 0]})
     except ValueError:
         return False
     return True
@@ -279,7 +280,11 @@ def test_tasks_pickle(drawn):
             assert again == task and type(again) is tasks.Task
     task = drawn["point_to_point"][0]
     scenario = _scenario(task.parameters["scenario"])
-    assert pickle.loads(pickle.dumps(task)).apply(scenario).to_toml() == task.apply(scenario).to_toml()
+    again = pickle.loads(pickle.dumps(task))
+    assert again.apply(scenario).to_toml() == task.apply(scenario).to_toml()
+
+
+MOVING_BASE = {"control.base_reference": {"type": "constant", "offset": [0.1, 0, 0]}}
 
 
 @pytest.mark.parametrize(
@@ -294,7 +299,7 @@ def test_tasks_pickle(drawn):
         (lambda s: tasks.configurations(s, -1), "count"),
         (lambda s: tasks.point_to_point(s, 1, duration=(2.0, 60.0)), "duration"),
         (lambda s: tasks.circles(s, 1, points=0), "points"),
-        (lambda s: tasks.circles(s.with_overrides({"control.base_reference": {"type": "constant", "offset": [0.1, 0, 0]}}), 1), "hold"),
+        (lambda s: tasks.circles(s.with_overrides(MOVING_BASE), 1), "hold"),
         (lambda s: tasks.configurations(_scenario("free_response_1"), 1), "tracking"),
     ],
 )

@@ -5,10 +5,11 @@ pose at t = 0 and that a damped-least-squares IK reaches, drawn reproducibly fro
 Task ``i`` of seed ``s`` is drawn from its own generator ``numpy.random.default_rng([s, i])``:
 the same seed gives the same tasks, and task ``i`` is the same however many are drawn.
 
-The singularity measure σ of a tracked body is the smallest singular value of its body Jacobian
-(2.54) (``Model.jacobian``, 8 × D, the dual velocity ``ω + ε v`` of its frame in its own axes:
-rows 1–3 are ω, rows 5–7 the frame origin's velocity v, rows 0 and 4 are zero) restricted to the
-six twist rows and to the columns of the controlled joints that move the body.
+The singularity measure σ of a tracked frame is the smallest singular value of its body
+Jacobian (2.54) (``Model.jacobian``, 8 × D, the dual velocity ``ω + ε v`` of the frame in its
+own axes: rows 1–3 are ω, rows 5–7 the velocity v of the frame's origin, rows 0 and 4 are zero)
+restricted to the six twist rows and to the columns of the controlled joints (sampled and
+actuated) that move the frame.
 """
 
 import math
@@ -79,11 +80,16 @@ class _Setup:
         actuated = control.get("actuated", "all")
         actuated = names if actuated == "all" else list(actuated)
         ranges = dict(ranges or {})
-        for name in ranges:
-            if name not in names:
-                raise ValueError(f"{what}: `ranges` names no joint {name!r} (joints: {', '.join(names)})")
         explicit = joints is not None
         joints = list(actuated if joints is None else joints)
+        if len(set(joints)) != len(joints):
+            raise ValueError(f"{what}: `joints` names a joint twice: {joints}")
+        for name in ranges:
+            if name not in joints:
+                raise ValueError(
+                    f"{what}: `ranges` gives {name!r}, which is not sampled (sampled: "
+                    f"{', '.join(joints)})"
+                )
         self.joints, self.coordinates, low, high = [], [], [], []
         for name in joints:
             if name not in names:
@@ -117,9 +123,10 @@ class _Setup:
         self.tracked = []
         for key in ("base", "end_effector"):
             name = control[key]
-            body, offset = (
-                (model.body_names.index(name), None) if name in model.body_names else frames[name]
-            )
+            if name in model.body_names:  # a body's name wins over a frame's, as the tracker's
+                body, offset = model.body_names.index(name), None
+            else:
+                body, offset = frames[name]
             jac = model.jacobian(x0, name)
             columns = [c for c in self.controlled if np.any(jac[:, c] != 0.0)]
             self.tracked.append(_Tracked(name, body, offset, columns))
@@ -129,19 +136,19 @@ class _Setup:
         """The state at rest with joints at ``gamma`` and the base at its initial pose."""
         return self.model.initial_state(gamma, base_pose=self.base_pose)
 
-    def pose(self, x, poses, tracked):
-        """The inertial pose of ``tracked`` in the state ``x`` (``poses``: its body poses)."""
+    def pose(self, poses, tracked):
+        """The inertial pose of ``tracked`` from the body poses ``poses`` (``Model.body_poses``)."""
         pose = DualQuaternion(poses[tracked.body])
         return pose if tracked.offset is None else pose * tracked.offset
 
     def sigma(self, x):
         """σ: the smallest singular value over the tracked frames that a controlled joint moves
         (the module's docstring); infinite if none."""
-        sigmas = [
-            np.linalg.svd(self.model.jacobian(x, t.name)[TWIST_ROWS][:, t.columns], compute_uv=False)[-1]
-            for t in self.tracked
-            if t.columns
-        ]
+        sigmas = []
+        for t in self.tracked:
+            if t.columns:
+                jac = self.model.jacobian(x, t.name)[TWIST_ROWS][:, t.columns]
+                sigmas.append(np.linalg.svd(jac, compute_uv=False)[-1])
         return min(sigmas, default=math.inf)
 
     def gamma_overrides(self, gamma):
@@ -184,7 +191,7 @@ class _Setup:
         poses = self.model.body_poses(x)
         tasks = [(self.end_effector, target)]
         if self.base.columns:
-            tasks.append((self.base, self.pose(x, poses, self.base)))
+            tasks.append((self.base, self.pose(poses, self.base)))
         columns = sorted({c for t, _ in tasks for c in t.columns})
         bounds = {c: (lo, hi) for c, lo, hi in zip(self.coordinates, self.low, self.high)}
         low = np.array([bounds[c][0] for c in columns])
@@ -193,7 +200,7 @@ class _Setup:
         for _ in range(IK_ITERATIONS):
             rows, errors, worst = [], [], 0.0
             for tracked, goal in tasks:
-                pose = self.pose(x, poses, tracked)
+                pose = self.pose(poses, tracked)
                 position = goal.translation() - pose.translation()
                 attitude = _rotation_vector(goal.rotation() * pose.rotation().conj())
                 worst = max(worst, np.linalg.norm(position), np.linalg.norm(attitude))
@@ -237,21 +244,10 @@ def configurations(
     default the model's limits, else ±π for a revolute joint; an unlimited prismatic joint
     needs one, or keeps its scenario value when not named), the others at their scenario
     values, with σ ≥ ``min_sigma`` for each tracked frame a controlled joint moves."""
-    setup, count, seed = _begin(scenario, count, seed, joints, ranges, "configurations")
-    _non_negative(min_sigma, "min_sigma", "configurations")
-    tasks = []
-    for i in range(count):
-        rng = np.random.default_rng([seed, i])
-        for attempt in range(1, _attempts(max_attempts, "configurations") + 1):
-            drawn = setup.draw_configuration(rng, min_sigma)
-            if drawn is not None:
-                gamma, sigma = drawn
-                parameters = setup.parameters("configuration", i, seed, attempt, gamma, sigma)
-                tasks.append(Task("configuration", setup.gamma_overrides(gamma), parameters))
-                break
-        else:
-            raise ValueError(_exhausted("configurations", i, seed, max_attempts, min_sigma, 0))
-    return tasks
+    what = "configurations"
+    setup, count, seed = _begin(scenario, count, seed, joints, ranges, what)
+    min_sigma = _non_negative(min_sigma, "min_sigma", what)
+    return _draw(setup, "configuration", count, seed, max_attempts, min_sigma, None, None)
 
 
 def circles(
@@ -284,54 +280,35 @@ def circles(
     min_sigma, min_sigma_path = _sigmas(min_sigma, min_sigma_path, what)
     points = _points(points, what)
     _movable(setup, what)
-    tasks = []
-    for i in range(count):
-        rng = np.random.default_rng([seed, i])
-        for attempt in range(1, _attempts(max_attempts, what) + 1):
-            drawn = setup.draw_configuration(rng, min_sigma)
-            if drawn is None:
-                continue
-            gamma, sigma_0 = drawn
-            rho = rng.uniform(*radius)
-            omega = rng.uniform(*rate) * (rng.choice([-1.0, 1.0]) if both_directions else 1.0)
-            normal = _unit_vector(rng)
-            x = setup.state(gamma)
-            hand = setup.pose(x, setup.model.body_poses(x), setup.end_effector)
-            attitude = hand.rotation()
-            plane = _plane_normal_to(normal)
-            center = hand.translation() - rho * plane[:, 0]
-            turn = -1.0 if omega < 0.0 else 1.0
-            phases = turn * 2.0 * np.pi * np.arange(points) / points
-            targets = [
-                DualQuaternion.from_rotation_translation(
-                    attitude, center + rho * plane @ [math.cos(p), math.sin(p), 0.0]
-                )
-                for p in phases
-            ]
-            reached = setup.reachable(gamma, targets, min_sigma_path)
-            if reached is None:
-                continue
-            sigma_path, path = reached
-            reference = {
-                "type": "circle",
-                "center": [float(c) for c in center],
-                "radius": float(rho),
-                "rate": float(omega),
-                "normal": [float(n) for n in normal],
-                "attitude": [float(q) for q in attitude.to_array()],
-            }
-            overrides = setup.gamma_overrides(gamma)
-            overrides["control.end_effector_reference"] = reference
-            parameters = setup.parameters("circle", i, seed, attempt, gamma, sigma_0)
-            parameters.update(radius=float(rho), rate=float(omega))
-            parameters.update(_components("normal", normal))
-            parameters.update(_components("center", center))
-            parameters["sigma_path"] = float(sigma_path)
-            tasks.append(Task("circle", overrides, parameters, path))
-            break
-        else:
-            raise ValueError(_exhausted(what, i, seed, max_attempts, min_sigma, min_sigma_path))
-    return tasks
+
+    def propose(rng, hand):
+        rho = rng.uniform(*radius)
+        omega = rng.uniform(*rate) * (rng.choice([-1.0, 1.0]) if both_directions else 1.0)
+        normal = _unit_vector(rng)
+        plane = _plane_normal_to(normal)
+        # The start, center + ρ R(plane) x̂, is the end effector's position.
+        center = hand.translation() - rho * plane[:, 0]
+        turn = -1.0 if omega < 0.0 else 1.0
+        targets = [
+            DualQuaternion.from_rotation_translation(
+                hand.rotation(), center + rho * plane @ [math.cos(phase), math.sin(phase), 0.0]
+            )
+            for phase in turn * 2.0 * np.pi * np.arange(points) / points
+        ]
+        reference = {
+            "type": "circle",
+            "center": [float(c) for c in center],
+            "radius": float(rho),
+            "rate": float(omega),
+            "normal": [float(n) for n in normal],
+            "attitude": [float(q) for q in hand.rotation().to_array()],
+        }
+        parameters = {"radius": float(rho), "rate": float(omega)}
+        parameters.update(_components("normal", normal))
+        parameters.update(_components("center", center))
+        return reference, parameters, targets
+
+    return _draw(setup, "circle", count, seed, max_attempts, min_sigma, min_sigma_path, propose)
 
 
 def point_to_point(
@@ -372,47 +349,67 @@ def point_to_point(
     min_sigma, min_sigma_path = _sigmas(min_sigma, min_sigma_path, what)
     points = _points(points, what)
     _movable(setup, what)
+
+    def propose(rng, hand):
+        length = rng.uniform(*distance)
+        direction = _unit_vector(rng)
+        t_start, t_move = rng.uniform(*start), rng.uniform(*duration)
+        offset = length * direction
+        targets = [
+            DualQuaternion.from_rotation_translation(
+                hand.rotation(), hand.translation() + (k / points) * offset
+            )
+            for k in range(1, points + 1)
+        ]
+        reference = {
+            "type": "point_to_point",
+            "offset": [float(o) for o in offset],
+            "start": float(t_start),
+            "duration": float(t_move),
+        }
+        parameters = {"distance": float(length)}
+        parameters.update(_components("direction", direction))
+        parameters.update(start=float(t_start), duration=float(t_move))
+        return reference, parameters, targets
+
+    return _draw(
+        setup, "point_to_point", count, seed, max_attempts, min_sigma, min_sigma_path, propose
+    )
+
+
+def _draw(setup, kind, count, seed, max_attempts, min_sigma, min_sigma_path, propose):
+    """Tasks 0..``count`` of ``kind``, task ``i`` from ``default_rng([seed, i])``: each draws Γ
+    (kept if σ ≥ ``min_sigma``) then, with ``propose(rng, end effector's pose)`` (None: a
+    configuration alone), a reference with its parameters and IK targets (kept if reached with
+    σ ≥ ``min_sigma_path``), at most ``max_attempts`` times."""
+    max_attempts = _attempts(max_attempts, setup.what)
     tasks = []
     for i in range(count):
         rng = np.random.default_rng([seed, i])
-        for attempt in range(1, _attempts(max_attempts, what) + 1):
+        for attempt in range(1, max_attempts + 1):
             drawn = setup.draw_configuration(rng, min_sigma)
             if drawn is None:
                 continue
             gamma, sigma_0 = drawn
-            length = rng.uniform(*distance)
-            direction = _unit_vector(rng)
-            t_start, t_move = rng.uniform(*start), rng.uniform(*duration)
+            overrides = setup.gamma_overrides(gamma)
+            parameters = setup.parameters(kind, i, seed, attempt, gamma, sigma_0)
+            if propose is None:
+                tasks.append(Task(kind, overrides, parameters))
+                break
             x = setup.state(gamma)
-            hand = setup.pose(x, setup.model.body_poses(x), setup.end_effector)
-            offset = length * direction
-            targets = [
-                DualQuaternion.from_rotation_translation(
-                    hand.rotation(), hand.translation() + (k / points) * offset
-                )
-                for k in range(1, points + 1)
-            ]
+            hand = setup.pose(setup.model.body_poses(x), setup.end_effector)
+            reference, drawn_parameters, targets = propose(rng, hand)
             reached = setup.reachable(gamma, targets, min_sigma_path)
             if reached is None:
                 continue
-            sigma_path, path = reached
-            reference = {
-                "type": "point_to_point",
-                "offset": [float(o) for o in offset],
-                "start": float(t_start),
-                "duration": float(t_move),
-            }
-            overrides = setup.gamma_overrides(gamma)
             overrides["control.end_effector_reference"] = reference
-            parameters = setup.parameters("point_to_point", i, seed, attempt, gamma, sigma_0)
-            parameters["distance"] = float(length)
-            parameters.update(_components("direction", direction))
-            parameters.update(start=float(t_start), duration=float(t_move))
-            parameters["sigma_path"] = float(sigma_path)
-            tasks.append(Task("point_to_point", overrides, parameters, path))
+            parameters.update(drawn_parameters)
+            parameters["sigma_path"] = float(reached[0])
+            tasks.append(Task(kind, overrides, parameters, reached[1]))
             break
         else:
-            raise ValueError(_exhausted(what, i, seed, max_attempts, min_sigma, min_sigma_path))
+            why = _exhausted(setup.what, i, seed, max_attempts, min_sigma, min_sigma_path)
+            raise ValueError(why)
     return tasks
 
 
@@ -457,7 +454,9 @@ def _interval(value, name, what, signed=False):
         lo, hi = (value, value) if np.ndim(value) == 0 else value
         lo, hi = float(lo), float(hi)
     except (TypeError, ValueError):
-        raise ValueError(f"{what}: `{name}` must be a number or a pair (low, high), got {value!r}") from None
+        raise ValueError(
+            f"{what}: `{name}` must be a number or a pair (low, high), got {value!r}"
+        ) from None
     if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
         raise ValueError(f"{what}: `{name}` must be finite with low <= high, got ({lo}, {hi})")
     if not signed and lo < 0.0:
@@ -517,12 +516,15 @@ def _movable(setup, what):
 
 
 def _exhausted(what, index, seed, attempts, min_sigma, min_sigma_path):
-    """The error of a task that no draw gave."""
+    """The error of a task that no draw gave (``min_sigma_path`` None: a configuration)."""
+    wanted = f"σ ≥ {min_sigma} at t = 0"
+    remedy = "lower `min_sigma`, widen `ranges`"
+    if min_sigma_path is not None:
+        wanted += f", every point reached by the IK with σ ≥ {min_sigma_path}"
+        remedy += ", shorten the path, lower `min_sigma_path`"
     return (
-        f"{what}: task {index} (seed {seed}): none of {attempts} draws was accepted (σ ≥ "
-        f"{min_sigma} at t = 0" + ("" if what == "configurations" else f", reached by the IK with "
-        f"σ ≥ {min_sigma_path}") + "); lower `min_sigma`, widen `ranges`, shorten the path or "
-        "raise `max_attempts`"
+        f"{what}: task {index} (seed {seed}): none of {attempts} draws was accepted ({wanted}); "
+        f"{remedy} or raise `max_attempts`"
     )
 
 
