@@ -158,7 +158,10 @@ pub fn summary(samples: &[Sample]) -> Summary {
             .and_then(|s| s.tracking.as_ref())
             .map(|tr| tr.attitude_error[1]),
         manipulability_min: samples.iter().map(|s| s.manipulability).reduce(f64::min),
-        task_sigma_min: samples.iter().filter_map(|s| s.task_sigma_min).reduce(f64::min),
+        task_sigma_min: samples
+            .iter()
+            .filter_map(|s| s.task_sigma_min)
+            .reduce(f64::min),
         barrier_min: vec![("w_T".into(), 1e-3), ("elbow".into(), 0.5)],
         monitor_min: Vec::new(),
         actuation_max: (0..d)

@@ -48,9 +48,12 @@ class Robot:
     pushed: str
 
 
+# w_T of the two-arm spacecraft is arm B's hand's alone: stacked with arm A's, twelve singular
+# values multiply into a w_T ten times smaller than the others', which the common h_min would
+# not fit.
 ROBOTS = {
     "ur10e_rail": Robot("tracking_cbf.toml", "elbow", "wrist_2", None, "cart"),
-    "two_arm_spacecraft": Robot("two_arm_tracking.toml", "arm_b_elbow", "arm_b_wrist_2", None, "bus"),
+    "two_arm_spacecraft": Robot("two_arm_tracking.toml", "arm_b_elbow", "arm_b_wrist_2", ("arm_b_wrist_3",), "bus"),
     "panda_on_bus": Robot("panda_bus_tracking.toml", "panda_joint4", "panda_joint6", ("panda_link7",), "bus"),
 }
 
@@ -84,11 +87,14 @@ def barrier_rows(robot: Robot, variant: str) -> list[dict]:
         return thesis + [w_t]
     theta = margin_of(variant)
     h_min = math.sin(theta) ** 2
-    return [
+    joints = [
         {"name": name, "function": "wrist", "index": joint, "condition": "exponential",
          "h_min": h_min, "lambda": LAMBDA, "sampled": True}
         for name, joint in (("elbow", robot.elbow), ("wrist", robot.wrist))
     ]
+    # w_T guards the singularities no joint angle names (the UR arms' shoulder singularity,
+    # the Panda's aligned joints 1 and 3), which the joint margins leave open.
+    return joints + [dict(w_t, sampled=True)]
 
 
 def margin_of(variant: str) -> float | None:
@@ -153,6 +159,70 @@ class Plan:
     labels: list  # dicts: robot, condition, task, variant, and the task's parameters
 
 
+def admissible(task, scenario) -> bool:
+    """Whether every barrier of the study holds with room at the task's start: a barrier keeps
+    h ≥ h_min only from a state where it already holds. The elbow and the wrist at least
+    0.25 rad from their singular angles (the largest margin is 0.2 rad), w_T at least 1.5 h_min:
+    the monitors' values at t = 0 of a run of 1 ns."""
+    summary = pydq.simulate(task.apply(scenario), duration=1e-9).summary
+    h = dict(summary["monitor_min"])
+    joints = min(h["elbow"], h["wrist"]) >= math.sin(0.25) ** 2
+    return joints and h["w_T"] >= 1.5 * W_T_MIN
+
+
+# The families of tasks. "tracking": circles and point-to-point moves that start at the hand
+# (zero initial error). "acquisition": circles whose centre is moved 10–30 cm from where the hand
+# would start on them, so that the hand first converges onto the circle, as on the thesis's
+# Table 5.12 circle (0.3 m off at t = 0): the transient is what drives arms near singularities.
+FAMILIES = ("tracking", "acquisition")
+ACQUISITION_OFFSET = (0.1, 0.3)  # [m]
+
+
+def acquisition(task, seed: int, k: int):
+    """`task`, a circle, with its centre moved by a random offset (direction uniform on the
+    sphere, length uniform on ACQUISITION_OFFSET); the offset joins its parameters."""
+    rng = np.random.default_rng([seed, k, 11])
+    d = rng.normal(size=3)
+    d *= rng.uniform(*ACQUISITION_OFFSET) / np.linalg.norm(d)
+    reference = dict(task.overrides["control.end_effector_reference"])
+    reference["center"] = [float(c) for c in np.asarray(reference["center"]) + d]
+    overrides = {**task.overrides, "control.end_effector_reference": reference}
+    parameters = {**task.parameters, **{f"offset_{a}": float(x) for a, x in zip("xyz", d)}}
+    return pydq.tasks.Task(task.kind, overrides, parameters, task.path)
+
+
+def draw(scenario, count: int, seed: int) -> list:
+    """`count` admissible tasks: a quarter circles and a quarter point-to-point moves that start
+    at the hand, half acquisition circles; of each kind the first ones that pass
+    [`admissible`], so the same seed gives the same tasks. Returns (family, task) pairs."""
+    def circles(n):
+        return pydq.tasks.circles(scenario, n, seed, radius=(0.05, 0.3), rate=(0.1, 0.5),
+                                  min_sigma_path=1e-3)
+
+    def moves(n):
+        return pydq.tasks.point_to_point(scenario, n, seed, distance=(0.1, 0.4), duration=(2.0, 6.0),
+                                         min_sigma_path=1e-3)
+
+    def acquisitions(n):
+        return [acquisition(t, seed, k) for k, t in
+                enumerate(pydq.tasks.circles(scenario, n, seed + 50, radius=(0.05, 0.3), rate=(0.1, 0.5),
+                                             min_sigma_path=1e-3))]
+
+    quarter = count // 4
+    groups = (("tracking", circles, quarter), ("tracking", moves, quarter),
+              ("acquisition", acquisitions, count - 2 * quarter))
+    out = []
+    for family, sample, wanted in groups:
+        n = wanted
+        while wanted:
+            kept = [t for t in sample(n) if admissible(t, scenario)]
+            if len(kept) >= wanted:
+                out += [(family, t) for t in kept[:wanted]]
+                break
+            n = 2 * n + 4
+    return out
+
+
 def plan(tasks_per_cell: int, seed: int) -> Plan:
     """`tasks_per_cell` tasks for each robot and condition (half circles, half point-to-point
     moves), each run with every variant."""
@@ -166,16 +236,14 @@ def plan(tasks_per_cell: int, seed: int) -> Plan:
                  for v in VARIANTS}
         for c, condition in enumerate(CONDITIONS):
             cell_seed = seed * 100 + 10 * r + c
-            circles = tasks_per_cell // 2
-            drawn = pydq.tasks.circles(built["pinv"], circles, cell_seed) + pydq.tasks.point_to_point(
-                built["pinv"], tasks_per_cell - circles, cell_seed, duration=(2.0, 6.0))
-            for k, task in enumerate(drawn):
+            drawn = draw(built["pinv"], tasks_per_cell, cell_seed)
+            for k, (family, task) in enumerate(drawn):
                 rng = np.random.default_rng([cell_seed, k, 7])
                 extra = condition_overrides(robot, model, condition, rng)
                 for variant in VARIANTS:
                     scenarios.append(task.apply(built[variant]).with_overrides(extra))
                     labels.append({"robot": robot_name, "condition": condition,
-                                   "task": f"{robot_name}/{c}/{k}", "variant": variant,
+                                   "task": f"{robot_name}/{c}/{k}", "family": family, "variant": variant,
                                    **{f"task.{p}": v for p, v in task.parameters.items()}})
     return Plan(scenarios, labels)
 
@@ -266,6 +334,24 @@ def condition_table(rows) -> str:
     return "\n".join(out)
 
 
+def acquisition_table(rows) -> str:
+    """The acquisition tasks: tracked rate, closest approaches, error."""
+    out = ["| robot | allocator | completed | tracked (< 5 mm) | closest wrist approach [deg]: median / "
+           "10th pct | min w_T: median / 10th pct | median final error [mm] |", "|---|---|---|---|---|---|---|"]
+    near = rows[rows["family"] == "acquisition"]
+    for robot in ROBOTS:
+        for variant in VARIANTS:
+            g = near[(near["robot"] == robot) & (near["variant"] == variant)]
+            if g.empty:
+                continue
+            a, w = g["wrist_approach_deg"], g["monitor_min.w_T"]
+            out.append(f"| {robot} | {variant} | {rate(g['completed'])} | {rate(g['tracked'])} | "
+                       f"{number(a.median(), 2)} / {number(a.quantile(0.1), 2)} | "
+                       f"{number(w.median())} / {number(w.quantile(0.1))} | "
+                       f"{number(1e3 * g[g['completed']]['position_error_final'].median())} |")
+    return "\n".join(out)
+
+
 def failures_table(rows) -> str:
     """Why the runs that did not complete failed, grouped by the message's kind."""
     failed = rows[~rows["completed"]].copy()
@@ -285,36 +371,43 @@ def sampled_margin(rows) -> tuple[str, int]:
     below h_min."""
     g = rows[rows["margin"].notna()].copy()
     h_min = np.sin(g["margin"].astype(float)) ** 2
-    gaps = np.minimum(g["barrier_min.elbow"], g["barrier_min.wrist"]) - h_min
+    joints = (np.minimum(g["barrier_min.elbow"], g["barrier_min.wrist"]) - h_min) / h_min
+    w_t = (g["barrier_min.w_T"] - W_T_MIN) / W_T_MIN
+    gaps = np.minimum(joints, w_t)
     below = int((gaps < 0).sum())
-    worst = float((gaps / h_min).min())
-    text = (f"{len(g)} runs of the margin-tuned QPs (`sampled = true`): the smallest (h − h_min)/h_min "
-            f"over every control instant of all of them is {worst:.3g}; {below} runs went below h_min.")
+    worst = float(gaps.min())
+    text = (f"{len(g)} runs of the margin-tuned QPs (`sampled = true` on all three barriers): the "
+            f"smallest (h − h_min)/h_min over every control instant of every one of them is {worst:.3g}; "
+            f"{below} runs went below h_min.")
     return text, below
 
 
 def figures(rows, out: Path) -> list[str]:
     """The distributions of the minimum manipulability, and the Pareto front of singularity
-    margin against tracking error; returns the files written."""
+    margin (the closest approach of the elbow or the wrist to its singular angle) against
+    tracking error on the acquisition tasks; returns the files written."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker
 
     written = []
     fig, axes = plt.subplots(1, len(ROBOTS), figsize=(15, 4.2))
     for ax, robot in zip(axes, ROBOTS):
         for variant in VARIANTS:
-            w = np.sort(rows[(rows["robot"] == robot) & (rows["variant"] == variant) & rows["completed"]]
+            # Failed runs too: their minimum is the one reached before the failure.
+            w = np.sort(rows[(rows["robot"] == robot) & (rows["variant"] == variant)]
                         ["manipulability_min"].dropna().to_numpy())
             if w.size:
                 style = "--" if "light base" in variant else "-"
                 ax.step(w, np.arange(1, w.size + 1) / w.size, style, where="post", label=variant, lw=1.2)
         ax.set_xscale("log")
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set_title(robot)
         ax.set_xlabel("minimum manipulability w (5.4) of a run")
         ax.grid(alpha=0.3)
-    axes[0].set_ylabel("fraction of completed runs ≤ w")
+    axes[0].set_ylabel("fraction of runs ≤ w")
     axes[-1].legend(fontsize=7, loc="lower right")
     fig.tight_layout()
     path = out / "study_manipulability.png"
@@ -323,15 +416,16 @@ def figures(rows, out: Path) -> list[str]:
     written.append(path.name)
 
     fig, axes = plt.subplots(1, len(ROBOTS), figsize=(15, 4.2))
+    rows = rows.assign(joint_approach_deg=np.minimum(rows["elbow_approach_deg"], rows["wrist_approach_deg"]))
     for ax, robot in zip(axes, ROBOTS):
-        g = rows[(rows["robot"] == robot) & rows["completed"]]
+        g = rows[(rows["robot"] == robot) & rows["completed"] & (rows["family"] == "acquisition")]
         for light, marker in ((False, "o-"), (True, "s--")):
             pts = []
             for theta in MARGINS:
                 v = f"margin {theta}" + (", light base" if light else "")
                 m = g[g["variant"] == v]
                 if not m.empty:
-                    pts.append((1e3 * m["position_error_final"].median(), m["wrist_approach_deg"].quantile(0.1), theta))
+                    pts.append((1e3 * m["position_error_final"].median(), m["joint_approach_deg"].quantile(0.1), theta))
             if pts:
                 x, y, t = zip(*pts)
                 ax.plot(x, y, marker, label="margin θ, light base" if light else "margin θ (β = 1)")
@@ -340,12 +434,14 @@ def figures(rows, out: Path) -> list[str]:
         for v, m in (("pinv", "kx"), ("SDA", "k+"), ("QP (thesis)", "r^"), ("QP (recommended)", "bv")):
             s = g[g["variant"] == v]
             if not s.empty:
-                ax.plot(1e3 * s["position_error_final"].median(), s["wrist_approach_deg"].quantile(0.1), m, label=v)
+                ax.plot(1e3 * s["position_error_final"].median(), s["joint_approach_deg"].quantile(0.1), m, label=v)
         ax.set_xscale("log")
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set_title(robot)
         ax.set_xlabel("median final hand error [mm]")
         ax.grid(alpha=0.3)
-    axes[0].set_ylabel("closest wrist approach, 10th percentile [deg]")
+    axes[0].set_ylabel("closest elbow or wrist approach,\n10th percentile [deg]")
+    fig.suptitle("Acquisition tasks, completed runs", fontsize=10)
     axes[-1].legend(fontsize=7)
     fig.tight_layout()
     path = out / "study_pareto.png"
@@ -357,10 +453,10 @@ def figures(rows, out: Path) -> list[str]:
 
 def replace_block(text: str, name: str, body: str) -> str:
     """`text` with the block between `<!-- study:name -->` and `<!-- /study:name -->` replaced."""
-    pattern = re.compile(rf"(<!-- study:{name} -->\n).*?(\n<!-- /study:{name} -->)", re.S)
+    pattern = re.compile(rf"(<!-- study:{name} -->\n).*?(<!-- /study:{name} -->)", re.S)
     if not pattern.search(text):
         raise SystemExit(f"docs/study.md has no block `study:{name}`")
-    return pattern.sub(lambda m: m.group(1) + body + m.group(2), text)
+    return pattern.sub(lambda m: m.group(1) + body + "\n" + m.group(2), text)
 
 
 def main(argv=None) -> int:
@@ -371,40 +467,48 @@ def main(argv=None) -> int:
     p.add_argument("--dask", help="run on Dask: a scheduler's address, or `local` for a LocalCluster")
     p.add_argument("--out", type=Path, help="write study.md, the figures and rows.parquet here (default: docs/, runs/study/)")
     p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--report", type=Path, metavar="ROWS",
+                   help="no runs: rewrite the report from the rows.parquet of an earlier run")
     a = p.parse_args(argv)
     per_cell = 6 if a.quick else a.tasks
-    started = time.time()
-    study = plan(per_cell, a.seed)
-    planned = time.time() - started
-    executor, keep = executor_of(a.dask)
-    try:
-        rows = pydq.campaign(study.scenarios, executor=executor, progress=not a.no_progress)
-    finally:
-        for k in keep or ():
-            k.close()
-    wall = time.time() - started
     import pandas as pd
 
-    rows = pd.concat([pd.DataFrame(study.labels), rows.drop(columns=["scenario"])], axis=1)
-    rows = derived(rows)
     out_docs = a.out or ROOT / "docs"
     out_figures = a.out or ROOT / "docs" / "figures"
     out_rows = a.out or ROOT / "runs" / "study"
     for d in (out_docs, out_figures, out_rows):
         d.mkdir(parents=True, exist_ok=True)
-    rows.to_parquet(out_rows / "rows.parquet")
+    if a.report:
+        rows = pd.read_parquet(a.report)
+    else:
+        started = time.time()
+        study = plan(per_cell, a.seed)
+        planned = time.time() - started
+        executor, keep = executor_of(a.dask)
+        try:
+            rows = pydq.campaign(study.scenarios, executor=executor, progress=not a.no_progress)
+        finally:
+            for k in keep or ():
+                k.close()
+        wall = time.time() - started
+        rows = pd.concat([pd.DataFrame(study.labels), rows.drop(columns=["scenario"])], axis=1)
+        rows = derived(rows)
+        setup = (f"{rows['task'].nunique()} tasks ({per_cell} per robot and condition, half circles, "
+                 f"half point-to-point moves, seed {a.seed}) × {len(VARIANTS)} allocators = {len(rows)} "
+                 f"runs of {DURATION:g} s; {int(rows['completed'].sum())} completed. Wall time "
+                 f"{wall / 60:.1f} min ({planned:.0f} s drawing the tasks) on {os.cpu_count()} cores "
+                 f"({platform.machine()}, {'Dask ' + a.dask if a.dask else 'a local process pool'}), "
+                 f"{time.strftime('%Y-%m-%d')}.")
+        (out_rows / "setup.txt").write_text(setup)
+        rows.to_parquet(out_rows / "rows.parquet")
     written = figures(rows, out_figures)
     margin_text, below = sampled_margin(rows)
-    n_tasks = rows["task"].nunique()
-    setup = (f"{n_tasks} tasks ({per_cell} per robot and condition, half circles, half point-to-point "
-             f"moves, seed {a.seed}) × {len(VARIANTS)} allocators = {len(rows)} runs of {DURATION:g} s; "
-             f"{int(rows['completed'].sum())} completed. Wall time {wall / 60:.1f} min ({planned:.0f} s "
-             f"drawing the tasks) on {os.cpu_count()} cores ({platform.processor() or platform.machine()}, "
-             f"{'Dask ' + a.dask if a.dask else 'a local process pool'}), "
-             f"{time.strftime('%Y-%m-%d')}.")
+    if a.report:
+        setup = (a.report.parent / "setup.txt").read_text()
     doc = (ROOT / "docs" / "study.md").read_text()
     for name, body in (("setup", setup), ("success", success_table(rows)), ("conditions", condition_table(rows)),
-                       ("failures", failures_table(rows)), ("sampled", margin_text)):
+                       ("acquisition", acquisition_table(rows)), ("failures", failures_table(rows)),
+                       ("sampled", margin_text)):
         doc = replace_block(doc, name, body)
     (out_docs / "study.md").write_text(doc)
     print(setup)

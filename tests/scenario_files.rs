@@ -267,9 +267,16 @@ fn a_circle_takes_its_radius_rate_and_plane() {
         panic!("not a circle");
     };
     let x = attitude.to_reference(dq::Quaternion::pure(nalgebra::Vector3::x()));
-    assert!((x.vector() - nalgebra::Vector3::y()).norm() < 1e-15, "{x:?}");
+    assert!(
+        (x.vector() - nalgebra::Vector3::y()).norm() < 1e-15,
+        "{x:?}"
+    );
     refused(
-        &with(&text, "radius = 0.1", "radius = 0.1\nattitude = [2, 0, 0, 0]"),
+        &with(
+            &text,
+            "radius = 0.1",
+            "radius = 0.1\nattitude = [2, 0, 0, 0]",
+        ),
         "[2, 0, 0, 0]",
         &["attitude"],
     );
@@ -929,7 +936,9 @@ kp = 2.0
 #[test]
 fn the_documented_example_parses() {
     let doc = std::fs::read_to_string("docs/scenarios.md").unwrap();
-    let example = doc.find("\n## Example").expect("docs/scenarios.md has an example");
+    let example = doc
+        .find("\n## Example")
+        .expect("docs/scenarios.md has an example");
     let start = example
         + doc[example..]
             .find("```toml\n")
