@@ -366,20 +366,30 @@ def failures_table(rows) -> str:
 
 
 def sampled_margin(rows) -> tuple[str, int]:
-    """The sampled-data margin: h − h_min at its smallest over every control instant of every run
-    of a margin-tuned QP (barrier_min is taken at every control step), and how many runs went
-    below h_min."""
+    """The sampled-data margin over every control instant (barrier_min is taken at every control
+    step) of every run of a margin-tuned QP: the smallest (h − h_min)/h_min of its three barriers
+    and how many runs went below h_min, for the completed runs whose controller has the plant's
+    model (nominal, disturbance: what `sampled = true` guarantees), the completed runs under the
+    inertial error, and the runs that failed. Returns the text and the count of the first."""
     g = rows[rows["margin"].notna()].copy()
     h_min = np.sin(g["margin"].astype(float)) ** 2
     joints = (np.minimum(g["barrier_min.elbow"], g["barrier_min.wrist"]) - h_min) / h_min
     w_t = (g["barrier_min.w_T"] - W_T_MIN) / W_T_MIN
-    gaps = np.minimum(joints, w_t)
-    below = int((gaps < 0).sum())
-    worst = float(gaps.min())
-    text = (f"{len(g)} runs of the margin-tuned QPs (`sampled = true` on all three barriers): the "
-            f"smallest (h − h_min)/h_min over every control instant of every one of them is {worst:.3g}; "
-            f"{below} runs went below h_min.")
-    return text, below
+    g["gap"] = np.minimum(joints, w_t)
+    exact = g["condition"] != "inertia ±10 %"
+    groups = (
+        ("completed, the controller's model the plant's (nominal, disturbance)", g["completed"] & exact),
+        ("completed, ±10 % inertial error", g["completed"] & ~exact),
+        ("failed", ~g["completed"]),
+    )
+    out = ["| runs of the margin-tuned QPs (`sampled = true` on all three barriers) | runs | "
+           "smallest (h − h_min)/h_min | runs below h_min |", "|---|---|---|---|"]
+    counts = []
+    for label, mask in groups:
+        gaps = g.loc[mask, "gap"]
+        counts.append(int((gaps < 0).sum()))
+        out.append(f"| {label} | {int(mask.sum())} | {number(gaps.min())} | {counts[-1]} |")
+    return "\n".join(out), counts[0]
 
 
 def figures(rows, out: Path) -> list[str]:
@@ -493,8 +503,9 @@ def main(argv=None) -> int:
         wall = time.time() - started
         rows = pd.concat([pd.DataFrame(study.labels), rows.drop(columns=["scenario"])], axis=1)
         rows = derived(rows)
-        setup = (f"{rows['task'].nunique()} tasks ({per_cell} per robot and condition, half circles, "
-                 f"half point-to-point moves, seed {a.seed}) × {len(VARIANTS)} allocators = {len(rows)} "
+        setup = (f"{rows['task'].nunique()} tasks ({per_cell} per robot and condition: a quarter circles "
+                 f"and a quarter point-to-point moves from the hand, half acquisition circles; seed "
+                 f"{a.seed}) × {len(VARIANTS)} allocators = {len(rows)} "
                  f"runs of {DURATION:g} s; {int(rows['completed'].sum())} completed. Wall time "
                  f"{wall / 60:.1f} min ({planned:.0f} s drawing the tasks) on {os.cpu_count()} cores "
                  f"({platform.machine()}, {'Dask ' + a.dask if a.dask else 'a local process pool'}), "

@@ -52,7 +52,7 @@ def test_the_quick_study_runs_every_task_with_every_allocator(quick):
         assert (g["monitor_min.wrist"] > 0).all(), robot
 
 
-def test_the_sampled_margin_holds_at_every_control_instant(quick):
+def test_the_sampled_margin_holds_at_every_control_instant_with_the_plant_s_model(quick):
     out, _ = quick
     rows = pd.read_parquet(out / "rows.parquet")
     sys.path.insert(0, str(ROOT / "scripts"))
@@ -60,6 +60,9 @@ def test_the_sampled_margin_holds_at_every_control_instant(quick):
 
     margin = rows[rows["variant"].str.startswith("margin")]
     assert len(margin) == 54 * 6
+    # What `sampled = true` guarantees: a completed run whose controller has the plant's model.
+    margin = margin[(margin["outcome"] == "completed") & (margin["condition"] != "inertia ±10 %")]
+    assert len(margin) > 150
     theta = margin["variant"].str.extract(r"margin ([0-9.]+)")[0].astype(float)
     h_min = theta.map(lambda t: math.sin(t) ** 2)
     for barrier in ("elbow", "wrist"):
