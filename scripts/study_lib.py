@@ -297,26 +297,32 @@ def number(x: float, digits: int = 3) -> str:
     return "—" if x is None or not np.isfinite(x) else f"{x:.{digits}g}"
 
 
+def cells(rows):
+    """The rows of each robot and variant, in the tables' order: (robot, variant, rows);
+    combinations without rows left out."""
+    for robot in ROBOTS:
+        for variant in VARIANTS:
+            g = rows[(rows["robot"] == robot) & (rows["variant"] == variant)]
+            if not g.empty:
+                yield robot, variant, g
+
+
 def success_table(rows) -> str:
     """Per robot and variant: completed and tracked rates, minima and costs (medians)."""
     out = ["| robot | allocator | runs | completed | tracked (< 5 mm) | median min σ(E) | median min w | "
            "median min w_T | median closest wrist / elbow [deg] | median final error [mm] | "
            "median max error [mm] | p95 peak actuation | QP fallbacks |",
            "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for robot in ROBOTS:
-        for variant in VARIANTS:
-            g = rows[(rows["robot"] == robot) & (rows["variant"] == variant)]
-            if g.empty:
-                continue
-            done = g[g["completed"]]
-            out.append(
-                f"| {robot} | {variant} | {len(g)} | {rate(g['completed'])} | {rate(g['tracked'])} | "
-                f"{number(done['task_sigma_min'].median())} | {number(done['manipulability_min'].median())} | "
-                f"{number(done['monitor_min.w_T'].median())} | "
-                f"{number(done['wrist_approach_deg'].median(), 2)} / {number(done['elbow_approach_deg'].median(), 2)} | "
-                f"{number(1e3 * done['position_error_final'].median())} | "
-                f"{number(1e3 * done['position_error_max'].median())} | "
-                f"{number(done['peak_actuation'].quantile(0.95))} | {int(g['qp_fallbacks'].sum())} |")
+    for robot, variant, g in cells(rows):
+        done = g[g["completed"]]
+        out.append(
+            f"| {robot} | {variant} | {len(g)} | {rate(g['completed'])} | {rate(g['tracked'])} | "
+            f"{number(done['task_sigma_min'].median())} | {number(done['manipulability_min'].median())} | "
+            f"{number(done['monitor_min.w_T'].median())} | "
+            f"{number(done['wrist_approach_deg'].median(), 2)} / {number(done['elbow_approach_deg'].median(), 2)} | "
+            f"{number(1e3 * done['position_error_final'].median())} | "
+            f"{number(1e3 * done['position_error_max'].median())} | "
+            f"{number(done['peak_actuation'].quantile(0.95))} | {int(g['qp_fallbacks'].sum())} |")
     return "\n".join(out)
 
 
@@ -324,13 +330,9 @@ def condition_table(rows) -> str:
     """Tracked rate per robot, variant and condition."""
     out = ["| robot | allocator | " + " | ".join(CONDITIONS) + " |",
            "|---|---|" + "---|" * len(CONDITIONS)]
-    for robot in ROBOTS:
-        for variant in VARIANTS:
-            g = rows[(rows["robot"] == robot) & (rows["variant"] == variant)]
-            if g.empty:
-                continue
-            cells = [rate(g[g["condition"] == c]["tracked"]) for c in CONDITIONS]
-            out.append(f"| {robot} | {variant} | " + " | ".join(cells) + " |")
+    for robot, variant, g in cells(rows):
+        by_condition = [rate(g[g["condition"] == c]["tracked"]) for c in CONDITIONS]
+        out.append(f"| {robot} | {variant} | " + " | ".join(by_condition) + " |")
     return "\n".join(out)
 
 
@@ -338,17 +340,12 @@ def acquisition_table(rows) -> str:
     """The acquisition tasks: tracked rate, closest approaches, error."""
     out = ["| robot | allocator | completed | tracked (< 5 mm) | closest wrist approach [deg]: median / "
            "10th pct | min w_T: median / 10th pct | median final error [mm] |", "|---|---|---|---|---|---|---|"]
-    near = rows[rows["family"] == "acquisition"]
-    for robot in ROBOTS:
-        for variant in VARIANTS:
-            g = near[(near["robot"] == robot) & (near["variant"] == variant)]
-            if g.empty:
-                continue
-            a, w = g["wrist_approach_deg"], g["monitor_min.w_T"]
-            out.append(f"| {robot} | {variant} | {rate(g['completed'])} | {rate(g['tracked'])} | "
-                       f"{number(a.median(), 2)} / {number(a.quantile(0.1), 2)} | "
-                       f"{number(w.median())} / {number(w.quantile(0.1))} | "
-                       f"{number(1e3 * g[g['completed']]['position_error_final'].median())} |")
+    for robot, variant, g in cells(rows[rows["family"] == "acquisition"]):
+        a, w = g["wrist_approach_deg"], g["monitor_min.w_T"]
+        out.append(f"| {robot} | {variant} | {rate(g['completed'])} | {rate(g['tracked'])} | "
+                   f"{number(a.median(), 2)} / {number(a.quantile(0.1), 2)} | "
+                   f"{number(w.median())} / {number(w.quantile(0.1))} | "
+                   f"{number(1e3 * g[g['completed']]['position_error_final'].median())} |")
     return "\n".join(out)
 
 

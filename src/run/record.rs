@@ -10,7 +10,7 @@ use smm_dynamics::{Input, State, frame_jacobian, joint_reactions, manipulability
 
 use super::{RunError, Simulation};
 use crate::sample::{BarrierSample, QpSample, Sample, TrackingSample};
-use crate::scenario::{Controller, Scenario};
+use crate::scenario::Scenario;
 use crate::summary::{Drift, Summary};
 
 impl Simulation {
@@ -134,20 +134,16 @@ fn array<const N: usize>(v: &[f64]) -> [f64; N] {
 /// The tracked end effector of the scenario's controller, if it tracks one: its body and the
 /// tracked frame's pose in it `q_{e/o_8}`.
 fn end_effector(scenario: &Scenario) -> Option<(usize, DualQuaternion)> {
-    match &scenario.control.as_ref()?.controller {
-        Controller::Tracking(t) | Controller::RelocateAndTrack { tracking: t, .. } => {
-            Some((t.tracker.end_effector, t.tracker.end_effector_offset))
-        }
-        Controller::JointStabilization { .. } => None,
-    }
+    let t = scenario.control.as_ref()?.controller.tracking()?;
+    Some((t.tracker.end_effector, t.tracker.end_effector_offset))
 }
 
 /// The names of the QP's barrier rows, in order.
 fn barrier_names(scenario: &Scenario) -> impl Iterator<Item = &str> {
-    let tracking = scenario.control.as_ref().and_then(|c| match &c.controller {
-        Controller::Tracking(t) | Controller::RelocateAndTrack { tracking: t, .. } => Some(t),
-        Controller::JointStabilization { .. } => None,
-    });
+    let tracking = scenario
+        .control
+        .as_ref()
+        .and_then(|c| c.controller.tracking());
     let barriers = tracking.and_then(|t| match &t.tracker.allocation {
         AllocationSettings::Qp(qp) => Some(qp.barriers.as_slice()),
         _ => None,

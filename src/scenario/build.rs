@@ -127,7 +127,10 @@ pub(super) fn build(
         .iter()
         .map(|d| disturbance(d, &ctx))
         .collect::<Result<Vec<_>>>()?;
-    let tracked = control.as_ref().and_then(|c| c.controller.tracked());
+    let tracked = control
+        .as_ref()
+        .and_then(|c| c.controller.tracking())
+        .map(|t| (t.tracker.base, t.tracker.end_effector));
     let monitors = monitors(&file.monitor, tracked, &ctx)?;
     let log = log(file.log.as_ref(), src)?;
     let scenario = Scenario {

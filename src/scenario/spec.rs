@@ -177,14 +177,12 @@ pub enum Controller {
 }
 
 impl Controller {
-    /// The tracker's two bodies `(o_B, o_8)`, when a tracker runs (in every phase of
+    /// The pose tracker's configuration, when a tracker runs (in every phase of
     /// relocate-and-track).
-    pub fn tracked(&self) -> Option<(usize, usize)> {
+    pub fn tracking(&self) -> Option<&Tracking> {
         match self {
             Self::JointStabilization(_) => None,
-            Self::Tracking(t) | Self::RelocateAndTrack { tracking: t, .. } => {
-                Some((t.tracker.base, t.tracker.end_effector))
-            }
+            Self::Tracking(t) | Self::RelocateAndTrack { tracking: t, .. } => Some(t),
         }
     }
 }
