@@ -1,45 +1,26 @@
 //! Each way a URDF can be refused, with the element (and its line and column) named; a missing
-//! mesh only warns. `tests/python/test_urdf_pinocchio.py` checks the URDFs that load.
+//! mesh only warns. The cases are files of `tests/urdfs/` (`bad/`, `warn/`), broken copies of
+//! `two_link.urdf`, so that the fuzzer (`tests/fuzz_inputs.rs`) starts from them too. `tests/python/test_urdf_pinocchio.py` checks the URDFs that load.
 
 use std::path::Path;
 
 use smm::model_file::{PackagePath, parse_urdf};
 
-/// A two-link arm on a base: `base` -(revolute `hinge`, axis y)-> `arm` -(fixed `tcp_joint`)->
-/// `tcp`. `{extra}` is spliced before `</robot>`.
-fn robot(extra: &str) -> String {
-    format!(
-        r#"<?xml version="1.0"?>
-<robot name="arm">
-  <link name="base">
-    <inertial>
-      <mass value="10"/>
-      <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/>
-    </inertial>
-  </link>
-  <link name="arm">
-    <inertial>
-      <origin xyz="0 0 0.25" rpy="0.1 0.2 0.3"/>
-      <mass value="1"/>
-      <inertia ixx="0.02" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.001"/>
-    </inertial>
-  </link>
-  <link name="tcp"/>
-  <joint name="hinge" type="revolute">
-    <parent link="base"/>
-    <child link="arm"/>
-    <origin xyz="0 0 0.5"/>
-    <axis xyz="0 1 0"/>
-    <limit lower="-1" upper="1" velocity="2" effort="30"/>
-  </joint>
-  <joint name="tcp_joint" type="fixed">
-    <parent link="arm"/>
-    <child link="tcp"/>
-    <origin xyz="0 0 0.6"/>
-  </joint>
-{extra}</robot>
-"#
-    )
+/// A fixture of `tests/urdfs/`: `two_link.urdf` (a base, a revolute `hinge` about Y carrying
+/// `arm`, a fixed `tcp_joint` to the massless `tcp`) or one of its broken copies, `bad/<case>`
+/// (refused) and `warn/<case>` (loaded with a warning). `tests/fuzz_inputs.rs` starts from the
+/// same files.
+fn fixture(name: &str) -> String {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/urdfs")
+        .join(name);
+    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// The refusal of `bad/<case>.urdf`, with its text.
+fn refused_case(case: &str) -> (String, String) {
+    let text = fixture(&format!("bad/{case}.urdf"));
+    (refused(&text), text)
 }
 
 fn parse(text: &str) -> Result<smm::model_file::ModelFile, String> {
@@ -62,20 +43,30 @@ fn line_of(text: &str, needle: &str) -> usize {
     text[..at].lines().count() + usize::from(text[..at].ends_with('\n'))
 }
 
+/// Every file of `bad/` is refused at a place in it, so none is left without its refusal.
+#[test]
+fn every_bad_fixture_is_refused_at_a_place() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/urdfs/bad");
+    let mut count = 0;
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let name = entry.unwrap().file_name().into_string().unwrap();
+        let (e, _) = refused_case(name.trim_end_matches(".urdf"));
+        assert!(e.starts_with("r.urdf:"), "{name}: {e}");
+        count += 1;
+    }
+    assert_eq!(count, 17);
+}
+
 #[test]
 fn the_base_robot_loads() {
-    let file = parse(&robot("")).unwrap();
+    let file = parse(&fixture("two_link.urdf")).unwrap();
     assert_eq!(file.model.dof(), 1);
     assert!(file.warnings.is_empty(), "{:?}", file.warnings);
 }
 
 #[test]
 fn malformed_xml_is_refused_at_its_line() {
-    let text = robot("").replace(
-        "</link>\n  <link name=\"tcp\"/>",
-        "\n  <link name=\"tcp\"/>",
-    );
-    let e = refused(&text);
+    let (e, text) = refused_case("malformed_xml");
     assert!(e.starts_with("r.urdf:"), "{e}");
     assert!(e.contains("not well-formed XML"), "{e}");
     let line: usize = e.split(':').nth(1).unwrap().parse().unwrap();
@@ -84,7 +75,7 @@ fn malformed_xml_is_refused_at_its_line() {
 
 #[test]
 fn a_root_element_other_than_robot_is_refused() {
-    let e = refused("<model name=\"x\"/>");
+    let (e, _) = refused_case("root_not_robot");
     assert_eq!(
         e,
         "r.urdf:1:1: the root element is <model>; a URDF's is <robot>"
@@ -93,8 +84,7 @@ fn a_root_element_other_than_robot_is_refused() {
 
 #[test]
 fn a_joint_naming_a_missing_link_is_refused_at_that_element() {
-    let text = robot("").replace("<child link=\"tcp\"/>", "<child link=\"tool\"/>");
-    let e = refused(&text);
+    let (e, text) = refused_case("missing_child_link");
     let line = line_of(&text, "<child link=\"tool\"/>");
     assert_eq!(
         e,
@@ -107,14 +97,8 @@ fn a_joint_naming_a_missing_link_is_refused_at_that_element() {
 
 #[test]
 fn a_cycle_is_refused() {
-    // base -> arm -> tcp, and tcp -> base closes the loop: base gets a parent.
-    let extra = r#"  <joint name="loop" type="fixed">
-    <parent link="tcp"/>
-    <child link="base"/>
-  </joint>
-"#;
-    let text = robot(extra);
-    let e = refused(&text);
+    // base -> arm -> tcp, and a joint `loop` tcp -> base closes the loop: base gets a parent.
+    let (e, _) = refused_case("cycle");
     assert!(
         e.starts_with("r.urdf:1:1") || e.starts_with("r.urdf:"),
         "{e}"
@@ -124,13 +108,8 @@ fn a_cycle_is_refused() {
 
 #[test]
 fn a_link_with_two_parents_is_refused() {
-    let extra = r#"  <joint name="second" type="fixed">
-    <parent link="base"/>
-    <child link="tcp"/>
-  </joint>
-"#;
-    let text = robot(extra);
-    let e = refused(&text);
+    // A joint `second` from base to tcp, which `tcp_joint` already moves.
+    let (e, text) = refused_case("two_parents");
     let line = line_of(&text, "<joint name=\"second\"") + 2;
     assert!(
         e.starts_with(&format!(
@@ -142,9 +121,7 @@ fn a_link_with_two_parents_is_refused() {
 
 #[test]
 fn two_roots_are_refused_at_the_second() {
-    let extra = "  <link name=\"loose\"/>\n";
-    let text = robot(extra);
-    let e = refused(&text);
+    let (e, text) = refused_case("two_roots");
     let line = line_of(&text, "<link name=\"loose\"/>");
     assert!(
         e.starts_with(&format!(
@@ -156,8 +133,7 @@ fn two_roots_are_refused_at_the_second() {
 
 #[test]
 fn an_unknown_joint_type_is_refused() {
-    let text = robot("").replace("type=\"fixed\"", "type=\"welded\"");
-    let e = refused(&text);
+    let (e, text) = refused_case("unknown_joint_type");
     let line = line_of(&text, "type=\"welded\"");
     assert!(
         e.starts_with(&format!(
@@ -170,8 +146,7 @@ fn an_unknown_joint_type_is_refused() {
 #[test]
 fn floating_and_planar_joints_are_refused_with_the_reason() {
     for kind in ["floating", "planar"] {
-        let text = robot("").replace("type=\"revolute\"", &format!("type=\"{kind}\""));
-        let e = refused(&text);
+        let (e, text) = refused_case(&format!("{kind}_joint"));
         let line = line_of(&text, "<joint name=\"hinge\"");
         assert!(
             e.starts_with(&format!(
@@ -184,8 +159,7 @@ fn floating_and_planar_joints_are_refused_with_the_reason() {
 
 #[test]
 fn an_inertia_not_positive_semi_definite_is_refused_at_its_element() {
-    let text = robot("").replace("ixx=\"1\" ixy=\"0\"", "ixx=\"1\" ixy=\"3\"");
-    let e = refused(&text);
+    let (e, text) = refused_case("inertia_not_psd");
     let line = line_of(&text, "ixy=\"3\"");
     assert!(
         e.starts_with(&format!(
@@ -198,8 +172,7 @@ fn an_inertia_not_positive_semi_definite_is_refused_at_its_element() {
 #[test]
 fn a_non_physical_inertia_is_refused_at_its_element() {
     // Principal moments 0.02, 0.02, 0.05: the largest exceeds the sum of the others.
-    let text = robot("").replace("izz=\"0.001\"", "izz=\"0.05\"");
-    let e = refused(&text);
+    let (e, text) = refused_case("non_physical_inertia");
     let line = line_of(&text, "izz=\"0.05\"");
     assert!(
         e.starts_with(&format!(
@@ -212,8 +185,7 @@ fn a_non_physical_inertia_is_refused_at_its_element() {
 
 #[test]
 fn a_negative_mass_is_refused() {
-    let text = robot("").replace("<mass value=\"1\"/>", "<mass value=\"-1\"/>");
-    let e = refused(&text);
+    let (e, text) = refused_case("negative_mass");
     let line = line_of(&text, "value=\"-1\"");
     assert!(
         e.starts_with(&format!(
@@ -226,15 +198,7 @@ fn a_negative_mass_is_refused() {
 #[test]
 fn a_zero_mass_leaf_is_refused() {
     // A finger on a prismatic joint with no <inertial>.
-    let extra = r#"  <link name="finger"/>
-  <joint name="slide" type="prismatic">
-    <parent link="arm"/>
-    <child link="finger"/>
-    <axis xyz="1 0 0"/>
-  </joint>
-"#;
-    let text = robot(extra);
-    let e = refused(&text);
+    let (e, text) = refused_case("zero_mass_leaf");
     let line = line_of(&text, "<link name=\"finger\"/>");
     assert!(
         e.starts_with(&format!(
@@ -247,22 +211,7 @@ fn a_zero_mass_leaf_is_refused() {
 #[test]
 fn a_massless_link_between_moving_joints_is_refused() {
     // `tcp` becomes a massless link on a revolute joint, carrying a massive one.
-    let extra = r#"  <link name="tip">
-    <inertial>
-      <mass value="0.5"/>
-      <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/>
-    </inertial>
-  </link>
-  <joint name="roll" type="continuous">
-    <parent link="tcp"/>
-    <child link="tip"/>
-  </joint>
-"#;
-    let text = robot(extra).replace(
-        "<joint name=\"tcp_joint\" type=\"fixed\">",
-        "<joint name=\"tcp_joint\" type=\"revolute\">",
-    );
-    let e = refused(&text);
+    let (e, text) = refused_case("massless_link_between_moving_joints");
     let line = line_of(&text, "<link name=\"tcp\"/>");
     assert!(
         e.starts_with(&format!(
@@ -274,13 +223,7 @@ fn a_massless_link_between_moving_joints_is_refused() {
 
 #[test]
 fn a_massless_root_is_refused() {
-    let text = robot("")
-        .replace("<mass value=\"10\"/>", "<mass value=\"0\"/>")
-        .replace(
-            "ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"",
-            "ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0\" iyz=\"0\" izz=\"0\"",
-        );
-    let e = refused(&text);
+    let (e, _) = refused_case("massless_root");
     assert!(
         e.starts_with("r.urdf:3:3: the root link `base` (the free-flying base)"),
         "{e}"
@@ -289,8 +232,7 @@ fn a_massless_root_is_refused() {
 
 #[test]
 fn inverted_limits_are_refused_at_the_limit() {
-    let text = robot("").replace("lower=\"-1\" upper=\"1\"", "lower=\"1\" upper=\"-1\"");
-    let e = refused(&text);
+    let (e, text) = refused_case("inverted_limits");
     let line = line_of(&text, "<limit");
     assert_eq!(
         e,
@@ -300,8 +242,7 @@ fn inverted_limits_are_refused_at_the_limit() {
 
 #[test]
 fn a_bad_number_is_refused_at_its_element() {
-    let text = robot("").replace("<origin xyz=\"0 0 0.5\"/>", "<origin xyz=\"0 0 half\"/>");
-    let e = refused(&text);
+    let (e, text) = refused_case("bad_number");
     let line = line_of(&text, "half");
     assert_eq!(
         e,
@@ -313,11 +254,7 @@ fn a_bad_number_is_refused_at_its_element() {
 
 #[test]
 fn a_missing_mesh_only_warns() {
-    let text = robot("").replace(
-        "<link name=\"tcp\"/>",
-        "<link name=\"tcp\"><visual><geometry><mesh filename=\"package://nowhere/tool.stl\"/></geometry></visual></link>",
-    );
-    let file = parse(&text).unwrap();
+    let file = parse(&fixture("warn/missing_mesh.urdf")).unwrap();
     assert_eq!(file.warnings.len(), 1, "{:?}", file.warnings);
     assert!(
         file.warnings[0].contains("1 mesh file(s) not found, e.g. `package://nowhere/tool.stl`")
@@ -327,8 +264,7 @@ fn a_missing_mesh_only_warns() {
 
 #[test]
 fn a_missing_axis_warns_and_takes_the_urdf_default() {
-    let text = robot("").replace("<axis xyz=\"0 1 0\"/>", "");
-    let file = parse(&text).unwrap();
+    let file = parse(&fixture("warn/missing_axis.urdf")).unwrap();
     assert_eq!(file.warnings.len(), 1, "{:?}", file.warnings);
     assert!(file.warnings[0].contains("joint `hinge` has no <axis>: the URDF default (1, 0, 0)"));
 }

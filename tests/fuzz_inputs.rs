@@ -83,6 +83,9 @@ fn originals() -> Vec<Original> {
         ("models", "toml"),
         ("models/example-robot-data", "urdf"),
         ("scenarios", "toml"),
+        ("tests/urdfs", "urdf"),
+        ("tests/urdfs/bad", "urdf"),
+        ("tests/urdfs/warn", "urdf"),
     ] {
         let mut paths: Vec<PathBuf> = std::fs::read_dir(root().join(dir))
             .unwrap()
@@ -208,8 +211,8 @@ fn mutate(text: &mut Vec<u8>, rng: &mut SplitMix64) {
             }
         }
         // A table header turned into an array of tables, or back; or a value into an array
-        // or an inline table.
-        6 | 7 => {
+        // or an inline table. (An earlier mutation may have left no line at all.)
+        6 | 7 if !all_lines.is_empty() => {
             let (start, end) = line(rng);
             let content = text[start..end].to_vec();
             let new = if content.starts_with(b"[[") {
@@ -367,6 +370,7 @@ enum BinaryFailure {
 /// hang guard, a refusal located.
 fn check_binary(bytes: &[u8], origin: &str, sandbox: &Path) -> Result<(), BinaryFailure> {
     let path = sandbox.join(origin);
+    std::fs::create_dir_all(path.parent().unwrap()).unwrap();
     std::fs::write(&path, bytes).unwrap();
     let mut child = Command::new(env!("CARGO_BIN_EXE_smm"))
         .arg("check")
