@@ -32,6 +32,10 @@ W_T_MIN = 5e-3  # the recommended exponential barrier on w_T (scenarios/tracking
 LAMBDA = 2.0  # [1/s] of every exponential barrier: critically damped, k1 = 2λ, k0 = λ²
 MARGINS = (0.05, 0.1, 0.2)  # [rad]: the margin-tuned QPs keep |sin Γ| ≥ sin θ at elbow and wrist
 LIGHT_BASE = 0.01  # the base task's weight β of the QPs that use the redundancy
+# The relative model error the margin-tuned QPs' sampled barriers are made robust to under the
+# ±10 % inertial error: per-body scales on [0.9, 1.1] change M⁻¹ by up to 1/0.9 − 1 ≈ 11 % and
+# the drift M⁻¹ C up to 1.1/0.9 − 1 ≈ 22 %.
+MODEL_ERROR = 0.25
 CONDITIONS = ("nominal", "inertia ±10 %", "disturbance (5.14)")
 
 
@@ -39,13 +43,19 @@ CONDITIONS = ("nominal", "inertia ±10 %", "disturbance (5.14)")
 class Robot:
     """A robot of the study: its bundled scenario, the joints whose singularities are watched
     (the elbow's and the wrist's, sin²Γ = 0 there), the bodies of its task manipulability w_T,
-    and the body the disturbance (5.14) pushes."""
+    the body the disturbance (5.14) pushes, and, for the two-arm spacecraft, the other arm's
+    elbow, wrist and hand (the tracker's first body), which the margin-tuned QPs guard too.
+    `light_base`: whether the first tracked body's task is redundant (the UR10e's cart on its
+    rail, the Panda's bus with its thrusters), so that the light-base variants apply; the
+    two-arm spacecraft's first body is arm A's hand, whose task is a task, not a redundancy."""
 
     scenario: str
     elbow: str
     wrist: str
     w_t_bodies: tuple[str, ...] | None  # None: the tracker's two bodies
     pushed: str
+    held_arm: tuple[str, str, str] | None = None
+    light_base: bool = True
 
 
 # w_T of the two-arm spacecraft is arm B's hand's alone: stacked with arm A's, twelve singular
@@ -53,8 +63,14 @@ class Robot:
 # not fit.
 ROBOTS = {
     "ur10e_rail": Robot("tracking_cbf.toml", "elbow", "wrist_2", None, "cart"),
-    "two_arm_spacecraft": Robot("two_arm_tracking.toml", "arm_b_elbow", "arm_b_wrist_2", ("arm_b_wrist_3",), "bus"),
-    "panda_on_bus": Robot("panda_bus_tracking.toml", "panda_joint4", "panda_joint6", ("panda_link7",), "bus"),
+    "two_arm_spacecraft": Robot("two_arm_tracking.toml", "arm_b_elbow", "arm_b_wrist_2", ("arm_b_wrist_3",), "bus",
+                                ("arm_a_elbow", "arm_a_wrist_2", "arm_a_wrist_3"), light_base=False),
+    # The Panda with joint 3 braked (models/panda_braked_on_bus.toml): with that joint and the
+    # fingers passive (scenarios/panda_bus_tracking.toml) they are the tracker's internal
+    # dynamics, which nothing holds and no barrier watches (docs/study.md, "The Panda's
+    # passive joint").
+    "panda_braked_on_bus": Robot("panda_braked_bus_tracking.toml", "panda_joint4", "panda_joint6", ("panda_link7",),
+                                 "bus"),
 }
 
 # The allocators, in the tables' order; the margin-tuned ones are named `margin θ` (β = 1) and
@@ -69,8 +85,13 @@ VARIANTS = (
 ALLOCATOR_KEYS = ("allocator", "alpha0", "k_sigma", "p_delta", "reuse_active_set", "torque_bounds", "barrier")
 
 
-def barrier_rows(robot: Robot, variant: str) -> list[dict]:
-    """The [[control.barrier]] tables of a QP variant."""
+def variants(robot: Robot) -> list[str]:
+    """The allocators run on `robot`, in the tables' order."""
+    return [v for v in VARIANTS if robot.light_base or not v.endswith("light base")]
+
+
+def barrier_rows(robot: Robot, variant: str, model_error: float = 0.0) -> list[dict]:
+    """The [[control.barrier]] tables of a QP variant, the sampled ones robust to `model_error`."""
     thesis = [
         {"name": "elbow", "function": "elbow", "index": robot.elbow, "condition": "reciprocal",
          "a": 1.0, "b": 1.0, "c": 1.0},
@@ -85,16 +106,24 @@ def barrier_rows(robot: Robot, variant: str) -> list[dict]:
         return thesis
     if variant == "QP (recommended)":
         return thesis + [w_t]
-    theta = margin_of(variant)
-    h_min = math.sin(theta) ** 2
+    # The distance of the joint from its singular angles, |Γ − kπ| ≥ θ: the set sin²Γ ≥ sin²θ,
+    # without sin²'s vanishing gradient at Γ = π/2 (docs/study.md, "The hump").
+    guarded = [("elbow", robot.elbow), ("wrist", robot.wrist)]
+    hands = [w_t]
+    if robot.held_arm:
+        # The held arm has no task of its own to keep it regular once its hand's weight is light.
+        elbow, wrist, hand = robot.held_arm
+        guarded += [("elbow_a", elbow), ("wrist_a", wrist)]
+        hands.append(dict(w_t, name="w_T_a", bodies=[hand]))
     joints = [
-        {"name": name, "function": "wrist", "index": joint, "condition": "exponential",
-         "h_min": h_min, "lambda": LAMBDA, "sampled": True}
-        for name, joint in (("elbow", robot.elbow), ("wrist", robot.wrist))
+        {"name": name, "function": "singular_distance", "index": joint, "condition": "exponential",
+         "h_min": margin_of(variant), "lambda": LAMBDA}
+        for name, joint in guarded
     ]
-    # w_T guards the singularities no joint angle names (the UR arms' shoulder singularity,
-    # the Panda's aligned joints 1 and 3), which the joint margins leave open.
-    return joints + [dict(w_t, sampled=True)]
+    # w_T guards the singularities no joint angle names (the UR arms' shoulder singularity),
+    # which the joint margins leave open.
+    sampled = [dict(h, sampled=True) for h in joints + hands]
+    return [dict(h, model_error=model_error) for h in sampled] if model_error else sampled
 
 
 def margin_of(variant: str) -> float | None:
@@ -104,19 +133,29 @@ def margin_of(variant: str) -> float | None:
 
 
 def monitors(robot: Robot) -> list[dict]:
-    """The [[monitor]] tables every run carries: sin² of the elbow and the wrist, and w_T."""
+    """The [[monitor]] tables every run carries: sin² of the elbow and the wrist, and w_T (and
+    arm A's, on the two-arm spacecraft)."""
     w_t = {"name": "w_T", "function": "task_manipulability"}
     if robot.w_t_bodies:
         w_t["bodies"] = list(robot.w_t_bodies)
-    return [
+    out = [
         {"name": "elbow", "function": "wrist", "index": robot.elbow},
         {"name": "wrist", "function": "wrist", "index": robot.wrist},
         w_t,
     ]
+    if robot.held_arm:
+        elbow, wrist, hand = robot.held_arm
+        out += [
+            {"name": "elbow_a", "function": "wrist", "index": elbow},
+            {"name": "wrist_a", "function": "wrist", "index": wrist},
+            {"name": "w_T_a", "function": "task_manipulability", "bodies": [hand]},
+        ]
+    return out
 
 
-def variant_dict(base: dict, robot: Robot, variant: str) -> dict:
-    """The scenario of `variant`, as a dict, from the robot's bundled scenario."""
+def variant_dict(base: dict, robot: Robot, variant: str, model_error: float = 0.0) -> dict:
+    """The scenario of `variant`, as a dict, from the robot's bundled scenario; a margin-tuned
+    QP's sampled barriers robust to `model_error`."""
     d = {k: v for k, v in base.items() if k not in ("disturbance", "plant", "monitor")}
     control = {k: v for k, v in base["control"].items() if k not in ALLOCATOR_KEYS}
     control["base_gains"] = dict(control.get("base_gains", {"k": 1.0, "p": 1.0}))
@@ -126,7 +165,7 @@ def variant_dict(base: dict, robot: Robot, variant: str) -> dict:
         control["allocator"] = "sda"
     else:
         control["allocator"] = "qp"
-        control["barrier"] = barrier_rows(robot, variant)
+        control["barrier"] = barrier_rows(robot, variant, model_error if margin_of(variant) else 0.0)
         if variant.endswith("light base"):
             control["base_gains"]["weight"] = LIGHT_BASE
     d["control"] = control
@@ -161,13 +200,14 @@ class Plan:
 
 def admissible(task, scenario) -> bool:
     """Whether every barrier of the study holds with room at the task's start: a barrier keeps
-    h ≥ h_min only from a state where it already holds. The elbow and the wrist at least
-    0.25 rad from their singular angles (the largest margin is 0.2 rad), w_T at least 1.5 h_min:
-    the monitors' values at t = 0 of a run of 1 ns."""
+    h ≥ h_min only from a state where it already holds. Every guarded elbow and wrist (arm A's
+    too, on the two-arm spacecraft) at least 0.25 rad from its singular angles (the largest
+    margin is 0.2 rad), every w_T at least 1.5 h_min: the monitors' values at t = 0 of a run of
+    1 ns."""
     summary = pydq.simulate(task.apply(scenario), duration=1e-9).summary
     h = dict(summary["monitor_min"])
-    joints = min(h["elbow"], h["wrist"]) >= math.sin(0.25) ** 2
-    return joints and h["w_T"] >= 1.5 * W_T_MIN
+    joints = min(v for k, v in h.items() if k.startswith(("elbow", "wrist"))) >= math.sin(0.25) ** 2
+    return joints and min(v for k, v in h.items() if k.startswith("w_T")) >= 1.5 * W_T_MIN
 
 
 # The families of tasks. "tracking": circles and point-to-point moves that start at the hand
@@ -223,25 +263,31 @@ def draw(scenario, count: int, seed: int) -> list:
     return out
 
 
-def plan(tasks_per_cell: int, seed: int) -> Plan:
-    """`tasks_per_cell` tasks for each robot and condition (half circles, half point-to-point
-    moves), each run with every variant."""
+def plan(tasks_per_cell: int, seed: int, robots=None) -> Plan:
+    """`tasks_per_cell` tasks for each robot (of `robots`, default all) and condition (half
+    circles, half point-to-point moves), each run with every variant of the robot. A robot's
+    tasks do not depend on which others are planned."""
     scenarios, labels = [], []
     for r, (robot_name, robot) in enumerate(ROBOTS.items()):
+        if robots and robot_name not in robots:
+            continue
         path = SCENARIOS / robot.scenario
         bundled = pydq.Scenario.load(path)
         base = bundled.to_dict()
         model = bundled.controller_model
-        built = {v: pydq.Scenario.from_dict(variant_dict(base, robot, v), base_dir=str(SCENARIOS))
-                 for v in VARIANTS}
+        built = {(v, e): pydq.Scenario.from_dict(variant_dict(base, robot, v, e), base_dir=str(SCENARIOS))
+                 for v in variants(robot) for e in (0.0, MODEL_ERROR)}
         for c, condition in enumerate(CONDITIONS):
             cell_seed = seed * 100 + 10 * r + c
-            drawn = draw(built["pinv"], tasks_per_cell, cell_seed)
+            drawn = draw(built["pinv", 0.0], tasks_per_cell, cell_seed)
+            # The controller's model is the plant's but under the inertial error, whose bound
+            # the margin-tuned QPs are told.
+            error = MODEL_ERROR if condition == "inertia ±10 %" else 0.0
             for k, (family, task) in enumerate(drawn):
                 rng = np.random.default_rng([cell_seed, k, 7])
                 extra = condition_overrides(robot, model, condition, rng)
-                for variant in VARIANTS:
-                    scenarios.append(task.apply(built[variant]).with_overrides(extra))
+                for variant in variants(robot):
+                    scenarios.append(task.apply(built[variant, error]).with_overrides(extra))
                     labels.append({"robot": robot_name, "condition": condition,
                                    "task": f"{robot_name}/{c}/{k}", "family": family, "variant": variant,
                                    **{f"task.{p}": v for p, v in task.parameters.items()}})
@@ -364,22 +410,24 @@ def failures_table(rows) -> str:
 
 def sampled_margin(rows) -> tuple[str, int]:
     """The sampled-data margin over every control instant (barrier_min is taken at every control
-    step) of every run of a margin-tuned QP: the smallest (h − h_min)/h_min of its three barriers
+    step) of every run of a margin-tuned QP: the smallest (h − h_min)/h_min of its barriers
     and how many runs went below h_min, for the completed runs whose controller has the plant's
     model (nominal, disturbance: what `sampled = true` guarantees), the completed runs under the
-    inertial error, and the runs that failed. Returns the text and the count of the first."""
+    inertial error (whose barriers are told its bound, `model_error`), and the runs that failed.
+    Returns the text and the count of the first."""
     g = rows[rows["margin"].notna()].copy()
-    h_min = np.sin(g["margin"].astype(float)) ** 2
-    joints = (np.minimum(g["barrier_min.elbow"], g["barrier_min.wrist"]) - h_min) / h_min
-    w_t = (g["barrier_min.w_T"] - W_T_MIN) / W_T_MIN
-    g["gap"] = np.minimum(joints, w_t)
+    h_min = g["margin"].astype(float)
+    joints = [c for c in g.columns if re.fullmatch(r"barrier_min\.(elbow|wrist)(_a)?", c)]
+    hands = [c for c in g.columns if re.fullmatch(r"barrier_min\.w_T(_a)?", c)]
+    # A barrier a robot does not have (arm A's, off the two-arm spacecraft) is NaN: ignored.
+    g["gap"] = np.fmin.reduce([(g[c] - h_min) / h_min for c in joints] + [(g[c] - W_T_MIN) / W_T_MIN for c in hands])
     exact = g["condition"] != "inertia ±10 %"
     groups = (
         ("completed, the controller's model the plant's (nominal, disturbance)", g["completed"] & exact),
-        ("completed, ±10 % inertial error", g["completed"] & ~exact),
+        (f"completed, ±10 % inertial error (`model_error = {MODEL_ERROR}`)", g["completed"] & ~exact),
         ("failed", ~g["completed"]),
     )
-    out = ["| runs of the margin-tuned QPs (`sampled = true` on all three barriers) | runs | "
+    out = ["| runs of the margin-tuned QPs (`sampled = true` on every barrier) | runs | "
            "smallest (h − h_min)/h_min | runs below h_min |", "|---|---|---|---|"]
     counts = []
     for label, mask in groups:
@@ -458,6 +506,14 @@ def figures(rows, out: Path) -> list[str]:
     return written
 
 
+def allocators(rows) -> str:
+    """How many allocators ran: `10 allocators`, and where a robot ran fewer, how many there."""
+    per_robot = rows.groupby("robot")["variant"].nunique()
+    most = per_robot.max()
+    fewer = ", ".join(f"{n} on {robot}" for robot, n in per_robot.items() if n < most)
+    return f"{most} allocators" + (f" ({fewer})" if fewer else "")
+
+
 def replace_block(text: str, name: str, body: str) -> str:
     """`text` with the block between `<!-- study:name -->` and `<!-- /study:name -->` replaced."""
     pattern = re.compile(rf"(<!-- study:{name} -->\n).*?(<!-- /study:{name} -->)", re.S)
@@ -471,6 +527,7 @@ def main(argv=None) -> int:
     p.add_argument("--quick", action="store_true", help="6 tasks per robot and condition (54 in all)")
     p.add_argument("--tasks", type=int, default=112, help="tasks per robot and condition (default 112: 1008 tasks)")
     p.add_argument("--seed", type=int, default=2026)
+    p.add_argument("--robots", help=f"comma-separated, of {', '.join(ROBOTS)} (default all)")
     p.add_argument("--dask", help="run on Dask: a scheduler's address, or `local` for a LocalCluster")
     p.add_argument("--out", type=Path, help="write study.md, the figures and rows.parquet here (default: docs/, runs/study/)")
     p.add_argument("--no-progress", action="store_true")
@@ -489,7 +546,10 @@ def main(argv=None) -> int:
         rows = pd.read_parquet(a.report)
     else:
         started = time.time()
-        study = plan(per_cell, a.seed)
+        robots = a.robots.split(",") if a.robots else None
+        if robots and not set(robots) <= set(ROBOTS):
+            raise SystemExit(f"--robots: unknown {sorted(set(robots) - set(ROBOTS))}; the robots are {', '.join(ROBOTS)}")
+        study = plan(per_cell, a.seed, robots)
         planned = time.time() - started
         executor, keep = executor_of(a.dask)
         try:
@@ -502,7 +562,7 @@ def main(argv=None) -> int:
         rows = derived(rows)
         setup = (f"{rows['task'].nunique()} tasks ({per_cell} per robot and condition: a quarter circles "
                  f"and a quarter point-to-point moves from the hand, half acquisition circles; seed "
-                 f"{a.seed}) × {len(VARIANTS)} allocators = {len(rows)} "
+                 f"{a.seed}) × {allocators(rows)} = {len(rows)} "
                  f"runs of {DURATION:g} s; {int(rows['completed'].sum())} completed. Wall time "
                  f"{wall / 60:.1f} min ({planned:.0f} s drawing the tasks) on {os.cpu_count()} cores "
                  f"({platform.machine()}, {'Dask ' + a.dask if a.dask else 'a local process pool'}), "

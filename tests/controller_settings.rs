@@ -23,7 +23,7 @@ fn bundled() -> Vec<Scenario> {
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
         .collect();
     paths.sort();
-    assert_eq!(paths.len(), 11, "the eleven bundled scenarios");
+    assert_eq!(paths.len(), 12, "the twelve bundled scenarios");
     paths.iter().map(|p| load_scenario(p).unwrap()).collect()
 }
 
@@ -96,8 +96,8 @@ fn every_bundled_controller_builds_from_its_settings_after_a_round_trip() {
         built += 1;
     }
     assert_eq!(
-        built, 9,
-        "nine of the eleven bundled scenarios have a controller"
+        built, 10,
+        "ten of the twelve bundled scenarios have a controller"
     );
 }
 

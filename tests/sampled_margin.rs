@@ -93,3 +93,91 @@ fn the_sampled_margin_holds_at_every_control_instant() {
     // The check can fail: the continuous condition, sampled, does dip somewhere.
     assert!(dipped, "no rate dipped below the margin without `sampled`");
 }
+
+/// The margin on a plant that is not the controller's model: `tracking_cbf` with the wrist
+/// margin, every body of the plant 10 % lighter in mass and 10 % heavier in inertia (the
+/// controller keeps the nominal model), at 100 Hz where the step is coarsest. With
+/// `model_error = 0.25` on both sampled barriers, h ≥ h_min at every control instant, and the
+/// run still tracks; the minima without it are printed beside (this plant does not break the
+/// plain row: 1.9e-6 above the wrist's margin either way).
+#[test]
+fn a_model_error_holds_the_margin_on_a_perturbed_plant() {
+    let base = load_scenario(Path::new("scenarios/tracking_cbf.toml")).unwrap();
+    let h_wrist = 0.1_f64.sin().powi(2);
+    let minima = |model_error: f64| {
+        let robust = if model_error > 0.0 {
+            format!(", model_error = {model_error}")
+        } else {
+            String::new()
+        };
+        let wrist = format!(
+            r#"{{ name = "wrist", function = "wrist", index = "wrist_2", condition = "exponential", h_min = {h_wrist}, lambda = 2.0, sampled = true{robust} }}"#
+        );
+        let mut overrides = vec![
+            ("control.rate", "100".to_string()),
+            ("log.rate", "100".to_string()),
+            ("control.barrier.w_T.sampled", "true".to_string()),
+            ("control.barrier.wrist", wrist),
+            (
+                "plant.perturbation",
+                r#"[{ body = "*", mass_scale = 0.9, inertia_scale = 1.1 }]"#.to_string(),
+            ),
+        ];
+        if model_error > 0.0 {
+            overrides.push(("control.barrier.w_T.model_error", model_error.to_string()));
+        }
+        let pairs: Vec<(&str, &str)> = overrides.iter().map(|(k, v)| (*k, v.as_str())).collect();
+        let s = with(&base, &pairs);
+        let out = simulate(&s, &AtomicBool::new(false), &mut |_| Ok(()), &mut |_| {});
+        assert!(out.error.is_none(), "{:?}", out.error);
+        let margins = [("wrist", h_wrist), ("w_T", 5e-3)];
+        let gaps: Vec<(String, f64)> = margins
+            .iter()
+            .map(|(name, h_min)| {
+                let h = out.summary.barrier_min.iter().find(|(n, _)| n == name);
+                (name.to_string(), h.unwrap().1 - h_min)
+            })
+            .collect();
+        (gaps, out.summary.position_error_final.unwrap())
+    };
+    let (without, e_without) = minima(0.0);
+    let (robust, e_robust) = minima(0.25);
+    println!(
+        "perturbed plant, 100 Hz: min h − h_min without model_error {without:?} (final error \
+         {e_without:.2e} m), with 0.25 {robust:?} ({e_robust:.2e} m)"
+    );
+    for (name, gap) in &robust {
+        assert!(*gap >= 0.0, "{name}: min h − h_min = {gap:e}");
+    }
+    assert!(e_robust < 0.05, "final hand error {e_robust} m");
+    // The key reaches the rows: the robust run is another run. (That the row holds a plant
+    // which the plain one does not is `Sampled`'s unit test, on a plant made to break it.)
+    assert_ne!(robust, without);
+}
+
+/// `model_error` belongs to a sampled exponential barrier and is a fraction below 1.
+#[test]
+fn a_model_error_is_refused_where_it_does_not_apply() {
+    let base = load_scenario(Path::new("scenarios/tracking_cbf.toml")).unwrap();
+    let refused = |overrides: &[(&str, &str)]| {
+        let overrides: Vec<Override> = overrides
+            .iter()
+            .map(|(k, v)| Override::parse(&format!("{k}={v}")).unwrap())
+            .collect();
+        base.with_overrides(&overrides).unwrap_err().to_string()
+    };
+    let e = refused(&[("control.barrier.w_T.model_error", "0.1")]);
+    assert!(
+        e.contains(
+            "`model_error` belongs to the discrete-time condition: it needs `sampled = true`"
+        ),
+        "{e}"
+    );
+    let e = refused(&[
+        ("control.barrier.w_T.sampled", "true"),
+        ("control.barrier.w_T.model_error", "1.0"),
+    ]);
+    assert!(e.contains("`model_error` must be in [0, 1)"), "{e}");
+    let e = refused(&[("control.barrier.elbow.model_error", "0.1")]);
+    assert!(e.contains("condition `reciprocal`"), "{e}");
+}

@@ -346,6 +346,7 @@ fn expected(file: &str) -> (&'static str, &'static str) {
         "relocate_and_track_cbf.toml" => ("ur10e_rail", "relocate_and_track"),
         "two_arm_tracking.toml" => ("two_arm_spacecraft", "tracking"),
         "panda_bus_tracking.toml" => ("panda_on_bus", "tracking"),
+        "panda_braked_bus_tracking.toml" => ("panda_braked_on_bus", "tracking"),
         other => panic!("scenarios/{other} is not listed in this test"),
     }
 }
@@ -358,7 +359,7 @@ fn every_bundled_scenario_validates() {
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
         .collect();
     files.sort();
-    assert_eq!(files.len(), 11, "{files:?}");
+    assert_eq!(files.len(), 12, "{files:?}");
     for path in &files {
         let s = load_scenario(path).unwrap_or_else(|e| panic!("{e}"));
         let file = path.file_name().unwrap().to_str().unwrap();

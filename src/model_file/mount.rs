@@ -16,7 +16,7 @@ use super::annotations::{JointLimits, Mimic};
 use super::build::unit_quaternion;
 use super::error::{ModelFileError, Source};
 use super::schema::MountToml;
-use super::urdf::{PackagePath, Placed, tree, xml};
+use super::urdf::{PackagePath, Placed, lock, tree, xml};
 
 /// What the mounts add beside bodies and joints.
 #[derive(Default)]
@@ -101,7 +101,14 @@ fn mount(
             format!("mount: cannot read the URDF `{file}` (tried {tried}): {e}"),
         )
     })?;
-    let robot = xml::read(&text, &tried)?;
+    let mut robot = xml::read(&text, &tried)?;
+    if let Some(locks) = &t.lock {
+        for (joint, &value) in locks.get_ref() {
+            lock::lock(&mut robot, joint, value).map_err(|e| {
+                src.format(&locks.span(), format!("mount of `{file}`: `lock`: {e}"))
+            })?;
+        }
+    }
     if robot.links.is_empty() {
         return Err(src.format(&t.urdf.span(), format!("mount: `{file}` has no <link>")));
     }

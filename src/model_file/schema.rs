@@ -86,6 +86,9 @@ pub(super) struct MountFields {
     pub q_root_body: Option<Spanned<Quat>>,
     /// The root link frame's origin from the body's CoM, body axes [m] (default 0).
     pub r_root_body: Option<Spanned<Vector>>,
+    /// Joints of the URDF (its own names, before `prefix`) held at a coordinate [rad or m],
+    /// each made a fixed joint at that pose (`super::urdf::lock`).
+    pub lock: Option<Spanned<std::collections::BTreeMap<String, f64>>>,
 }
 
 /// `[reference]`: the file's offsets were measured in the inertial frame at a reference

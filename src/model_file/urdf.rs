@@ -7,6 +7,7 @@
 //! need them.
 
 mod chains;
+pub(super) mod lock;
 pub(super) mod tree;
 pub(super) mod xml;
 

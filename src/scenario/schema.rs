@@ -204,6 +204,8 @@ pub(super) struct BarrierFields {
     pub k0: Option<Spanned<f64>>,
     /// `exponential`: add the discrete-time condition over the control period.
     pub sampled: Option<Spanned<bool>>,
+    /// `sampled`: the relative model error the condition is made robust to.
+    pub model_error: Option<Spanned<f64>>,
 }
 
 /// `[[monitor]]`: a configuration function evaluated at every log instant, not enforced.
@@ -226,6 +228,7 @@ pub(super) enum FunctionKind {
     Elbow,
     ThesisWrist,
     Wrist,
+    SingularDistance,
     Limits,
     TaskManipulability,
 }

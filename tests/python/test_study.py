@@ -13,6 +13,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -39,10 +40,11 @@ def test_the_quick_study_runs_every_task_with_every_allocator(quick):
     sys.path.insert(0, str(ROOT / "scripts"))
     import study_lib
 
-    assert len(rows) == 54 * len(study_lib.VARIANTS)
     assert rows["task"].nunique() == 54
-    per_task = rows.groupby("task")["variant"].apply(sorted)
-    assert all(v == sorted(study_lib.VARIANTS) for v in per_task)
+    expected = {name: sorted(study_lib.variants(robot)) for name, robot in study_lib.ROBOTS.items()}
+    assert len(rows) == 18 * sum(len(v) for v in expected.values())
+    per_task = rows.groupby("task").agg(robot=("robot", "first"), variants=("variant", sorted))
+    assert all(v == expected[r] for r, v in zip(per_task["robot"], per_task["variants"]))
     # Every run ran: none lost, refused or not run; a failure is a row that says why.
     assert set(rows["outcome"].str.split(":").str[0]) <= {"completed", "failed"}
     assert rows.loc[rows["outcome"] != "completed", "error"].notna().all()
@@ -52,33 +54,43 @@ def test_the_quick_study_runs_every_task_with_every_allocator(quick):
         assert (g["monitor_min.wrist"] > 0).all(), robot
 
 
-def test_the_sampled_margin_holds_at_every_control_instant_with_the_plant_s_model(quick):
+def test_the_sampled_margin_holds_at_every_control_instant(quick):
     out, _ = quick
     rows = pd.read_parquet(out / "rows.parquet")
     sys.path.insert(0, str(ROOT / "scripts"))
     import study_lib
 
     margin = rows[rows["variant"].str.startswith("margin")]
-    assert len(margin) == 54 * 6
-    # What `sampled = true` guarantees: a completed run whose controller has the plant's model.
-    margin = margin[(margin["outcome"] == "completed") & (margin["condition"] != "inertia ±10 %")]
-    assert len(margin) > 150
+    margins = sum(v.startswith("margin") for r in study_lib.ROBOTS.values() for v in study_lib.variants(r))
+    assert len(margin) == 18 * margins
+    # What `sampled = true` guarantees: a completed run whose controller has the plant's model,
+    # or is told the bound of the plant's error (`model_error`, under the inertial error).
+    margin = margin[margin["outcome"] == "completed"]
+    assert len(margin) > 250
+    # The joint barriers are the distance |Γ − kπ| from the singular angles, h_min = θ.
     theta = margin["variant"].str.extract(r"margin ([0-9.]+)")[0].astype(float)
-    h_min = theta.map(lambda t: math.sin(t) ** 2)
     for barrier in ("elbow", "wrist"):
-        assert (margin[f"barrier_min.{barrier}"] >= h_min).all(), barrier
+        assert (margin[f"barrier_min.{barrier}"] >= theta).all(), barrier
     assert (margin["barrier_min.w_T"] >= study_lib.W_T_MIN).all()
+    # Arm A's barriers, on the two-arm spacecraft only.
+    arm_a = margin[margin["robot"] == "two_arm_spacecraft"]
+    assert len(arm_a) > 45
+    for barrier in ("elbow_a", "wrist_a"):
+        assert (arm_a[f"barrier_min.{barrier}"] >= theta[arm_a.index]).all(), barrier
+    assert (arm_a["barrier_min.w_T_a"] >= study_lib.W_T_MIN).all()
 
 
-def test_monitors_agree_with_the_barriers_on_the_same_function(quick):
-    # The margin-tuned QPs' wrist barrier and the wrist monitor are both sin²Γ_wrist: the
-    # barrier's minimum over every control instant is at most the monitor's over the log
-    # instants, and close to it (the log is every 10th control instant).
+def test_monitors_agree_with_the_barriers_on_the_same_joint(quick):
+    # The margin-tuned QPs' wrist barrier is the distance d = |Γ − kπ| of the wrist from its
+    # singular angles, the wrist monitor sin²Γ = sin²d, computed apart: sin² of the barrier's
+    # minimum over every control instant is at most the monitor's over the log instants, and
+    # close to it (the log is every 10th control instant). d ≤ π/2, where sin² is increasing.
     out, _ = quick
     rows = pd.read_parquet(out / "rows.parquet")
     margin = rows[rows["variant"].str.startswith("margin") & (rows["outcome"] == "completed")]
-    assert (margin["barrier_min.wrist"] <= margin["monitor_min.wrist"]).all()
-    assert ((margin["monitor_min.wrist"] - margin["barrier_min.wrist"]) < 1e-3).all()
+    through_barrier = np.sin(margin["barrier_min.wrist"]) ** 2
+    assert (through_barrier <= margin["monitor_min.wrist"] + 1e-15).all()
+    assert ((margin["monitor_min.wrist"] - through_barrier) < 1e-3).all()
 
 
 def test_the_report_and_figures_are_written(quick):
@@ -87,7 +99,7 @@ def test_the_report_and_figures_are_written(quick):
     for block in ("setup", "success", "acquisition", "conditions", "failures", "sampled"):
         body = text.split(f"<!-- study:{block} -->\n")[1].split(f"<!-- /study:{block} -->")[0]
         assert body.strip(), block
-    for robot in ("ur10e_rail", "two_arm_spacecraft", "panda_on_bus"):
+    for robot in ("ur10e_rail", "two_arm_spacecraft", "panda_braked_on_bus"):
         assert f"| {robot} | QP (recommended) |" in text
     for figure in ("study_manipulability.png", "study_pareto.png"):
         assert (out / figure).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -15,7 +15,8 @@
 //! - [`Configuration`]: the function `h` with its analytic gradient and Hessian.
 //!   [`JointFunction`] holds the built-ins of one coordinate: the thesis's elbow
 //!   `h_e = sin²θ` and wrist `h_w = sin²(θ/2)` (4.34), a wrist function `sin²θ` that guards both
-//!   θ = 0 and θ = π, and joint limits `(θ − θ_min)(θ_max − θ)`. [`FnConfiguration`] takes a
+//!   θ = 0 and θ = π, the distance `|θ − kπ|` from the nearest of those angles, and joint limits
+//!   `(θ − θ_min)(θ_max − θ)`. [`FnConfiguration`] takes a
 //!   closure.
 //! - [`Barrier`]: one QP row from `Γ, Γ̇, Δ, H V_map`. Two conditions implement it:
 //!   [`Reciprocal`], the thesis's `Ḃ ≤ γ/B` on `B = −log(h/(1+h)) + α b ḣ²/(1 + b ḣ²)`
@@ -179,6 +180,16 @@ pub enum Shape {
         /// The upper limit θ_max.
         max: f64,
     },
+    /// `h = |θ − kπ|`, the distance \[rad\] from θ to the nearest multiple kπ of π: zero where
+    /// `sin²θ` is, so `h ≥ θ_m` is the same set as `sin²θ ≥ sin²θ_m` (θ_m ≤ π/2), but with
+    /// `h' = ±1` and `h'' = 0` between the kinks at θ = π/2 + kπ, the points farthest from
+    /// both singular angles. Why it exists: at the top of `sin²θ` (θ = π/2) the gradient
+    /// vanishes while the curvature term `h'' θ̇² = −2θ̇²` does not, so a second-order condition
+    /// such as [`Exponential`]'s `ḧ + k₁ ḣ + k₀ (h − h_min) ≥ 0` loses its input there
+    /// (`a → 0`) while its right-hand side stays positive whenever `2θ̇² > k₀ (1 − h_min)`:
+    /// the QP then asks for unbounded torques far from any singularity. On this function the
+    /// row's input term `h' θ̈` never vanishes (docs/study.md, "The hump").
+    SingularDistance,
 }
 
 impl Shape {
@@ -197,6 +208,10 @@ impl Shape {
             }
             Shape::Limits { min, max } => {
                 [(theta - min) * (max - theta), min + max - 2.0 * theta, -2.0]
+            }
+            Shape::SingularDistance => {
+                let r = theta - std::f64::consts::PI * (theta / std::f64::consts::PI).round();
+                [r.abs(), r.signum(), 0.0]
             }
         }
     }
@@ -235,6 +250,16 @@ impl JointFunction {
         Self {
             index: [index],
             shape: Shape::SinSquared,
+        }
+    }
+
+    /// The distance `|θ − kπ|` \[rad\] of `Γ[index]` from the nearest multiple of π
+    /// ([`Shape::SingularDistance`]): the wrist's or elbow's singular angles as `sin²θ` guards
+    /// them, without its vanishing gradient at θ = π/2.
+    pub fn singular_distance(index: usize) -> Self {
+        Self {
+            index: [index],
+            shape: Shape::SingularDistance,
         }
     }
 
@@ -369,6 +394,8 @@ struct Jet {
     h: f64,
     h_dot: f64,
     h_ddot_drift: f64,
+    /// `∇h · Δ`, the part of `h_ddot_drift` that depends on the model's dynamics.
+    grad_drift: f64,
 }
 
 fn jet<C: Configuration + ?Sized>(
@@ -429,6 +456,7 @@ fn jet<C: Configuration + ?Sized>(
         h: config.h(gamma),
         h_dot,
         h_ddot_drift: grad_drift + config.curvature(gamma, gamma_dot),
+        grad_drift,
     })
 }
 

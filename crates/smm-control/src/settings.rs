@@ -264,6 +264,11 @@ pub enum FunctionSettings {
         /// Coordinate of Γ.
         index: usize,
     },
+    /// `|Γ[index] − kπ|`, the distance \[rad\] from the nearest multiple of π.
+    SingularDistance {
+        /// Coordinate of Γ.
+        index: usize,
+    },
     /// `(Γ[index] − min)(max − Γ[index])`.
     Limits {
         /// Coordinate of Γ.
@@ -288,6 +293,7 @@ impl FunctionSettings {
             Self::Elbow { index } => Box::new(JointFunction::elbow(*index)),
             Self::ThesisWrist { index } => Box::new(JointFunction::thesis_wrist(*index)),
             Self::Wrist { index } => Box::new(JointFunction::wrist(*index)),
+            Self::SingularDistance { index } => Box::new(JointFunction::singular_distance(*index)),
             Self::Limits { index, min, max } => {
                 Box::new(JointFunction::limits(*index, *min, *max)?)
             }
@@ -331,7 +337,16 @@ pub enum ConditionSettings {
         k0: f64,
         /// The control period `T` \[s\].
         period: f64,
+        /// The relative model error `ε` the row is made robust to
+        /// ([`Sampled::with_model_error`]); 0 (omitted) for none.
+        #[serde(default, skip_serializing_if = "is_zero")]
+        model_error: f64,
     },
+}
+
+/// Whether a model error is the default, none (for serde).
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl ConditionSettings {
@@ -350,7 +365,11 @@ impl ConditionSettings {
                 k1,
                 k0,
                 period,
-            } => Box::new(Sampled::new(Exponential::new(h, h_min, k1, k0)?, period)?),
+                model_error,
+            } => Box::new(
+                Sampled::new(Exponential::new(h, h_min, k1, k0)?, period)?
+                    .with_model_error(model_error)?,
+            ),
         })
     }
 }

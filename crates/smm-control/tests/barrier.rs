@@ -75,6 +75,14 @@ fn configurations() -> Vec<Case> {
             |g| g[5].sin().powi(2),
         ),
         (
+            "distance |θ₅ − kπ| from the singular angles",
+            Box::new(JointFunction::singular_distance(thesis::WRIST_COORDINATE)),
+            |g| {
+                let r = g[5].rem_euclid(PI);
+                r.min(PI - r)
+            },
+        ),
+        (
             "limits on Γ[1]",
             Box::new(JointFunction::limits(1, -2.5, 2.0).unwrap()),
             |g| (g[1] + 2.5) * (2.0 - g[1]),
@@ -261,7 +269,13 @@ fn exponential_row_is_minus_the_exponential_condition() {
                 let err = (residual + psi).abs() / (1.0 + psi.abs());
                 worst = worst.max(err);
                 assert!(err < 1e-6, "{name}: a ũ − b = {residual}, ψ = {psi}");
-                assert_eq!(barrier.value(&inst.gamma, &inst.gamma_dot), h - h_min);
+                // Equal up to the round-off of two ways of writing h (|θ − kπ| by the remainder
+                // here, by rounding θ/π in the crate).
+                let value = barrier.value(&inst.gamma, &inst.gamma_dot);
+                assert!(
+                    (value - (h - h_min)).abs() <= 1e-15,
+                    "{name}: h − h_min = {value}"
+                );
             }
         }
     }
@@ -464,6 +478,50 @@ fn wrist_functions_at_zero_and_pi() {
         .value(&near_pi, &[0.0]);
     assert!((thesis_b - 2f64.ln()).abs() < 1e-8);
     assert!(our_b > 18.0, "B = {our_b}");
+}
+
+/// The hump: at θ = π/2, moving at 2 rad/s, the exponential condition on `sin²θ` (h_min =
+/// sin²0.1, k₁ = 4, k₀ = 4) has lost its input, `h' = sin 2θ = 0`, while its curvature term
+/// `h'' θ̇² = −8` outweighs `k₀ (h − h_min) ≈ 4`: the row reads `0 · ũ ≤ b` with `b < 0`, which
+/// no input satisfies. On the distance `|θ − kπ|`, the same set for h_min = 0.1, the row keeps
+/// `|a| = 1` (a unit input map) and any deceleration it asks for is finite.
+#[test]
+fn the_top_of_sin_squared_takes_the_input_away_the_distance_does_not() {
+    let (gamma, gamma_dot, drift) = ([PI / 2.0], [2.0], [0.0]);
+    let input_map = DMatrix::<f64>::identity(1, 1);
+    let row = |barrier: &dyn Barrier| {
+        let mut a = DMatrix::zeros(1, 1);
+        let b = barrier
+            .write_row(
+                &gamma,
+                &gamma_dot,
+                &drift,
+                input_map.as_view(),
+                a.row_mut(0),
+            )
+            .unwrap();
+        (a[(0, 0)], b)
+    };
+    let margin: f64 = 0.1;
+    let squared =
+        Exponential::new(JointFunction::wrist(0), margin.sin().powi(2), 4.0, 4.0).unwrap();
+    let (a, b) = row(&squared);
+    assert!(a.abs() < 1e-15 && b < -3.9, "sin²θ: a = {a}, b = {b}");
+    let distance = Exponential::new(JointFunction::singular_distance(0), margin, 4.0, 4.0).unwrap();
+    let (a, b) = row(&distance);
+    assert!(
+        (a.abs() - 1.0).abs() < 1e-15 && b.is_finite(),
+        "distance: a = {a}, b = {b}"
+    );
+    // The two functions have the same zeros and the same safe set: sin²h = sin²θ.
+    for theta in [-4.0, -PI, -1.0, 0.0, 0.3, PI / 2.0, 2.0, PI, 5.0, 7.0] {
+        let h = JointFunction::singular_distance(0).h(&[theta]);
+        assert!(
+            (h.sin().powi(2) - theta.sin().powi(2)).abs() < 1e-15,
+            "θ = {theta}"
+        );
+        assert!((0.0..=PI / 2.0).contains(&h));
+    }
 }
 
 /// (c) in closed loop: a nominal control that drives the wrist to θ = π. The exponential CBF

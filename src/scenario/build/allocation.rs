@@ -201,6 +201,7 @@ pub(super) fn barrier(
                     ("k1", span(&t.k1)),
                     ("k0", span(&t.k0)),
                     ("sampled", span(&t.sampled)),
+                    ("model_error", span(&t.model_error)),
                 ],
                 &format!("barrier `{name}`: condition `reciprocal` (it takes `a`, `b`, `c`)"),
                 src,
@@ -209,7 +210,9 @@ pub(super) fn barrier(
             let defaults = match kind {
                 FunctionKind::Elbow => Some(thesis::ELBOW_GAINS),
                 FunctionKind::ThesisWrist | FunctionKind::Wrist => Some(thesis::WRIST_GAINS),
-                FunctionKind::Limits | FunctionKind::TaskManipulability => None,
+                FunctionKind::SingularDistance
+                | FunctionKind::Limits
+                | FunctionKind::TaskManipulability => None,
             }
             .map(|g| (g.alpha, g.b, g.gamma));
             let value =
@@ -282,14 +285,40 @@ pub(super) fn barrier(
                             ),
                         ));
                     }
+                    let model_error = match &t.model_error {
+                        None => 0.0,
+                        Some(e) if (0.0..1.0).contains(e.get_ref()) => *e.get_ref(),
+                        Some(e) => {
+                            return Err(src.invalid(
+                                &e.span(),
+                                format!(
+                                    "barrier `{name}`: `model_error` must be in [0, 1) (a \
+                                     relative error of the model's accelerations), got {}",
+                                    e.get_ref()
+                                ),
+                            ));
+                        }
+                    };
                     ConditionSettings::SampledExponential {
                         h_min,
                         k1,
                         k0,
                         period,
+                        model_error,
                     }
                 }
-                _ => ConditionSettings::Exponential { h_min, k1, k0 },
+                _ => {
+                    if let Some(e) = &t.model_error {
+                        return Err(src.invalid(
+                            &e.span(),
+                            format!(
+                                "barrier `{name}`: `model_error` belongs to the discrete-time \
+                                 condition: it needs `sampled = true`"
+                            ),
+                        ));
+                    }
+                    ConditionSettings::Exponential { h_min, k1, k0 }
+                }
             }
         }
     };

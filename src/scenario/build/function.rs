@@ -137,7 +137,10 @@ pub(super) fn configuration_function(
             }
             FunctionSettings::Limits { index, min, max }
         }
-        FunctionKind::Elbow | FunctionKind::ThesisWrist | FunctionKind::Wrist => {
+        FunctionKind::Elbow
+        | FunctionKind::ThesisWrist
+        | FunctionKind::Wrist
+        | FunctionKind::SingularDistance => {
             refuse(
                 &[
                     ("bodies", span(t.bodies)),
@@ -151,6 +154,7 @@ pub(super) fn configuration_function(
             match kind {
                 FunctionKind::Elbow => FunctionSettings::Elbow { index },
                 FunctionKind::ThesisWrist => FunctionSettings::ThesisWrist { index },
+                FunctionKind::SingularDistance => FunctionSettings::SingularDistance { index },
                 _ => FunctionSettings::Wrist { index },
             }
         }

@@ -38,12 +38,22 @@ use super::{
 /// `h ≥ h_min` at every control instant holds under it (on `tracking_cbf` at 100 Hz, 250 Hz
 /// and 1 kHz the sampled runs stay at or above `h_min + δ`). `δ / |h_min| = T² k₀ / λ₁`:
 /// 2e-6 at 1 kHz and 2e-4 at 100 Hz with λ = 2, vanishing as `T → 0`.
+///
+/// A model error. The step predicts `ḧ` with the controller's model; a plant whose dynamics
+/// differ moves `h` otherwise. For a relative error up to `ε` on the model-dependent terms of
+/// `ḧ` — the input's `∇h · H V_map ũ` and the drift's `∇h · Δ` — ([`Self::with_model_error`])
+/// the row is made to hold for every such plant: with `g ũ = ∇hᵀ H V_map ũ` and the rest of the
+/// condition `c = ∇h · Δ − ε |∇h · Δ| + Γ̇ᵀ ∇²h Γ̇ + min(…)`, the worst plant turns
+/// `g ũ + c ≥ 0` into `g ũ − ε |g ũ| + c ≥ 0`, which is the single row `g ũ ≥ −c/(1 + ε)` for
+/// `c ≥ 0` and `g ũ ≥ −c/(1 − ε)` for `c < 0`. With `ε = 0` (the default) the row is the one
+/// above, bit for bit.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sampled<C = JointFunction> {
     exponential: Exponential<C>,
     period: f64,
     gamma: f64,
     delta: f64,
+    model_error: f64,
 }
 
 impl<C: Configuration> Sampled<C> {
@@ -66,7 +76,26 @@ impl<C: Configuration> Sampled<C> {
             delta: period * period * k0 * exponential.h_min().abs() / lambda,
             exponential,
             period,
+            model_error: 0.0,
         })
+    }
+
+    /// The same condition made to hold for a plant whose model-dependent terms of `ḧ` differ
+    /// from the controller's by a relative `model_error` `ε` at most (see the type's docs).
+    /// Refuses `ε` outside `[0, 1)`.
+    pub fn with_model_error(self, model_error: f64) -> Result<Self, BarrierError> {
+        if !(0.0..1.0).contains(&model_error) {
+            return Err(parameter("model_error", model_error, "must be in [0, 1)"));
+        }
+        Ok(Self {
+            model_error,
+            ..self
+        })
+    }
+
+    /// The relative model error `ε` the row is made robust to (0 by default).
+    pub fn model_error(&self) -> f64 {
+        self.model_error
     }
 
     /// The continuous condition under the discrete one.
@@ -104,7 +133,8 @@ impl<C: Configuration> Barrier for Sampled<C> {
     }
 
     /// `a = −∇hᵀ H V_map`, `b = ∇h · Δ + Γ̇ᵀ ∇²h Γ̇ + min(k₁ ḣ + k₀ (h − h_min),
-    /// (2/T) ḣ + (2γ/T²) (h − h_min − δ))`.
+    /// (2/T) ḣ + (2γ/T²) (h − h_min − δ))`; with a model error `ε`, `b = c/(1 ± ε)` of the
+    /// type's docs.
     fn write_row(
         &self,
         gamma: &[f64],
@@ -120,7 +150,19 @@ impl<C: Configuration> Barrier for Sampled<C> {
         let continuous = e.k1 * j.h_dot + e.k0 * (j.h - e.h_min);
         let discrete =
             2.0 / t * j.h_dot + 2.0 * self.gamma / (t * t) * (j.h - e.h_min - self.delta);
-        finite_row(&a, j.h_ddot_drift + continuous.min(discrete))
+        let eps = self.model_error;
+        if eps == 0.0 {
+            return finite_row(&a, j.h_ddot_drift + continuous.min(discrete));
+        }
+        let c = j.h_ddot_drift - eps * j.grad_drift.abs() + continuous.min(discrete);
+        finite_row(
+            &a,
+            if c >= 0.0 {
+                c / (1.0 + eps)
+            } else {
+                c / (1.0 - eps)
+            },
+        )
     }
 }
 
@@ -176,5 +218,60 @@ mod tests {
             .is_err()
         );
         assert!(Sampled::new(exponential, 0.0).is_err());
+        assert!(sampled.with_model_error(1.0).is_err());
+        assert!(sampled.with_model_error(-0.1).is_err());
+    }
+
+    /// A double integrator `θ̈ = Δ + (1 + ε') ũ`, pushed toward the boundary by a drift
+    /// `Δ = −2` that the input must hold off there, whose input gain is `1 + ε'` where the
+    /// controller assumes 1; the barrier h = θ ≥ 0.1 (the distance from the singular angle 0)
+    /// filters a nominal control aiming beyond it, under a zero-order hold at 100 Hz,
+    /// integrated exactly. The smallest h − h_min over the control instants.
+    const DRIFT: f64 = -2.0;
+
+    fn weak_plant_minimum(model_error: f64, gain_error: f64) -> f64 {
+        let (h_min, t) = (0.1, 0.01);
+        let exponential =
+            Exponential::critically_damped(JointFunction::singular_distance(0), h_min, 2.0)
+                .unwrap();
+        let sampled = Sampled::new(exponential, t)
+            .unwrap()
+            .with_model_error(model_error)
+            .unwrap();
+        let input_map = DMatrix::from_element(1, 1, 1.0);
+        let (mut theta, mut theta_dot, mut lowest) = (1.0_f64, -1.0_f64, f64::INFINITY);
+        for _ in 0..2000 {
+            lowest = lowest.min(theta);
+            let mut a = DMatrix::zeros(1, 1);
+            let b = sampled
+                .write_row(
+                    &[theta],
+                    &[theta_dot],
+                    &[DRIFT],
+                    input_map.as_view(),
+                    a.row_mut(0).columns_mut(0, 1),
+                )
+                .unwrap();
+            // min ½ (u − u_nom)² s.t. a u ≤ b, a = −1 here: u ≥ −b.
+            let nominal = -4.0 * (theta + 0.5) - 3.0 * theta_dot;
+            let u = nominal.max(b / a[(0, 0)]);
+            let accel = DRIFT + (1.0 + gain_error) * u;
+            theta += t * theta_dot + 0.5 * t * t * accel;
+            theta_dot += t * accel;
+        }
+        lowest - h_min
+    }
+
+    /// With the plant's input 10 % weaker than the model's the margin is lost; with
+    /// `model_error = 0.1` the row holds it for that plant, a stronger one and the exact one.
+    #[test]
+    fn a_model_error_keeps_the_margin_for_every_plant_within_it() {
+        assert!(weak_plant_minimum(0.0, 0.0) >= 0.0);
+        let unprotected = weak_plant_minimum(0.0, -0.1);
+        assert!(unprotected < -1e-6, "{unprotected}");
+        for gain_error in [-0.1, -0.05, 0.0, 0.1] {
+            let protected = weak_plant_minimum(0.1, gain_error);
+            assert!(protected >= 0.0, "ε' = {gain_error}: {protected}");
+        }
     }
 }
