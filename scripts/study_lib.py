@@ -90,6 +90,22 @@ def variants(robot: Robot) -> list[str]:
     return [v for v in VARIANTS if robot.light_base or not v.endswith("light base")]
 
 
+def arms(robot: Robot) -> list[tuple[str, str, str, list[str] | None]]:
+    """The guarded arms of `robot`: a name suffix, the elbow, the wrist and the bodies of w_T
+    (None: the tracker's two bodies); arm A's too on the two-arm spacecraft (suffix `_a`)."""
+    out = [("", robot.elbow, robot.wrist, list(robot.w_t_bodies) if robot.w_t_bodies else None)]
+    if robot.held_arm:
+        elbow, wrist, hand = robot.held_arm
+        out.append(("_a", elbow, wrist, [hand]))
+    return out
+
+
+def w_t_of(suffix: str, bodies: list[str] | None, **condition) -> dict:
+    """A w_T table (a barrier's with its `condition` keys, or a monitor's without)."""
+    w_t = {"name": f"w_T{suffix}", "function": "task_manipulability", **condition}
+    return dict(w_t, bodies=bodies) if bodies else w_t
+
+
 def barrier_rows(robot: Robot, variant: str, model_error: float = 0.0) -> list[dict]:
     """The [[control.barrier]] tables of a QP variant, the sampled ones robust to `model_error`."""
     thesis = [
@@ -98,28 +114,20 @@ def barrier_rows(robot: Robot, variant: str, model_error: float = 0.0) -> list[d
         {"name": "wrist", "function": "thesis_wrist", "index": robot.wrist, "condition": "reciprocal",
          "a": 150.0, "b": 50.0, "c": 10.0},
     ]
-    w_t = {"name": "w_T", "function": "task_manipulability", "condition": "exponential",
-           "h_min": W_T_MIN, "lambda": LAMBDA}
-    if robot.w_t_bodies:
-        w_t["bodies"] = list(robot.w_t_bodies)
+    exponential = {"condition": "exponential", "h_min": W_T_MIN, "lambda": LAMBDA}
+    w_t = w_t_of("", arms(robot)[0][3], **exponential)
     if variant == "QP (thesis)":
         return thesis
     if variant == "QP (recommended)":
         return thesis + [w_t]
     # The distance of the joint from its singular angles, |Γ − kπ| ≥ θ: the set sin²Γ ≥ sin²θ,
     # without sin²'s vanishing gradient at Γ = π/2 (docs/study.md, "The hump").
-    guarded = [("elbow", robot.elbow), ("wrist", robot.wrist)]
-    hands = [w_t]
-    if robot.held_arm:
-        # The held arm has no task of its own to keep it regular once its hand's weight is light.
-        elbow, wrist, hand = robot.held_arm
-        guarded += [("elbow_a", elbow), ("wrist_a", wrist)]
-        hands.append(dict(w_t, name="w_T_a", bodies=[hand]))
     joints = [
-        {"name": name, "function": "singular_distance", "index": joint, "condition": "exponential",
+        {"name": f"{name}{suffix}", "function": "singular_distance", "index": joint, "condition": "exponential",
          "h_min": margin_of(variant), "lambda": LAMBDA}
-        for name, joint in guarded
+        for suffix, elbow, wrist, _ in arms(robot) for name, joint in (("elbow", elbow), ("wrist", wrist))
     ]
+    hands = [w_t_of(suffix, bodies, **exponential) for suffix, _, _, bodies in arms(robot)]
     # w_T guards the singularities no joint angle names (the UR arms' shoulder singularity),
     # which the joint margins leave open.
     sampled = [dict(h, sampled=True) for h in joints + hands]
@@ -135,22 +143,15 @@ def margin_of(variant: str) -> float | None:
 def monitors(robot: Robot) -> list[dict]:
     """The [[monitor]] tables every run carries: sin² of the elbow and the wrist, and w_T (and
     arm A's, on the two-arm spacecraft)."""
-    w_t = {"name": "w_T", "function": "task_manipulability"}
-    if robot.w_t_bodies:
-        w_t["bodies"] = list(robot.w_t_bodies)
-    out = [
-        {"name": "elbow", "function": "wrist", "index": robot.elbow},
-        {"name": "wrist", "function": "wrist", "index": robot.wrist},
-        w_t,
+    return [
+        table
+        for suffix, elbow, wrist, bodies in arms(robot)
+        for table in (
+            {"name": f"elbow{suffix}", "function": "wrist", "index": elbow},
+            {"name": f"wrist{suffix}", "function": "wrist", "index": wrist},
+            w_t_of(suffix, bodies),
+        )
     ]
-    if robot.held_arm:
-        elbow, wrist, hand = robot.held_arm
-        out += [
-            {"name": "elbow_a", "function": "wrist", "index": elbow},
-            {"name": "wrist_a", "function": "wrist", "index": wrist},
-            {"name": "w_T_a", "function": "task_manipulability", "bodies": [hand]},
-        ]
-    return out
 
 
 def variant_dict(base: dict, robot: Robot, variant: str, model_error: float = 0.0) -> dict:
@@ -165,7 +166,7 @@ def variant_dict(base: dict, robot: Robot, variant: str, model_error: float = 0.
         control["allocator"] = "sda"
     else:
         control["allocator"] = "qp"
-        control["barrier"] = barrier_rows(robot, variant, model_error if margin_of(variant) else 0.0)
+        control["barrier"] = barrier_rows(robot, variant, model_error)
         if variant.endswith("light base"):
             control["base_gains"]["weight"] = LIGHT_BASE
     d["control"] = control
