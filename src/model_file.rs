@@ -79,7 +79,8 @@ pub struct ModelFile {
     pub frames: Vec<Frame>,
     /// Each joint's limits, model joint order (all `None` for a model TOML).
     pub joint_limits: Vec<JointLimits>,
-    /// A URDF's mimic joints, imported as independent joints.
+    /// A URDF's mimic joints: independent joints, or couplings the model enforces
+    /// ([`Mimic::coupled`], from a `[[mount]]` with `mimic = "coupled"`).
     pub mimics: Vec<Mimic>,
     /// What the reader noticed but accepted (a URDF's mimic joints, missing meshes).
     pub warnings: Vec<String>,

@@ -68,7 +68,47 @@ fn every_bundled_model_survives_the_round_trip() {
             let again = back.frame(&frame.name).unwrap();
             assert_eq!(a.bodies()[frame.body].name, b.bodies()[again.body].name);
         }
+        // Mimic joints keep their <mimic> (the Panda's second finger), independent again.
+        assert_eq!(original.mimics, back.mimics, "{}", path.display());
     }
+}
+
+/// A coupled model's export: the `<mimic>` is written, and the URDF mounted back with
+/// `mimic = "coupled"` has the same coupling.
+#[test]
+fn a_coupling_is_exported_as_its_mimic() {
+    let urdf = root().join("models/example-robot-data/panda.urdf");
+    let text = format!(
+        "name = \"p\"\n[[body]]\nname = \"bus\"\nmass = 300.0\n\
+         inertia = [[50, 0, 0], [0, 50, 0], [0, 0, 50]]\n[[mount]]\nurdf = \"{}\"\n\
+         body = \"bus\"\nmimic = \"coupled\"\n",
+        urdf.display()
+    );
+    let coupled = smm::model_file::parse_model(&text, "p.toml").unwrap();
+    let exported = to_urdf(&coupled);
+    assert!(
+        exported.contains("<mimic joint=\"panda_finger_joint1\" multiplier=\"1\" offset=\"0\"/>"),
+        "{exported}"
+    );
+    let dir = std::env::temp_dir().join(format!("smm_export_mimic_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("p.urdf"), &exported).unwrap();
+    let again = text.replace(&urdf.display().to_string(), "p.urdf");
+    let back = smm::model_file::parse_model(&again, dir.join("p.toml").to_str().unwrap()).unwrap();
+    let names = |f: &ModelFile| -> Vec<(String, String, f64, f64)> {
+        let joints = f.model.joints();
+        f.model
+            .couplings()
+            .iter()
+            .map(|c| {
+                let (a, b) = (&joints[c.follower].name, &joints[c.leader].name);
+                (a.clone(), b.clone(), c.multiplier, c.offset)
+            })
+            .collect()
+    };
+    assert_eq!(names(&coupled), names(&back));
+    assert_eq!(names(&back).len(), 1);
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// A visual's body name, inertial rotation and position, shape and colour.

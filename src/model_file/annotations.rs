@@ -56,7 +56,8 @@ pub struct JointLimits {
 }
 
 /// A URDF `<mimic>`: `Γ_joint = multiplier · Γ_leader + offset`. Imported as independent joints
-/// (Pinocchio's parser's default); the coupling is recorded, not enforced.
+/// (Pinocchio's parser's default), the coupling recorded; enforced by the dynamics
+/// ([`smm_dynamics::Model::couplings`]) when the URDF is mounted with `mimic = "coupled"`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Mimic {
     /// The mimicking joint.
@@ -67,6 +68,8 @@ pub struct Mimic {
     pub multiplier: f64,
     /// Added to the product.
     pub offset: f64,
+    /// Whether the model enforces it as a coupling.
+    pub coupled: bool,
 }
 
 /// A visual shape of URDF's `<geometry>`, in its own frame (boxes, cylinders and spheres centred

@@ -7,7 +7,9 @@ use std::path::Path;
 use dq::Quaternion;
 use nalgebra::{DVector, Matrix3, Vector3};
 use smm_dynamics::cad::{InertialOffsets, body_frame_offsets, inertia_from_cad};
-use smm_dynamics::{Body, JointSpec, JointType, MAX_LENGTH, Model, ModelBuilder, UNIT_TOLERANCE};
+use smm_dynamics::{
+    Body, CouplingSpec, JointSpec, JointType, MAX_LENGTH, Model, ModelBuilder, UNIT_TOLERANCE,
+};
 use toml::Spanned;
 
 use super::error::{ModelFileError, Source};
@@ -84,7 +86,18 @@ fn body_axes(
         specs.push(spec(t, vector(r_joint_parent), vector(r_child_joint)));
     }
     let mounted = mount_all(&file.mount, bodies, &mut specs, src, dir)?;
-    Ok((validate(bodies, &specs, file, src)?, mounted))
+    let couplings: Vec<CouplingSpec> = mounted
+        .mimics
+        .iter()
+        .filter(|m| m.coupled)
+        .map(|m| CouplingSpec {
+            follower: m.joint.clone(),
+            leader: m.leader.clone(),
+            multiplier: m.multiplier,
+            offset: m.offset,
+        })
+        .collect();
+    Ok((validate(bodies, &specs, &couplings, file, src)?, mounted))
 }
 
 /// A file with `[reference]`: every joint gives `r_joint_parent_inertial` = `r^I_{i/o_k}`
@@ -137,7 +150,7 @@ fn inertial(
         coordinates.push(reference_coordinates(j, src)?);
         specs.push(spec(t, Vector3::zeros(), Vector3::zeros()));
     }
-    let oriented = validate(bodies, &specs, file, src)?;
+    let oriented = validate(bodies, &specs, &[], file, src)?;
     // The model orders joints depth-first; `file_index[j]` is model joint j's place in the file.
     let file_index: Vec<usize> = oriented
         .joints()
@@ -154,14 +167,16 @@ fn inertial(
         specs[k].r_joint_parent = r_joint_parent;
         specs[k].r_child_joint = r_child_joint;
     }
-    let model = validate(bodies, &specs, file, src)?;
+    let model = validate(bodies, &specs, &[], file, src)?;
     Ok((model, DVector::from_vec(gamma0)))
 }
 
-/// Runs [`ModelBuilder::build`], locating its error in the file.
+/// Runs [`ModelBuilder::build`] on the bodies, joints and couplings, locating its error in the
+/// file.
 fn validate(
     bodies: &[Body],
     specs: &[JointSpec],
+    couplings: &[CouplingSpec],
     file: &FileToml,
     src: Source<'_>,
 ) -> Result<Model, ModelFileError> {
@@ -171,6 +186,9 @@ fn validate(
     }
     for s in specs {
         builder.joint(s.clone());
+    }
+    for c in couplings {
+        builder.couple(c.clone());
     }
     builder.build().map_err(|error| ModelFileError::Model {
         at: src.at(&locate(&error, file)),

@@ -12,7 +12,9 @@
 //! angles ψ, θ, φ), C as prismatic then revolute along and about z, U as prismatic joints along
 //! x, y, z. Named frames that are not a body's link frame become massless links on fixed joints.
 //! Each body's visuals (`ModelFile::visuals`: boxes, cylinders, spheres, meshes by their URL,
-//! colours) are `<visual>`s of its link, so the round trip keeps them.
+//! colours) are `<visual>`s of its link, so the round trip keeps them. Mimic joints
+//! (`ModelFile::mimics`) keep their `<mimic>`; read back alone, as any URDF, they are independent
+//! joints again — a `[[mount]]` with `mimic = "coupled"` couples them.
 
 use core::fmt::Write;
 
@@ -84,6 +86,15 @@ pub fn to_urdf(file: &ModelFile) -> String {
             let _ = writeln!(out, "    <child link=\"{}\"/>", escape(to));
             let _ = writeln!(out, "    {}", origin(pose));
             let _ = writeln!(out, "    <axis xyz=\"{axis}\"/>");
+            if let Some(m) = file.mimics.iter().find(|m| m.joint == name) {
+                let _ = writeln!(
+                    out,
+                    "    <mimic joint=\"{}\" multiplier=\"{}\" offset=\"{}\"/>",
+                    escape(&m.leader),
+                    m.multiplier,
+                    m.offset
+                );
+            }
         };
         let limit_line = |out: &mut String, positions: Option<(f64, f64)>| {
             let mut attrs = String::new();

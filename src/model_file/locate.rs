@@ -87,6 +87,13 @@ pub(super) fn locate(error: &ModelError, file: &FileToml) -> Range<usize> {
         ModelError::TwoParents { second, .. } => joint(second).map(|j| j.child.span()),
         ModelError::TwoRoots { second, .. } => body(second).map(|b| b.name.span()),
         ModelError::NoRoot { body } => child_of(body),
+        // Only a mount's `mimic = "coupled"` makes couplings.
+        ModelError::Coupling { .. } => file
+            .mount
+            .iter()
+            .filter_map(|m| m.get_ref().mimic.as_ref())
+            .find(|m| m.get_ref() == "coupled")
+            .map(Spanned::span),
         ModelError::Cycle { body } => {
             let joints = file.joint.iter().map(Spanned::get_ref);
             let mut own =

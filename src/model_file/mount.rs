@@ -112,7 +112,21 @@ fn mount(
     if robot.links.is_empty() {
         return Err(src.format(&t.urdf.span(), format!("mount: `{file}` has no <link>")));
     }
-    let parts = tree::parts(&robot, true)?;
+    let couple_mimics = match t.mimic.as_ref().map(|m| (m.get_ref().as_str(), m.span())) {
+        None | Some(("independent", _)) => false,
+        Some(("coupled", _)) => true,
+        Some((other, span)) => {
+            return Err(src.format(
+                &span,
+                format!(
+                    "mount of `{file}`: `mimic = \"{other}\"`: the choices are \"independent\" \
+                     (the default: each mimic joint a joint of its own) and \"coupled\" (the \
+                     dynamics enforce every <mimic>)"
+                ),
+            ));
+        }
+    };
+    let parts = tree::parts(&robot, true, couple_mimics)?;
     let urdf_dir = path.parent().unwrap_or(Path::new(""));
     if let Some(w) = super::urdf::missing_meshes(&robot, urdf_dir, &PackagePath::from_env()) {
         out.warnings.push(w);

@@ -89,6 +89,9 @@ pub(super) struct MountFields {
     /// Joints of the URDF (its own names, before `prefix`) held at a coordinate [rad or m],
     /// each made a fixed joint at that pose (`super::urdf::lock`).
     pub lock: Option<Spanned<std::collections::BTreeMap<String, f64>>>,
+    /// `"independent"` (default) or `"coupled"`: whether the URDF's `<mimic>` joints are
+    /// enforced as couplings (`smm_dynamics::coupling`).
+    pub mimic: Option<Spanned<String>>,
 }
 
 /// `[reference]`: the file's offsets were measured in the inertial frame at a reference

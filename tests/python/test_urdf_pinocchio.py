@@ -92,13 +92,15 @@ def rel(ours, theirs) -> float:
 class Pair:
     """Our model and Pinocchio's of one URDF, and the map between their states."""
 
-    def __init__(self, path: Path):
-        self.ours = pydq.Model.load(path)
-        self.pin = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+    def __init__(self, path: Path, ours=None, theirs=None, root_link=None):
+        """The pair of the URDF at `path`, or of the models `ours` and `theirs` (Pinocchio's)
+        whose root link `root_link` is on our base body."""
+        self.ours = ours or pydq.Model.load(path)
+        self.pin = theirs or pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
         self.pin.gravity = pin.Motion.Zero()
         self.data = self.pin.createData()
         self.frames = {name: (body, pose_of(pose)) for name, body, pose in self.ours.frames}
-        root = self.ours.body_names[0]
+        root = root_link or self.ours.body_names[0]
         body, self.root_in_base = self.frames[root]
         assert body == 0
         self.base_in_root = inverse(self.root_in_base)
@@ -117,7 +119,7 @@ class Pair:
         for joint, g in zip(self.joints, gamma):
             if joint.nq == 1:
                 q[joint.idx_q] = g
-            else:  # continuous: (cos, sin)
+            elif joint.nq == 2:  # continuous: (cos, sin); a mimic joint has none
                 q[joint.idx_q : joint.idx_q + 2] = [np.cos(g), np.sin(g)]
         return q
 
@@ -126,7 +128,8 @@ class Pair:
         out = np.zeros(self.pin.nv)
         out[:3], out[3:6] = lin, w
         for joint, r in zip(self.joints, rates):
-            out[joint.idx_v] = r
+            if joint.nv == 1:  # a mimic joint has none
+                out[joint.idx_v] = r
         return out
 
     def joint_columns(self, matrix):
@@ -165,6 +168,21 @@ def states(pair: Pair, s):
     return x, pair.q(base, s["gamma"]), pair.v(s["omega"], s["v"], s["gamma_dot"])
 
 
+def link_pose_gap(pair, x, q) -> float:
+    """The relative difference of every link's pose (rotation matrix and position)."""
+    model, data = pair.pin, pair.data
+    pin.framesForwardKinematics(model, data, q)
+    poses = pair.ours.body_poses(x)
+    mine, theirs = [], []
+    for link in pair.links:
+        body, in_body = pair.frames[link]
+        rot, p = compose(pose_of(poses[body]), in_body)
+        placement = data.oMf[model.getFrameId(link, pin.BODY)]
+        mine.append(np.concatenate([rot.ravel(), p]))
+        theirs.append(np.concatenate([placement.rotation.ravel(), placement.translation]))
+    return rel(np.array(mine), np.array(theirs))
+
+
 def errors(pair: Pair, s) -> dict:
     """The relative errors of one sample, per quantity."""
     ours, model, data = pair.ours, pair.pin, pair.data
@@ -181,17 +199,7 @@ def errors(pair: Pair, s) -> dict:
     out["base acceleration"] = rel(np.concatenate([v_dot, w_dot]), ddq[:6])
     # Kinetic energy.
     out["kinetic energy"] = rel(ours.kinetic_energy(x), pin.computeKineticEnergy(model, data, q, v))
-    # Every link's pose.
-    pin.framesForwardKinematics(model, data, q)
-    poses = ours.body_poses(x)
-    mine, theirs = [], []
-    for link in pair.links:
-        body, in_body = pair.frames[link]
-        rot, p = compose(pose_of(poses[body]), in_body)
-        placement = data.oMf[model.getFrameId(link, pin.BODY)]
-        mine.append(np.concatenate([rot.ravel(), p]))
-        theirs.append(np.concatenate([placement.rotation.ravel(), placement.translation]))
-    out["link poses"] = rel(np.array(mine), np.array(theirs))
+    out["link poses"] = link_pose_gap(pair, x, q)
     # Tool frames' Jacobians (joint columns, [v; ω] in the frame's axes at its origin).
     pin.computeJointJacobians(model, data, q)
     worst = 0.0

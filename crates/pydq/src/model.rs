@@ -300,6 +300,20 @@ impl PyModel {
         self.file.warnings.clone()
     }
 
+    /// The joint couplings the dynamics enforce (a URDF mounted with `mimic = "coupled"`):
+    /// `(follower, leader, multiplier, offset)` per coupling, `Γ_follower = multiplier
+    /// Γ_leader + offset`; the state constructors set each follower from its leader.
+    #[getter]
+    fn couplings(&self) -> Vec<(String, String, f64, f64)> {
+        let model = &self.file.model;
+        let name = |j: usize| model.joints()[j].name.clone();
+        model
+            .couplings()
+            .iter()
+            .map(|c| (name(c.follower), name(c.leader), c.multiplier, c.offset))
+            .collect()
+    }
+
     /// The model file's reference Γ, if it has one.
     #[getter]
     fn reference_gamma<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
@@ -312,7 +326,8 @@ impl PyModel {
     /// The state (2.97) with joints at `gamma`, joint rates `gamma_dot` (default zero), the base
     /// at `base_pose` (default the identity; unit within `smm_dynamics::POSE_TOLERANCE`, then
     /// normalized, as a scenario's) moving at `base_velocity` (base axes, default zero), every
-    /// body's velocity from (5.6).
+    /// body's velocity from (5.6). A coupled joint (`couplings`) takes its Γ and Γ̇ from its
+    /// leader's.
     #[pyo3(signature = (gamma, gamma_dot = None, base_pose = None, base_velocity = None))]
     fn initial_state<'py>(
         &self,

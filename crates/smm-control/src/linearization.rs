@@ -48,9 +48,24 @@ pub struct Linearization {
 
 impl Linearization {
     /// Buffers for `model` and the inputs `actuators` (in the order of `ũ`). Refuses an
-    /// actuator that the model does not have, and one given twice (two equal columns of
-    /// `V_map`, so a rank-deficient input map).
+    /// actuator that the model does not have, one given twice (two equal columns of `V_map`,
+    /// so a rank-deficient input map), and both joints of a coupling (their columns of `Ψ` are
+    /// proportional, [`smm_dynamics::coupling`]).
     pub fn new(model: &Model, actuators: &[Actuator]) -> Result<Self, ControlError> {
+        let joints = model.joints();
+        for c in model.couplings() {
+            let (f, l) = (
+                joints[c.follower].gamma_offset,
+                joints[c.leader].gamma_offset,
+            );
+            if actuators.contains(&Actuator::Joint(f)) && actuators.contains(&Actuator::Joint(l)) {
+                return Err(ControlError::Settings(format!(
+                    "joints `{}` and `{}` are both actuated, but the first follows the second \
+                     (a coupling): one input moves both, so actuate one of them",
+                    joints[c.follower].name, joints[c.leader].name
+                )));
+            }
+        }
         for (i, a) in actuators.iter().enumerate() {
             if actuators[..i].contains(a) {
                 return Err(ControlError::Settings(format!(

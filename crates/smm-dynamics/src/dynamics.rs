@@ -17,6 +17,7 @@
 use dq::DualQuaternion;
 use nalgebra::{Matrix3, SMatrix, Vector3};
 
+use crate::coupling;
 use crate::error::DynamicsError;
 use crate::frame::FrameChange;
 use crate::tree::h_block;
@@ -329,7 +330,29 @@ pub fn factorize(model: &Model, ws: &mut Workspace, state: &State) -> Result<(),
     ws.ia0 = swap_halves_rows(&ws.ia[0])
         .cholesky()
         .ok_or(DynamicsError::Singular)?;
+    if !model.couplings().is_empty() {
+        coupling_responses(model, ws, state)?;
+    }
     Ok(())
+}
+
+/// Per coupling, the response to its unit force `J_cᵀ e_k` with no drift and no wrench (a
+/// [`Terms::InputOnly`] solve), stored for [`coupling::apply`], and the factor of
+/// `G = J_c M⁻¹ J_cᵀ` ([`crate::coupling`]).
+fn coupling_responses(
+    model: &Model,
+    ws: &mut Workspace,
+    state: &State,
+) -> Result<(), DynamicsError> {
+    let (n, d) = (model.n_bodies(), model.dof());
+    for (k, c) in model.couplings().iter().enumerate() {
+        ws.bias.fill(Vector6::zeros());
+        coupling::unit_force(model, c, ws.actuation.as_mut_slice());
+        articulated_pass(model, ws, state, false);
+        ws.coupling_acc[k * n..(k + 1) * n].copy_from_slice(&ws.acc);
+        ws.coupling_gamma_ddot[k * d..(k + 1) * d].copy_from_slice(ws.gamma_ddot.as_slice());
+    }
+    coupling::factor_gram(model, ws)
 }
 
 /// A joint's `U = I^A S` and `D⁻¹ = (Sᵀ U)⁻¹` for its `D` motion components at the tilde
@@ -414,7 +437,8 @@ pub(crate) fn bias_wrenches(
     }
 }
 
-/// [`solve`] on inputs already checked against the model.
+/// [`solve`] on inputs already checked against the model: the articulated-body passes, then,
+/// for a coupled model, the coupling forces ([`coupling::apply`]).
 fn solve_checked(model: &Model, ws: &mut Workspace, state: &State, input: &Input, terms: Terms) {
     let full = terms == Terms::DriftAndInput;
     bias_wrenches(
@@ -425,17 +449,36 @@ fn solve_checked(model: &Model, ws: &mut Workspace, state: &State, input: &Input
         &input.base_wrench,
         full,
     );
+    ws.actuation.copy_from(&input.joint_actuation);
+    articulated_pass(model, ws, state, full);
+    if !model.couplings().is_empty() {
+        coupling::apply(model, ws);
+        body_accelerations(model, ws);
+    }
+}
+
+/// `𝒴̇` from the accelerations in the bodies' frames `F_b` of the last pass.
+fn body_accelerations(model: &Model, ws: &mut Workspace) {
+    ws.y_dot[0] = DualQuaternion::from_vec6(&ws.acc[0]);
+    for b in 1..model.n_bodies() {
+        ws.y_dot[b] =
+            DualQuaternion::from_vec6(&model.joint_constants(b - 1).child.down(&ws.acc[b]));
+    }
+}
+
+/// The backward pass of the bias wrenches `ws.bias` and the joint actuation `ws.actuation`,
+/// folded into each parent's articulated bias, and the forward pass from the base out to the
+/// leaves (with the velocity-product terms if `full`): `ws.acc`, `ws.y_dot`, `ws.gamma_ddot`.
+fn articulated_pass(model: &Model, ws: &mut Workspace, state: &State, full: bool) {
     for b in 0..model.n_bodies() {
         ws.pa[b] = ws.bias[b];
     }
-    ws.actuation.copy_from(&input.joint_actuation);
     for b in (1..model.n_bodies()).rev() {
         let j = b - 1;
         let (k, joint) = (model.joint_constants(j), &model.joints()[j]);
         let mut u = Vector3::zeros();
         for r in 0..k.dof {
-            u[r] = input.joint_actuation[joint.gamma_offset + k.force[r]]
-                - ws.pa[b][pair(k.motion[r])];
+            u[r] = ws.actuation[joint.gamma_offset + k.force[r]] - ws.pa[b][pair(k.motion[r])];
         }
         ws.u_force[j] = u;
         let mut pa = ws.pa[b];

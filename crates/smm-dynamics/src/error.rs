@@ -163,6 +163,16 @@ pub enum ModelError {
         /// [`crate::MAX_LENGTH`].
         max: f64,
     },
+    /// A joint coupling that cannot be made ([`crate::ModelBuilder::couple`]).
+    #[error("coupling of joint `{follower}` to `{leader}`: {why}")]
+    Coupling {
+        /// The follower it names.
+        follower: String,
+        /// The leader it names.
+        leader: String,
+        /// Why it is refused.
+        why: String,
+    },
     /// [`crate::Model::with_mass_properties`] given another number of bodies than the model's.
     #[error("mass properties given for {got} bodies, the model has {expected}")]
     BodyCount {

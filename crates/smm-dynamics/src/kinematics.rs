@@ -80,7 +80,9 @@ pub fn set_body_velocities(
 /// The state (2.97) with the base at `base_pose` moving at `base_velocity` (its dual velocity in
 /// base axes), the joints at `gamma` with rates `gamma_dot`, and every other body's velocity
 /// from (5.6) by [`set_body_velocities`]: the thesis's initial condition (Sec. 5.3.1) with the
-/// base at the identity and at rest. Allocates the state and one workspace.
+/// base at the identity and at rest. A coupled joint ([`Model::couplings`]) takes its `Γ` and
+/// `Γ̇` from its leader's, whatever `gamma` and `gamma_dot` hold there. Allocates the state and
+/// one workspace.
 pub fn state_from_joints(
     model: &Model,
     base_pose: &DualQuaternion,
@@ -90,9 +92,11 @@ pub fn state_from_joints(
 ) -> State {
     let mut state = State::new(model);
     state.set_q_base(base_pose);
+    let mut rates = gamma_dot.to_vec();
     state.gamma_mut().copy_from_slice(gamma);
+    model.apply_couplings(state.gamma_mut(), &mut rates);
     let mut ws = Workspace::new(model);
-    set_body_velocities(model, &mut ws, &mut state, base_velocity, gamma_dot);
+    set_body_velocities(model, &mut ws, &mut state, base_velocity, &rates);
     state
 }
 

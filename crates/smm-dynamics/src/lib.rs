@@ -16,6 +16,9 @@
 //!   (2.79) stay as references: [`tree::forward_dynamics_tree`] (its elimination on the tree)
 //!   and [`dense::forward_dynamics_dense`] (Algorithm 1).
 //!
+//! - Joint couplings `Γ_f = m Γ_l + o` ([`coupling`], a URDF's mimic joints enforced), held by
+//!   [`forward_dynamics`] with a workless generalized force.
+//!
 //! - The dynamics API of rigid-body libraries, in generalized coordinates:
 //!   [`inverse_dynamics`] (RNEA), [`mass_matrix`] (CRBA), [`nonlinear_effects`],
 //!   [`generalized_forces`], [`momentum_matrix`] and [`generalized_jacobian`].
@@ -32,6 +35,7 @@
 //! reverse of its actuation), f for U.
 
 pub mod cad;
+pub mod coupling;
 pub mod dense;
 pub mod diagnostics;
 mod dynamics;
@@ -49,6 +53,7 @@ mod state;
 pub mod tree;
 mod workspace;
 
+pub use coupling::{Coupling, CouplingSpec};
 pub use dynamics::{Terms, factorize, forward_dynamics, joint_reactions, solve};
 pub use error::{DynamicsError, ModelError};
 pub use integrate::{

@@ -4,6 +4,7 @@
 use dq::{DualQuaternion, Quaternion};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
+use crate::coupling::{Coupling, CouplingSpec};
 use crate::dynamics::JointConstants;
 use crate::error::ModelError;
 use crate::joint::JointType;
@@ -187,9 +188,17 @@ pub struct Model {
     /// The joints whose parent is body `b`: `child_joints[child_start[b]..child_start[b + 1]]`.
     child_start: Vec<usize>,
     child_joints: Vec<usize>,
+    /// The joint couplings `Γ_f = m Γ_l + o` the dynamics enforce ([`crate::coupling`]).
+    couplings: Vec<Coupling>,
 }
 
 impl Model {
+    /// The joint couplings `Γ_f = m Γ_l + o` that [`crate::forward_dynamics`] enforces (empty
+    /// for a tree of independent joints).
+    pub fn couplings(&self) -> &[Coupling] {
+        &self.couplings
+    }
+
     /// `H(M)` (2.80) of the base in tilde coordinates.
     pub(crate) fn base_inertia(&self) -> &Matrix6 {
         &self.base_inertia
@@ -311,6 +320,7 @@ impl Model {
 pub struct ModelBuilder {
     bodies: Vec<Body>,
     joints: Vec<JointSpec>,
+    couplings: Vec<CouplingSpec>,
 }
 
 impl ModelBuilder {
@@ -331,6 +341,12 @@ impl ModelBuilder {
         self
     }
 
+    /// Couples two 1-DOF joints, `Γ_follower = multiplier Γ_leader + offset`.
+    pub fn couple(&mut self, coupling: CouplingSpec) -> &mut Self {
+        self.couplings.push(coupling);
+        self
+    }
+
     /// Validates the bodies and joints and orders them depth-first from the root.
     ///
     /// Refuses, naming the body or joint: no bodies; repeated names; a non-positive or
@@ -339,7 +355,9 @@ impl ModelBuilder {
     /// the triangle inequality (to [`TRIANGLE_TOLERANCE`]); a joint orientation that is not a
     /// unit quaternion; non-finite offsets or ones longer than [`MAX_LENGTH`]; a joint naming an unknown
     /// body; a body with two parent joints; no root (every body has a parent: a cycle), two
-    /// roots (a disconnected body), and bodies on a cycle.
+    /// roots (a disconnected body), and bodies on a cycle; a coupling refused by
+    /// [`Coupling`]'s rules (an unknown or multi-DOF joint, a joint following itself or two
+    /// leaders, a chain, a non-finite multiplier or offset).
     pub fn build(&self) -> Result<Model, ModelError> {
         if self.bodies.is_empty() {
             return Err(ModelError::NoBodies);
@@ -444,6 +462,11 @@ impl ModelBuilder {
         for b in 0..bodies.len() {
             child_start[b + 1] += child_start[b];
         }
+        let mut couplings: Vec<Coupling> = Vec::with_capacity(self.couplings.len());
+        for spec in &self.couplings {
+            let c = Coupling::resolve(spec, &joints, &couplings)?;
+            couplings.push(c);
+        }
         let mut child_joints = vec![0; joints.len()];
         let mut next = child_start.clone();
         for (j, joint) in joints.iter().enumerate() {
@@ -461,6 +484,7 @@ impl ModelBuilder {
             joints,
             dof: gamma_offset,
             reactions: reaction_offset,
+            couplings,
         })
     }
 }

@@ -67,12 +67,20 @@ pub struct Workspace {
     /// Jacobian.
     pub(crate) momentum: DMatrix<f64>,
     pub(crate) jacobian: DMatrix<f64>,
+    /// Per coupling `k` ([`crate::coupling`]), the response to its unit force `J_cᵀ e_k`: each
+    /// body's dual acceleration in its frame (`coupling_acc[k N + b]`) and `Γ̈`
+    /// (`coupling_gamma_ddot[k D ..]`); the Cholesky factor of `G = J_c M⁻¹ J_cᵀ` (row-major);
+    /// `λ` of the last solve.
+    pub(crate) coupling_acc: Vec<Vector6>,
+    pub(crate) coupling_gamma_ddot: Vec<f64>,
+    pub(crate) coupling_gram: Vec<f64>,
+    pub(crate) coupling_force: Vec<f64>,
 }
 
 impl Workspace {
     /// Buffers sized for `model`.
     pub fn new(model: &Model) -> Self {
-        let (n, j) = (model.n_bodies(), model.n_joints());
+        let (n, j, k) = (model.n_bodies(), model.n_joints(), model.couplings().len());
         Self {
             pose_joint: vec![DualQuaternion::IDENTITY; j],
             pose_body: vec![DualQuaternion::IDENTITY; n],
@@ -100,6 +108,10 @@ impl Workspace {
             screw: vec![SMatrix::zeros(); j],
             momentum: DMatrix::zeros(6, 6 + model.dof()),
             jacobian: DMatrix::zeros(8, model.dof()),
+            coupling_acc: vec![Vector6::zeros(); k * n],
+            coupling_gamma_ddot: vec![0.0; k * model.dof()],
+            coupling_gram: vec![0.0; k * k],
+            coupling_force: vec![0.0; k],
         }
     }
 
@@ -136,5 +148,11 @@ impl Workspace {
     /// `Γ̈` from the last dynamics evaluation.
     pub fn gamma_ddot(&self) -> &DVector<f64> {
         &self.gamma_ddot
+    }
+
+    /// `λ` of the last dynamics evaluation, per coupling ([`Model::couplings`]): the generalized
+    /// force the coupling puts on its follower (and `−m λ` on its leader) \[N m or N\].
+    pub fn coupling_forces(&self) -> &[f64] {
+        &self.coupling_force
     }
 }

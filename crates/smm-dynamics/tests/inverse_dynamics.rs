@@ -6,7 +6,9 @@
 
 mod common;
 
-use common::{ALL_KINDS, Rng, random_input, random_state, random_tree};
+use common::{
+    ALL_KINDS, Rng, assert_inverse_dynamics_inverts, random_input, random_state, random_tree,
+};
 use dq::DualQuaternion;
 use nalgebra::{DMatrix, DVector, Vector3};
 use smm_dynamics::diagnostics::{center_of_mass, dual_momentum, kinetic_energy};
@@ -39,37 +41,9 @@ fn inverse_dynamics_inverts_forward_dynamics_with_its_reactions() {
         let state = random_state(&mut rng, &model, &mut ws);
         let input = random_input(&mut rng, &model);
         forward_dynamics(&model, &mut ws, &state, &input).unwrap();
-        let (base_acc, gamma_ddot) = (ws.y_dot(0), ws.gamma_ddot().clone());
-        let mut t_forward = vec![0.0; model.n_reactions()];
-        joint_reactions(&model, &ws, &mut t_forward).unwrap();
-        let mut tau = vec![0.0; model.dof()];
-        let base_wrench = inverse_dynamics(
-            &model,
-            &mut ws,
-            &state,
-            &base_acc,
-            gamma_ddot.as_slice(),
-            &input.body_wrenches,
-            &mut tau,
-        )
-        .unwrap();
-        assert!(
-            relative_gap(&tau, input.joint_actuation.as_slice()) < 1e-10,
-            "trial {trial}: actuation"
-        );
-        assert!(
-            relative_gap(
-                base_wrench.to_vec8().as_slice(),
-                input.base_wrench.to_vec8().as_slice()
-            ) < 1e-10,
-            "trial {trial}: base wrench"
-        );
-        let mut t_inverse = vec![0.0; model.n_reactions()];
-        joint_reactions(&model, &ws, &mut t_inverse).unwrap();
-        assert!(
-            relative_gap(&t_inverse, &t_forward) < 1e-10,
-            "trial {trial}: reactions"
-        );
+        let actuation = input.joint_actuation.as_slice();
+        let what = format!("trial {trial}");
+        assert_inverse_dynamics_inverts(&model, &mut ws, &state, &input, actuation, &what);
     }
 }
 

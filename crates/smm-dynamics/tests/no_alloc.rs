@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{ALL_KINDS, Rng, random_input, random_state, random_tree};
+use common::{ALL_KINDS, Rng, random_builder, random_input, random_state, random_tree};
 use nalgebra::{DMatrix, DVector};
 use smm_dynamics::dense::{DenseWorkspace, forward_dynamics_dense};
 use smm_dynamics::diagnostics::{
@@ -11,7 +11,7 @@ use smm_dynamics::diagnostics::{
 };
 use smm_dynamics::tree::{TreeWorkspace, forward_dynamics_tree};
 use smm_dynamics::{
-    DormandPrince, Rk4, Terms, Workspace, body_jacobian, factorize, forward_dynamics,
+    CouplingSpec, DormandPrince, Rk4, Terms, Workspace, body_jacobian, factorize, forward_dynamics,
     forward_kinematics, generalized_forces, generalized_jacobian, inverse_dynamics,
     joint_reactions, manipulability, mass_matrix, momentum_matrix, nonlinear_effects,
     project_velocities, solve, state_derivative,
@@ -164,4 +164,33 @@ fn hot_paths_do_not_allocate() {
     for (what, n) in counts {
         assert_eq!(n, 0, "{what} allocated {n} times");
     }
+}
+
+#[test]
+fn coupled_dynamics_do_not_allocate() {
+    let mut rng = Rng::new(5);
+    let mut builder = random_builder(&mut rng, 9, &ALL_KINDS, 50.0, false);
+    // Joint kinds cycle R, P, S, C, U: j1, j6 revolute, j2, j7 prismatic.
+    for (follower, leader) in [("j6", "j1"), ("j7", "j2")] {
+        builder.couple(CouplingSpec {
+            follower: follower.into(),
+            leader: leader.into(),
+            multiplier: -0.7,
+            offset: 0.1,
+        });
+    }
+    let model = builder.build().unwrap();
+    let mut ws = Workspace::new(&model);
+    let state = random_state(&mut rng, &model, &mut ws);
+    let input = random_input(&mut rng, &model);
+    let mut x_dot = DVector::zeros(model.state_len());
+    let mut reactions = vec![0.0; model.n_reactions()];
+    let n = allocations_in(|| {
+        state_derivative(&model, &mut ws, &state, &input, &mut x_dot).unwrap();
+        joint_reactions(&model, &ws, &mut reactions).unwrap();
+        factorize(&model, &mut ws, &state).unwrap();
+        solve(&model, &mut ws, &state, &input, Terms::InputOnly).unwrap();
+    });
+    assert_eq!(ws.coupling_forces().len(), 2);
+    assert_eq!(n, 0, "coupled dynamics allocated {n} times");
 }

@@ -313,7 +313,7 @@ fn limits(joint: &Joint) -> Result<JointLimits, ModelFileError> {
 
 /// The smm model of `robot` (see the module's documentation).
 pub(super) fn assemble(robot: &Robot) -> Result<Assembled, ModelFileError> {
-    let parts = parts(robot, false)?;
+    let parts = parts(robot, false, false)?;
     let mut builder = ModelBuilder::new();
     for b in &parts.bodies {
         builder.body(b.clone());
@@ -333,8 +333,13 @@ pub(super) fn assemble(robot: &Robot) -> Result<Assembled, ModelFileError> {
 }
 
 /// The bodies and joints of `robot` (see the module's documentation); a massless root is
-/// refused unless `mounted` (it is then merged into the body it is mounted on).
-pub(crate) fn parts(robot: &Robot, mounted: bool) -> Result<Parts, ModelFileError> {
+/// refused unless `mounted` (it is then merged into the body it is mounted on); its `<mimic>`s
+/// marked `coupled` if `couple_mimics`, else each with a warning.
+pub(crate) fn parts(
+    robot: &Robot,
+    mounted: bool,
+    couple_mimics: bool,
+) -> Result<Parts, ModelFileError> {
     let (root, parent_joint) = topology(robot)?;
     let order = depth_first(robot, root, &parent_joint)?;
     let mut warnings = Vec::new();
@@ -470,16 +475,20 @@ pub(crate) fn parts(robot: &Robot, mounted: bool) -> Result<Parts, ModelFileErro
         }
         limits_out.push(limits(joint)?);
         if let Some(m) = &joint.mimic {
-            warnings.push(format!(
-                "{}: joint `{}` mimics `{}`: imported as an independent joint (as Pinocchio's \
-                 parser does by default); the coupling is not enforced",
-                joint.at, joint.name, m.joint
-            ));
+            if !couple_mimics {
+                warnings.push(format!(
+                    "{}: joint `{}` mimics `{}`: imported as an independent joint (as \
+                     Pinocchio's parser does by default); the coupling is not enforced (mount \
+                     the URDF with `mimic = \"coupled\"` to enforce it)",
+                    joint.at, joint.name, m.joint
+                ));
+            }
             mimics.push(Mimic {
                 joint: joint.name.clone(),
                 leader: m.joint.clone(),
                 multiplier: m.multiplier,
                 offset: m.offset,
+                coupled: couple_mimics,
             });
         }
     }

@@ -80,15 +80,44 @@ pub(super) fn control(c: &Spanned<ControlToml>, ctx: &Context<'_>) -> Result<Con
     })
 }
 
-/// The joint coordinates named by `actuated` (default: all of them), in the order the names are listed.
+/// The joint coordinates named by `actuated`, in the order the names are listed; by default
+/// (or `"all"`) every coordinate but the followers of couplings (`smm_dynamics::coupling`),
+/// which their leaders drive. Refuses a follower named with its leader.
 pub(super) fn actuated_coordinates(t: &ControlToml, ctx: &Context<'_>) -> Result<Vec<usize>> {
+    let model = ctx.model;
+    let all = || {
+        let free = (0..model.n_joints()).filter(|&j| model.coupling_of(j).is_none());
+        let joints = model.joints();
+        free.flat_map(|j| joints[j].gamma_offset..joints[j].gamma_offset + joints[j].dof())
+            .collect()
+    };
     let Some(names) = &t.actuated else {
-        return Ok((0..ctx.model.dof()).collect());
+        return Ok(all());
     };
     let list = match names.get_ref() {
-        Names::All => return Ok((0..ctx.model.dof()).collect()),
+        Names::All => return Ok(all()),
         Names::List(list) => list,
     };
+    let named = |j: usize| list.iter().any(|n| *n.get_ref() == model.joints()[j].name);
+    for name in list {
+        let Some(c) = model
+            .joint_index(name.get_ref())
+            .and_then(|j| model.coupling_of(j))
+        else {
+            continue;
+        };
+        if named(c.leader) {
+            return Err(ctx.src.invalid(
+                &name.span(),
+                format!(
+                    "`actuated`: joints `{}` and `{}` are both actuated, but the first follows \
+                     the second (a coupling): one input moves both, so actuate one of them",
+                    name.get_ref(),
+                    model.joints()[c.leader].name
+                ),
+            ));
+        }
+    }
     let mut coordinates = Vec::new();
     let mut seen: Vec<&str> = Vec::new();
     for name in list {

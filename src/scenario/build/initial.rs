@@ -32,6 +32,38 @@ pub(super) fn initial(
         )?,
         None => DVector::zeros(d),
     };
+    let (mut gamma, mut gamma_dot) = (gamma, gamma_dot);
+    let given = [
+        t.gamma.as_ref().or(t.gamma_deg.as_ref()),
+        t.gamma_dot.as_ref().or(t.gamma_dot_deg.as_ref()),
+    ];
+    let (before, rates_before) = (gamma.clone(), gamma_dot.clone());
+    model.apply_couplings(gamma.as_mut_slice(), gamma_dot.as_mut_slice());
+    for (values, (set, was)) in given
+        .iter()
+        .zip([(&gamma, &before), (&gamma_dot, &rates_before)])
+    {
+        let Some(values) = values else { continue };
+        let joints = model.joints();
+        for c in model.couplings() {
+            let f = joints[c.follower].gamma_offset;
+            if (set[f] - was[f]).abs() > 1e-9 * set[f].abs().max(1.0) {
+                return Err(src.invalid(
+                    &values.span(),
+                    format!(
+                        "joint `{}` follows `{}` (Γ = {} Γ_leader + {}): its entry here (rad or m) is \
+                         {}, the coupling makes it {}",
+                        joints[c.follower].name,
+                        joints[c.leader].name,
+                        c.multiplier,
+                        c.offset,
+                        was[f],
+                        set[f]
+                    ),
+                ));
+            }
+        }
+    }
     let q = attitude(
         &t.base_attitude,
         "base_attitude",

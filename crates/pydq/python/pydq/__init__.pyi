@@ -140,6 +140,8 @@ class Model:
     @property
     def joint_limits(self) -> list[list[Optional[float]]]: ...  # [lower, upper, velocity, effort]
     @property
+    def couplings(self) -> list[tuple[str, str, float, float]]: ...  # follower, leader, m, o
+    @property
     def reference_gamma(self) -> Optional[Array]: ...
     def initial_state(
         self,

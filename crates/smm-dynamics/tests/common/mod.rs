@@ -4,9 +4,10 @@
 use dq::{DualQuaternion, Quaternion};
 use nalgebra::{DVector, Matrix3, Vector3};
 use smm_dynamics::{
-    Body, Input, JointSpec, JointType, Model, ModelBuilder, State, Workspace, set_body_velocities,
+    Body, Input, JointSpec, JointType, Model, ModelBuilder, State, Workspace, inverse_dynamics,
+    joint_reactions, set_body_velocities,
 };
-use smm_testkit::SplitMix64;
+use smm_testkit::{SplitMix64, relative_gap};
 
 /// Random test data from the shared seeded generator.
 pub struct Rng(SplitMix64);
@@ -81,6 +82,20 @@ fn random_model(
     base_mass: f64,
     chain: bool,
 ) -> Model {
+    random_builder(rng, n, kinds, base_mass, chain)
+        .build()
+        .expect("random tree is valid")
+}
+
+/// A random tree as [`random_tree`]'s, with joint `j{k}` of type `kinds[(k − 1) % len]`, not yet
+/// built.
+pub fn random_builder(
+    rng: &mut Rng,
+    n: usize,
+    kinds: &[JointType],
+    base_mass: f64,
+    chain: bool,
+) -> ModelBuilder {
     let mut b = ModelBuilder::new();
     b.body(Body {
         name: "base".into(),
@@ -113,7 +128,7 @@ fn random_model(
             r_child_joint: rng.vector(0.5),
         });
     }
-    b.build().expect("random tree is valid")
+    b
 }
 
 /// A consistent random state: random base pose and velocity, coordinates and rates.
@@ -150,3 +165,42 @@ pub const ALL_KINDS: [JointType; 5] = [
     JointType::Cylindrical,
     JointType::Cartesian,
 ];
+
+/// After a forward dynamics of `state` under `input` in `ws`: inverse dynamics of its
+/// accelerations gives back `actuation` and `input`'s base wrench, and its reactions are the
+/// forward solve's, each to 1e-10 relative (`what` names the case).
+pub fn assert_inverse_dynamics_inverts(
+    model: &Model,
+    ws: &mut Workspace,
+    state: &State,
+    input: &Input,
+    actuation: &[f64],
+    what: &str,
+) {
+    let (base_acc, gamma_ddot) = (ws.y_dot(0), ws.gamma_ddot().clone());
+    let mut t_forward = vec![0.0; model.n_reactions()];
+    joint_reactions(model, ws, &mut t_forward).unwrap();
+    let mut tau = vec![0.0; model.dof()];
+    let base_wrench = inverse_dynamics(
+        model,
+        ws,
+        state,
+        &base_acc,
+        gamma_ddot.as_slice(),
+        &input.body_wrenches,
+        &mut tau,
+    )
+    .unwrap();
+    assert!(relative_gap(&tau, actuation) < 1e-10, "{what}: actuation");
+    let (ours, given) = (base_wrench.to_vec8(), input.base_wrench.to_vec8());
+    assert!(
+        relative_gap(ours.as_slice(), given.as_slice()) < 1e-10,
+        "{what}: base wrench"
+    );
+    let mut t_inverse = vec![0.0; model.n_reactions()];
+    joint_reactions(model, ws, &mut t_inverse).unwrap();
+    assert!(
+        relative_gap(&t_inverse, &t_forward) < 1e-10,
+        "{what}: reactions"
+    );
+}
