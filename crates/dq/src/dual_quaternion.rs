@@ -63,6 +63,15 @@ impl DualQuaternion {
         Self { r, d }
     }
 
+    /// Whether all eight entries are finite (no NaN, no ±∞).
+    #[inline]
+    pub fn is_finite(&self) -> bool {
+        let (r, d) = (&self.r, &self.d);
+        [r.w, r.x, r.y, r.z, d.w, d.x, d.y, d.z]
+            .iter()
+            .fold(true, |ok, x| ok & x.is_finite())
+    }
+
     /// The vector dual quaternion `[0, r̄] + ε [0, d̄]` of the set `ℍ_dᵛ` (Sec. 2.2.3): a dual
     /// velocity `ω + ε v`, or a wrench `f + ε τ` (2.29).
     ///

@@ -5,8 +5,8 @@
 //! than cast silently. Results go through [`finite_output`]: a NaN or infinite result (an
 //! overflow of finite inputs) is an `SmmError`, never returned.
 
-use numpy::ndarray::{Array2, Array3};
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayDyn, PyArrayMethods};
+use numpy::ndarray::{ArrayView2, ArrayView3};
+use numpy::{PyArray1, PyArray2, PyArray3, PyArrayDyn, PyArrayMethods};
 use numpy::{PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -51,12 +51,24 @@ pub fn read(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<f64>, Vec<usize
             obj.get_type().name()?
         )));
     };
-    let ro = arr
-        .try_readonly()
-        .map_err(|e| PyValueError::new_err(format!("{name}: the array cannot be read ({e})")))?;
-    let view = ro.as_array();
-    let shape = view.shape().to_vec();
-    let values: Vec<f64> = view.iter().copied().collect();
+    let shape = arr.shape().to_vec();
+    // A C-contiguous array is copied at once (under the GIL, so nothing can write it
+    // meanwhile); another (Fortran order, a strided view) entry by entry in C order, through a
+    // checked borrow.
+    let contiguous = if arr.is_c_contiguous() {
+        arr.to_vec().ok()
+    } else {
+        None
+    };
+    let values: Vec<f64> = match contiguous {
+        Some(values) => values,
+        None => {
+            let ro = arr.try_readonly().map_err(|e| {
+                PyValueError::new_err(format!("{name}: the array cannot be read ({e})"))
+            })?;
+            ro.as_array().iter().copied().collect()
+        }
+    };
     if let Some(k) = values.iter().position(|x| !x.is_finite()) {
         return Err(smm_err(format!(
             "{name}: entry {k} (C order) is non-finite ({})",
@@ -133,9 +145,10 @@ pub fn out2<'py>(
     cols: usize,
     v: Vec<f64>,
 ) -> Bound<'py, PyArray2<f64>> {
-    Array2::from_shape_vec((rows, cols), v)
-        .expect("rows × cols values")
-        .into_pyarray(py)
+    // Copied into an array numpy owns: cheaper than handing it the vector, which needs a
+    // container object to keep it alive.
+    let view = ArrayView2::from_shape((rows, cols), &v).expect("rows × cols values");
+    PyArray2::from_array(py, &view)
 }
 
 /// A 3-D array from C-order data.
@@ -144,9 +157,8 @@ pub fn out3<'py>(
     shape: (usize, usize, usize),
     v: Vec<f64>,
 ) -> Bound<'py, PyArray3<f64>> {
-    Array3::from_shape_vec(shape, v)
-        .expect("the shape's count of values")
-        .into_pyarray(py)
+    let view = ArrayView3::from_shape(shape, &v).expect("the shape's count of values");
+    PyArray3::from_array(py, &view)
 }
 
 /// A 2-D array from a column-major nalgebra matrix.

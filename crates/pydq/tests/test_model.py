@@ -50,6 +50,25 @@ def test_dynamics_and_joint_accelerations_agree(model, x0):
     assert np.allclose(g2 - g0, 2 * (gamma_ddot - g0), rtol=1e-9, atol=1e-12)
 
 
+def test_arrays_are_read_in_c_order_whatever_their_layout(model, x0):
+    # A Fortran-ordered matrix, a transposed view and a strided vector hold the same values
+    # as their C-ordered copies, and give the same results: read by index, not by memory.
+    rng = np.random.default_rng(5)
+    tau = rng.normal(size=model.dof)
+    wrenches = rng.normal(size=(model.n_bodies, 8))
+    wrenches[:, [0, 4]] = 0.0
+    expected = model.joint_accelerations(x0, tau, wrenches)[1]
+    fortran = np.asfortranarray(wrenches)
+    transposed = np.ascontiguousarray(wrenches.T).T
+    strided_x = np.repeat(x0, 2)[::2]
+    assert not fortran.flags.c_contiguous and not strided_x.flags.c_contiguous
+    for w, x in [(fortran, x0), (transposed, x0), (wrenches, strided_x)]:
+        assert np.array_equal(model.joint_accelerations(x, tau, w)[1], expected)
+    # And the layout is the values': the wrenches transposed in memory but not in value differ.
+    swapped = np.ascontiguousarray(wrenches).ravel(order="F").reshape(wrenches.shape)
+    assert not np.allclose(model.joint_accelerations(x0, tau, swapped)[1], expected)
+
+
 def test_jacobian_maps_joint_rates_to_body_velocity(model, x0):
     d, n = model.dof, model.n_bodies
     jac = model.jacobian(x0, "wrist_3")

@@ -20,6 +20,7 @@ use nalgebra::{Matrix3, SMatrix, Vector3};
 use crate::coupling;
 use crate::error::DynamicsError;
 use crate::frame::FrameChange;
+use crate::state::all_finite;
 use crate::tree::h_block;
 use crate::workspace::{Matrix6, Vector6};
 use crate::{Input, Joint, JointType, Model, State, Workspace, forward_kinematics, joint_rates};
@@ -64,16 +65,11 @@ pub(crate) fn check_inputs(
         }
     }
     state.check_finite()?;
-    let dq_finite = |w: &DualQuaternion| w.to_vec8().as_slice().iter().all(|x| x.is_finite());
-    let wrenches_finite =
-        input.body_wrenches.iter().all(dq_finite) && dq_finite(&input.base_wrench);
-    if !(wrenches_finite
-        && input
-            .joint_actuation
-            .as_slice()
-            .iter()
-            .all(|x| x.is_finite()))
-    {
+    let wrenches_finite = input
+        .body_wrenches
+        .iter()
+        .fold(input.base_wrench.is_finite(), |ok, w| ok & w.is_finite());
+    if !(wrenches_finite && all_finite(input.joint_actuation.as_slice())) {
         return Err(DynamicsError::NonFinite { what: "input" });
     }
     Ok(())

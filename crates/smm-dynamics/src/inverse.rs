@@ -8,6 +8,7 @@ use nalgebra::{DVector, SMatrix};
 
 use crate::dynamics::{bias_wrenches, joint_transforms, pair, tilde_index};
 use crate::error::DynamicsError;
+use crate::state::all_finite;
 use crate::workspace::Vector6;
 use crate::{Input, JointType, Model, State, Workspace};
 
@@ -39,7 +40,7 @@ fn check_slice(what: &'static str, v: &[f64], expected: usize) -> Result<(), Dyn
             expected,
         });
     }
-    if !v.iter().all(|x| x.is_finite()) {
+    if !all_finite(v) {
         return Err(DynamicsError::NonFinite { what });
     }
     Ok(())
@@ -66,10 +67,7 @@ fn check_state_wrenches(
             expected: model.n_bodies(),
         });
     }
-    if !exogenous
-        .iter()
-        .all(|w| w.to_vec8().iter().all(|x| x.is_finite()))
-    {
+    if !exogenous.iter().fold(true, |ok, w| ok & w.is_finite()) {
         return Err(DynamicsError::NonFinite {
             what: "body wrenches",
         });

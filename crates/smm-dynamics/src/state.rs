@@ -62,7 +62,7 @@ impl State {
 
     /// Refuses a state with a NaN or infinite entry. No allocation.
     pub fn check_finite(&self) -> Result<(), DynamicsError> {
-        if self.x.as_slice().iter().all(|x| x.is_finite()) {
+        if all_finite(self.x.as_slice()) {
             Ok(())
         } else {
             Err(DynamicsError::NonFinite { what: "state" })
@@ -154,4 +154,20 @@ impl Input {
             body_wrenches: vec![DualQuaternion::ZERO; model.n_bodies()],
         }
     }
+}
+
+/// Whether every entry of `v` is finite. `x · 0` is ±0 for a finite `x` and NaN for NaN or ±∞,
+/// so the sum of those products is 0 exactly when all are finite; four independent partial
+/// sums let it run four entries at a time (the states and inputs checked at every evaluation
+/// are short and almost always finite, so an early exit would buy nothing).
+pub(crate) fn all_finite(v: &[f64]) -> bool {
+    let chunks = v.chunks_exact(4);
+    let tail: f64 = chunks.remainder().iter().map(|x| x * 0.0).sum();
+    let mut sums = [0.0; 4];
+    for c in chunks {
+        for (s, x) in sums.iter_mut().zip(c) {
+            *s += x * 0.0;
+        }
+    }
+    sums.iter().sum::<f64>() + tail == 0.0
 }

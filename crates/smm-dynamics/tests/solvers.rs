@@ -6,7 +6,9 @@ mod common;
 use common::{ALL_KINDS, Rng, random_input, random_state, random_tree};
 use smm_dynamics::dense::{DenseWorkspace, forward_dynamics_dense};
 use smm_dynamics::tree::{TreeWorkspace, forward_dynamics_tree};
-use smm_dynamics::{Terms, Workspace, factorize, forward_dynamics, joint_reactions, solve};
+use smm_dynamics::{
+    DynamicsError, Terms, Workspace, factorize, forward_dynamics, joint_reactions, solve,
+};
 use smm_testkit::relative_gap;
 
 #[test]
@@ -102,4 +104,44 @@ fn responses_superpose_over_one_factorization() {
             "trial {trial}: Φ + Ψu differs from the full solve"
         );
     }
+}
+
+/// Every entry of the state and of the input is checked: a NaN or ±∞ anywhere is refused, huge
+/// finite values are not (the check's products `x · 0` stay 0 for them).
+#[test]
+fn a_non_finite_entry_anywhere_is_refused() {
+    let mut rng = Rng::new(61);
+    let model = random_tree(&mut rng, 6, &ALL_KINDS, 30.0);
+    let mut ws = Workspace::new(&model);
+    let state = random_state(&mut rng, &model, &mut ws);
+    let input = random_input(&mut rng, &model);
+    let refused = |state: &smm_dynamics::State, input: &smm_dynamics::Input, ws: &mut Workspace| {
+        matches!(
+            forward_dynamics(&model, ws, state, input),
+            Err(DynamicsError::NonFinite { .. })
+        )
+    };
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        for k in 0..model.state_len() {
+            let mut s = state.clone();
+            s.x[k] = bad;
+            assert!(refused(&s, &input, &mut ws), "state entry {k} = {bad}");
+        }
+        for k in 0..model.dof() {
+            let mut u = input.clone();
+            u.joint_actuation[k] = bad;
+            assert!(refused(&state, &u, &mut ws), "actuation {k} = {bad}");
+        }
+        for b in 0..model.n_bodies() {
+            let mut u = input.clone();
+            u.body_wrenches[b].d.z = bad;
+            assert!(refused(&state, &u, &mut ws), "wrench {b} = {bad}");
+        }
+        let mut u = input.clone();
+        u.base_wrench.r.x = bad;
+        assert!(refused(&state, &u, &mut ws), "base wrench = {bad}");
+    }
+    let mut huge = input.clone();
+    huge.joint_actuation[0] = 1e300;
+    assert!(!refused(&state, &huge, &mut ws));
 }
