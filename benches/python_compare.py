@@ -273,6 +273,23 @@ def main() -> None:
     rows.append(
         ("pin", "forward kinematics: `body_poses` (N × 8)", ours_fk, "`pin.forwardKinematics(q)`", fk)
     )
+    # The same output on both sides: every body's pose in one array (Pinocchio's placements
+    # as [x, y, z, qx, qy, qz, qw] rows, N × 7).
+    joints = range(1, pm.njoints)
+
+    def pin_fk_poses():
+        pin.forwardKinematics(pm, pd, q)
+        return np.array([pin.SE3ToXYZQUAT(pd.oMi[j]) for j in joints])
+
+    rows.append(
+        (
+            "pin",
+            "forward kinematics with the poses out: `body_poses` (N × 8)",
+            ours_fk,
+            "`forwardKinematics` + every `data.oMi` as `SE3ToXYZQUAT` (N × 7)",
+            median_us(pin_fk_poses),
+        )
+    )
     jac = model.jacobian
     ours_jac = median_us(lambda: jac(x, last_body))
     local = pin.ReferenceFrame.LOCAL
