@@ -22,16 +22,14 @@ mod common;
 
 use nalgebra::DMatrix;
 use smm_control::barrier::Configuration;
+use smm_control::controller::Tracking;
 use smm_control::settings::AllocationSettings;
 use smm_control::thesis;
 use smm_control::{
-    Actuator, Barrier, Circle, ConstantPose, Exponential, Linearization, Reciprocal,
-    TaskManipulability,
+    Actuator, Barrier, Circle, ClosedLoop, ConstantPose, Exponential, Integrator, Linearization,
+    Reciprocal, TaskManipulability,
 };
-use smm_dynamics::{
-    Input, Model, Rk4, Workspace, body_jacobian, forward_kinematics, manipulability,
-    state_derivative,
-};
+use smm_dynamics::{Model, Workspace, body_jacobian, forward_kinematics, manipulability};
 
 /// Simulated time [s]: more than a lap of the circle (2π/0.2 = 31.4 s).
 const DURATION: f64 = 40.0;
@@ -99,13 +97,12 @@ fn barriers(model: &Model, allocation: Scheme) -> Vec<Box<dyn Barrier + Send>> {
 }
 
 fn run(allocation: Scheme) -> Run {
-    let (model, _, mut state) = common::ur10e_at_rest();
+    let (model, _, state) = common::ur10e_at_rest();
     let mut ws = Workspace::new(&model);
     forward_kinematics(&model, &mut ws, &state);
     let (cart, hand) = (1, model.n_bodies() - 1);
     let base_ref = ConstantPose::new(ws.body_pose(cart)).unwrap();
-    let circle = Circle::thesis();
-    let mut tracker = match allocation {
+    let tracker = match allocation {
         Scheme::Sda => common::thesis_tracker(&model, AllocationSettings::thesis_sda()),
         Scheme::Pseudoinverse => common::thesis_tracker(&model, AllocationSettings::Pseudoinverse),
         // p_δ = H_δ of Table 5.15; the barriers given as code, user-defined rows of the QP.
@@ -125,10 +122,12 @@ fn run(allocation: Scheme) -> Run {
         Reciprocal::thesis_wrist(thesis::WRIST_COORDINATE),
     );
 
-    let mut input = Input::zero(&model);
-    let mut rk4 = Rk4::new(&model);
-    let mut jac = DMatrix::zeros(8, model.dof());
     let dt = 1e-3;
+    let controller = Tracking::new(tracker, Box::new(base_ref), Box::new(Circle::thesis()));
+    let mut closed = ClosedLoop::new(model.clone(), state, Integrator::Rk4 { step: dt })
+        .with_controller(Box::new(controller), 1.0 / dt)
+        .unwrap();
+    let mut jac = DMatrix::zeros(8, model.dof());
     let mut r = Run {
         gamma6: f64::INFINITY,
         w: f64::INFINITY,
@@ -141,13 +140,13 @@ fn run(allocation: Scheme) -> Run {
     };
     let steps = (DURATION / dt).round() as usize;
     for n in 0..steps {
-        let t = n as f64 * dt;
-        let g = state.gamma();
+        let t = closed.time();
+        let g = closed.state().gamma();
         r.gamma6 = r.gamma6.min(g[thesis::WRIST_COORDINATE].abs());
         r.h_e = r.h_e.min(elbow.h(g));
         r.h_w = r.h_w.min(wrist.h(g));
         if n % 10 == 0 {
-            forward_kinematics(&model, &mut ws, &state);
+            forward_kinematics(&model, &mut ws, closed.state());
             body_jacobian(&model, &ws, g, hand, &mut jac);
             let (w, wt) = (manipulability(&jac), w_t.h(g));
             if n == 0 {
@@ -156,13 +155,12 @@ fn run(allocation: Scheme) -> Run {
             r.w = r.w.min(w);
             r.w_t = r.w_t.min(wt);
         }
-        let command = match tracker.step(&model, &state, t, &base_ref, &circle) {
-            Ok(c) => c.clone(),
-            Err(e) => {
-                r.failure = Some((t, e.to_string()));
-                break;
-            }
-        };
+        if let Err(e) = closed.control() {
+            r.failure = Some((t, e.to_string()));
+            break;
+        }
+        let tracker = closed.controller().and_then(|c| c.tracker()).unwrap();
+        let command = tracker.command();
         let u_max = command.u.amax();
         if u_max > 1e3 {
             r.failure = Some((t, format!("|ũ| = {u_max:.1e}")));
@@ -185,11 +183,11 @@ fn run(allocation: Scheme) -> Run {
             } else {
                 r.relaxed += 1;
             }
-            lin.update(&model, &state, &exogenous).unwrap();
+            lin.update(&model, closed.state(), &exogenous).unwrap();
             for barrier in &check {
                 let b = barrier
                     .write_row(
-                        state.gamma(),
+                        closed.state().gamma(),
                         lin.joint_rates().as_slice(),
                         lin.joint_drift().as_slice(),
                         lin.joint_input_map().as_view(),
@@ -200,14 +198,8 @@ fn run(allocation: Scheme) -> Run {
                 r.worst_row = r.worst_row.max(excess / (1.0 + b.abs()));
             }
         }
-        tracker.apply(&mut input);
-        rk4.step(
-            |_, s, dx| state_derivative(&model, &mut ws, s, &input, dx),
-            &mut state,
-            t,
-            dt,
-        )
-        .unwrap();
+        let next = closed.next_control_time();
+        closed.advance_to(next, &mut |_| false).unwrap();
     }
     println!("{allocation:?}: {r:?}");
     r

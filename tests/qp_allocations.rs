@@ -7,7 +7,7 @@ mod common;
 
 use smm_control::ConstantPose;
 use smm_control::settings::AllocationSettings;
-use smm_dynamics::{Input, Workspace, forward_kinematics};
+use smm_dynamics::{Workspace, forward_kinematics};
 use smm_testkit::allocations_in;
 
 #[global_allocator]
@@ -20,15 +20,14 @@ static GLOBAL: smm_testkit::Counting = smm_testkit::Counting;
 /// at every step: exactly one allocation per step.
 #[test]
 fn pose_tracker_step_with_the_qp_allocates_at_most_once() {
-    use smm_control::Circle;
+    use smm_control::controller::Tracking;
     use smm_control::settings::QpSettings;
-    use smm_dynamics::{Rk4, state_derivative};
+    use smm_control::{Circle, ClosedLoop, Integrator};
 
     let (model, _, start) = common::ur10e_at_rest();
     let mut ws = Workspace::new(&model);
     forward_kinematics(&model, &mut ws, &start);
-    let base_ref = ConstantPose::new(ws.body_pose(1)).unwrap();
-    let circle = Circle::thesis();
+    let cart = ws.body_pose(1);
     // Table 5.15's QP: the elbow and wrist barriers, p_δ = 10⁻⁵.
     let qp = QpSettings::default();
     let no_reuse = QpSettings {
@@ -47,30 +46,24 @@ fn pose_tracker_step_with_the_qp_allocates_at_most_once() {
         ("qp, reuse off", AllocationSettings::Qp(no_reuse)),
         ("qp + torque bounds", AllocationSettings::Qp(bounded)),
     ] {
-        let mut tracker = common::thesis_tracker(&model, allocation);
-        let (mut state, mut input, mut rk4) =
-            (start.clone(), Input::zero(&model), Rk4::new(&model));
+        let tracker = common::thesis_tracker(&model, allocation);
+        let references = (ConstantPose::new(cart).unwrap(), Circle::thesis());
+        let controller = Tracking::new(tracker, Box::new(references.0), Box::new(references.1));
         let dt = 1e-3;
-        // The first step sets up whatever a solver sets up lazily.
-        tracker
-            .step(&model, &state, 0.0, &base_ref, &circle)
-            .unwrap();
+        let mut closed =
+            ClosedLoop::new(model.clone(), start.clone(), Integrator::Rk4 { step: dt })
+                .with_controller(Box::new(controller), 1.0 / dt)
+                .unwrap();
+        // The first period sets up whatever a solver sets up lazily.
+        closed.step(dt).unwrap();
         let (mut total, mut worst) = (0, 0);
-        for n in 0..steps {
-            let t = n as f64 * dt;
-            let k = allocations_in(|| {
-                tracker.step(&model, &state, t, &base_ref, &circle).unwrap();
-                tracker.apply(&mut input);
-            });
+        for _ in 0..steps {
+            // The controller's step and its command held: `ClosedLoop::control`.
+            let k = allocations_in(|| assert!(closed.control().unwrap()));
             total += k;
             worst = worst.max(k);
-            rk4.step(
-                |_, s, dx| state_derivative(&model, &mut ws, s, &input, dx),
-                &mut state,
-                t,
-                dt,
-            )
-            .unwrap();
+            let next = closed.next_control_time();
+            closed.advance_to(next, &mut |_| false).unwrap();
         }
         println!("{name}: {total} allocations in {steps} steps (at most {worst} in one)");
         counts.push((name, total, worst));

@@ -12,19 +12,42 @@ mod common;
 
 use nalgebra::Vector3;
 use smm_control::barrier::Configuration;
+use smm_control::controller::Maneuver;
 use smm_control::settings::{
     AllocationSettings, BarrierSettings, ConditionSettings, FunctionSettings, QpSettings,
 };
 use smm_control::thesis;
 use smm_control::{
-    Barrier, Circle, ManeuverSettings, Phase, Reciprocal, Reference, RelocateAndTrack,
-    TaskManipulability,
+    Barrier, Circle, ClosedLoop, Integrator, ManeuverSettings, Phase, Reciprocal, Reference,
+    RelocateAndTrack, TaskManipulability,
 };
-use smm_dynamics::{Input, Rk4, Workspace, forward_kinematics, state_derivative};
+use smm_dynamics::{Model, State, Workspace, forward_kinematics};
+
+/// The closed loop of `maneuver` following `circle` in its tracking phase, RK4 at `dt` and the
+/// control at 1/`dt`.
+fn closed_loop(
+    model: &Model,
+    state: State,
+    maneuver: RelocateAndTrack,
+    circle: Circle,
+    dt: f64,
+) -> ClosedLoop {
+    ClosedLoop::new(model.clone(), state, Integrator::Rk4 { step: dt })
+        .with_controller(
+            Box::new(Maneuver::new(maneuver, Box::new(circle))),
+            1.0 / dt,
+        )
+        .unwrap()
+}
+
+/// The maneuver that `closed` runs.
+fn maneuver_of(closed: &ClosedLoop) -> &RelocateAndTrack {
+    closed.controller().and_then(|c| c.maneuver()).unwrap()
+}
 
 #[test]
 fn cart_relocates_then_the_end_effector_tracks_the_circle() {
-    let (model, gamma0, mut state) = common::ur10e_at_rest();
+    let (model, gamma0, state) = common::ur10e_at_rest();
     let mut ws = Workspace::new(&model);
     forward_kinematics(&model, &mut ws, &state);
     let (cart, hand) = (1, model.n_bodies() - 1);
@@ -35,7 +58,7 @@ fn cart_relocates_then_the_end_effector_tracks_the_circle() {
     let tracker = common::thesis_settings(&model, AllocationSettings::Pseudoinverse);
     let settings = ManeuverSettings::thesis();
     let (delta, margin, rest) = (settings.delta, settings.margin, settings.rest);
-    let mut maneuver = RelocateAndTrack::from_settings(
+    let maneuver = RelocateAndTrack::from_settings(
         &model,
         &state,
         &tracker,
@@ -68,11 +91,10 @@ fn cart_relocates_then_the_end_effector_tracks_the_circle() {
     assert!((target.x - (center.x - 0.5 * delta)).abs() < 1e-12);
     assert!((target - cart_start - axis * maneuver.offset()).norm() < 1e-12);
 
-    let mut input = Input::zero(&model);
-    let mut rk4 = Rk4::new(&model);
     let dt = 1e-3;
     let steps = 60_000; // one full period of the circle after the switch
     let mut phases = vec![(0.0, maneuver.phase())];
+    let mut closed = closed_loop(&model, state, maneuver, circle, dt);
     let mut arm_deviation: f64 = 0.0;
     let mut cart_at_switch = None;
     let mut worst_late_error: f64 = 0.0;
@@ -83,12 +105,15 @@ fn cart_relocates_then_the_end_effector_tracks_the_circle() {
     let mut sigma_min = f64::INFINITY;
     let late = 15.0; // s after the switch
     for n in 0..steps {
-        let t = n as f64 * dt;
-        let rail_force = maneuver.step(&model, &state, t, &circle).unwrap().u[0];
+        let t = closed.time();
+        closed.control().unwrap();
+        // The rail is coordinate 0: its held actuation is the command's u[0].
+        let rail_force = closed.held().joint_actuation[0];
+        let maneuver = maneuver_of(&closed);
+        let state = closed.state();
         if maneuver.phase() != Phase::Tracking {
             peak_rail_force = peak_rail_force.max(rail_force.abs());
         }
-        maneuver.apply(&mut input);
         if maneuver.phase() != phases.last().unwrap().1 {
             phases.push((t, maneuver.phase()));
         }
@@ -99,7 +124,7 @@ fn cart_relocates_then_the_end_effector_tracks_the_circle() {
                 }
             }
             Some(ts) => {
-                forward_kinematics(&model, &mut ws, &state);
+                forward_kinematics(&model, &mut ws, state);
                 let cart_now = ws.body_pose(cart).translation_reference();
                 let cart_switch = *cart_at_switch.get_or_insert(cart_now);
                 cart_drift = cart_drift.max((cart_now - cart_switch).norm());
@@ -113,7 +138,7 @@ fn cart_relocates_then_the_end_effector_tracks_the_circle() {
             }
         }
         if n % 5000 == 0 {
-            forward_kinematics(&model, &mut ws, &state);
+            forward_kinematics(&model, &mut ws, state);
             println!(
                 "t = {t:5.1} s {:?}: cart x {:.4} m, Γ̇·Γ̇ {:.1e}, hand error {:.2e} m",
                 maneuver.phase(),
@@ -122,19 +147,16 @@ fn cart_relocates_then_the_end_effector_tracks_the_circle() {
                 maneuver.tracker().errors()[1].position()
             );
         }
-        rk4.step(
-            |_, s, dx| state_derivative(&model, &mut ws, s, &input, dx),
-            &mut state,
-            t,
-            dt,
-        )
-        .unwrap();
+        let next = closed.next_control_time();
+        closed.advance_to(next, &mut |_| false).unwrap();
     }
+    let maneuver = maneuver_of(&closed);
+    let state = closed.state();
     let ts = maneuver
         .switch_time()
         .expect("the controller switched to tracking");
     let cart_switch = cart_at_switch.unwrap();
-    forward_kinematics(&model, &mut ws, &state);
+    forward_kinematics(&model, &mut ws, state);
     let cart_end = ws.body_pose(cart).translation_reference();
     println!(
         "phases {phases:?}; switch at t = {ts:.3} s; cart travelled {:.4} m to {:.5?} m \
@@ -206,7 +228,7 @@ struct QpRun {
 /// wrist barriers (4.39)–(4.40) with Table 5.15 (`H_δ = p_δ = 10⁻⁵`), plus, if `w_t_min` is
 /// given, the recommended exponential CBF `w_T ≥ w_t_min`; run until `duration` s.
 fn run_with_qp(w_t_min: Option<f64>, duration: f64) -> QpRun {
-    let (model, gamma0, mut state) = common::ur10e_at_rest();
+    let (model, gamma0, state) = common::ur10e_at_rest();
     let center = Vector3::new(2.0, 1.0, -0.08); // Table 5.16
     let circle = Circle::thesis_at(center).unwrap();
     let tracked = [1, model.n_bodies() - 1];
@@ -231,7 +253,7 @@ fn run_with_qp(w_t_min: Option<f64>, duration: f64) -> QpRun {
     let wrist = Reciprocal::thesis_wrist(thesis::WRIST_COORDINATE);
     let w_t = TaskManipulability::new(&model, &tracked).unwrap();
     let tracker = common::thesis_settings(&model, AllocationSettings::Qp(qp));
-    let mut maneuver = RelocateAndTrack::from_settings(
+    let maneuver = RelocateAndTrack::from_settings(
         &model,
         &state,
         &tracker,
@@ -240,10 +262,8 @@ fn run_with_qp(w_t_min: Option<f64>, duration: f64) -> QpRun {
         ManeuverSettings::thesis(),
     )
     .unwrap();
-    let mut ws = Workspace::new(&model);
-    let mut input = Input::zero(&model);
-    let mut rk4 = Rk4::new(&model);
     let dt = 1e-3;
+    let mut closed = closed_loop(&model, state, maneuver, circle, dt);
     let mut r = QpRun {
         switch: f64::NAN,
         h_e: f64::INFINITY,
@@ -254,22 +274,23 @@ fn run_with_qp(w_t_min: Option<f64>, duration: f64) -> QpRun {
         failure: None,
     };
     let steps = (duration / dt).round() as usize;
-    for n in 0..steps {
-        let t = n as f64 * dt;
-        let command = match maneuver.step(&model, &state, t, &circle) {
-            Ok(c) => c.clone(),
-            Err(e) => {
-                r.failure = Some((t, e.to_string()));
-                break;
-            }
-        };
-        if command.u.amax() > 1e3 {
-            r.failure = Some((t, format!("|ũ| = {:.1e}", command.u.amax())));
+    for _ in 0..steps {
+        let t = closed.time();
+        if let Err(e) = closed.control() {
+            r.failure = Some((t, e.to_string()));
             break;
         }
-        maneuver.apply(&mut input);
+        let maneuver = maneuver_of(&closed);
+        let u_max = match maneuver.phase() {
+            Phase::Tracking => maneuver.tracker().command().u.amax(),
+            _ => closed.held().joint_actuation.amax(),
+        };
+        if u_max > 1e3 {
+            r.failure = Some((t, format!("|ũ| = {u_max:.1e}")));
+            break;
+        }
         if maneuver.phase() == Phase::Tracking {
-            let g = state.gamma();
+            let g = closed.state().gamma();
             r.h_e = r.h_e.min(elbow.h(g));
             r.h_w = r.h_w.min(wrist.h(g));
             r.w_t = r.w_t.min(w_t.h(g));
@@ -278,15 +299,10 @@ fn run_with_qp(w_t_min: Option<f64>, duration: f64) -> QpRun {
                 r.error_last = r.error_last.max(r.error_end);
             }
         }
-        rk4.step(
-            |_, s, dx| state_derivative(&model, &mut ws, s, &input, dx),
-            &mut state,
-            t,
-            dt,
-        )
-        .unwrap();
+        let next = closed.next_control_time();
+        closed.advance_to(next, &mut |_| false).unwrap();
     }
-    r.switch = maneuver.switch_time().unwrap_or(f64::NAN);
+    r.switch = maneuver_of(&closed).switch_time().unwrap_or(f64::NAN);
     println!("w_T margin {w_t_min:?}: {r:?}");
     r
 }

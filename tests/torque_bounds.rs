@@ -8,10 +8,14 @@ mod common;
 
 use std::collections::BTreeMap;
 
+use smm_control::controller::Tracking;
 use smm_control::settings::{AllocationSettings, QpSettings};
 use smm_control::thesis;
-use smm_control::{Barrier, Circle, ClfCbfQp, ConstantPose, ControlError, QpSource, Reciprocal};
-use smm_dynamics::{Input, Rk4, Workspace, forward_kinematics, state_derivative};
+use smm_control::{
+    Barrier, Circle, ClfCbfQp, ClosedLoop, ConstantPose, ControlError, Integrator, QpSource,
+    Reciprocal,
+};
+use smm_dynamics::{Workspace, forward_kinematics};
 
 fn thesis_barriers() -> Vec<Box<dyn Barrier + Send>> {
     vec![
@@ -26,12 +30,11 @@ const BOUNDS: [f64; 7] = [3.0, 3.0, 1.0, 1.0, 0.2, 0.1, 0.1];
 
 #[test]
 fn thesis_circle_with_torque_bounds_respects_them() {
-    let (model, _, mut state) = common::ur10e_at_rest();
+    let (model, _, state) = common::ur10e_at_rest();
     let mut ws = Workspace::new(&model);
     forward_kinematics(&model, &mut ws, &state);
     let cart = 1;
     let base_ref = ConstantPose::new(ws.body_pose(cart)).unwrap();
-    let circle = Circle::thesis();
     let elbow = Reciprocal::thesis_elbow(thesis::ELBOW_COORDINATE);
     let wrist = Reciprocal::thesis_wrist(thesis::WRIST_COORDINATE);
     // Table 5.15's QP (the elbow and wrist barriers) with the bounds.
@@ -39,22 +42,29 @@ fn thesis_circle_with_torque_bounds_respects_them() {
         torque_bounds: Some(BOUNDS.to_vec()),
         ..QpSettings::default()
     };
-    let mut tracker = common::thesis_tracker(&model, AllocationSettings::Qp(bounded));
+    let tracker = common::thesis_tracker(&model, AllocationSettings::Qp(bounded));
     let qp = tracker.qp().unwrap();
     assert_eq!(qp.problem().rows(), 17);
     assert_eq!(qp.first_torque_bound_row(), 3);
-    let mut input = Input::zero(&model);
-    let mut rk4 = Rk4::new(&model);
     let dt = 1e-3;
+    let controller = Tracking::new(tracker, Box::new(base_ref), Box::new(Circle::thesis()));
+    let mut closed = ClosedLoop::new(model.clone(), state, Integrator::Rk4 { step: dt })
+        .with_controller(Box::new(controller), 1.0 / dt)
+        .unwrap();
     let steps = 3_000;
     let (mut h_e_min, mut h_w_min) = (f64::INFINITY, f64::INFINITY);
     let mut sources: BTreeMap<String, usize> = BTreeMap::new();
     let (mut worst_excess, mut active_steps, mut active_per_joint) =
         (f64::NEG_INFINITY, 0, [0usize; 7]);
     let mut fallback_steps = 0;
-    for n in 0..steps {
-        let t = n as f64 * dt;
-        let command = tracker.step(&model, &state, t, &base_ref, &circle).unwrap();
+    for _ in 0..steps {
+        let t = closed.time();
+        closed.control().unwrap();
+        let command = closed
+            .controller()
+            .and_then(|c| c.tracker())
+            .unwrap()
+            .command();
         let report = command.qp.unwrap();
         *sources.entry(format!("{:?}", report.source)).or_default() += 1;
         if let QpSource::LeadingRows { .. } = report.source {
@@ -77,17 +87,12 @@ fn thesis_circle_with_torque_bounds_respects_them() {
             }
             active_steps += usize::from(active);
         }
-        tracker.apply(&mut input);
-        h_e_min = h_e_min.min(elbow.h(state.gamma()));
-        h_w_min = h_w_min.min(wrist.h(state.gamma()));
-        rk4.step(
-            |_, s, dx| state_derivative(&model, &mut ws, s, &input, dx),
-            &mut state,
-            t,
-            dt,
-        )
-        .unwrap();
+        h_e_min = h_e_min.min(elbow.h(closed.state().gamma()));
+        h_w_min = h_w_min.min(wrist.h(closed.state().gamma()));
+        let next = closed.next_control_time();
+        closed.advance_to(next, &mut |_| false).unwrap();
     }
+    let tracker = closed.controller().and_then(|c| c.tracker()).unwrap();
     let [base_error, hand_error] = *tracker.errors();
     println!(
         "torque bounds {BOUNDS:?}: a bound active at {active_steps}/{steps} steps (per joint \

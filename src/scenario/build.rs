@@ -46,7 +46,7 @@ use super::error::{ScenarioError, Source};
 use super::schema::{
     AllocatorKind, BarrierToml, BodySelector, ConditionKind, ControlToml, ControllerKind,
     DisturbanceKind, DisturbanceToml, FunctionKind, GainsToml, IndexOrName, InitialToml,
-    IntegratorToml, LogToml, Method, MonitorToml, Names, PlantToml, Quat, ReferenceKind,
+    IntegratorToml, KeywordOr, LogToml, Method, MonitorToml, PlantToml, Quat, ReferenceKind,
     ReferenceToml, ScenarioToml, TorqueBounds, Vector,
 };
 use super::spec::{

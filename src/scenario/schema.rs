@@ -3,6 +3,7 @@
 //! (`super::build`) can point at them. Every table refuses keys it does not know.
 
 use core::fmt;
+use core::marker::PhantomData;
 
 use serde::Deserialize;
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
@@ -346,32 +347,14 @@ pub(super) enum BodySelector {
 
 impl<'de> Deserialize<'de> for BodySelector {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        struct BodyVisitor;
-
-        impl Visitor<'_> for BodyVisitor {
-            type Value = BodySelector;
-
-            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str("a body index (an integer from 0), a body name, or \"*\" (all bodies)")
-            }
-
-            fn visit_i64<E: de::Error>(self, v: i64) -> Result<BodySelector, E> {
-                Ok(BodySelector::Index(v))
-            }
-
-            fn visit_u64<E: de::Error>(self, v: u64) -> Result<BodySelector, E> {
-                Ok(BodySelector::Index(i64::try_from(v).unwrap_or(i64::MAX)))
-            }
-
-            fn visit_str<E: de::Error>(self, v: &str) -> Result<BodySelector, E> {
-                Ok(match v {
-                    "*" => BodySelector::All,
-                    name => BodySelector::Name(name.to_owned()),
-                })
-            }
-        }
-
-        deserializer.deserialize_any(BodyVisitor)
+        let expecting = "a body index (an integer from 0), a body name, or \"*\" (all bodies)";
+        Ok(
+            match deserializer.deserialize_any(IndexVisitor(expecting))? {
+                IndexOrName::Name(name) if name == "*" => BodySelector::All,
+                IndexOrName::Name(name) => BodySelector::Name(name),
+                IndexOrName::Index(i) => BodySelector::Index(i),
+            },
+        )
     }
 }
 
@@ -384,81 +367,72 @@ pub(super) struct LogFields {
     pub channels: Option<Spanned<Vec<Spanned<String>>>>,
 }
 
-/// A list of names, or the string `"all"`.
+/// A keyword ([`Keyword::WORD`]), or an array of `T`.
 #[derive(Debug)]
-pub(super) enum Names {
-    All,
-    List(Vec<Spanned<String>>),
+pub(super) enum KeywordOr<K, T> {
+    Keyword(PhantomData<K>),
+    List(Vec<T>),
 }
 
-impl<'de> Deserialize<'de> for Names {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        struct NamesVisitor;
-
-        impl<'de> Visitor<'de> for NamesVisitor {
-            type Value = Names;
-
-            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str("\"all\" or an array of names")
-            }
-
-            fn visit_str<E: de::Error>(self, v: &str) -> Result<Names, E> {
-                if v == "all" {
-                    Ok(Names::All)
-                } else {
-                    Err(E::invalid_value(de::Unexpected::Str(v), &self))
-                }
-            }
-
-            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Names, A::Error> {
-                let mut names = Vec::new();
-                while let Some(name) = seq.next_element::<Spanned<String>>()? {
-                    names.push(name);
-                }
-                Ok(Names::List(names))
-            }
-        }
-
-        deserializer.deserialize_any(NamesVisitor)
-    }
+/// The keyword of a [`KeywordOr`] and what its array holds, for the messages.
+pub(super) trait Keyword {
+    const WORD: &'static str;
+    const ITEMS: &'static str;
 }
+
+/// `"all"`.
+#[derive(Debug)]
+pub(super) struct All;
+
+impl Keyword for All {
+    const WORD: &'static str = "all";
+    const ITEMS: &'static str = "names";
+}
+
+/// `"effort"`.
+#[derive(Debug)]
+pub(super) struct Effort;
+
+impl Keyword for Effort {
+    const WORD: &'static str = "effort";
+    const ITEMS: &'static str = "numbers";
+}
+
+/// A list of names, or the string `"all"`.
+pub(super) type Names = KeywordOr<All, Spanned<String>>;
 
 /// `torque_bounds`: one value per actuated input, or `"effort"`, the model's effort limits.
-#[derive(Debug)]
-pub(super) enum TorqueBounds {
-    Effort,
-    Values(Vec<f64>),
-}
+pub(super) type TorqueBounds = KeywordOr<Effort, f64>;
 
-impl<'de> Deserialize<'de> for TorqueBounds {
+impl<'de, K: Keyword, T: Deserialize<'de>> Deserialize<'de> for KeywordOr<K, T> {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        struct BoundsVisitor;
+        struct KeywordVisitor<K, T>(PhantomData<(K, T)>);
 
-        impl<'de> Visitor<'de> for BoundsVisitor {
-            type Value = TorqueBounds;
+        impl<'de, K: Keyword, T: Deserialize<'de>> Visitor<'de> for KeywordVisitor<K, T> {
+            type Value = KeywordOr<K, T>;
 
             fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str("\"effort\" or an array of numbers")
+                write!(f, "\"{}\" or an array of {}", K::WORD, K::ITEMS)
             }
 
-            fn visit_str<E: de::Error>(self, v: &str) -> Result<TorqueBounds, E> {
-                if v == "effort" {
-                    Ok(TorqueBounds::Effort)
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<Self::Value, E> {
+                if v == K::WORD {
+                    Ok(KeywordOr::Keyword(PhantomData))
                 } else {
                     Err(E::invalid_value(de::Unexpected::Str(v), &self))
                 }
             }
 
-            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<TorqueBounds, A::Error> {
-                let mut values = Vec::new();
-                while let Some(x) = seq.next_element::<f64>()? {
-                    values.push(x);
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
+                let mut items = Vec::new();
+                while let Some(item) = seq.next_element::<T>()? {
+                    items.push(item);
                 }
-                Ok(TorqueBounds::Values(values))
+                Ok(KeywordOr::List(items))
             }
         }
 
-        deserializer.deserialize_any(BoundsVisitor)
+        deserializer.deserialize_any(KeywordVisitor(PhantomData))
     }
 }
 
@@ -471,28 +445,31 @@ pub(super) enum IndexOrName {
 
 impl<'de> Deserialize<'de> for IndexOrName {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        struct IndexVisitor;
+        deserializer.deserialize_any(IndexVisitor(
+            "a coordinate index (an integer from 0) or a joint name",
+        ))
+    }
+}
 
-        impl Visitor<'_> for IndexVisitor {
-            type Value = IndexOrName;
+/// An integer from 0 or a name, `expecting` that in its messages.
+struct IndexVisitor(&'static str);
 
-            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str("a coordinate index (an integer from 0) or a joint name")
-            }
+impl Visitor<'_> for IndexVisitor {
+    type Value = IndexOrName;
 
-            fn visit_i64<E: de::Error>(self, v: i64) -> Result<IndexOrName, E> {
-                Ok(IndexOrName::Index(v))
-            }
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.0)
+    }
 
-            fn visit_u64<E: de::Error>(self, v: u64) -> Result<IndexOrName, E> {
-                Ok(IndexOrName::Index(i64::try_from(v).unwrap_or(i64::MAX)))
-            }
+    fn visit_i64<E: de::Error>(self, v: i64) -> Result<IndexOrName, E> {
+        Ok(IndexOrName::Index(v))
+    }
 
-            fn visit_str<E: de::Error>(self, v: &str) -> Result<IndexOrName, E> {
-                Ok(IndexOrName::Name(v.to_owned()))
-            }
-        }
+    fn visit_u64<E: de::Error>(self, v: u64) -> Result<IndexOrName, E> {
+        Ok(IndexOrName::Index(i64::try_from(v).unwrap_or(i64::MAX)))
+    }
 
-        deserializer.deserialize_any(IndexVisitor)
+    fn visit_str<E: de::Error>(self, v: &str) -> Result<IndexOrName, E> {
+        Ok(IndexOrName::Name(v.to_owned()))
     }
 }

@@ -40,9 +40,14 @@ pub trait Controller: Send {
         None
     }
 
+    /// The relocate-and-track maneuver (Sec. 5.6), for the controller that runs one.
+    fn maneuver(&self) -> Option<&RelocateAndTrack> {
+        None
+    }
+
     /// The maneuver's phase (Sec. 5.6), for the controllers that have one.
     fn phase(&self) -> Option<Phase> {
-        None
+        self.maneuver().map(RelocateAndTrack::phase)
     }
 }
 
@@ -188,7 +193,7 @@ impl Controller for Maneuver {
         (self.maneuver.phase() != Phase::Tracking).then(|| self.maneuver.stabilizer())
     }
 
-    fn phase(&self) -> Option<Phase> {
-        Some(self.maneuver.phase())
+    fn maneuver(&self) -> Option<&RelocateAndTrack> {
+        Some(&self.maneuver)
     }
 }

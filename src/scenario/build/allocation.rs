@@ -117,7 +117,7 @@ fn torque_bounds(
     let src = ctx.src;
     let n = actuators.len();
     let values = match bounds.get_ref() {
-        TorqueBounds::Values(v) => {
+        KeywordOr::List(v) => {
             if v.len() != n {
                 return Err(src.invalid(
                     &bounds.span(),
@@ -129,7 +129,7 @@ fn torque_bounds(
             }
             v.clone()
         }
-        TorqueBounds::Effort => actuators
+        KeywordOr::Keyword(_) => actuators
             .iter()
             .map(|a| match *a {
                 Actuator::Joint(k) => {

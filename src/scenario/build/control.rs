@@ -95,8 +95,8 @@ pub(super) fn actuated_coordinates(t: &ControlToml, ctx: &Context<'_>) -> Result
         return Ok(all());
     };
     let list = match names.get_ref() {
-        Names::All => return Ok(all()),
-        Names::List(list) => list,
+        KeywordOr::Keyword(_) => return Ok(all()),
+        KeywordOr::List(list) => list,
     };
     let named = |j: usize| list.iter().any(|n| *n.get_ref() == model.joints()[j].name);
     for name in list {
@@ -141,8 +141,8 @@ pub(super) fn base_actuators(t: &ControlToml, ctx: &Context<'_>) -> Result<Vec<A
         return Ok(Vec::new());
     };
     let list = match names.get_ref() {
-        Names::All => return Ok((0..6).map(Actuator::Base).collect()),
-        Names::List(list) => list,
+        KeywordOr::Keyword(_) => return Ok((0..6).map(Actuator::Base).collect()),
+        KeywordOr::List(list) => list,
     };
     let mut actuators = Vec::new();
     for name in list {
