@@ -11,6 +11,10 @@ use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use smm::scenario::{Override, Scenario, load_scenario, parse_scenario, parse_scenario_with_model};
 use toml::{Table, Value};
 
+use numpy::PyArray1;
+use smm::run::initial_state;
+
+use crate::arrays::out1;
 use crate::model::PyModel;
 use crate::smm_err;
 
@@ -260,6 +264,14 @@ impl PyScenario {
     #[getter]
     fn controller_model(&self) -> PyModel {
         PyModel::new(self.scenario.controller_model().clone())
+    }
+
+    /// The state x(0) (2.97) its run starts from, of `plant_model`: `[initial]`'s base pose
+    /// and velocity (carried to a perturbed plant's centre of mass), Γ and Γ̇ (a coupled
+    /// joint's from its leader's), every body's velocity from (5.6).
+    #[getter]
+    fn initial_state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        out1(py, initial_state(&self.scenario).x.as_slice())
     }
 
     /// Equal scenarios have the same text, folder, origin and model text.

@@ -78,6 +78,20 @@ def test_a_scenario_carries_its_model(base):
     assert again.model.n_bodies == 8
 
 
+def test_the_initial_state_is_the_runs(base):
+    # x(0) = [q_base, Γ, 𝒴]: the first sample of a run has its base pose and Γ; the model
+    # builds the same state from [initial]'s values.
+    moved = base.with_overrides({"initial.gamma_dot": [0.1, 0, 0.2, 0, 0, 0, -0.1]})
+    x0 = moved.initial_state
+    run = pydq.simulate(moved, duration=1e-9)
+    d = moved.model.dof
+    assert np.array_equal(x0[8 : 8 + d], run.gamma[0])
+    assert np.array_equal(x0[:8], run.body_poses[0, 0])
+    again = moved.model.initial_state(run.gamma[0], [0.1, 0, 0.2, 0, 0, 0, -0.1])
+    assert np.allclose(x0, again, rtol=0, atol=1e-15)
+    assert not np.allclose(x0, base.initial_state)  # the rates are in it
+
+
 def test_simulate_takes_a_scenario_or_a_path(base):
     short = base.with_overrides({"duration": 0.3})
     a = pydq.simulate(short)

@@ -282,6 +282,9 @@ class Scenario:
     @property
     def controller_model(self) -> Model:
         """The controller's model: `[control] model`, else `model` (never the perturbed plant's)."""
+    @property
+    def initial_state(self) -> Array:
+        """x(0) of the run, of `plant_model` (`Model.initial_state`'s layout)."""
 
 Distribution = dict[str, Any]
 

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._pydq import DualQuaternion, Quaternion, Scenario, simulate
+from ._pydq import DualQuaternion, Quaternion, Scenario
 
 __all__ = ["Task", "circles", "configurations", "point_to_point"]
 
@@ -423,10 +423,11 @@ def _scenario(scenario):
 
 
 def _initial_state(scenario):
-    """Γ(0) and the base's pose at t = 0 as the scenario's run starts them (read from the first
-    sample of a run of no length, the plant unperturbed so that the base is the nominal's)."""
-    run = simulate(scenario.with_overrides({"plant.perturbation": []}), duration=1e-9)
-    return np.array(run.gamma[0]), np.array(run.body_poses[0, 0])
+    """Γ(0) and the base's pose at t = 0 as the scenario's run starts them (the plant
+    unperturbed, so that the base is the nominal's)."""
+    x0 = scenario.with_overrides({"plant.perturbation": []}).initial_state
+    d = scenario.model.dof
+    return x0[8 : 8 + d].copy(), x0[:8].copy()
 
 
 def _joint_dof(kind):
