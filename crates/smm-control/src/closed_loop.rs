@@ -222,12 +222,7 @@ impl ClosedLoop {
         self.held.joint_actuation.fill(0.0);
         controller.apply(&mut self.held);
         let finite = self.held.joint_actuation.iter().all(|v| v.is_finite())
-            && self
-                .held
-                .base_wrench
-                .to_vec8()
-                .iter()
-                .all(|v| v.is_finite());
+            && self.held.base_wrench.is_finite();
         if !finite {
             return Err(ControlError::Diverged("the command"));
         }
