@@ -20,7 +20,7 @@ use nalgebra::{Matrix3, SMatrix, Vector3};
 use crate::coupling;
 use crate::error::DynamicsError;
 use crate::frame::FrameChange;
-use crate::state::all_finite;
+use crate::state::{all_finite, all_finite_dq};
 use crate::tree::h_block;
 use crate::workspace::{Matrix6, Vector6};
 use crate::{Input, Joint, JointType, Model, State, Workspace, forward_kinematics, joint_rates};
@@ -65,10 +65,7 @@ pub(crate) fn check_inputs(
         }
     }
     state.check_finite()?;
-    let wrenches_finite = input
-        .body_wrenches
-        .iter()
-        .fold(input.base_wrench.is_finite(), |ok, w| ok & w.is_finite());
+    let wrenches_finite = all_finite_dq(&input.body_wrenches) && input.base_wrench.is_finite();
     if !(wrenches_finite && all_finite(input.joint_actuation.as_slice())) {
         return Err(DynamicsError::NonFinite { what: "input" });
     }
@@ -449,11 +446,11 @@ fn solve_checked(model: &Model, ws: &mut Workspace, state: &State, input: &Input
     articulated_pass(model, ws, state, full);
     if !model.couplings().is_empty() {
         coupling::apply(model, ws);
-        body_accelerations(model, ws);
     }
+    body_accelerations(model, ws);
 }
 
-/// `𝒴̇` from the accelerations in the bodies' frames `F_b` of the last pass.
+/// `𝒴̇` from the accelerations in the bodies' frames `F_b` (`ws.acc`).
 fn body_accelerations(model: &Model, ws: &mut Workspace) {
     ws.y_dot[0] = DualQuaternion::from_vec6(&ws.acc[0]);
     for b in 1..model.n_bodies() {
@@ -464,7 +461,7 @@ fn body_accelerations(model: &Model, ws: &mut Workspace) {
 
 /// The backward pass of the bias wrenches `ws.bias` and the joint actuation `ws.actuation`,
 /// folded into each parent's articulated bias, and the forward pass from the base out to the
-/// leaves (with the velocity-product terms if `full`): `ws.acc`, `ws.y_dot`, `ws.gamma_ddot`.
+/// leaves (with the velocity-product terms if `full`): `ws.acc`, `ws.gamma_ddot`.
 fn articulated_pass(model: &Model, ws: &mut Workspace, state: &State, full: bool) {
     for b in 0..model.n_bodies() {
         ws.pa[b] = ws.bias[b];
@@ -490,7 +487,6 @@ fn articulated_pass(model: &Model, ws: &mut Workspace, state: &State, full: bool
     }
     let p0 = ws.pa[0];
     ws.acc[0] = -ws.ia0.solve(&Vector6::from_fn(|r, _| p0[pair(r)]));
-    ws.y_dot[0] = DualQuaternion::from_vec6(&ws.acc[0]);
     let gamma = state.gamma();
     for b in 1..model.n_bodies() {
         let j = b - 1;
@@ -514,7 +510,6 @@ fn articulated_pass(model: &Model, ws: &mut Workspace, state: &State, full: bool
             a[k.motion[r]] += *n;
         }
         ws.acc[b] = a;
-        ws.y_dot[b] = DualQuaternion::from_vec6(&k.child.down(&a));
         let range = joint.gamma_offset..joint.gamma_offset + k.dof;
         if joint.kind != JointType::Spherical {
             // Γ̇ is ν itself (Table 2.9): Γ̈ = ν̇.

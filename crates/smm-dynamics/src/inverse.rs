@@ -8,7 +8,7 @@ use nalgebra::{DVector, SMatrix};
 
 use crate::dynamics::{bias_wrenches, joint_transforms, pair, tilde_index};
 use crate::error::DynamicsError;
-use crate::state::all_finite;
+use crate::state::{all_finite, all_finite_dq};
 use crate::workspace::Vector6;
 use crate::{Input, JointType, Model, State, Workspace};
 
@@ -67,7 +67,7 @@ fn check_state_wrenches(
             expected: model.n_bodies(),
         });
     }
-    if !exogenous.iter().fold(true, |ok, w| ok & w.is_finite()) {
+    if !all_finite_dq(exogenous) {
         return Err(DynamicsError::NonFinite {
             what: "body wrenches",
         });

@@ -171,3 +171,9 @@ pub(crate) fn all_finite(v: &[f64]) -> bool {
     }
     sums.iter().sum::<f64>() + tail == 0.0
 }
+
+/// Whether every entry of every wrench (or dual velocity) of `v` is finite, in one pass as
+/// [`all_finite`].
+pub(crate) fn all_finite_dq(v: &[DualQuaternion]) -> bool {
+    v.iter().fold(true, |ok, w| ok & w.is_finite())
+}

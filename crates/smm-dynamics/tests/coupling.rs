@@ -12,14 +12,17 @@
 
 mod common;
 
-use common::{ALL_KINDS, Rng, assert_inverse_dynamics_inverts, random_builder, random_input};
+use common::{
+    ALL_KINDS, Rng, assert_inverse_dynamics_inverts, generalized_acceleration, random_builder,
+    random_input, superposition_gap,
+};
 use dq::DualQuaternion;
 use nalgebra::{DMatrix, DVector};
 use smm_dynamics::diagnostics::{dual_momentum, kinetic_energy};
 use smm_dynamics::{
-    Coupling, CouplingSpec, Input, JointType, Model, ModelError, Rk4, State, Terms, Workspace,
-    factorize, forward_dynamics, forward_kinematics, generalized_forces, joint_rates, mass_matrix,
-    nonlinear_effects, solve, state_derivative, state_from_joints,
+    Coupling, CouplingSpec, Input, JointType, Model, ModelError, Rk4, State, Workspace,
+    forward_dynamics, forward_kinematics, generalized_forces, joint_rates, mass_matrix,
+    nonlinear_effects, state_derivative, state_from_joints,
 };
 use smm_testkit::relative_gap;
 
@@ -96,16 +99,6 @@ fn elimination(model: &Model) -> DMatrix<f64> {
         g[(6 + coordinate(model, c.follower), leader_col)] = c.multiplier;
     }
     g
-}
-
-/// `ν̇ = [v̇_b, ω̇_b, Γ̈]` of the last dynamics evaluation.
-fn generalized_acceleration(model: &Model, ws: &Workspace) -> DVector<f64> {
-    let a = ws.y_dot(0);
-    let mut nu_dot = DVector::zeros(6 + model.dof());
-    nu_dot.fixed_rows_mut::<3>(0).copy_from(&a.d.vector());
-    nu_dot.fixed_rows_mut::<3>(3).copy_from(&a.r.vector());
-    nu_dot.rows_mut(6, model.dof()).copy_from(ws.gamma_ddot());
-    nu_dot
 }
 
 /// `max_k |J_c,k x|` over the couplings, `x` a `Γ`-shaped vector (of offsets `o` removed if
@@ -187,24 +180,8 @@ fn a_coupled_solve_is_linear_in_the_input() {
         let mut ws = Workspace::new(&model);
         let state = coupled_state(&mut rng, &model);
         let input = random_input(&mut rng, &model);
-        forward_dynamics(&model, &mut ws, &state, &input).unwrap();
-        let whole = ws.gamma_ddot().clone();
-
-        factorize(&model, &mut ws, &state).unwrap();
-        let drift = Input {
-            joint_actuation: DVector::zeros(model.dof()),
-            ..input.clone()
-        };
-        solve(&model, &mut ws, &state, &drift, Terms::DriftAndInput).unwrap();
-        let mut sum = ws.gamma_ddot().clone();
-        for i in 0..model.dof() {
-            let mut unit = Input::zero(&model);
-            unit.joint_actuation[i] = 1.0;
-            solve(&model, &mut ws, &state, &unit, Terms::InputOnly).unwrap();
-            sum += ws.gamma_ddot() * input.joint_actuation[i];
-        }
         assert!(
-            relative_gap(sum.as_slice(), whole.as_slice()) < 1e-10,
+            superposition_gap(&model, &mut ws, &state, &input) < 1e-10,
             "trial {trial}: Φ + Ψ u"
         );
     }

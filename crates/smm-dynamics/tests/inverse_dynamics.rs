@@ -7,7 +7,8 @@
 mod common;
 
 use common::{
-    ALL_KINDS, Rng, assert_inverse_dynamics_inverts, random_input, random_state, random_tree,
+    ALL_KINDS, Rng, assert_inverse_dynamics_inverts, generalized_acceleration, random_input,
+    random_state, random_tree,
 };
 use dq::DualQuaternion;
 use nalgebra::{DMatrix, DVector, Vector3};
@@ -76,12 +77,7 @@ fn mass_matrix_and_nonlinear_effects_give_forward_dynamics_and_energy() {
         let mut q = DVector::zeros(n);
         generalized_forces(&model, &state, &input, &mut q).unwrap();
         forward_dynamics(&model, &mut ws, &state, &input).unwrap();
-        let a = ws.y_dot(0);
-        let mut nu_dot = DVector::zeros(n);
-        nu_dot.fixed_rows_mut::<3>(0).copy_from(&a.d.vector());
-        nu_dot.fixed_rows_mut::<3>(3).copy_from(&a.r.vector());
-        nu_dot.rows_mut(6, model.dof()).copy_from(ws.gamma_ddot());
-        let lhs = &m * &nu_dot + &c;
+        let lhs = &m * generalized_acceleration(&model, &ws) + &c;
         assert!(
             relative_gap(lhs.as_slice(), q.as_slice()) < 1e-10,
             "trial {trial}: M ν̇ + c ≠ Q"

@@ -3,12 +3,10 @@
 
 mod common;
 
-use common::{ALL_KINDS, Rng, random_input, random_state, random_tree};
+use common::{ALL_KINDS, Rng, random_input, random_state, random_tree, superposition_gap};
 use smm_dynamics::dense::{DenseWorkspace, forward_dynamics_dense};
 use smm_dynamics::tree::{TreeWorkspace, forward_dynamics_tree};
-use smm_dynamics::{
-    DynamicsError, Terms, Workspace, factorize, forward_dynamics, joint_reactions, solve,
-};
+use smm_dynamics::{DynamicsError, Workspace, forward_dynamics, joint_reactions};
 use smm_testkit::relative_gap;
 
 #[test]
@@ -67,40 +65,8 @@ fn responses_superpose_over_one_factorization() {
         let mut ws = Workspace::new(&model);
         let state = random_state(&mut rng, &model, &mut ws);
         let input = random_input(&mut rng, &model);
-        let n = model.n_bodies();
-        let flat = |ws: &Workspace| -> Vec<f64> {
-            let mut v: Vec<f64> = (0..n)
-                .flat_map(|i| ws.y_dot(i).to_vec8().as_slice().to_vec())
-                .collect();
-            v.extend_from_slice(ws.gamma_ddot().as_slice());
-            v
-        };
-        forward_dynamics(&model, &mut ws, &state, &input).unwrap();
-        let full = flat(&ws);
-        // Drift: the same exogenous wrenches, no actuation.
-        let mut drift_input = input.clone();
-        drift_input.base_wrench = dq::DualQuaternion::ZERO;
-        drift_input.joint_actuation.fill(0.0);
-        factorize(&model, &mut ws, &state).unwrap();
-        solve(&model, &mut ws, &state, &drift_input, Terms::DriftAndInput).unwrap();
-        let mut sum = flat(&ws);
-        let mut unit = smm_dynamics::Input::zero(&model);
-        for k in 0..model.dof() {
-            unit.joint_actuation.fill(0.0);
-            unit.joint_actuation[k] = 1.0;
-            solve(&model, &mut ws, &state, &unit, Terms::InputOnly).unwrap();
-            for (s, r) in sum.iter_mut().zip(flat(&ws)) {
-                *s += input.joint_actuation[k] * r;
-            }
-        }
-        let mut base = smm_dynamics::Input::zero(&model);
-        base.base_wrench = input.base_wrench;
-        solve(&model, &mut ws, &state, &base, Terms::InputOnly).unwrap();
-        for (s, r) in sum.iter_mut().zip(flat(&ws)) {
-            *s += r;
-        }
         assert!(
-            relative_gap(&full, &sum) < 1e-10,
+            superposition_gap(&model, &mut ws, &state, &input) < 1e-10,
             "trial {trial}: Φ + Ψu differs from the full solve"
         );
     }

@@ -32,38 +32,14 @@ pub(super) fn initial(
         )?,
         None => DVector::zeros(d),
     };
+    // A coupled joint's entries follow its leader's; a file that gives others is refused.
+    let (given_gamma, given_rates) = (gamma.clone(), gamma_dot.clone());
     let (mut gamma, mut gamma_dot) = (gamma, gamma_dot);
-    let given = [
-        t.gamma.as_ref().or(t.gamma_deg.as_ref()),
-        t.gamma_dot.as_ref().or(t.gamma_dot_deg.as_ref()),
-    ];
-    let (before, rates_before) = (gamma.clone(), gamma_dot.clone());
     model.apply_couplings(gamma.as_mut_slice(), gamma_dot.as_mut_slice());
-    for (values, (set, was)) in given
-        .iter()
-        .zip([(&gamma, &before), (&gamma_dot, &rates_before)])
-    {
-        let Some(values) = values else { continue };
-        let joints = model.joints();
-        for c in model.couplings() {
-            let f = joints[c.follower].gamma_offset;
-            if (set[f] - was[f]).abs() > 1e-9 * set[f].abs().max(1.0) {
-                return Err(src.invalid(
-                    &values.span(),
-                    format!(
-                        "joint `{}` follows `{}` (Γ = {} Γ_leader + {}): its entry here (rad or m) is \
-                         {}, the coupling makes it {}",
-                        joints[c.follower].name,
-                        joints[c.leader].name,
-                        c.multiplier,
-                        c.offset,
-                        was[f],
-                        set[f]
-                    ),
-                ));
-            }
-        }
-    }
+    let gamma_key = t.gamma.as_ref().or(t.gamma_deg.as_ref());
+    let rates_key = t.gamma_dot.as_ref().or(t.gamma_dot_deg.as_ref());
+    followers_as_given(model, gamma_key, &given_gamma, &gamma, src)?;
+    followers_as_given(model, rates_key, &given_rates, &gamma_dot, src)?;
     let q = attitude(
         &t.base_attitude,
         "base_attitude",
@@ -86,4 +62,37 @@ pub(super) fn initial(
         base_pose: DualQuaternion::from_rotation_translation_reference(q, position),
         base_velocity: DualQuaternion::pure(omega, velocity),
     })
+}
+
+/// Refuses, at `key`, a file value `given` whose follower entries differ from `coupled`, the
+/// same values with the couplings applied ([`Model::apply_couplings`]); nothing to check where
+/// the file gives no such key.
+fn followers_as_given(
+    model: &Model,
+    key: Option<&Spanned<Vec<f64>>>,
+    given: &DVector<f64>,
+    coupled: &DVector<f64>,
+    src: Source<'_>,
+) -> Result<()> {
+    let Some(key) = key else { return Ok(()) };
+    let joints = model.joints();
+    for c in model.couplings() {
+        let f = joints[c.follower].gamma_offset;
+        if (coupled[f] - given[f]).abs() > 1e-9 * coupled[f].abs().max(1.0) {
+            return Err(src.invalid(
+                &key.span(),
+                format!(
+                    "joint `{}` follows `{}` (Γ = {} Γ_leader + {}): its entry here (rad or m) \
+                     is {}, the coupling makes it {}",
+                    joints[c.follower].name,
+                    joints[c.leader].name,
+                    c.multiplier,
+                    c.offset,
+                    given[f],
+                    coupled[f]
+                ),
+            ));
+        }
+    }
+    Ok(())
 }

@@ -4,8 +4,8 @@
 use dq::{DualQuaternion, Quaternion};
 use nalgebra::{DVector, Matrix3, Vector3};
 use smm_dynamics::{
-    Body, Input, JointSpec, JointType, Model, ModelBuilder, State, Workspace, inverse_dynamics,
-    joint_reactions, set_body_velocities,
+    Body, Input, JointSpec, JointType, Model, ModelBuilder, State, Terms, Workspace, factorize,
+    forward_dynamics, inverse_dynamics, joint_reactions, set_body_velocities, solve,
 };
 use smm_testkit::{SplitMix64, relative_gap};
 
@@ -203,4 +203,53 @@ pub fn assert_inverse_dynamics_inverts(
         relative_gap(&t_inverse, &t_forward) < 1e-10,
         "{what}: reactions"
     );
+}
+
+/// `ν̇ = [v̇_b, ω̇_b, Γ̈]` of the last dynamics evaluation in `ws`.
+pub fn generalized_acceleration(model: &Model, ws: &Workspace) -> DVector<f64> {
+    let a = ws.y_dot(0);
+    let mut nu_dot = DVector::zeros(6 + model.dof());
+    nu_dot.fixed_rows_mut::<3>(0).copy_from(&a.d.vector());
+    nu_dot.fixed_rows_mut::<3>(3).copy_from(&a.r.vector());
+    nu_dot.rows_mut(6, model.dof()).copy_from(ws.gamma_ddot());
+    nu_dot
+}
+
+/// How far `Φ + Ψ u` over one factorization is from the full solve of `input` at `state`:
+/// the relative gap between every body's `𝒴̇` and `Γ̈` of [`forward_dynamics`] and those of
+/// the drift (the exogenous wrenches, no actuation) plus the input-only response to each
+/// joint's actuation and to the base wrench.
+pub fn superposition_gap(model: &Model, ws: &mut Workspace, state: &State, input: &Input) -> f64 {
+    let n = model.n_bodies();
+    let flat = |ws: &Workspace| -> Vec<f64> {
+        let mut v: Vec<f64> = (0..n)
+            .flat_map(|i| ws.y_dot(i).to_vec8().as_slice().to_vec())
+            .collect();
+        v.extend_from_slice(ws.gamma_ddot().as_slice());
+        v
+    };
+    forward_dynamics(model, ws, state, input).unwrap();
+    let full = flat(ws);
+    let mut drift_input = input.clone();
+    drift_input.base_wrench = DualQuaternion::ZERO;
+    drift_input.joint_actuation.fill(0.0);
+    factorize(model, ws, state).unwrap();
+    solve(model, ws, state, &drift_input, Terms::DriftAndInput).unwrap();
+    let mut sum = flat(ws);
+    let mut unit = Input::zero(model);
+    for k in 0..model.dof() {
+        unit.joint_actuation.fill(0.0);
+        unit.joint_actuation[k] = 1.0;
+        solve(model, ws, state, &unit, Terms::InputOnly).unwrap();
+        for (s, r) in sum.iter_mut().zip(flat(ws)) {
+            *s += input.joint_actuation[k] * r;
+        }
+    }
+    let mut base = Input::zero(model);
+    base.base_wrench = input.base_wrench;
+    solve(model, ws, state, &base, Terms::InputOnly).unwrap();
+    for (s, r) in sum.iter_mut().zip(flat(ws)) {
+        *s += r;
+    }
+    relative_gap(&full, &sum)
 }
