@@ -298,7 +298,15 @@ fn sigint_leaves_a_finished_log() {
     let dir = scratch("cli", "sigint");
     let log = dir.join("interrupted.mcap");
     let child = Command::new(env!("CARGO_BIN_EXE_smm"))
-        .args(["run", "scenarios/tracking_cbf.toml", "--quiet", "-o"])
+        // 400 s of simulated time (≈ 12 s of wall time): the interrupt lands mid-run.
+        .args([
+            "run",
+            "scenarios/tracking_cbf.toml",
+            "--quiet",
+            "--duration",
+            "400",
+            "-o",
+        ])
         .arg(&log)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -324,7 +332,7 @@ fn sigint_leaves_a_finished_log() {
         summary.simulated_time
     );
     assert_eq!(summary.outcome, "interrupted");
-    assert!(summary.simulated_time > 0.0 && summary.simulated_time < 40.0);
+    assert!(summary.simulated_time > 0.0 && summary.simulated_time < 400.0);
 }
 
 #[test]

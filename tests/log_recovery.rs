@@ -412,6 +412,11 @@ fn a_full_disk_names_the_file_and_the_os_error() {
     assert!(message.contains("No space left on device"), "{message}");
 }
 
+/// Simulated seconds of `tracking_cbf` for the tests that kill or interrupt it: ten times the scenario's 40 s,
+/// so that a kill within their first 2.3 s of wall time lands mid-run (the 40 s take about 1.2 s
+/// of wall time on a loaded 2-core machine).
+const KILLED_RUN_DURATION: f64 = 400.0;
+
 /// SIGKILL of a real `smm run scenarios/tracking_cbf.toml -o x.mcap` at 5 seeded instants: the
 /// partial log it leaves is read back (`smm summary`, `read_log`) and recovered. The Python
 /// test reads the same kind of logs with `pydq.read_mcap` and the official `mcap` package.
@@ -419,11 +424,14 @@ fn a_full_disk_names_the_file_and_the_os_error() {
 fn sigkill_at_random_instants_leaves_a_readable_log() {
     let dir = scratch("log-recovery", "sigkill");
     let mut rng = SplitMix64::new(0xC0FF_EE12);
+    let duration = KILLED_RUN_DURATION.to_string();
     for k in 0..5 {
         let delay = 0.2 + rng.unit() * 2.0;
         let log = dir.join(format!("x{k}.mcap"));
         let mut child = Command::new(env!("CARGO_BIN_EXE_smm"))
-            .args(["run", "scenarios/tracking_cbf.toml", "-q", "-o"])
+            .args(["run", "scenarios/tracking_cbf.toml", "-q", "--duration"])
+            .arg(&duration)
+            .arg("-o")
             .arg(&log)
             .stdout(Stdio::null())
             .stderr(Stdio::null())
@@ -467,7 +475,9 @@ fn sigkill_at_random_instants_leaves_a_readable_log() {
 fn sigkill_child() {
     use std::io::Write;
     let out = std::env::var_os("SMM_KILL_CHILD").expect("SMM_KILL_CHILD: the log path");
-    let scenario = smm::scenario::load_scenario(Path::new("scenarios/tracking_cbf.toml")).unwrap();
+    let mut scenario =
+        smm::scenario::load_scenario(Path::new("scenarios/tracking_cbf.toml")).unwrap();
+    scenario.set_duration(KILLED_RUN_DURATION).unwrap();
     let target = smm::run::LogTarget {
         path: Path::new(&out),
         replace: true,
@@ -489,10 +499,10 @@ fn sigkill_child() {
     .unwrap();
 }
 
-/// SIGKILL at 8 seeded instants of `tracking_cbf` logged as `smm run` logs it: the simulated
-/// time between the last message recovered from the partial log and the last instant the run
-/// reached (printed by the child before logging it) is at most what the flush budget and the
-/// chunk size allow (`docs/mcap.md`).
+/// SIGKILL at 8 seeded instants of `tracking_cbf` (run for [`KILLED_RUN_DURATION`]) logged as
+/// `smm run` logs it: the simulated time between the last message recovered from the partial log
+/// and the last instant the run reached (printed by the child before logging it) is at most what
+/// the flush budget and the chunk size allow (`docs/mcap.md`).
 #[test]
 fn sigkill_loses_at_most_the_flush_budget() {
     use std::io::{BufRead, BufReader};
@@ -557,7 +567,15 @@ fn an_interrupted_run_keeps_the_earlier_log_and_logs_next_to_it() {
     let log = dir.join("cbf.mcap");
     std::fs::write(&log, b"an earlier log").unwrap();
     let child = Command::new(env!("CARGO_BIN_EXE_smm"))
-        .args(["run", "scenarios/tracking_cbf.toml", "-q", "--force", "-o"])
+        .args([
+            "run",
+            "scenarios/tracking_cbf.toml",
+            "-q",
+            "--force",
+            "--duration",
+        ])
+        .arg(KILLED_RUN_DURATION.to_string())
+        .arg("-o")
         .arg(&log)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())

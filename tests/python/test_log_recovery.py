@@ -21,6 +21,9 @@ from mcap.reader import make_reader
 from test_mcap_log import validate_log
 
 ROOT = Path(__file__).resolve().parents[2]
+# 400 s of tracking_cbf's simulated time (ten times its own, about 12 s of wall time): a signal
+# within the first 2.2 s lands mid-run.
+LONG_RUN = ("--duration", "400")
 
 
 def smm(binary: Path, *args: str) -> subprocess.CompletedProcess:
@@ -62,7 +65,7 @@ def test_sigkill_at_random_instants(binary, tmp_path):
         log = tmp_path / f"x{k}.mcap"
         delay = 0.2 + 2.0 * rng.random()
         child = subprocess.Popen(
-            [str(binary), "run", "scenarios/tracking_cbf.toml", "-q", "-o", str(log)],
+            [str(binary), "run", "scenarios/tracking_cbf.toml", "-q", *LONG_RUN, "-o", str(log)],
             cwd=ROOT,
             stdout=subprocess.DEVNULL,
             stderr=subprocess.DEVNULL,
@@ -92,7 +95,7 @@ def test_sigint_and_sigterm_at_random_instants_leave_finished_logs(binary, tmp_p
     for k, sig in enumerate([signal.SIGINT, signal.SIGTERM] * 2):
         log = tmp_path / f"s{k}.mcap"
         child = subprocess.Popen(
-            [str(binary), "run", "scenarios/tracking_cbf.toml", "-q", "-o", str(log)],
+            [str(binary), "run", "scenarios/tracking_cbf.toml", "-q", *LONG_RUN, "-o", str(log)],
             cwd=ROOT,
             stdout=subprocess.DEVNULL,
             stderr=subprocess.PIPE,
