@@ -69,13 +69,23 @@ pub fn read(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<f64>, Vec<usize
             ro.as_array().iter().copied().collect()
         }
     };
-    if let Some(k) = values.iter().position(|x| !x.is_finite()) {
+    if let Some(k) = non_finite(&values) {
         return Err(smm_err(format!(
             "{name}: entry {k} (C order) is non-finite ({})",
             values[k]
         )));
     }
     Ok((values, shape))
+}
+
+/// The first non-finite entry of `v`, looked for only when the one-pass check
+/// (`smm_dynamics::all_finite`) fails.
+fn non_finite(v: &[f64]) -> Option<usize> {
+    if smm_dynamics::all_finite(v) {
+        None
+    } else {
+        v.iter().position(|x| !x.is_finite())
+    }
 }
 
 fn shape_text(shape: &[usize]) -> String {
@@ -123,7 +133,7 @@ pub fn finite(x: f64, name: &str) -> PyResult<f64> {
 /// Refuses (`SmmError`) a result `v` of `what` with a NaN or infinite entry: finite inputs that
 /// overflow.
 pub fn finite_output(v: &[f64], what: &str) -> PyResult<()> {
-    match v.iter().position(|x| !x.is_finite()) {
+    match non_finite(v) {
         None => Ok(()),
         Some(k) => Err(smm_err(format!(
             "{what}: the result has a non-finite entry ({} at entry {k}): the inputs overflow \

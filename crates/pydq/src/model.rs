@@ -63,7 +63,7 @@ impl PyModel {
     pub fn state(&self, x: &Bound<'_, PyAny>) -> PyResult<State> {
         let model = self.model();
         let v = vector(x, "x", model.state_len())?;
-        State::from_slice(model, &v).map_err(smm_err)
+        State::from_vec(model, v).map_err(smm_err)
     }
 
     /// The state `x` as [`Self::state`], its base pose also unit within

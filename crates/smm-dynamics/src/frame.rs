@@ -29,8 +29,8 @@ impl Default for FrameChange {
 #[inline]
 fn halves(v: &Vector6) -> (Vector3<f64>, Vector3<f64>) {
     (
-        v.fixed_rows::<3>(0).into_owned(),
-        v.fixed_rows::<3>(3).into_owned(),
+        Vector3::new(v[0], v[1], v[2]),
+        Vector3::new(v[3], v[4], v[5]),
     )
 }
 

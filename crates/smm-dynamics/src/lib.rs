@@ -72,7 +72,7 @@ pub use model::{
     TRIANGLE_TOLERANCE, UNIT_TOLERANCE,
 };
 pub use momentum::{generalized_jacobian, momentum_matrix};
-pub use state::{Input, POSE_TOLERANCE, State, unit_deviation};
+pub use state::{Input, POSE_TOLERANCE, State, all_finite, unit_deviation};
 pub use workspace::Workspace;
 
 /// This crate's version, as Cargo knows it.

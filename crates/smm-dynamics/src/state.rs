@@ -1,6 +1,6 @@
 //! The state `x = [q_{o_1/I}, Γ, 𝒴]` of (2.97) and the inputs `u`, `w` of (2.98)–(2.99).
 
-use dq::DualQuaternion;
+use dq::{DualQuaternion, Quaternion};
 use nalgebra::DVector;
 
 use crate::Model;
@@ -45,6 +45,11 @@ impl State {
     /// The state of `model` with the packed vector `x`: refused if `x` does not have the
     /// model's length `8 + D + 8N` or has a NaN or infinite entry.
     pub fn from_slice(model: &Model, x: &[f64]) -> Result<Self, DynamicsError> {
+        Self::from_vec(model, x.to_vec())
+    }
+
+    /// [`Self::from_slice`] taking the entries' vector itself (no copy).
+    pub fn from_vec(model: &Model, x: Vec<f64>) -> Result<Self, DynamicsError> {
         if x.len() != model.state_len() {
             return Err(DynamicsError::Length {
                 what: "state",
@@ -53,7 +58,7 @@ impl State {
             });
         }
         let s = Self {
-            x: DVector::from_column_slice(x),
+            x: DVector::from_vec(x),
             dof: model.dof(),
         };
         s.check_finite()?;
@@ -96,7 +101,7 @@ impl State {
 
     /// The base pose `q_{o_1/I}`.
     pub fn q_base(&self) -> DualQuaternion {
-        DualQuaternion::from_vec8(&self.x.fixed_rows::<8>(0).into_owned())
+        self.dual_quaternion_at(0)
     }
 
     /// Sets the base pose.
@@ -116,8 +121,17 @@ impl State {
 
     /// Body `i`'s dual velocity `ω^{o_i}_{o_i/I}` (an entry of 𝒴, (2.35)).
     pub fn y(&self, i: usize) -> DualQuaternion {
-        let k = 8 + self.dof + 8 * i;
-        DualQuaternion::from_vec8(&self.x.fixed_rows::<8>(k).into_owned())
+        self.dual_quaternion_at(8 + self.dof + 8 * i)
+    }
+
+    /// The dual quaternion of entries `k..k + 8` of `x` (read in place: a view's `into_owned`
+    /// is a call per read).
+    fn dual_quaternion_at(&self, k: usize) -> DualQuaternion {
+        let v = &self.x.as_slice()[k..k + 8];
+        DualQuaternion::new(
+            Quaternion::new(v[0], v[1], v[2], v[3]),
+            Quaternion::new(v[4], v[5], v[6], v[7]),
+        )
     }
 
     /// Sets body `i`'s dual velocity.
@@ -160,7 +174,7 @@ impl Input {
 /// so the sum of those products is 0 exactly when all are finite; four independent partial
 /// sums let it run four entries at a time (the states and inputs checked at every evaluation
 /// are short and almost always finite, so an early exit would buy nothing).
-pub(crate) fn all_finite(v: &[f64]) -> bool {
+pub fn all_finite(v: &[f64]) -> bool {
     let chunks = v.chunks_exact(4);
     let tail: f64 = chunks.remainder().iter().map(|x| x * 0.0).sum();
     let mut sums = [0.0; 4];

@@ -4,7 +4,7 @@
 use std::cell::RefCell;
 
 use dq::DualQuaternion;
-use dq::lu::{lu_factor, lu_solve};
+use dq::lu::{lu_factor, lu_solve, lu_solve_rows};
 use nalgebra::{DMatrix, DVector, Vector3};
 use smm_dynamics::{JointType, Model, State, Workspace, body_jacobian, forward_kinematics};
 
@@ -206,13 +206,26 @@ impl TaskManipulability {
                 stacked.row_mut(6 * k + r).copy_from(&jacobian.row(row));
             }
         }
-        if stacked.nrows() >= stacked.ncols() {
-            gram.gemm_tr(1.0, stacked, stacked, 0.0);
+        // G = J_Tᵀ J_T (columns) or J_T J_Tᵀ (rows), its upper triangle summed and mirrored
+        // (nalgebra's general product packs its operands first: a copy dearer than the sums).
+        let tall = stacked.nrows() >= stacked.ncols();
+        let (n, len) = if tall {
+            (stacked.ncols(), stacked.nrows())
         } else {
-            for a in 0..gram.nrows() {
-                for b in 0..gram.ncols() {
-                    gram[(a, b)] = stacked.row(a).dot(&stacked.row(b));
-                }
+            (stacked.nrows(), stacked.ncols())
+        };
+        let entry = |a: usize, k: usize| {
+            if tall {
+                stacked[(k, a)]
+            } else {
+                stacked[(a, k)]
+            }
+        };
+        for a in 0..n {
+            for b in a..n {
+                let g: f64 = (0..len).map(|k| entry(a, k) * entry(b, k)).sum();
+                gram[(a, b)] = g;
+                gram[(b, a)] = g;
             }
         }
         lu_factor(gram, pivots)?;
@@ -259,16 +272,9 @@ impl TaskManipulability {
         } = s;
         let (rows, d) = stacked.shape();
         if rows >= d {
-            // P = J G⁻¹, row by row: G pᵀ = J_rᵀ (G symmetric).
-            for r in 0..rows {
-                for c in 0..d {
-                    rhs[c] = stacked[(r, c)];
-                }
-                lu_solve(gram, pivots, rhs);
-                for c in 0..d {
-                    weights[(r, c)] = rhs[c];
-                }
-            }
+            // P = J G⁻¹, every row at once: G pᵀ = J_rᵀ (G symmetric).
+            weights.copy_from(stacked);
+            lu_solve_rows(gram, pivots, weights);
         } else {
             // P = G⁻¹ J, column by column.
             for c in 0..d {
