@@ -99,17 +99,22 @@ pub fn lu_solve_rows(lu: &DMatrix<f64>, pivots: &[usize], b: &mut DMatrix<f64>) 
 mod tests {
     use super::*;
 
-    #[test]
-    fn the_factors_solve_a_system_that_needs_pivoting() {
-        // A zero leading entry forces a row swap; entries spread over orders of magnitude.
-        let n = 7;
-        let a = DMatrix::from_fn(n, n, |i, j| {
+    /// A 7 × 7 matrix whose zero leading entry forces a row swap, entries spread over orders
+    /// of magnitude.
+    fn needs_pivoting() -> DMatrix<f64> {
+        DMatrix::from_fn(7, 7, |i, j| {
             if i == 0 && j == 0 {
                 0.0
             } else {
                 ((3 * i + 5 * j) % 11) as f64 - 5.0 + if i == j { 20.0 } else { 0.0 }
             }
-        });
+        })
+    }
+
+    #[test]
+    fn the_factors_solve_a_system_that_needs_pivoting() {
+        let a = needs_pivoting();
+        let n = a.nrows();
         let x = DVector::from_fn(n, |i, _| (i as f64 - 3.0) * 0.7 + 0.1);
         let b = &a * &x;
         let (mut lu, mut pivots, mut solved) = (a.clone(), vec![0; n], b.clone());
@@ -121,16 +126,10 @@ mod tests {
 
     #[test]
     fn rows_solved_together_are_each_row_solved_alone() {
-        // The system of the test above, 12 right-hand sides (the rows of `b`) at once, against
-        // one lu_solve each and against the exact solutions.
-        let n = 7;
-        let a = DMatrix::from_fn(n, n, |i, j| {
-            if i == 0 && j == 0 {
-                0.0
-            } else {
-                ((3 * i + 5 * j) % 11) as f64 - 5.0 + if i == j { 20.0 } else { 0.0 }
-            }
-        });
+        // 12 right-hand sides (the rows of `b`) at once, against one lu_solve each and against
+        // the exact solutions.
+        let a = needs_pivoting();
+        let n = a.nrows();
         let x = DMatrix::from_fn(12, n, |r, c| ((r * 7 + c * 3) % 13) as f64 * 0.3 - 1.7);
         let b = &x * a.transpose();
         let (mut lu, mut pivots) = (a.clone(), vec![0; n]);
