@@ -182,10 +182,11 @@ fn a_signal_stops_the_campaign_and_keeps_every_row() {
         4,
         "\"control.barrier.w_T.h_min\" = { distribution = \"uniform\", low = 1e-3, high = 1e-2 }\n",
     );
-    // Runs long enough to be caught under way.
+    // Runs long enough to be caught under way (300 s of simulated time, several seconds of wall
+    // time; the signal stops the first).
     let long = std::fs::read_to_string(&file)
         .unwrap()
-        .replace("duration = 0.2", "duration = 30.0");
+        .replace("duration = 0.2", "duration = 300.0");
     std::fs::write(&file, long).unwrap();
     let (out, logs) = (dir.join("rows.csv"), dir.join("logs"));
     let child = std::process::Command::new(env!("CARGO_BIN_EXE_smm"))
