@@ -12,8 +12,9 @@ use nalgebra::{DVector, Matrix3, Vector3};
 use smm_dynamics::dense::{DenseWorkspace, forward_dynamics_dense};
 use smm_dynamics::tree::{TreeWorkspace, forward_dynamics_tree};
 use smm_dynamics::{
-    Body, Input, JointSpec, JointType, Model, ModelBuilder, Rk4, State, Terms, Workspace,
-    factorize, forward_dynamics, joint_reactions, set_body_velocities, solve, state_derivative,
+    Body, Input, JointSpec, JointType, Model, ModelBuilder, Rk4, State, Terms, UnitInput,
+    Workspace, factorize, forward_dynamics, joint_reactions, set_body_velocities, solve,
+    solve_unit, state_derivative,
 };
 
 /// A serial chain of `n` bodies on a 1000 kg base: revolute joints whose axes turn by 90° from
@@ -143,17 +144,15 @@ fn bundled_models(c: &mut Criterion) {
                 forward_dynamics_dense(&model, &mut ws, &mut dense, black_box(&state), &input)
             })
         });
-        // The linearization's 1 + m right-hand sides, m = D: one factorization and 1 + D
-        // solves, against 1 + D full evaluations.
+        // The linearization's 1 + m right-hand sides, m = D: one factorization, the drift's
+        // solve and D unit solves (as `Linearization::update`), against 1 + D full evaluations.
         let mut unit = Input::zero(&model);
         g.bench_function("linearization_factorized", |bench| {
             bench.iter(|| {
                 factorize(&model, &mut ws, black_box(&state)).unwrap();
                 solve(&model, &mut ws, &state, &input, Terms::DriftAndInput).unwrap();
                 for k in 0..model.dof() {
-                    unit.joint_actuation.fill(0.0);
-                    unit.joint_actuation[k] = 1.0;
-                    solve(&model, &mut ws, &state, &unit, Terms::InputOnly).unwrap();
+                    solve_unit(&model, &mut ws, &state, UnitInput::Actuation(k)).unwrap();
                 }
             })
         });

@@ -9,7 +9,8 @@
 use dq::DualQuaternion;
 use nalgebra::{DMatrix, DVector};
 use smm_dynamics::{
-    Input, Model, State, Terms, Workspace, factorize, solve, state_derivative_factorized,
+    Input, Model, State, Terms, UnitInput, Workspace, factorize, solve, solve_unit,
+    state_derivative_factorized,
 };
 
 use crate::error::ControlError;
@@ -113,8 +114,6 @@ impl Linearization {
     ) -> Result<(), ControlError> {
         self.updated = false;
         factorize(model, &mut self.ws, state)?;
-        self.input.base_wrench = DualQuaternion::ZERO;
-        self.input.joint_actuation.fill(0.0);
         if exogenous.len() != self.input.body_wrenches.len() {
             return Err(ControlError::Settings(format!(
                 "{} exogenous wrenches given, the model has {} bodies",
@@ -134,25 +133,18 @@ impl Linearization {
             self.phi.set_column(i, &self.ws.y_dot(i).to_vec6());
         }
         self.delta.copy_from(self.ws.gamma_ddot());
-        self.input.body_wrenches.fill(DualQuaternion::ZERO);
         for (c, a) in self.actuators.iter().enumerate() {
-            match *a {
-                Actuator::Joint(k) => self.input.joint_actuation[k] = 1.0,
-                Actuator::Base(k) => {
-                    let mut tilde = dq::Vector6::zeros();
-                    tilde[k] = 1.0;
-                    self.input.base_wrench = DualQuaternion::from_vec6(&tilde);
-                }
-            }
-            solve(model, &mut self.ws, state, &self.input, Terms::InputOnly)?;
+            let unit = match *a {
+                Actuator::Joint(k) => UnitInput::Actuation(k),
+                Actuator::Base(k) => UnitInput::BaseWrench(k),
+            };
+            solve_unit(model, &mut self.ws, state, unit)?;
             for i in 0..model.n_bodies() {
                 self.psi
                     .fixed_view_mut::<6, 1>(6 * i, c)
                     .copy_from(&self.ws.y_dot(i).to_vec6());
             }
             self.h.set_column(c, self.ws.gamma_ddot());
-            self.input.joint_actuation.fill(0.0);
-            self.input.base_wrench = DualQuaternion::ZERO;
         }
         self.at.copy_from(&state.x);
         self.updated = true;

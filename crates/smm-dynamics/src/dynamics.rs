@@ -404,6 +404,47 @@ pub fn solve(
     Ok(())
 }
 
+/// One input at 1, every other input and wrench at 0: the actuation of coordinate `k` of `Γ`
+/// (its index in [`Input::joint_actuation`]), or component `k` of the base wrench in the tilde
+/// layout `[f_x, f_y, f_z, τ_x, τ_y, τ_z]`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum UnitInput {
+    /// Coordinate `k`'s actuation.
+    Actuation(usize),
+    /// Component `k` of the base wrench.
+    BaseWrench(usize),
+}
+
+/// [`solve`] with [`Terms::InputOnly`] for the input that is `unit` alone: one column of the
+/// response to the inputs, as the controller's linearization (3.39)–(3.40) takes one per
+/// actuator, without building that input — no wrench to move into the bodies' frames and no
+/// input to check but the index. The results equal that solve's (a zero may differ in sign).
+/// Needs the last [`factorize`] at `state`; refuses an index past the model's coordinates or
+/// the six wrench components ([`DynamicsError::OutOfRange`]).
+pub fn solve_unit(
+    model: &Model,
+    ws: &mut Workspace,
+    state: &State,
+    unit: UnitInput,
+) -> Result<(), DynamicsError> {
+    let (what, index, count) = match unit {
+        UnitInput::Actuation(k) => ("actuated coordinate", k, model.dof()),
+        UnitInput::BaseWrench(k) => ("base wrench component", k, 6),
+    };
+    if index >= count {
+        return Err(DynamicsError::OutOfRange { what, index, count });
+    }
+    ws.bias.fill(Vector6::zeros());
+    ws.actuation.fill(0.0);
+    match unit {
+        UnitInput::Actuation(k) => ws.actuation[k] = 1.0,
+        // As `bias_wrenches`: the base's bias is minus its wrench.
+        UnitInput::BaseWrench(k) => ws.bias[0][k] = -1.0,
+    }
+    passes(model, ws, state, false);
+    Ok(())
+}
+
 /// Each body's own bias wrench in its frame, `p = ω × (M ⋆ ω^S) − W` (the velocity product only
 /// if `velocity_products`), `W` its exogenous wrench `exogenous[b]` about its centre of mass
 /// (2.85)–(2.86), and on the base also `base_wrench`: into [`Workspace`]'s `bias`.
@@ -443,6 +484,12 @@ fn solve_checked(model: &Model, ws: &mut Workspace, state: &State, input: &Input
         full,
     );
     ws.actuation.copy_from(&input.joint_actuation);
+    passes(model, ws, state, full);
+}
+
+/// From the bias wrenches and the actuation in `ws`: the articulated-body passes, for a
+/// coupled model the coupling forces ([`coupling::apply`]), then `𝒴̇`.
+fn passes(model: &Model, ws: &mut Workspace, state: &State, full: bool) {
     articulated_pass(model, ws, state, full);
     if !model.couplings().is_empty() {
         coupling::apply(model, ws);

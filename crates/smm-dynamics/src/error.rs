@@ -214,6 +214,16 @@ pub enum DynamicsError {
         /// The length the model needs.
         expected: usize,
     },
+    /// An index past the inputs it selects from.
+    #[error("{what} {index} is out of range (there are {count})")]
+    OutOfRange {
+        /// Which kind of input.
+        what: &'static str,
+        /// The index given.
+        index: usize,
+        /// How many there are.
+        count: usize,
+    },
     /// The constraint system (2.95) could not be solved: the reaction matrix is singular.
     #[error("the reaction system S21 S11⁻¹ S12 of (2.95) is singular")]
     Singular,

@@ -54,7 +54,9 @@ pub mod tree;
 mod workspace;
 
 pub use coupling::{Coupling, CouplingSpec};
-pub use dynamics::{Terms, factorize, forward_dynamics, joint_reactions, solve};
+pub use dynamics::{
+    Terms, UnitInput, factorize, forward_dynamics, joint_reactions, solve, solve_unit,
+};
 pub use error::{DynamicsError, ModelError};
 pub use integrate::{
     DEFAULT_H_MIN, DEFAULT_MAX_REJECTED, DormandPrince, IntegrationError, Rk4, StepStats,

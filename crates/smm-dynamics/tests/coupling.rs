@@ -13,8 +13,8 @@
 mod common;
 
 use common::{
-    ALL_KINDS, Rng, assert_inverse_dynamics_inverts, generalized_acceleration, random_builder,
-    random_input, superposition_gap,
+    ALL_KINDS, Rng, assert_inverse_dynamics_inverts, assert_unit_solves_are_input_only_solves,
+    generalized_acceleration, random_builder, random_input, superposition_gap,
 };
 use dq::DualQuaternion;
 use nalgebra::{DMatrix, DVector};
@@ -184,6 +184,7 @@ fn a_coupled_solve_is_linear_in_the_input() {
             superposition_gap(&model, &mut ws, &state, &input) < 1e-10,
             "trial {trial}: Φ + Ψ u"
         );
+        assert_unit_solves_are_input_only_solves(&model, &state, &format!("trial {trial}"));
     }
 }
 

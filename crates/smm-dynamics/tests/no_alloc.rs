@@ -11,10 +11,10 @@ use smm_dynamics::diagnostics::{
 };
 use smm_dynamics::tree::{TreeWorkspace, forward_dynamics_tree};
 use smm_dynamics::{
-    CouplingSpec, DormandPrince, Rk4, Terms, Workspace, body_jacobian, factorize, forward_dynamics,
-    forward_kinematics, generalized_forces, generalized_jacobian, inverse_dynamics,
-    joint_reactions, manipulability, mass_matrix, momentum_matrix, nonlinear_effects,
-    project_velocities, solve, state_derivative,
+    CouplingSpec, DormandPrince, Rk4, Terms, UnitInput, Workspace, body_jacobian, factorize,
+    forward_dynamics, forward_kinematics, generalized_forces, generalized_jacobian,
+    inverse_dynamics, joint_reactions, manipulability, mass_matrix, momentum_matrix,
+    nonlinear_effects, project_velocities, solve, solve_unit, state_derivative,
 };
 use smm_testkit::allocations_in;
 
@@ -54,6 +54,13 @@ fn hot_paths_do_not_allocate() {
             allocations_in(|| {
                 factorize(&model, &mut ws, &state).unwrap();
                 solve(&model, &mut ws, &state, &input, Terms::InputOnly).unwrap();
+            }),
+        ),
+        (
+            "solve_unit",
+            allocations_in(|| {
+                solve_unit(&model, &mut ws, &state, UnitInput::Actuation(0)).unwrap();
+                solve_unit(&model, &mut ws, &state, UnitInput::BaseWrench(5)).unwrap();
             }),
         ),
         (

@@ -3,10 +3,15 @@
 
 mod common;
 
-use common::{ALL_KINDS, Rng, random_input, random_state, random_tree, superposition_gap};
+use common::{
+    ALL_KINDS, Rng, assert_unit_solves_are_input_only_solves, random_input, random_state,
+    random_tree, superposition_gap,
+};
 use smm_dynamics::dense::{DenseWorkspace, forward_dynamics_dense};
 use smm_dynamics::tree::{TreeWorkspace, forward_dynamics_tree};
-use smm_dynamics::{DynamicsError, Workspace, forward_dynamics, joint_reactions};
+use smm_dynamics::{
+    DynamicsError, UnitInput, Workspace, factorize, forward_dynamics, joint_reactions, solve_unit,
+};
 use smm_testkit::relative_gap;
 
 #[test]
@@ -69,6 +74,24 @@ fn responses_superpose_over_one_factorization() {
             superposition_gap(&model, &mut ws, &state, &input) < 1e-10,
             "trial {trial}: Φ + Ψu differs from the full solve"
         );
+    }
+}
+
+/// A unit input's solve (`solve_unit`, the linearization's columns) is the input-only solve of
+/// that input, on random trees of every joint type; an index past the inputs is refused.
+#[test]
+fn unit_solves_are_the_input_only_solves_of_unit_inputs() {
+    let mut rng = Rng::new(31);
+    for trial in 0..10 {
+        let model = random_tree(&mut rng, 3 + trial % 6, &ALL_KINDS, 30.0);
+        let mut ws = Workspace::new(&model);
+        let state = random_state(&mut rng, &model, &mut ws);
+        assert_unit_solves_are_input_only_solves(&model, &state, &format!("trial {trial}"));
+        factorize(&model, &mut ws, &state).unwrap();
+        for unit in [UnitInput::Actuation(model.dof()), UnitInput::BaseWrench(6)] {
+            let err = solve_unit(&model, &mut ws, &state, unit).unwrap_err();
+            assert!(matches!(err, DynamicsError::OutOfRange { .. }), "{err}");
+        }
     }
 }
 

@@ -4,8 +4,9 @@
 use dq::{DualQuaternion, Quaternion};
 use nalgebra::{DVector, Matrix3, Vector3};
 use smm_dynamics::{
-    Body, Input, JointSpec, JointType, Model, ModelBuilder, State, Terms, Workspace, factorize,
-    forward_dynamics, inverse_dynamics, joint_reactions, set_body_velocities, solve,
+    Body, Input, JointSpec, JointType, Model, ModelBuilder, State, Terms, UnitInput, Workspace,
+    factorize, forward_dynamics, inverse_dynamics, joint_reactions, set_body_velocities, solve,
+    solve_unit,
 };
 use smm_testkit::{SplitMix64, relative_gap};
 
@@ -252,4 +253,39 @@ pub fn superposition_gap(model: &Model, ws: &mut Workspace, state: &State, input
         *s += r;
     }
     relative_gap(&full, &sum)
+}
+
+/// Asserts that [`solve_unit`] of every unit input — each coordinate's actuation, each base
+/// wrench component — gives exactly (`==`, so up to the sign of a zero) the [`Terms::InputOnly`]
+/// solve of the input built with that entry at 1: every body's `𝒴̇`, `Γ̈` and the reactions.
+pub fn assert_unit_solves_are_input_only_solves(model: &Model, state: &State, what: &str) {
+    let (mut ws, mut reference) = (Workspace::new(model), Workspace::new(model));
+    factorize(model, &mut ws, state).unwrap();
+    factorize(model, &mut reference, state).unwrap();
+    let units = (0..model.dof())
+        .map(UnitInput::Actuation)
+        .chain((0..6).map(UnitInput::BaseWrench));
+    let outputs = |ws: &Workspace| {
+        let mut reactions = vec![0.0; model.n_reactions()];
+        joint_reactions(model, ws, &mut reactions).unwrap();
+        let y_dot: Vec<DualQuaternion> = (0..model.n_bodies()).map(|i| ws.y_dot(i)).collect();
+        (y_dot, ws.gamma_ddot().clone(), reactions)
+    };
+    for unit in units {
+        let mut input = Input::zero(model);
+        match unit {
+            UnitInput::Actuation(k) => input.joint_actuation[k] = 1.0,
+            UnitInput::BaseWrench(k) => {
+                let mut tilde = dq::Vector6::zeros();
+                tilde[k] = 1.0;
+                input.base_wrench = DualQuaternion::from_vec6(&tilde);
+            }
+        }
+        solve(model, &mut reference, state, &input, Terms::InputOnly).unwrap();
+        solve_unit(model, &mut ws, state, unit).unwrap();
+        assert!(
+            outputs(&ws) == outputs(&reference),
+            "{what}: {unit:?} differs from its input-only solve"
+        );
+    }
 }
