@@ -419,14 +419,22 @@ pub enum UnitInput {
 /// response to the inputs, as the controller's linearization (3.39)–(3.40) takes one per
 /// actuator, without building that input — no wrench to move into the bodies' frames and no
 /// input to check but the index. The results equal that solve's (a zero may differ in sign).
-/// Needs the last [`factorize`] at `state`; refuses an index past the model's coordinates or
-/// the six wrench components ([`DynamicsError::OutOfRange`]).
+/// Needs the last [`factorize`] at `state`; refuses a state of another model's length and an
+/// index past the model's coordinates or the six wrench components
+/// ([`DynamicsError::OutOfRange`]).
 pub fn solve_unit(
     model: &Model,
     ws: &mut Workspace,
     state: &State,
     unit: UnitInput,
 ) -> Result<(), DynamicsError> {
+    if state.x.len() != model.state_len() {
+        return Err(DynamicsError::Length {
+            what: "state",
+            got: state.x.len(),
+            expected: model.state_len(),
+        });
+    }
     let (what, index, count) = match unit {
         UnitInput::Actuation(k) => ("actuated coordinate", k, model.dof()),
         UnitInput::BaseWrench(k) => ("base wrench component", k, 6),

@@ -78,7 +78,8 @@ fn responses_superpose_over_one_factorization() {
 }
 
 /// A unit input's solve (`solve_unit`, the linearization's columns) is the input-only solve of
-/// that input, on random trees of every joint type; an index past the inputs is refused.
+/// that input, on random trees of every joint type; an index past the inputs, and a state of
+/// another length, are refused.
 #[test]
 fn unit_solves_are_the_input_only_solves_of_unit_inputs() {
     let mut rng = Rng::new(31);
@@ -92,6 +93,10 @@ fn unit_solves_are_the_input_only_solves_of_unit_inputs() {
             let err = solve_unit(&model, &mut ws, &state, unit).unwrap_err();
             assert!(matches!(err, DynamicsError::OutOfRange { .. }), "{err}");
         }
+        let mut short = state.clone();
+        short.x = short.x.rows(0, model.state_len() - 1).into_owned();
+        let err = solve_unit(&model, &mut ws, &short, UnitInput::Actuation(0)).unwrap_err();
+        assert!(matches!(err, DynamicsError::Length { .. }), "{err}");
     }
 }
 
