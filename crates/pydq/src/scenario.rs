@@ -5,14 +5,13 @@
 
 use std::path::{Path, PathBuf};
 
+use numpy::PyArray1;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use smm::run::initial_state;
 use smm::scenario::{Override, Scenario, load_scenario, parse_scenario, parse_scenario_with_model};
 use toml::{Table, Value};
-
-use numpy::PyArray1;
-use smm::run::initial_state;
 
 use crate::arrays::out1;
 use crate::model::PyModel;

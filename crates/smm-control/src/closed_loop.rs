@@ -59,7 +59,7 @@
 use nalgebra::DVector;
 use smm_dynamics::{
     DormandPrince, DynamicsError, Input, IntegrationError, Model, Rk4, State, Workspace,
-    forward_kinematics, state_derivative,
+    all_finite, forward_kinematics, state_derivative,
 };
 
 use crate::controller::Controller;
@@ -221,8 +221,8 @@ impl ClosedLoop {
         self.held.base_wrench = dq::DualQuaternion::ZERO;
         self.held.joint_actuation.fill(0.0);
         controller.apply(&mut self.held);
-        let finite = self.held.joint_actuation.iter().all(|v| v.is_finite())
-            && self.held.base_wrench.is_finite();
+        let finite =
+            all_finite(self.held.joint_actuation.as_slice()) && self.held.base_wrench.is_finite();
         if !finite {
             return Err(ControlError::Diverged("the command"));
         }

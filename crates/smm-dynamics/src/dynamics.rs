@@ -20,6 +20,7 @@ use nalgebra::{Matrix3, SMatrix, Vector3};
 use crate::coupling;
 use crate::error::DynamicsError;
 use crate::frame::FrameChange;
+use crate::inverse::check_len;
 use crate::state::{all_finite, all_finite_dq};
 use crate::tree::h_block;
 use crate::workspace::{Matrix6, Vector6};
@@ -293,13 +294,7 @@ pub(crate) fn joint_transforms(model: &Model, ws: &mut Workspace, state: &State)
 /// terms (3.39)–(3.40) need. Refuses a singular articulated inertia
 /// ([`DynamicsError::Singular`]).
 pub fn factorize(model: &Model, ws: &mut Workspace, state: &State) -> Result<(), DynamicsError> {
-    if state.x.len() != model.state_len() {
-        return Err(DynamicsError::Length {
-            what: "state",
-            got: state.x.len(),
-            expected: model.state_len(),
-        });
-    }
+    check_len("state", state.x.len(), model.state_len())?;
     joint_transforms(model, ws, state);
     ws.ia[0] = *model.base_inertia();
     for j in 0..model.n_joints() {
@@ -428,13 +423,7 @@ pub fn solve_unit(
     state: &State,
     unit: UnitInput,
 ) -> Result<(), DynamicsError> {
-    if state.x.len() != model.state_len() {
-        return Err(DynamicsError::Length {
-            what: "state",
-            got: state.x.len(),
-            expected: model.state_len(),
-        });
-    }
+    check_len("state", state.x.len(), model.state_len())?;
     let (what, index, count) = match unit {
         UnitInput::Actuation(k) => ("actuated coordinate", k, model.dof()),
         UnitInput::BaseWrench(k) => ("base wrench component", k, 6),
