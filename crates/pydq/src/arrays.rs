@@ -14,8 +14,8 @@ use pyo3::types::{PyList, PyTuple};
 
 use crate::smm_err;
 
-/// The float64 values of `obj` in C order, with its shape.
-pub fn read(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<f64>, Vec<usize>)> {
+/// The float64 values of `obj` in C order, refused unless its shape is `shape`; finite or not.
+fn values(obj: &Bound<'_, PyAny>, name: &str, shape: &[usize]) -> PyResult<Vec<f64>> {
     let py = obj.py();
     let owned;
     let arr = if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
@@ -51,7 +51,13 @@ pub fn read(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<f64>, Vec<usize
             obj.get_type().name()?
         )));
     };
-    let shape = arr.shape().to_vec();
+    if arr.shape() != shape {
+        return Err(PyValueError::new_err(format!(
+            "{name}: expected shape {}, got {}",
+            shape_text(shape),
+            shape_text(arr.shape())
+        )));
+    }
     // A C-contiguous array is copied at once (under the GIL, so nothing can write it
     // meanwhile); another (Fortran order, a strided view) entry by entry in C order, through a
     // checked borrow.
@@ -69,13 +75,19 @@ pub fn read(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<f64>, Vec<usize
             ro.as_array().iter().copied().collect()
         }
     };
+    Ok(values)
+}
+
+/// [`values`], refused (`SmmError`) with a NaN or infinite entry.
+fn read(obj: &Bound<'_, PyAny>, name: &str, shape: &[usize]) -> PyResult<Vec<f64>> {
+    let values = values(obj, name, shape)?;
     if let Some(k) = non_finite(&values) {
         return Err(smm_err(format!(
             "{name}: entry {k} (C order) is non-finite ({})",
             values[k]
         )));
     }
-    Ok((values, shape))
+    Ok(values)
 }
 
 /// The first non-finite entry of `v`, looked for only when the one-pass check
@@ -97,28 +109,20 @@ fn shape_text(shape: &[usize]) -> String {
     }
 }
 
-/// A vector of `len` float64 values.
+/// A vector of `len` finite float64 values.
 pub fn vector(obj: &Bound<'_, PyAny>, name: &str, len: usize) -> PyResult<Vec<f64>> {
-    let (v, shape) = read(obj, name)?;
-    if shape != [len] {
-        return Err(PyValueError::new_err(format!(
-            "{name}: expected shape ({len},), got {}",
-            shape_text(&shape)
-        )));
-    }
-    Ok(v)
+    read(obj, name, &[len])
+}
+
+/// A vector of `len` float64 values, finite or not: for a caller whose own type refuses
+/// non-finite values (a `State`), which would otherwise check them twice.
+pub fn any_vector(obj: &Bound<'_, PyAny>, name: &str, len: usize) -> PyResult<Vec<f64>> {
+    values(obj, name, &[len])
 }
 
 /// A `rows × cols` matrix, row-major.
 pub fn matrix(obj: &Bound<'_, PyAny>, name: &str, rows: usize, cols: usize) -> PyResult<Vec<f64>> {
-    let (v, shape) = read(obj, name)?;
-    if shape != [rows, cols] {
-        return Err(PyValueError::new_err(format!(
-            "{name}: expected shape ({rows}, {cols}), got {}",
-            shape_text(&shape)
-        )));
-    }
-    Ok(v)
+    read(obj, name, &[rows, cols])
 }
 
 /// `x`, a number argument, refused (`SmmError`) if NaN or infinite.

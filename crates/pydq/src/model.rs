@@ -32,7 +32,7 @@ use smm_dynamics::{
 };
 
 use crate::algebra::dual_quaternion_arg;
-use crate::arrays::{finite_output, matrix, out1, out2, vector};
+use crate::arrays::{any_vector, finite_output, matrix, out1, out2, vector};
 use crate::smm_err;
 
 /// A multibody model: bodies joined by R, P, S, C and U joints below a free-floating base.
@@ -62,8 +62,11 @@ impl PyModel {
     /// The state `x`, checked against the model's state length, with finite entries.
     pub fn state(&self, x: &Bound<'_, PyAny>) -> PyResult<State> {
         let model = self.model();
-        let v = vector(x, "x", model.state_len())?;
-        State::from_vec(model, v).map_err(smm_err)
+        let len = model.state_len();
+        let v = any_vector(x, "x", len)?;
+        // `from_vec` refuses a non-finite entry; the checked read then says which one.
+        State::from_vec(model, v)
+            .map_err(|e| vector(x, "x", len).err().unwrap_or_else(|| smm_err(e)))
     }
 
     /// The state `x` as [`Self::state`], its base pose also unit within

@@ -53,8 +53,14 @@ def test_state_shapes_and_dtypes(model, x0):
 def test_non_finite_states_raise_smm_error(model, x0):
     x = x0.copy()
     x[10] = np.nan
-    with pytest.raises(pydq.SmmError, match="non-finite"):
+    with pytest.raises(pydq.SmmError, match=r"x: entry 10 \(C order\) is non-finite \(NaN\)"):
         model.dynamics(x)
+    # A strided view takes another read, refused the same way.
+    with pytest.raises(pydq.SmmError, match=r"x: entry 10 \(C order\) is non-finite"):
+        model.body_poses(np.repeat(x, 2)[::2])
+    # A wrong shape is said before a non-finite entry.
+    with pytest.raises(ValueError, match=r"x: expected shape \(79,\), got \(78,\)"):
+        model.body_poses(x[:-1])
     with pytest.raises(pydq.SmmError, match="non-finite"):
         model.joint_accelerations(x0, np.full(7, np.inf))
 

@@ -170,24 +170,55 @@ impl Input {
     }
 }
 
-/// Whether every entry of `v` is finite. `x · 0` is ±0 for a finite `x` and NaN for NaN or ±∞,
-/// so the sum of those products is 0 exactly when all are finite; four independent partial
-/// sums let it run four entries at a time (the states and inputs checked at every evaluation
-/// are short and almost always finite, so an early exit would buy nothing).
+/// Whether every entry of `v` is finite: `|x| < ∞` is false for NaN and ±∞, and the
+/// comparisons are and-ed without an early exit, so that the loop runs two entries at a time
+/// with no chain of additions between them (the states and inputs checked at every
+/// evaluation are short and almost always finite, so an early exit would buy nothing).
 pub fn all_finite(v: &[f64]) -> bool {
-    let chunks = v.chunks_exact(4);
-    let tail: f64 = chunks.remainder().iter().map(|x| x * 0.0).sum();
-    let mut sums = [0.0; 4];
-    for c in chunks {
-        for (s, x) in sums.iter_mut().zip(c) {
-            *s += x * 0.0;
-        }
-    }
-    sums.iter().sum::<f64>() + tail == 0.0
+    v.iter().fold(true, |ok, x| ok & (x.abs() < f64::INFINITY))
 }
 
 /// Whether every entry of every wrench (or dual velocity) of `v` is finite, in one pass as
 /// [`all_finite`].
 pub(crate) fn all_finite_dq(v: &[DualQuaternion]) -> bool {
     v.iter().fold(true, |ok, w| ok & w.is_finite())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::all_finite;
+
+    /// Every length up to 11 (the vector loop and its tail), one entry of every kind at every
+    /// position among finite extremes: the one-pass check agrees with `f64::is_finite`.
+    #[test]
+    fn all_finite_agrees_with_is_finite_everywhere() {
+        let finite = [
+            0.0,
+            -0.0,
+            1.0,
+            f64::MAX,
+            f64::MIN,
+            f64::MIN_POSITIVE,
+            5e-324,
+        ];
+        let any = [
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            -f64::NAN,
+            0.0,
+            f64::MAX,
+        ];
+        for len in 0..12 {
+            let base: Vec<f64> = (0..len).map(|i| finite[i % finite.len()]).collect();
+            assert!(all_finite(&base), "{base:?}");
+            for k in 0..len {
+                for x in any {
+                    let mut v = base.clone();
+                    v[k] = x;
+                    assert_eq!(all_finite(&v), v.iter().all(|x| x.is_finite()), "{v:?}");
+                }
+            }
+        }
+    }
 }
