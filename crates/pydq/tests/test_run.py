@@ -116,8 +116,11 @@ def test_simulate_releases_the_gil():
     stop.set()
     thread.join()
     during = [t for t in ticks if start < t < start + elapsed]
-    # With the GIL held the thread could not tick at all while the run lasts.
-    assert len(during) >= max(2, int(0.3 * elapsed / 0.005)), (len(during), elapsed)
+    # With the GIL held the thread could not tick at all while the run lasts (a Rust call
+    # that keeps it never gives it up); released, it ticks every 5 ms, or less often on a
+    # loaded machine, where a sleeping thread wakes late: a tenth of that is still far
+    # from none.
+    assert len(during) >= max(3, int(0.1 * elapsed / 0.005)), (len(during), elapsed)
 
 
 def test_free_response_summary_has_drifts():
