@@ -525,8 +525,9 @@ fn non_finite_is_refused_and_the_file_stays_readable() {
         log.write(&bad),
         Err(LogError::NonFinite {
             channel: "frames",
+            field,
             ..
-        })
+        }) if field == "body_poses[2][6]"
     ));
     let mut bad = samples[5].clone();
     bad.gamma.pop();

@@ -1,5 +1,6 @@
 //! [`McapLog`]: writes samples as JSON messages into a zstd-compressed MCAP file.
 
+use core::fmt;
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -537,34 +538,51 @@ impl SampleCheck {
             true,
         )?;
 
-        let vector = |channel, field: &str, v: &[f64]| match v.iter().position(|x| !x.is_finite()) {
+        // Field names are formatted only for the error: a sample is checked at every log
+        // instant, on the simulation's thread.
+        let vector = |channel, field: fmt::Arguments<'_>, v: &[f64]| match v
+            .iter()
+            .position(|x| !x.is_finite())
+        {
             Some(i) => Err(bad(channel, format!("{field}[{i}]"))),
             None => Ok(()),
         };
-        let scalar = |channel, field: &str, x: f64| {
+        let scalar = |channel, field: fmt::Arguments<'_>, x: f64| {
             if x.is_finite() {
                 Ok(())
             } else {
                 Err(bad(channel, field.to_string()))
             }
         };
-        vector("joints", "gamma", &s.gamma)?;
-        vector("joints", "gamma_dot", &s.gamma_dot)?;
-        vector("actuation", "joint_actuation", &s.joint_actuation)?;
-        vector("actuation", "base_wrench", &s.base_wrench)?;
-        vector("reactions", "reactions", &s.reactions)?;
+        vector("joints", format_args!("gamma"), &s.gamma)?;
+        vector("joints", format_args!("gamma_dot"), &s.gamma_dot)?;
+        vector(
+            "actuation",
+            format_args!("joint_actuation"),
+            &s.joint_actuation,
+        )?;
+        vector("actuation", format_args!("base_wrench"), &s.base_wrench)?;
+        vector("reactions", format_args!("reactions"), &s.reactions)?;
         let poses = |field: &str, poses: &[DualQuaternion]| {
             for (i, p) in poses.iter().enumerate() {
-                vector("frames", &format!("{field}[{i}]"), p.to_vec8().as_slice())?;
+                vector(
+                    "frames",
+                    format_args!("{field}[{i}]"),
+                    p.to_vec8().as_slice(),
+                )?;
             }
             Ok::<(), LogError>(())
         };
         poses("body_poses", &s.body_poses)?;
         poses("joint_frame_poses", &s.joint_frame_poses)?;
-        scalar("energy", "kinetic_energy", s.kinetic_energy)?;
-        vector("energy", "dual_momentum", &s.dual_momentum)?;
-        vector("energy", "center_of_mass", &s.center_of_mass)?;
-        scalar("manipulability", "manipulability", s.manipulability)?;
+        scalar("energy", format_args!("kinetic_energy"), s.kinetic_energy)?;
+        vector("energy", format_args!("dual_momentum"), &s.dual_momentum)?;
+        vector("energy", format_args!("center_of_mass"), &s.center_of_mass)?;
+        scalar(
+            "manipulability",
+            format_args!("manipulability"),
+            s.manipulability,
+        )?;
         if let Some(tr) = &s.tracking {
             let n = self.n_bodies;
             for (k, &b) in tr.bodies.iter().enumerate() {
@@ -579,34 +597,34 @@ impl SampleCheck {
             for k in 0..2 {
                 vector(
                     "tracking",
-                    &format!("dual_pose_error_{k}"),
+                    format_args!("dual_pose_error_{k}"),
                     &tr.dual_pose_error[k],
                 )?;
                 vector(
                     "tracking",
-                    &format!("dual_velocity_error_{k}"),
+                    format_args!("dual_velocity_error_{k}"),
                     &tr.dual_velocity_error[k],
                 )?;
                 scalar(
                     "tracking",
-                    &format!("position_error_{k}"),
+                    format_args!("position_error_{k}"),
                     tr.position_error[k],
                 )?;
                 scalar(
                     "tracking",
-                    &format!("attitude_error_{k}"),
+                    format_args!("attitude_error_{k}"),
                     tr.attitude_error[k],
                 )?;
             }
-            scalar("tracking", "lyapunov", tr.lyapunov)?;
+            scalar("tracking", format_args!("lyapunov"), tr.lyapunov)?;
         }
         for b in &s.barriers {
-            scalar("barriers", &format!("h[{}]", b.name), b.h)?;
-            scalar("barriers", &format!("value[{}]", b.name), b.value)?;
+            scalar("barriers", format_args!("h[{}]", b.name), b.h)?;
+            scalar("barriers", format_args!("value[{}]", b.name), b.value)?;
         }
         if let Some(qp) = &s.qp {
-            scalar("qp", "delta", qp.delta)?;
-            scalar("qp", "solve_time_us", qp.solve_time_us)?;
+            scalar("qp", format_args!("delta"), qp.delta)?;
+            scalar("qp", format_args!("solve_time_us"), qp.solve_time_us)?;
         }
         Ok(())
     }
