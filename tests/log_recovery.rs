@@ -227,14 +227,21 @@ fn a_cut_log_gets_a_summary_recomputed_from_its_messages_and_recovers() {
     assert!(stdout.contains("recomputed from"));
 }
 
-/// A scenario file in `dir` that diverges (issue 12): the free response of the thesis UR10e
-/// from joint rates of 3 rad/s with RK4 steps of 2 s, logged every 2 s.
+/// A scenario file in `dir` that diverges (issue 12): the free response of the two-arm
+/// spacecraft from joint rates of 2 rad/s with RK4 steps of 2 s, logged every 2 s. Its kinetic
+/// energy, quadratic in the rates, overflows while the state is still finite, so the summary
+/// has a non-finite figure whatever the round-off: the rates grow by orders of magnitude a
+/// step, every joint is revolute, so no coordinate grows with them (the thesis model's rail
+/// does, and there the run could as well end on a singular articulated inertia, depending on
+/// the last bits of the arithmetic).
 fn diverging_scenario(dir: &Path) -> PathBuf {
-    let model = Path::new("models/ur10e_rail.toml").canonicalize().unwrap();
+    let model = Path::new("models/two_arm_spacecraft.toml")
+        .canonicalize()
+        .unwrap();
     let text = format!(
         "name = \"diverge\"\nmodel = {:?}\nduration = 20.0\n\n[initial]\n\
-         gamma_dot = [0, 3, 3, 3, 3, 3, 3]\n\n[integrator]\nmethod = \"rk4\"\nstep = 2.0\n\n\
-         [log]\nrate = 0.5\n",
+         gamma_dot = [2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2]\n\n[integrator]\nmethod = \"rk4\"\n\
+         step = 2.0\n\n[log]\nrate = 0.5\n",
         model.to_str().unwrap()
     );
     let path = dir.join("diverge.toml");
@@ -268,13 +275,26 @@ fn a_diverging_run_writes_its_summary_with_the_non_finite_figures_named() {
     assert!(
         s.non_finite
             .iter()
-            .any(|f| f.starts_with("momentum_drift = ")),
+            .any(|f| f.starts_with("energy_drift = ")),
         "{:?}",
         s.non_finite
     );
-    assert_eq!(s.momentum_drift, None, "written as null");
+    assert_eq!(s.energy_drift, None, "written as null");
     let raw: &Value = &read.topic("/summary")[0].1;
-    assert!(raw["momentum_drift"].is_null());
+    assert!(raw["energy_drift"].is_null());
+    // Every figure named non-finite is null in the message.
+    for named in &s.non_finite {
+        let key = named.split(" = ").next().unwrap();
+        let key = key.split('[').next().unwrap();
+        assert!(
+            raw[key].is_null()
+                || raw[key]
+                    .as_array()
+                    .is_some_and(|a| a.iter().any(Value::is_null)),
+            "{named}: {}",
+            raw[key]
+        );
+    }
     let out = smm(&["summary", log.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(0));
     assert!(text(&out.stdout).contains("not finite"));

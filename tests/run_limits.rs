@@ -100,17 +100,20 @@ fn a_duration_given_on_the_command_line_is_held_to_the_budget_and_may_be_negativ
 
 #[test]
 fn a_collapsing_adaptive_step_fails_the_run_at_once() {
-    // Joint rates of 1000 rad/s: Dormand–Prince's steps fall to ~1e-11 s, accepted, and the run
-    // used to spin for hours at simulated time 0.
+    // Joint rates of 10⁵ rad/s: Dormand–Prince's steps fall to ~1e-11 s, accepted, and the run
+    // used to spin for hours at simulated time 0. A budget of 10⁵ steps sets the minimum at
+    // 20 s / 1e5 / 100 = 2e-6 s, far above the steps these rates need: the first step fails
+    // whatever the round-off (at 1000 rad/s and the default minimum of 2e-8 s the outcome
+    // depended on it: a change of the arithmetic could keep the step above the minimum).
     let dir = scratch("limits", "dopri");
     let path = scenario(
         &dir,
         "free_response_2",
         &[(
             "gamma_dot = [0, 0.3, 0, 0.3, -0.1, -0.2, 0]",
-            "gamma_dot = [0, 1000, 1000, 1000, 1000, 1000, 1000]",
+            "gamma_dot = [0, 1e5, 1e5, 1e5, 1e5, 1e5, 1e5]",
         )],
-        "",
+        "\n[limits]\nsteps = 1e5\n",
     );
     let start = Instant::now();
     let mut child = Command::new(env!("CARGO_BIN_EXE_smm"))
@@ -130,8 +133,10 @@ fn a_collapsing_adaptive_step_fails_the_run_at_once() {
     let err = stderr(&out);
     println!("{err} after {:?}", start.elapsed());
     assert_eq!(out.status.code(), Some(1), "{err}");
-    // The minimum is duration / steps budget / 100 = 20 s / 1e7 / 100.
-    assert!(err.contains("fell below the minimum 2e-8 s"), "{err}");
+    assert!(
+        err.contains("at t = 0 s fell below the minimum 2e-6 s"),
+        "{err}"
+    );
 }
 
 #[test]
