@@ -166,12 +166,14 @@ def test_simulate_out_never_destroys_an_input_and_overwrites_on_request(tmp_path
 
 def test_a_diverged_runs_summary_validates_with_its_nulls(binary, tmp_path):
     """Issue 12's diverging free response: its /summary is written, the infinite drift as null
-    (valid against the stored schema) and named in `non_finite`."""
-    model = ROOT / "models" / "ur10e_rail.toml"
+    (valid against the stored schema) and named in `non_finite`. The two-arm spacecraft from
+    2 rad/s with RK4 steps of 2 s, as tests/log_recovery.rs: its kinetic energy overflows
+    while the state is finite, whatever the last bits of the arithmetic."""
+    model = ROOT / "models" / "two_arm_spacecraft.toml"
     scenario = tmp_path / "diverge.toml"
     scenario.write_text(
         f'name = "diverge"\nmodel = "{model}"\nduration = 20.0\n'
-        "[initial]\ngamma_dot = [0, 3, 3, 3, 3, 3, 3]\n"
+        f"[initial]\ngamma_dot = {[2] * 12}\n"
         '[integrator]\nmethod = "rk4"\nstep = 2.0\n[log]\nrate = 0.5\n'
     )
     log = tmp_path / "diverge.mcap"
@@ -180,6 +182,6 @@ def test_a_diverged_runs_summary_validates_with_its_nulls(binary, tmp_path):
     read = validate_log(log)
     (_, summary), = read["messages"]["/summary"]
     assert summary["outcome"].startswith("failed")
-    assert summary["momentum_drift"] is None
-    assert any(f.startswith("momentum_drift = ") for f in summary["non_finite"])
+    assert summary["energy_drift"] is None
+    assert any(f.startswith("energy_drift = ") for f in summary["non_finite"])
     assert pydq.read_mcap(log).summary["non_finite"] == summary["non_finite"]

@@ -116,6 +116,9 @@ pub(crate) struct JointConstants {
     /// parent's own joint `i'`, the identity when the parent is the base. The pose of this
     /// joint's frame in `F_p` is then `q_{o_k/i'} q_{i/o_k}(Γ)`.
     pub(crate) parent_frame: DualQuaternion,
+    /// `Ad` of this joint's frame in `F_p` at zero coordinates, `q_{o_k/i'} q_{i/o_k}(0)`:
+    /// turned about z (R) or moved along z (P), the frame change at any Γ.
+    pub(crate) frame_at_zero: FrameChange,
     /// `Ad(q_c)` of the child's `q_c = q_{o_{i+1}/i}`: the child's centre-of-mass axes to
     /// `F_b` ([`FrameChange::up`]; `down` back).
     pub(crate) child: FrameChange,
@@ -156,6 +159,7 @@ impl JointConstants {
         }
         Self {
             parent_frame,
+            frame_at_zero: FrameChange::of(&(parent_frame * joint.pose_joint_parent)),
             child: FrameChange::of(&q_c),
             inertia,
             motion,

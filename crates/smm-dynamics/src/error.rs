@@ -224,8 +224,13 @@ pub enum DynamicsError {
         /// How many there are.
         count: usize,
     },
-    /// The constraint system (2.95) could not be solved: the reaction matrix is singular.
-    #[error("the reaction system S21 S11⁻¹ S12 of (2.95) is singular")]
+    /// The dynamics could not be solved at this state: an articulated-body inertia (the
+    /// default solver), the reaction system `S21 S11⁻¹ S12` of (2.95) (the reference solvers),
+    /// a base inertia or the couplings' Gram matrix is singular.
+    #[error(
+        "the dynamics are singular at this state (an articulated-body inertia, the reaction \
+         system of (2.95) or the couplings' Gram matrix cannot be inverted)"
+    )]
     Singular,
     /// The state or an input holds NaN or ±∞.
     #[error("{what} has a non-finite entry")]

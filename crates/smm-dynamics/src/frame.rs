@@ -48,6 +48,25 @@ impl FrameChange {
         }
     }
 
+    /// The frame change of `g (cos θ/2 + sin θ/2 k)`, `g` turned about its own z by `θ`:
+    /// `R Rz(θ)`, the same `t`.
+    pub(crate) fn turned_about_z(&self, sin: f64, cos: f64) -> Self {
+        let (x, y) = (self.rot.column(0), self.rot.column(1));
+        let mut rot = self.rot;
+        rot.set_column(0, &(x * cos + y * sin));
+        rot.set_column(1, &(y * cos - x * sin));
+        Self { rot, t: self.t }
+    }
+
+    /// The frame change of `g (1 + ε ½ h k)`, `g` moved along its own z by `h`: the same `R`,
+    /// `t + h R e_z`.
+    pub(crate) fn moved_along_z(&self, h: f64) -> Self {
+        Self {
+            rot: self.rot,
+            t: self.t + self.rot.column(2) * h,
+        }
+    }
+
     /// `Ad(g) v`: for `g = q_{Y/X}`, a dual velocity or wrench in Y (about Y's origin) to X.
     #[inline]
     pub(crate) fn up(&self, v: &Vector6) -> Vector6 {

@@ -5,7 +5,8 @@ use dq::{DualQuaternion, Vector8};
 use nalgebra::{DMatrix, SMatrix};
 
 use crate::frame::FrameChange;
-use crate::{Model, State, Workspace};
+use crate::model::half_turn;
+use crate::{JointType, Model, State, Workspace};
 
 /// Poses of every joint frame and body from the base pose and `Γ`: `q_{i/o_k}(Γ)` (2.40),
 /// `q_{i/I} = q_{o_k/I} q_{i/o_k}` and `q_{o_{i+1}/I} = q_{i/I} q_{o_{i+1}/i}` (2.44), for any
@@ -15,7 +16,13 @@ pub fn forward_kinematics(model: &Model, ws: &mut Workspace, state: &State) {
     ws.pose_body[0] = state.q_base();
     for (j, joint) in model.joints().iter().enumerate() {
         let g = &gamma[joint.gamma_offset..joint.gamma_offset + joint.dof()];
-        ws.pose_joint[j] = joint.pose(g);
+        ws.pose_joint[j] = match joint.kind {
+            JointType::Revolute => {
+                ws.half_turn[j] = half_turn(g[0]);
+                joint.turned(ws.half_turn[j])
+            }
+            _ => joint.pose(g),
+        };
         ws.pose_joint_frame[j] = ws.pose_body[joint.parent] * ws.pose_joint[j];
         ws.pose_body[joint.child] = ws.pose_joint_frame[j] * joint.pose_child_joint;
     }
@@ -32,7 +39,7 @@ pub fn joint_rates(model: &Model, ws: &mut Workspace, state: &State) {
     ws.v_frame[0] = state.y(0).to_vec6();
     for (j, joint) in model.joints().iter().enumerate() {
         let k = model.joint_constants(j);
-        ws.x[j] = joint_frame_change(model, ws, j);
+        ws.x[j] = joint_frame_change(model, ws, gamma, j);
         let v = k.child.up(&state.y(joint.child).to_vec6());
         ws.v_frame[joint.child] = v;
         let w_parent = ws.x[j].down(&ws.v_frame[joint.parent]);
@@ -49,9 +56,27 @@ pub fn joint_rates(model: &Model, ws: &mut Workspace, state: &State) {
 
 /// `Ad` of the pose of joint `j`'s frame in its parent body's frame of the articulated-body
 /// recursions (the parent's own joint frame, or the base's): `q_{o_k/i'} q_{i/o_k}(Γ)`. Needs
-/// [`forward_kinematics`] first.
-pub(crate) fn joint_frame_change(model: &Model, ws: &Workspace, j: usize) -> FrameChange {
-    FrameChange::of(&(model.joint_constants(j).parent_frame * ws.pose_joint[j]))
+/// [`forward_kinematics`] first. An R joint's is its frame change at zero turned about z by
+/// `θ`, a P joint's moved along z by `h` (`gamma` are the state's Γ); the other joints' are
+/// made from the product of the poses.
+pub(crate) fn joint_frame_change(
+    model: &Model,
+    ws: &Workspace,
+    gamma: &[f64],
+    j: usize,
+) -> FrameChange {
+    let k = model.joint_constants(j);
+    let joint = &model.joints()[j];
+    match joint.kind {
+        JointType::Revolute => {
+            // sin θ = 2 s c, cos θ = 1 − 2 s² for s, c of θ/2.
+            let (s, c) = ws.half_turn[j];
+            k.frame_at_zero
+                .turned_about_z(2.0 * s * c, 1.0 - 2.0 * s * s)
+        }
+        JointType::Prismatic => k.frame_at_zero.moved_along_z(gamma[joint.gamma_offset]),
+        _ => FrameChange::of(&(k.parent_frame * ws.pose_joint[j])),
+    }
 }
 
 /// Sets every body's dual velocity in `state` from the base's and the joint rates, outward from

@@ -16,7 +16,7 @@ pub(crate) fn composite_inertias(model: &Model, ws: &mut Workspace, state: &Stat
     ws.ic[0] = *model.base_inertia();
     let gamma = state.gamma();
     for (j, joint) in model.joints().iter().enumerate() {
-        ws.x[j] = joint_frame_change(model, ws, j);
+        ws.x[j] = joint_frame_change(model, ws, gamma, j);
         ws.ic[j + 1] = model.joint_constants(j).inertia;
         let range = joint.gamma_offset..joint.gamma_offset + joint.dof();
         ws.screw[j] = screws(joint.kind, &gamma[range]);

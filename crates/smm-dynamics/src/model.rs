@@ -100,19 +100,7 @@ impl Joint {
     pub fn pose(&self, gamma_joint: &[f64]) -> DualQuaternion {
         let p = self.pose_joint_parent;
         match self.kind {
-            // p (c + s k) with c, s of θ/2, each part a product with a z rotation.
-            JointType::Revolute => {
-                let (s, c) = (0.5 * gamma_joint[0]).sin_cos();
-                let turn = |q: Quaternion| {
-                    Quaternion::new(
-                        q.w * c - q.z * s,
-                        q.x * c + q.y * s,
-                        q.y * c - q.x * s,
-                        q.z * c + q.w * s,
-                    )
-                };
-                DualQuaternion::new(turn(p.r), turn(p.d))
-            }
+            JointType::Revolute => self.turned(half_turn(gamma_joint[0])),
             // p (1 + ε ½ z k): the dual part gains p_r (½ z k).
             JointType::Prismatic => {
                 let h = 0.5 * gamma_joint[0];
@@ -123,6 +111,26 @@ impl Joint {
             _ => p * self.kind.motion(gamma_joint),
         }
     }
+
+    /// A revolute joint's pose from `(sin, cos)` of half its angle ([`half_turn`]):
+    /// `p (c + s k)`, each part of `p` a product with the z rotation.
+    pub(crate) fn turned(&self, (s, c): (f64, f64)) -> DualQuaternion {
+        let p = self.pose_joint_parent;
+        let turn = |q: Quaternion| {
+            Quaternion::new(
+                q.w * c - q.z * s,
+                q.x * c + q.y * s,
+                q.y * c - q.x * s,
+                q.z * c + q.w * s,
+            )
+        };
+        DualQuaternion::new(turn(p.r), turn(p.d))
+    }
+}
+
+/// `(sin, cos)` of `θ/2`: the rotation quaternion `c + s k` of a revolute joint at angle `θ`.
+pub(crate) fn half_turn(theta: f64) -> (f64, f64) {
+    (0.5 * theta).sin_cos()
 }
 
 /// An immutable, validated multibody tree rooted at the free-floating base (body 0).

@@ -19,6 +19,8 @@ pub(crate) type Vector6 = SVector<f64, 6>;
 pub struct Workspace {
     /// `q_{i/o_k}(Γ)`, each joint frame's pose in its parent body (2.40).
     pub(crate) pose_joint: Vec<DualQuaternion>,
+    /// `(sin, cos)` of half a revolute joint's angle, as its pose was made (others: unused).
+    pub(crate) half_turn: Vec<(f64, f64)>,
     /// `q_{o_i/I}`, each body's pose (2.44).
     pub(crate) pose_body: Vec<DualQuaternion>,
     /// `q_{i/I}`, each joint frame's pose.
@@ -83,6 +85,7 @@ impl Workspace {
         let (n, j, k) = (model.n_bodies(), model.n_joints(), model.couplings().len());
         Self {
             pose_joint: vec![DualQuaternion::IDENTITY; j],
+            half_turn: vec![(0.0, 1.0); j],
             pose_body: vec![DualQuaternion::IDENTITY; n],
             pose_joint_frame: vec![DualQuaternion::IDENTITY; j],
             w_joint: vec![DualQuaternion::ZERO; j],
