@@ -59,7 +59,7 @@
 use nalgebra::DVector;
 use smm_dynamics::{
     DormandPrince, DynamicsError, Input, IntegrationError, Model, Rk4, State, Workspace,
-    all_finite, forward_kinematics, state_derivative,
+    all_finite, forward_kinematics, stage_derivative, state_derivative,
 };
 
 use crate::controller::Controller;
@@ -251,7 +251,9 @@ impl ClosedLoop {
             {
                 return Ok(());
             }
-            state_derivative(model, ws, s, evaluated, dx)
+            // Nothing reads this stage's inertial poses: the log's samples and the controller
+            // evaluate the state they need themselves.
+            stage_derivative(model, ws, s, evaluated, dx)
         };
         let t = self.t;
         let advanced = match &mut self.stepper {

@@ -21,6 +21,7 @@ use crate::coupling;
 use crate::error::DynamicsError;
 use crate::frame::FrameChange;
 use crate::inverse::check_len;
+use crate::kinematics::joint_motions;
 use crate::state::{all_finite, all_finite_dq};
 use crate::tree::h_block;
 use crate::workspace::{Matrix6, Vector6};
@@ -272,17 +273,41 @@ pub fn forward_dynamics(
     state: &State,
     input: &Input,
 ) -> Result<(), DynamicsError> {
+    forward_dynamics_with(model, ws, state, input, Poses::Inertial)
+}
+
+/// [`forward_dynamics`], with the inertial poses or without.
+pub(crate) fn forward_dynamics_with(
+    model: &Model,
+    ws: &mut Workspace,
+    state: &State,
+    input: &Input,
+    poses: Poses,
+) -> Result<(), DynamicsError> {
     check_inputs(model, state, input)?;
-    factorize(model, ws, state)?;
+    factorize_with(model, ws, state, poses)?;
     solve_checked(model, ws, state, input, Terms::DriftAndInput);
     Ok(())
 }
 
-/// The kinematics and joint rates of `state` ([`forward_kinematics`], [`joint_rates`]), then
-/// per joint the frame changes between `F_p` and `F_b` and the velocity-product acceleration
-/// `ω^i_{o_k} × ω^i_{i/o_k}` of (2.77), in `F_b`.
-pub(crate) fn joint_transforms(model: &Model, ws: &mut Workspace, state: &State) {
-    forward_kinematics(model, ws, state);
+/// Whether an evaluation of the dynamics also leaves the inertial poses of the bodies and joint
+/// frames ([`forward_kinematics`]) in the workspace, or only what the recursions need.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Poses {
+    /// [`Workspace::body_pose`] and [`Workspace::joint_frame_pose`] of the state evaluated.
+    Inertial,
+    /// Left as they were: two dual-quaternion products per joint fewer (an integrator's stage).
+    Skipped,
+}
+
+/// The kinematics (`poses`) and joint rates of `state` ([`forward_kinematics`],
+/// [`joint_rates`]), then per joint the frame changes between `F_p` and `F_b` and the
+/// velocity-product acceleration `ω^i_{o_k} × ω^i_{i/o_k}` of (2.77), in `F_b`.
+pub(crate) fn joint_transforms(model: &Model, ws: &mut Workspace, state: &State, poses: Poses) {
+    match poses {
+        Poses::Inertial => forward_kinematics(model, ws, state),
+        Poses::Skipped => joint_motions(model, ws, state),
+    }
     joint_rates(model, ws, state);
     for j in 0..model.n_joints() {
         ws.c_acc[j] = cross6(&ws.w_parent[j].to_vec6(), &ws.w_joint[j].to_vec6());
@@ -298,8 +323,18 @@ pub(crate) fn joint_transforms(model: &Model, ws: &mut Workspace, state: &State)
 /// terms (3.39)–(3.40) need. Refuses a singular articulated inertia
 /// ([`DynamicsError::Singular`]).
 pub fn factorize(model: &Model, ws: &mut Workspace, state: &State) -> Result<(), DynamicsError> {
+    factorize_with(model, ws, state, Poses::Inertial)
+}
+
+/// [`factorize`], with the inertial poses or without.
+pub(crate) fn factorize_with(
+    model: &Model,
+    ws: &mut Workspace,
+    state: &State,
+    poses: Poses,
+) -> Result<(), DynamicsError> {
     check_len("state", state.x.len(), model.state_len())?;
-    joint_transforms(model, ws, state);
+    joint_transforms(model, ws, state, poses);
     ws.ia[0] = *model.base_inertia();
     for j in 0..model.n_joints() {
         ws.ia[j + 1] = model.joint_constants(j).inertia;

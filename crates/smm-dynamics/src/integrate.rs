@@ -5,6 +5,7 @@
 use nalgebra::DVector;
 use thiserror::Error;
 
+use crate::dynamics::{Poses, forward_dynamics_with};
 use crate::error::DynamicsError;
 use crate::{Input, Model, State, Terms, Workspace, forward_dynamics, solve};
 
@@ -18,6 +19,23 @@ pub fn state_derivative(
     x_dot: &mut DVector<f64>,
 ) -> Result<(), DynamicsError> {
     forward_dynamics(model, ws, state, input)?;
+    write_state_derivative(model, ws, state, x_dot);
+    Ok(())
+}
+
+/// [`state_derivative`] for an integrator's stage: the same `ẋ`, bit for bit, but the
+/// workspace's inertial poses ([`Workspace::body_pose`], [`Workspace::joint_frame_pose`]) are
+/// not made — they keep those of the last kinematics evaluation — which saves two
+/// dual-quaternion products per joint. For a right-hand side whose caller reads nothing of
+/// the workspace but `ẋ`.
+pub fn stage_derivative(
+    model: &Model,
+    ws: &mut Workspace,
+    state: &State,
+    input: &Input,
+    x_dot: &mut DVector<f64>,
+) -> Result<(), DynamicsError> {
+    forward_dynamics_with(model, ws, state, input, Poses::Skipped)?;
     write_state_derivative(model, ws, state, x_dot);
     Ok(())
 }

@@ -6,7 +6,7 @@
 use dq::DualQuaternion;
 use nalgebra::{DVector, SMatrix};
 
-use crate::dynamics::{bias_wrenches, joint_transforms, pair, tilde_index};
+use crate::dynamics::{Poses, bias_wrenches, joint_transforms, pair, tilde_index};
 use crate::error::DynamicsError;
 use crate::state::{all_finite, all_finite_dq};
 use crate::workspace::Vector6;
@@ -89,7 +89,7 @@ fn rnea(
     exogenous: &[DualQuaternion],
     velocity_products: bool,
 ) {
-    joint_transforms(model, ws, state);
+    joint_transforms(model, ws, state, Poses::Inertial);
     ws.acc[0] = *base_acceleration;
     ws.y_dot[0] = DualQuaternion::from_vec6(base_acceleration);
     let gamma = state.gamma();

@@ -28,12 +28,28 @@ pub fn forward_kinematics(model: &Model, ws: &mut Workspace, state: &State) {
     }
 }
 
+/// What the articulated-body recursions need of the joints' poses at `state`, without the
+/// inertial poses of [`forward_kinematics`]: `(sin, cos)` of half an R joint's angle (its frame
+/// change is made from them, [`joint_frame_change`]), nothing for P, the pose `q_{i/o_k}(Γ)`
+/// (2.40) of the others.
+pub(crate) fn joint_motions(model: &Model, ws: &mut Workspace, state: &State) {
+    let gamma = state.gamma();
+    for (j, joint) in model.joints().iter().enumerate() {
+        let g = &gamma[joint.gamma_offset..joint.gamma_offset + joint.dof()];
+        match joint.kind {
+            JointType::Revolute => ws.half_turn[j] = half_turn(g[0]),
+            JointType::Prismatic => {}
+            _ => ws.pose_joint[j] = joint.pose(g),
+        }
+    }
+}
+
 /// Joint dual velocities (2.76), `ω^i_{i/o_k} = q_{o_{i+1}/i} ω^{o_{i+1}} q*_{o_{i+1}/i} −
 /// q*_{i/o_k} ω^{o_k} q_{i/o_k}`, and the joint rates `Γ̇ = L_{J_i} ω^i_{i/o_k}` (2.58).
 /// Needs [`forward_kinematics`] first. Result in [`Workspace::gamma_dot`]. On the way, the frame
 /// changes of the articulated-body recursion: each body's dual velocity in its parent joint's
 /// frame (the child's, carried by `q_{o_{i+1}/i}`; the parent's, by `q_{i/o_k}`, gives the
-/// second term).
+/// second term). Needs [`forward_kinematics`] (or `joint_motions`) first.
 pub fn joint_rates(model: &Model, ws: &mut Workspace, state: &State) {
     let gamma = state.gamma();
     ws.v_frame[0] = state.y(0).to_vec6();
@@ -56,7 +72,7 @@ pub fn joint_rates(model: &Model, ws: &mut Workspace, state: &State) {
 
 /// `Ad` of the pose of joint `j`'s frame in its parent body's frame of the articulated-body
 /// recursions (the parent's own joint frame, or the base's): `q_{o_k/i'} q_{i/o_k}(Γ)`. Needs
-/// [`forward_kinematics`] first. An R joint's is its frame change at zero turned about z by
+/// [`forward_kinematics`] (or `joint_motions`) first. An R joint's is its frame change at zero turned about z by
 /// `θ`, a P joint's moved along z by `h` (`gamma` are the state's Γ); the other joints' are
 /// made from the product of the poses.
 pub(crate) fn joint_frame_change(

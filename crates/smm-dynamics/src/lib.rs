@@ -60,7 +60,7 @@ pub use dynamics::{
 pub use error::{DynamicsError, ModelError};
 pub use integrate::{
     DEFAULT_H_MIN, DEFAULT_MAX_REJECTED, DormandPrince, IntegrationError, Rk4, StepStats,
-    state_derivative, state_derivative_factorized,
+    stage_derivative, state_derivative, state_derivative_factorized,
 };
 pub use inverse::{generalized_forces, inverse_dynamics, nonlinear_effects};
 pub use joint::{JointType, UnknownJointType, euler_rate_inverse, euler_rate_matrix};

@@ -7,10 +7,12 @@ use common::{
     ALL_KINDS, Rng, assert_unit_solves_are_input_only_solves, random_input, random_state,
     random_tree, superposition_gap,
 };
+use nalgebra::DVector;
 use smm_dynamics::dense::{DenseWorkspace, forward_dynamics_dense};
 use smm_dynamics::tree::{TreeWorkspace, forward_dynamics_tree};
 use smm_dynamics::{
-    DynamicsError, UnitInput, Workspace, factorize, forward_dynamics, joint_reactions, solve_unit,
+    DynamicsError, UnitInput, Workspace, factorize, forward_dynamics, forward_kinematics,
+    joint_reactions, solve_unit, stage_derivative, state_derivative,
 };
 use smm_testkit::relative_gap;
 
@@ -57,6 +59,40 @@ fn articulated_tree_and_dense_solvers_agree_on_random_trees() {
                 "trial {trial}: 𝒯 of {what} differs"
             );
         }
+    }
+}
+
+/// An integrator's stage without the inertial poses gives the same `ẋ` bit for bit as the full
+/// evaluation, on random trees of every joint type, and leaves the workspace's poses as they
+/// were: those of the last kinematics evaluation, of another state here.
+#[test]
+fn a_stage_without_the_inertial_poses_has_the_same_state_derivative() {
+    let mut rng = Rng::new(23);
+    for trial in 0..40 {
+        let n = 2 + trial % 9;
+        let base_mass = rng.uniform(5.0, 500.0);
+        let model = random_tree(&mut rng, n, &ALL_KINDS, base_mass);
+        let mut ws = Workspace::new(&model);
+        let earlier = random_state(&mut rng, &model, &mut ws);
+        let state = random_state(&mut rng, &model, &mut ws);
+        let input = random_input(&mut rng, &model);
+        let mut full = DVector::zeros(model.state_len());
+        state_derivative(&model, &mut ws, &state, &input, &mut full).unwrap();
+        forward_kinematics(&model, &mut ws, &earlier);
+        let poses = |ws: &Workspace| -> Vec<_> { (0..n).map(|i| ws.body_pose(i)).collect() };
+        let before = poses(&ws);
+        let mut stage = DVector::zeros(model.state_len());
+        stage_derivative(&model, &mut ws, &state, &input, &mut stage).unwrap();
+        assert_eq!(stage, full, "trial {trial}");
+        assert_eq!(
+            poses(&ws),
+            before,
+            "trial {trial}: the poses are the earlier state's"
+        );
+        assert_ne!(before[n - 1], {
+            forward_kinematics(&model, &mut ws, &state);
+            ws.body_pose(n - 1)
+        });
     }
 }
 
