@@ -72,9 +72,9 @@ pub fn joint_rates(model: &Model, ws: &mut Workspace, state: &State) {
 
 /// `Ad` of the pose of joint `j`'s frame in its parent body's frame of the articulated-body
 /// recursions (the parent's own joint frame, or the base's): `q_{o_k/i'} q_{i/o_k}(Γ)`. Needs
-/// [`forward_kinematics`] (or `joint_motions`) first. An R joint's is its frame change at zero turned about z by
-/// `θ`, a P joint's moved along z by `h` (`gamma` are the state's Γ); the other joints' are
-/// made from the product of the poses.
+/// [`forward_kinematics`] (or `joint_motions`) first. An R joint's is its frame change at zero
+/// turned about z by `θ`, a P joint's moved along z by `h` (`gamma` are the state's Γ); the
+/// other joints' are made from the product of the poses.
 pub(crate) fn joint_frame_change(
     model: &Model,
     ws: &Workspace,
