@@ -327,7 +327,7 @@ pub fn factorize(model: &Model, ws: &mut Workspace, state: &State) -> Result<(),
 }
 
 /// [`factorize`], with the inertial poses or without.
-pub(crate) fn factorize_with(
+fn factorize_with(
     model: &Model,
     ws: &mut Workspace,
     state: &State,

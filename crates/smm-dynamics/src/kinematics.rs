@@ -46,10 +46,10 @@ pub(crate) fn joint_motions(model: &Model, ws: &mut Workspace, state: &State) {
 
 /// Joint dual velocities (2.76), `ω^i_{i/o_k} = q_{o_{i+1}/i} ω^{o_{i+1}} q*_{o_{i+1}/i} −
 /// q*_{i/o_k} ω^{o_k} q_{i/o_k}`, and the joint rates `Γ̇ = L_{J_i} ω^i_{i/o_k}` (2.58).
-/// Needs [`forward_kinematics`] first. Result in [`Workspace::gamma_dot`]. On the way, the frame
-/// changes of the articulated-body recursion: each body's dual velocity in its parent joint's
-/// frame (the child's, carried by `q_{o_{i+1}/i}`; the parent's, by `q_{i/o_k}`, gives the
-/// second term). Needs [`forward_kinematics`] (or `joint_motions`) first.
+/// Needs [`forward_kinematics`] (or `joint_motions`) first. Result in [`Workspace::gamma_dot`].
+/// On the way, the frame changes of the articulated-body recursion: each body's dual velocity
+/// in its parent joint's frame (the child's, carried by `q_{o_{i+1}/i}`; the parent's, by
+/// `q_{i/o_k}`, gives the second term).
 pub fn joint_rates(model: &Model, ws: &mut Workspace, state: &State) {
     let gamma = state.gamma();
     ws.v_frame[0] = state.y(0).to_vec6();
