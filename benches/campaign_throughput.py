@@ -41,7 +41,7 @@ def main():
     p.add_argument("--runs", type=int, default=8)
     p.add_argument("--duration", type=float, default=10.0)
     a = p.parse_args()
-    sampler = {"control.barrier.w_T.h_min": pydq.log_uniform(1e-3, 1e-2)}
+    sampler = {"control.tracker.allocation.barriers.w_T.condition.h_min": pydq.log_uniform(1e-3, 1e-2)}
     c = pydq.Campaign.sample(
         ROOT / "scenarios" / "tracking_cbf.toml", sampler, count=a.runs, seed=1,
         set={"duration": a.duration},

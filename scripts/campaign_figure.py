@@ -21,7 +21,7 @@ import pandas as pd  # noqa: E402
 def main(rows_path, out):
     rows = pd.read_parquet(rows_path)
     done = rows[rows["outcome"] == "completed"]
-    h = done["control.barrier.w_T.h_min"]
+    h = done["control.tracker.allocation.barriers.w_T.condition.h_min"]
     fig, ax = plt.subplots(1, 2, figsize=(10, 3.8))
     ax[0].loglog(h, done["barrier_min.w_T"], ".", label="runs")
     line = np.array([h.min(), h.max()])

@@ -81,41 +81,45 @@ VARIANTS = (
     + [f"margin {t}, light base" for t in MARGINS]
 )
 
-# Keys of [control] that belong to one allocator; removed before another is set.
-ALLOCATOR_KEYS = ("allocator", "alpha0", "k_sigma", "p_delta", "reuse_active_set", "torque_bounds", "barrier")
-
 
 def variants(robot: Robot) -> list[str]:
     """The allocators run on `robot`, in the tables' order."""
     return [v for v in VARIANTS if robot.light_base or not v.endswith("light base")]
 
 
-def arms(robot: Robot) -> list[tuple[str, str, str, list[str] | None]]:
+def arms(robot: Robot, tracked: list[str]) -> list[tuple[str, str, str, list[str]]]:
     """The guarded arms of `robot`: a name suffix, the elbow, the wrist and the bodies of w_T
-    (None: the tracker's two bodies); arm A's too on the two-arm spacecraft (suffix `_a`)."""
-    out = [("", robot.elbow, robot.wrist, list(robot.w_t_bodies) if robot.w_t_bodies else None)]
+    (`tracked`, the tracker's two bodies, where the robot names none); arm A's too on the
+    two-arm spacecraft (suffix `_a`)."""
+    out = [("", robot.elbow, robot.wrist, list(robot.w_t_bodies) if robot.w_t_bodies else list(tracked))]
     if robot.held_arm:
         elbow, wrist, hand = robot.held_arm
         out.append(("_a", elbow, wrist, [hand]))
     return out
 
 
-def w_t_of(suffix: str, bodies: list[str] | None, **condition) -> dict:
-    """A w_T table (a barrier's with its `condition` keys, or a monitor's without)."""
-    w_t = {"name": f"w_T{suffix}", "function": "task_manipulability", **condition}
-    return dict(w_t, bodies=bodies) if bodies else w_t
+def exponential(h_min: float) -> dict:
+    """The exponential condition ḧ + k₁ḣ + k₀(h − h_min) ≥ 0 of every barrier of the study,
+    critically damped at λ = LAMBDA: k₁ = 2λ, k₀ = λ²."""
+    return {"type": "exponential", "h_min": h_min, "k1": 2.0 * LAMBDA, "k0": LAMBDA * LAMBDA}
 
 
-def barrier_rows(robot: Robot, variant: str, model_error: float = 0.0) -> list[dict]:
-    """The [[control.barrier]] tables of a QP variant, the sampled ones robust to `model_error`."""
-    thesis = [
-        {"name": "elbow", "function": "elbow", "index": robot.elbow, "condition": "reciprocal",
-         "a": 1.0, "b": 1.0, "c": 1.0},
-        {"name": "wrist", "function": "thesis_wrist", "index": robot.wrist, "condition": "reciprocal",
-         "a": 150.0, "b": 50.0, "c": 10.0},
+def w_t_of(suffix: str, bodies: list[str], condition: dict | None = None) -> dict:
+    """A w_T table (a barrier's with its `condition`, or a monitor's without)."""
+    w_t = {"name": f"w_T{suffix}", "function": {"type": "task_manipulability", "bodies": list(bodies)}}
+    return dict(w_t, condition=condition) if condition else w_t
+
+
+def barrier_rows(robot: Robot, variant: str, tracked: list[str], model_error: float = 0.0) -> list[dict]:
+    """The [[control.tracker.allocation.barriers]] tables of a QP variant (`tracked`: the
+    tracker's two bodies), the sampled ones robust to `model_error`."""
+    thesis = [  # Table 5.15
+        {"name": "elbow", "function": {"type": "elbow", "index": robot.elbow},
+         "condition": {"type": "reciprocal", "alpha": 1.0, "b": 1.0, "gamma": 1.0}},
+        {"name": "wrist", "function": {"type": "thesis_wrist", "index": robot.wrist},
+         "condition": {"type": "reciprocal", "alpha": 150.0, "b": 50.0, "gamma": 10.0}},
     ]
-    exponential = {"condition": "exponential", "h_min": W_T_MIN, "lambda": LAMBDA}
-    w_t = w_t_of("", arms(robot)[0][3], **exponential)
+    w_t = w_t_of("", arms(robot, tracked)[0][3], exponential(W_T_MIN))
     if variant == "QP (thesis)":
         return thesis
     if variant == "QP (recommended)":
@@ -123,15 +127,17 @@ def barrier_rows(robot: Robot, variant: str, model_error: float = 0.0) -> list[d
     # The distance of the joint from its singular angles, |Γ − kπ| ≥ θ: the set sin²Γ ≥ sin²θ,
     # without sin²'s vanishing gradient at Γ = π/2 (docs/study.md, "The hump").
     joints = [
-        {"name": f"{name}{suffix}", "function": "singular_distance", "index": joint, "condition": "exponential",
-         "h_min": margin_of(variant), "lambda": LAMBDA}
-        for suffix, elbow, wrist, _ in arms(robot) for name, joint in (("elbow", elbow), ("wrist", wrist))
+        {"name": f"{name}{suffix}", "function": {"type": "singular_distance", "index": joint},
+         "condition": exponential(margin_of(variant))}
+        for suffix, elbow, wrist, _ in arms(robot, tracked) for name, joint in (("elbow", elbow), ("wrist", wrist))
     ]
-    hands = [w_t_of(suffix, bodies, **exponential) for suffix, _, _, bodies in arms(robot)]
+    hands = [w_t_of(suffix, bodies, exponential(W_T_MIN)) for suffix, _, _, bodies in arms(robot, tracked)]
     # w_T guards the singularities no joint angle names (the UR arms' shoulder singularity),
-    # which the joint margins leave open.
-    sampled = [dict(h, sampled=True) for h in joints + hands]
-    return [dict(h, model_error=model_error) for h in sampled] if model_error else sampled
+    # which the joint margins leave open. Sampled: the margin held at every control instant.
+    sampled = [dict(h, condition=dict(h["condition"], type="sampled_exponential")) for h in joints + hands]
+    if model_error:
+        sampled = [dict(h, condition=dict(h["condition"], model_error=model_error)) for h in sampled]
+    return sampled
 
 
 def margin_of(variant: str) -> float | None:
@@ -140,38 +146,42 @@ def margin_of(variant: str) -> float | None:
     return float(m.group(1)) if m else None
 
 
-def monitors(robot: Robot) -> list[dict]:
+def monitors(robot: Robot, tracked: list[str]) -> list[dict]:
     """The [[monitor]] tables every run carries: sin² of the elbow and the wrist, and w_T (and
-    arm A's, on the two-arm spacecraft)."""
+    arm A's, on the two-arm spacecraft; `tracked`: the tracker's two bodies)."""
     return [
         table
-        for suffix, elbow, wrist, bodies in arms(robot)
+        for suffix, elbow, wrist, bodies in arms(robot, tracked)
         for table in (
-            {"name": f"elbow{suffix}", "function": "wrist", "index": elbow},
-            {"name": f"wrist{suffix}", "function": "wrist", "index": wrist},
+            {"name": f"elbow{suffix}", "function": {"type": "wrist", "index": elbow}},
+            {"name": f"wrist{suffix}", "function": {"type": "wrist", "index": wrist}},
             w_t_of(suffix, bodies),
         )
     ]
 
 
 def variant_dict(base: dict, robot: Robot, variant: str, model_error: float = 0.0) -> dict:
-    """The scenario of `variant`, as a dict, from the robot's bundled scenario; a margin-tuned
-    QP's sampled barriers robust to `model_error`."""
+    """The scenario of `variant`, as a dict, from the robot's bundled scenario: its tracker with
+    the variant's allocation (the thesis's parameters: Table 5.14's SDA, Table 5.15's p_δ); a
+    margin-tuned QP's sampled barriers robust to `model_error`."""
     d = {k: v for k, v in base.items() if k not in ("disturbance", "plant", "monitor")}
-    control = {k: v for k, v in base["control"].items() if k not in ALLOCATOR_KEYS}
-    control["base_gains"] = dict(control.get("base_gains", {"k": 1.0, "p": 1.0}))
+    control = dict(base["control"])
+    tracker = {k: v for k, v in control["tracker"].items() if k != "allocation"}
+    tracked = [tracker["base"], tracker["end_effector"]]
+    tracker["base_gains"] = dict(tracker.get("base_gains", {"k": 1.0, "p": 1.0}))
     if variant == "pinv":
-        control["allocator"] = "pinv"
+        tracker["allocation"] = {"method": "pseudoinverse"}
     elif variant == "SDA":
-        control["allocator"] = "sda"
+        tracker["allocation"] = {"method": "sda", "alpha0": 1e-3, "k_sigma": 10.0}
     else:
-        control["allocator"] = "qp"
-        control["barrier"] = barrier_rows(robot, variant, model_error)
+        tracker["allocation"] = {"method": "qp", "p_delta": 1e-5,
+                                 "barriers": barrier_rows(robot, variant, tracked, model_error)}
         if variant.endswith("light base"):
-            control["base_gains"]["weight"] = LIGHT_BASE
+            tracker["base_gains"]["weight"] = LIGHT_BASE
+    control["tracker"] = tracker
     d["control"] = control
     d["duration"] = DURATION
-    d["monitor"] = monitors(robot)
+    d["monitor"] = monitors(robot, tracked)
     d["log"] = {"rate": 100}
     return d
 
@@ -413,7 +423,7 @@ def sampled_margin(rows) -> tuple[str, int]:
     """The sampled-data margin over every control instant (barrier_min is taken at every control
     step) of every run of a margin-tuned QP: the smallest (h − h_min)/h_min of its barriers
     and how many runs went below h_min, for the completed runs whose controller has the plant's
-    model (nominal, disturbance: what `sampled = true` guarantees), the completed runs under the
+    model (nominal, disturbance: what `sampled_exponential` guarantees), the completed runs under the
     inertial error (whose barriers are told its bound, `model_error`), and the runs that failed.
     Returns the text and the count of the first."""
     g = rows[rows["margin"].notna()].copy()
@@ -428,7 +438,7 @@ def sampled_margin(rows) -> tuple[str, int]:
         (f"completed, ±10 % inertial error (`model_error = {MODEL_ERROR}`)", g["completed"] & ~exact),
         ("failed", ~g["completed"]),
     )
-    out = ["| runs of the margin-tuned QPs (`sampled = true` on every barrier) | runs | "
+    out = ["| runs of the margin-tuned QPs (`sampled_exponential` on every barrier) | runs | "
            "smallest (h − h_min)/h_min | runs below h_min |", "|---|---|---|---|"]
     counts = []
     for label, mask in groups:

@@ -11,7 +11,7 @@
 //! [set]
 //! duration = 0.1
 //! [parameters]
-//! "control.barrier.w_T.h_min" = { distribution = "log_uniform", low = 1e-3, high = 1e-2 }
+//! "control.tracker.allocation.barriers.w_T.condition.h_min" = { distribution = "log_uniform", low = 1e-3, high = 1e-2 }
 //! "#;
 //! let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
 //! let c = smm::campaign::parse_campaign(text, "c.toml", root).unwrap();

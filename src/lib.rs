@@ -7,6 +7,8 @@
 //! - [`free_response`]: the thesis's free-response experiment (Sec. 5.3.2) and its drifts.
 //! - [`scenario`]: simulation scenarios in TOML (`docs/scenarios.md`); [`campaign`]: many
 //!   runs of one scenario with sampled overrides (`docs/campaigns.md`).
+//! - [`named_settings`]: the controllers' settings with names for indices, resolved
+//!   against a model file.
 //! - [`run`]: the simulation runner; [`sample`]: one logged instant of a run; [`summary`]: the
 //!   figures of a run; [`topology`]: a model's topology as `smm check` prints it; [`signals`]:
 //!   the termination signals that stop a run.
@@ -18,6 +20,7 @@ pub mod campaign;
 pub mod free_response;
 pub mod log;
 pub mod model_file;
+pub mod named_settings;
 pub mod run;
 pub mod sample;
 pub mod scenario;

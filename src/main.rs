@@ -65,7 +65,8 @@ enum Command {
         #[arg(long)]
         force: bool,
         /// Override a value of the scenario by its dotted key, as a TOML value:
-        /// `--set control.rate=500 --set control.barrier.w_T.h_min=1e-2` (docs/scenarios.md).
+        /// `--set control.rate=500 --set
+        /// control.tracker.allocation.barriers.w_T.condition.h_min=1e-2` (docs/scenarios.md).
         #[arg(long = "set", value_name = "KEY=VALUE", value_parser = Override::parse)]
         set: Vec<Override>,
     },

@@ -45,8 +45,8 @@ fn the_rows_do_not_depend_on_the_threads() {
     let file = campaign_file(
         &dir,
         3,
-        "\"control.barrier.w_T.h_min\" = { distribution = \"log_uniform\", low = 1e-3, high = 1e-2 }\n\
-         \"control.end_effector_gains.k\" = { distribution = \"grid\", values = [3.0, -1.0] }\n",
+        "\"control.tracker.allocation.barriers.w_T.condition.h_min\" = { distribution = \"log_uniform\", low = 1e-3, high = 1e-2 }\n\
+         \"control.tracker.end_effector_gains.k\" = { distribution = \"grid\", values = [3.0, -1.0] }\n",
     );
     let mut tables = Vec::new();
     for jobs in ["1", "2"] {
@@ -63,7 +63,7 @@ fn the_rows_do_not_depend_on_the_threads() {
     }
     let header = tables[0].lines().next().unwrap();
     for column in [
-        "index,seed,duration,log.rate,control.barrier.w_T.h_min,control.end_effector_gains.k,outcome,error",
+        "index,seed,duration,log.rate,control.tracker.allocation.barriers.w_T.condition.h_min,control.tracker.end_effector_gains.k,outcome,error",
         "manipulability_min",
         "barrier_min.w_T",
         "actuation_max.elbow",
@@ -83,7 +83,10 @@ fn the_rows_do_not_depend_on_the_threads() {
         .filter(|l| l.contains(",refused,"))
         .count();
     assert_eq!(refused, 3);
-    assert!(tables[0].contains("`end_effector_gains.k` must be positive"));
+    // The tracker refuses it when it is built: at `[control.tracker]`, with its own message.
+    assert!(tables[0].contains(
+        "`control.tracker`: end_effector_gains: tracking gains k, p, K̃ and the weight must be positive and finite"
+    ));
     // The same table as Parquet (read back by pyarrow in crates/pydq/tests/test_campaign.py).
     let pq = dir.join("rows.parquet");
     let run = smm(&["campaign", &file, "-o", pq.to_str().unwrap(), "--quiet"]);
@@ -180,7 +183,7 @@ fn a_signal_stops_the_campaign_and_keeps_every_row() {
     let file = campaign_file(
         &dir,
         4,
-        "\"control.barrier.w_T.h_min\" = { distribution = \"uniform\", low = 1e-3, high = 1e-2 }\n",
+        "\"control.tracker.allocation.barriers.w_T.condition.h_min\" = { distribution = \"uniform\", low = 1e-3, high = 1e-2 }\n",
     );
     // Runs long enough to be caught under way (300 s of simulated time, several seconds of wall
     // time; the signal stops the first).

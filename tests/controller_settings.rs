@@ -8,7 +8,7 @@ use std::path::Path;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use smm::run::initial_state;
-use smm::scenario::{Controller, Scenario, load_scenario};
+use smm::scenario::{Controller, Scenario, load_scenario, parse_scenario};
 use smm_control::maneuver::RelocateAndTrack;
 use smm_control::settings::{
     AllocationSettings, BarrierSettings, ConditionSettings, FunctionSettings, TrackerSettings,
@@ -147,7 +147,70 @@ fn settings_are_checked_when_the_tracker_is_built() {
         unreachable!()
     };
     qp.torque_bounds = Some(vec![1.0; 3]);
-    assert!(!refused(&bad_bounds).is_empty());
+    assert!(refused(&bad_bounds).contains("3 torque bounds for 7 inputs"));
+
+    let mut twice = TrackerSettings::default();
+    let AllocationSettings::Qp(qp) = &mut twice.allocation else {
+        unreachable!()
+    };
+    qp.barriers[1].name = qp.barriers[0].name.clone();
+    assert!(refused(&twice).contains("barrier name `elbow` is used twice"));
+
+    let mut beyond = TrackerSettings::default();
+    let AllocationSettings::Qp(qp) = &mut beyond.allocation else {
+        unreachable!()
+    };
+    qp.barriers[0].function = FunctionSettings::Elbow { index: 7 };
+    assert!(refused(&beyond).contains("reads Γ[7] but Γ has 7 coordinates"));
+
+    // E (3.104) is 12 × m: the pseudoinverse needs m ≤ 12.
+    let mut wide = TrackerSettings {
+        allocation: AllocationSettings::Pseudoinverse,
+        ..TrackerSettings::default()
+    };
+    wide.actuators
+        .extend((0..6).map(smm_control::Actuator::Base));
+    assert!(refused(&wide).contains("13 actuated inputs"));
+}
+
+/// A scenario's `[control.tracker]` is `TrackerSettings` in its own serde form, names allowed
+/// for indices: each bundled tracker's settings, written back in place of its table (indices
+/// for names, every default spelled out), read to the same settings.
+#[test]
+fn a_scenario_s_tracker_table_is_the_settings_serde_form() {
+    let mut compared = 0;
+    for scenario in bundled() {
+        let Some(tracking) = scenario
+            .control
+            .as_ref()
+            .and_then(|c| c.controller.tracking())
+        else {
+            continue;
+        };
+        let mut file: toml::Table = toml::from_str(&scenario.source).unwrap();
+        let toml::Value::Table(control) = &mut file["control"] else {
+            panic!("{}: no [control] table", scenario.name);
+        };
+        control.insert(
+            "tracker".into(),
+            toml::Value::try_from(&tracking.tracker).unwrap(),
+        );
+        let text = toml::to_string(&file).unwrap();
+        let again = parse_scenario(&text, &scenario.origin, &scenario.dir)
+            .unwrap_or_else(|e| panic!("{e}\n{text}"));
+        let again = again.control.unwrap();
+        assert_eq!(
+            again.controller.tracking().unwrap().tracker,
+            tracking.tracker,
+            "{}",
+            scenario.name
+        );
+        compared += 1;
+    }
+    assert_eq!(
+        compared, 10,
+        "ten bundled scenarios run a tracker (relocate_and_track in its last phase)"
+    );
 }
 
 #[test]

@@ -93,16 +93,18 @@ fn scratch(test: &str) -> PathBuf {
 }
 
 /// A tracking scenario on the coupled Panda (its model file written into `dir`), its
-/// `[initial]` and `actuated` lines given.
-fn scenario(dir: &Path, initial: &str, actuated: &str) -> String {
+/// `[initial]` lines and the joint actuators (`{ joint = … }` items, before the base's six
+/// wrench components) given.
+fn scenario(dir: &Path, initial: &str, joints: &str) -> String {
     let urdf = models().join("example-robot-data/panda.urdf");
     let model = panda_at(urdf.to_str().unwrap(), Some("coupled"));
     std::fs::write(dir.join("panda_coupled.toml"), model).unwrap();
     format!(
         "name = \"coupled\"\nmodel = \"panda_coupled.toml\"\nduration = 1.0\n[initial]\n{initial}\n\
-         [control]\nrate = 1000\ncontroller = \"tracking\"\nbase = \"bus\"\n\
-         end_effector = \"panda_hand_tcp\"\n{actuated}\nactuated_base = \"all\"\n\
-         allocator = \"pinv\"\n[control.base_reference]\ntype = \"hold\"\n\
+         [control]\nrate = 1000\ncontroller = \"tracking\"\n[control.tracker]\nbase = \"bus\"\n\
+         end_effector = \"panda_hand_tcp\"\nactuators = [{joints}, {{ base = \"all\" }}]\n\
+         [control.tracker.allocation]\nmethod = \"pseudoinverse\"\n\
+         [control.base_reference]\ntype = \"hold\"\n\
          [control.end_effector_reference]\ntype = \"point_to_point\"\n\
          offset = [0.05, 0.0, 0.0]\nstart = 0.0\nduration = 1.0\n"
     )
@@ -110,8 +112,9 @@ fn scenario(dir: &Path, initial: &str, actuated: &str) -> String {
 
 // Γ: joints 1, 2, 4, 5, 6, 7, finger 1, finger 2.
 const READY: &str = "0, -0.785398, -2.356194, 0, 1.570796, 0.785398";
-const ARM: &str = "actuated = [\"panda_joint1\", \"panda_joint2\", \"panda_joint4\", \
-                   \"panda_joint5\", \"panda_joint6\", \"panda_joint7\"]";
+const ARM: &str = "{ joint = \"panda_joint1\" }, { joint = \"panda_joint2\" }, \
+                   { joint = \"panda_joint4\" }, { joint = \"panda_joint5\" }, \
+                   { joint = \"panda_joint6\" }, { joint = \"panda_joint7\" }";
 
 #[test]
 fn a_closed_loop_run_keeps_the_fingers_coupled() {
@@ -169,8 +172,9 @@ fn an_initial_follower_off_its_leader_and_both_fingers_actuated_are_refused() {
     let both = scenario(
         &dir,
         &format!("gamma = [{READY}, 0.01, 0.01]"),
-        "actuated = [\"panda_joint1\", \"panda_joint2\", \"panda_joint4\", \"panda_joint5\", \
-         \"panda_finger_joint1\", \"panda_finger_joint2\"]",
+        "{ joint = \"panda_joint1\" }, { joint = \"panda_joint2\" }, { joint = \"panda_joint4\" }, \
+         { joint = \"panda_joint5\" }, { joint = \"panda_finger_joint1\" }, \
+         { joint = \"panda_finger_joint2\" }",
     );
     let e = parse_scenario(&both, "coupled.toml", &dir)
         .unwrap_err()
@@ -184,7 +188,7 @@ fn an_initial_follower_off_its_leader_and_both_fingers_actuated_are_refused() {
     let all = scenario(
         &dir,
         &format!("gamma = [{READY}, 0.01, 0.01]"),
-        "actuated = \"all\"",
+        "{ joint = \"all\" }",
     );
     let e = parse_scenario(&all, "coupled.toml", &dir)
         .unwrap_err()

@@ -8,8 +8,8 @@ use std::path::Path;
 use smm::scenario::{Controller, Scenario, ScenarioError, parse_scenario};
 use smm_control::settings::{AllocationSettings, FunctionSettings, TrackerSettings};
 
-/// The Panda on its bus tracking with the QP; `{control}` is replaced by extra `[control]` keys
-/// and `{barrier}` by barrier tables.
+/// The Panda on its bus tracking with the QP; `{allocation}` is replaced by extra
+/// `[control.tracker.allocation]` keys and `{barrier}` by barrier tables.
 const PANDA: &str = r#"name = "test"
 model = "../models/panda_on_bus.toml"
 duration = 1.0
@@ -19,19 +19,32 @@ gamma = [0, -0.785398, 0, -2.356194, 0, 1.570796, 0.785398, 0.02, 0.02]
 
 [control]
 controller = "tracking"
+
+[control.tracker]
 base = "bus"
 end_effector = "panda_link7"
-allocator = "qp"
-actuated = ["panda_joint1", "panda_joint2", "panda_joint3", "panda_joint4", "panda_joint5", "panda_joint6", "panda_joint7"]
-{control}
+actuators = [{ joint = "panda_joint1" }, { joint = "panda_joint2" }, { joint = "panda_joint3" }, { joint = "panda_joint4" }, { joint = "panda_joint5" }, { joint = "panda_joint6" }, { joint = "panda_joint7" }]
+
+[control.tracker.allocation]
+method = "qp"
+p_delta = 1e-5
+{allocation}
 {barrier}
 "#;
 
-fn panda(control: &str, barrier: &str) -> Result<Scenario, ScenarioError> {
-    let text = PANDA
-        .replace("{control}", control)
-        .replace("{barrier}", barrier);
-    parse_scenario(&text, "test.toml", Path::new("scenarios"))
+fn panda(allocation: &str, barrier: &str) -> Result<Scenario, ScenarioError> {
+    parse(&panda_text(allocation, barrier))
+}
+
+/// [`PANDA`]'s text with its `{allocation}` and `{barrier}` replaced.
+fn panda_text(allocation: &str, barrier: &str) -> String {
+    PANDA
+        .replace("{allocation}", allocation)
+        .replace("{barrier}", barrier)
+}
+
+fn parse(text: &str) -> Result<Scenario, ScenarioError> {
+    parse_scenario(text, "test.toml", Path::new("scenarios"))
 }
 
 fn tracker(s: &Scenario) -> &TrackerSettings {
@@ -62,25 +75,12 @@ fn end_effector_takes_a_frame_by_name() {
         tracker(&s).end_effector_offset,
         dq::DualQuaternion::IDENTITY
     );
-    let text = PANDA.replace("\"panda_link7\"", "\"panda_hand_tcp\"");
-    let tcp = parse_scenario(
-        &text.replace("{control}", "").replace("{barrier}", ""),
-        "test.toml",
-        Path::new("scenarios"),
-    )
-    .unwrap();
+    let tcp = parse(&panda_text("", "").replace("\"panda_link7\"", "\"panda_hand_tcp\"")).unwrap();
     assert_eq!(tracker(&tcp).end_effector, frame.body);
     assert_eq!(tracker(&tcp).end_effector_offset, frame.pose);
     // An unknown name lists the bodies and the frames.
-    let bad = PANDA
-        .replace("\"panda_link7\"", "\"tcp\"")
-        .replace("{control}", "")
-        .replace("{barrier}", "");
-    let message = refused(
-        parse_scenario(&bad, "test.toml", Path::new("scenarios")),
-        &bad,
-        "\"tcp\"",
-    );
+    let bad = panda_text("", "").replace("\"panda_link7\"", "\"tcp\"");
+    let message = refused(parse(&bad), &bad, "\"tcp\"");
     assert!(message.contains("no body or frame `tcp`"), "{message}");
     assert!(message.contains("`panda_hand_tcp`"), "{message}");
 }
@@ -89,7 +89,9 @@ fn end_effector_takes_a_frame_by_name() {
 fn a_limits_barrier_takes_the_urdf_range_by_default() {
     let barrier = |extra: &str| {
         format!(
-            "[[control.barrier]]\nname = \"j4\"\nfunction = \"limits\"\nindex = \"panda_joint4\"\n{extra}condition = \"exponential\"\nh_min = 1e-3\nlambda = 2.0\n"
+            "[[control.tracker.allocation.barriers]]\nname = \"j4\"\n\
+             function = {{ type = \"limits\", index = \"panda_joint4\"{extra} }}\n\
+             condition = {{ type = \"exponential\", h_min = 1e-3, k1 = 4.0, k0 = 4.0 }}\n"
         )
     };
     let range = |s: &Scenario| match &tracker(s).allocation {
@@ -106,17 +108,24 @@ fn a_limits_barrier_takes_the_urdf_range_by_default() {
     );
     // Either bound given wins over the model's.
     assert_eq!(
-        range(&panda("", &barrier("min = -2.5\n")).unwrap()),
+        range(&panda("", &barrier(", min = -2.5")).unwrap()),
         (3, -2.5, -0.0698)
     );
     assert_eq!(
-        range(&panda("", &barrier("max = -0.5\n")).unwrap()),
+        range(&panda("", &barrier(", max = -0.5")).unwrap()),
         (3, -3.0718, -0.5)
     );
-    // A given bound beyond the model's other one: refused at it.
-    let text = PANDA.replace("{barrier}", &barrier("min = 0.5\n"));
-    let message = refused(panda("", &barrier("min = 0.5\n")), &text, "min = 0.5");
-    assert!(message.contains("must exceed `min`"), "{message}");
+    // A given bound beyond the model's other one: refused at its barrier.
+    let text = panda_text("", &barrier(", min = 0.5"));
+    let message = refused(
+        parse(&text),
+        &text,
+        "[[control.tracker.allocation.barriers]]",
+    );
+    assert!(
+        message.contains("barrier `j4`: max = -0.0698: must be finite and above min"),
+        "{message}"
+    );
 }
 
 #[test]
@@ -127,36 +136,42 @@ duration = 1.0
 
 [control]
 controller = "tracking"
+
+[control.tracker]
 base = "cart"
 end_effector = "wrist_3"
-allocator = "qp"
 
-[[control.barrier]]
+[control.tracker.allocation]
+method = "qp"
+p_delta = 1e-5
+
+[[control.tracker.allocation.barriers]]
 name = "elbow_range"
-function = "limits"
-index = "elbow"
-condition = "exponential"
-h_min = 1e-3
-lambda = 2.0
+function = { type = "limits", index = "elbow" }
+condition = { type = "exponential", h_min = 1e-3, k1 = 4.0, k0 = 4.0 }
 "#;
-    let parse = |t: &str| parse_scenario(t, "test.toml", Path::new("scenarios"));
-    let message = refused(parse(text), text, "function = \"limits\"");
+    let message = refused(parse(text), text, "function = {");
     assert!(
         message
             .contains("needs `min` [rad or m]: the model gives no lower limit for joint `elbow`"),
         "{message}"
     );
-    let with_min = text.replace("index = \"elbow\"\n", "index = \"elbow\"\nmin = -1.0\n");
-    let message = refused(parse(&with_min), &with_min, "function = \"limits\"");
+    let with_min = text.replace("index = \"elbow\" }", "index = \"elbow\", min = -1.0 }");
+    let message = refused(parse(&with_min), &with_min, "function = {");
     assert!(
         message.contains("no upper limit for joint `elbow`"),
         "{message}"
     );
     let efforts = text.replace(
-        "allocator = \"qp\"\n",
-        "allocator = \"qp\"\ntorque_bounds = \"effort\"\n",
+        "p_delta = 1e-5\n",
+        "p_delta = 1e-5\ntorque_bounds = \"effort\"\n",
     );
-    let efforts = efforts.replace(&efforts[efforts.find("[[control.barrier]]").unwrap()..], "");
+    let efforts = efforts.replace(
+        &efforts[efforts
+            .find("[[control.tracker.allocation.barriers]]")
+            .unwrap()..],
+        "",
+    );
     let message = refused(parse(&efforts), &efforts, "torque_bounds");
     assert!(
         message.contains("no effort limit for joint `rail`"),
@@ -182,14 +197,20 @@ fn torque_bounds_effort_takes_the_urdf_efforts() {
     };
     assert_eq!(qp.torque_bounds, None);
     // A thruster has no effort limit in the model.
-    let control = "torque_bounds = \"effort\"\nactuated_base = [\"fx\"]";
-    let text = PANDA.replace("{control}", control);
-    let message = refused(panda(control, ""), &text, "torque_bounds");
+    let text = panda_text("torque_bounds = \"effort\"", "").replace(
+        "{ joint = \"panda_joint7\" }]",
+        "{ joint = \"panda_joint7\" }, { base = \"fx\" }]",
+    );
+    assert!(
+        text.contains("{ base = \"fx\" }"),
+        "the actuators line moved"
+    );
+    let message = refused(parse(&text), &text, "torque_bounds");
     assert!(message.contains("base wrench component `fx`"), "{message}");
     // Another word is refused by the reader, which says what it expects.
-    let control = "torque_bounds = \"urdf\"";
-    let text = PANDA.replace("{control}", control);
-    let message = refused(panda(control, ""), &text, "torque_bounds");
+    let allocation = "torque_bounds = \"urdf\"";
+    let text = panda_text(allocation, "");
+    let message = refused(panda(allocation, ""), &text, "torque_bounds");
     assert!(
         message.contains("\"effort\" or an array of numbers"),
         "{message}"

@@ -15,17 +15,15 @@ use smm::summary::Summary;
 const MONITORS: &str = r#"
 [[monitor]]
 name = "elbow"
-function = "elbow"
-index = "elbow"
+function = { type = "elbow", index = "elbow" }
 
 [[monitor]]
 name = "wrist"
-function = "wrist"
-index = 5
+function = { type = "wrist", index = 5 }
 
 [[monitor]]
 name = "w_T"
-function = "task_manipulability"
+function = { type = "task_manipulability", bodies = ["cart", "wrist_3"] }
 "#;
 
 /// `scenarios/<name>` for `duration` s with `extra` appended to its text.
@@ -91,7 +89,7 @@ fn the_pseudoinverse_s_run_reports_its_joint_functions() {
 #[test]
 fn a_monitor_equals_the_qp_s_barrier_on_the_same_function() {
     // tracking_cbf's w_T barrier is on the cart and the hand, the tracked bodies: the
-    // monitor's default.
+    // monitor's bodies.
     let s = scenario("tracking_cbf.toml", 5.0, MONITORS).unwrap();
     let (summary, samples) = run(&s);
     let logged = samples
@@ -114,13 +112,11 @@ fn a_free_response_has_monitors_too() {
     let text = r#"
 [[monitor]]
 name = "wrist"
-function = "wrist"
-index = "wrist_2"
+function = { type = "wrist", index = "wrist_2" }
 
 [[monitor]]
 name = "hand"
-function = "task_manipulability"
-bodies = ["wrist_3"]
+function = { type = "task_manipulability", bodies = ["wrist_3"] }
 "#;
     let mut s = load_scenario(Path::new("scenarios/free_response_1.toml")).unwrap();
     s = s
@@ -161,49 +157,51 @@ fn refused(extra: &str, needle: &str) -> String {
 #[test]
 fn mistakes_are_refused_where_they_are() {
     let m = refused(
-        "[[monitor]]\nname = \"\"\nfunction = \"elbow\"\nindex = 3\n",
+        "[[monitor]]\nname = \"\"\nfunction = { type = \"elbow\", index = 3 }\n",
         "name = \"\"",
     );
     assert!(m.contains("must not be empty"), "{m}");
     let m = refused(
-        "[[monitor]]\nname = \"a\"\nfunction = \"elbow\"\nindex = 3\n\n[[monitor]]\nname = \"a\" # twice\nfunction = \"wrist\"\nindex = 5\n",
+        "[[monitor]]\nname = \"a\"\nfunction = { type = \"elbow\", index = 3 }\n\n[[monitor]]\n\
+         name = \"a\" # twice\nfunction = { type = \"wrist\", index = 5 }\n",
         "name = \"a\" # twice",
     );
     assert!(m.contains("named twice"), "{m}");
     let m = refused(
-        "[[monitor]]\nname = \"e\"\nfunction = \"elbow\"\nindex = 9\n",
-        "index = 9",
+        "[[monitor]]\nname = \"e\"\nfunction = { type = \"elbow\" }\n",
+        "function = { type = \"elbow\" }\n",
     );
-    assert!(
-        m.contains("monitor `e`") && m.contains("not a coordinate"),
-        "{m}"
-    );
+    assert!(m.contains("monitor `e`: missing field `index`"), "{m}");
     let m = refused(
-        "[[monitor]]\nname = \"e\"\nfunction = \"elbow\"\n",
-        "function = \"elbow\"\n",
-    );
-    assert!(m.contains("needs `index`"), "{m}");
-    let m = refused(
-        "[[monitor]]\nname = \"e\"\nfunction = \"elbow\"\nindex = 3\ncondition = \"exponential\"\n",
+        "[[monitor]]\nname = \"e\"\nfunction = { type = \"elbow\", index = 3 }\n\
+         condition = { type = \"exponential\", h_min = 0.1, k1 = 4.0, k0 = 4.0 }\n",
         "condition",
     );
     assert!(m.contains("condition"), "{m}");
     let m = refused(
-        "[[monitor]]\nname = \"w\"\nfunction = \"task_manipulability\"\nbodies = [\"nose\"]\n",
+        "[[monitor]]\nname = \"w\"\nfunction = { type = \"task_manipulability\", bodies = [\"nose\"] }\n",
         "bodies",
     );
     assert!(m.contains("nose"), "{m}");
+    let m = refused(
+        "[[monitor]]\nname = \"e\"\nfunction = { type = \"elbow\", index = 9 }\n",
+        "function = { type = \"elbow\", index = 9 }",
+    );
+    assert!(
+        m.contains("monitor `e`") && m.contains("reads Γ[9] but Γ has 7 coordinates"),
+        "{m}"
+    );
 }
 
 #[test]
 fn task_manipulability_needs_bodies_without_a_tracker() {
     let s = load_scenario(Path::new("scenarios/free_response_1.toml")).unwrap();
     let text = format!(
-        "{}\n[[monitor]]\nname = \"w\"\nfunction = \"task_manipulability\"\n",
+        "{}\n[[monitor]]\nname = \"w\"\nfunction = {{ type = \"task_manipulability\" }}\n",
         s.to_toml()
     );
     let m = parse_scenario(&text, "test.toml", Path::new("scenarios"))
         .unwrap_err()
         .to_string();
-    assert!(m.contains("needs `bodies`"), "{m}");
+    assert!(m.contains("monitor `w`: missing field `bodies`"), "{m}");
 }

@@ -22,12 +22,12 @@ use smm_testkit::SplitMix64;
 fn tracking_cbf(seconds: f64, reuse: bool) -> (Vec<Sample>, Summary) {
     let text = std::fs::read_to_string("scenarios/tracking_cbf.toml").unwrap();
     let text = text.replace(
-        "\nallocator = \"qp\"",
-        &format!("\nallocator = \"qp\"\nreuse_active_set = {reuse}"),
+        "\nmethod = \"qp\"",
+        &format!("\nmethod = \"qp\"\nreuse_active_set = {reuse}"),
     );
     assert!(
         text.contains("reuse_active_set"),
-        "the allocator line moved"
+        "the allocation's method line moved"
     );
     let mut scenario = parse_scenario(&text, "tracking_cbf", Path::new("scenarios")).unwrap();
     scenario.duration = seconds;

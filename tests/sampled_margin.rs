@@ -1,4 +1,5 @@
-//! The sampled margin (`sampled = true` on an exponential barrier, `smm_control::barrier::Sampled`):
+//! The sampled margin (a barrier's `condition = { type = "sampled_exponential", … }`,
+//! `smm_control::barrier::Sampled`):
 //! on `tracking_cbf`-like runs at 100 Hz, 250 Hz and 1 kHz, h ≥ h_min at every control instant
 //! for every barrier that uses it, and the tracking still completes; without it the
 //! continuous condition, sampled, dips below its margin at some rate.
@@ -19,28 +20,33 @@ fn with(s: &Scenario, overrides: &[(&str, &str)]) -> Scenario {
 }
 
 /// `tracking_cbf` at `rate` Hz with w_T's exponential barrier `sampled` or not and, if
-/// `wrist_margin`, the thesis's wrist barrier replaced by an exponential one of the same
-/// `sampled` (the margin the issue tries, sin²Γ₅ ≥ sin²(0.1)). The minimum over control
+/// `wrist_margin`, the thesis's wrist barrier replaced by an exponential one, sampled alike
+/// (the margin the issue tries, sin²Γ₅ ≥ sin²(0.1)). The minimum over control
 /// instants of `h − h_min` of each exponential barrier, the run's outcome and its final hand
 /// error.
 fn run(rate: u32, sampled: bool, wrist_margin: bool) -> (Vec<(String, f64)>, String, f64) {
     let base = load_scenario(Path::new("scenarios/tracking_cbf.toml")).unwrap();
     let h_wrist = 0.1_f64.sin().powi(2);
+    let condition = if sampled {
+        "\"sampled_exponential\""
+    } else {
+        "\"exponential\""
+    };
+    // λ = 2 /s: k1 = 2λ, k0 = λ².
     let wrist = format!(
-        r#"{{ name = "wrist", function = "wrist", index = "wrist_2", condition = "exponential", h_min = {h_wrist}, lambda = 2.0, sampled = {sampled} }}"#
+        r#"{{ name = "wrist", function = {{ type = "wrist", index = "wrist_2" }}, condition = {{ type = {condition}, h_min = {h_wrist}, k1 = 4.0, k0 = 4.0 }} }}"#
     );
-    let (rate, log_rate, sampled) = (
-        rate.to_string(),
-        rate.min(100).to_string(),
-        sampled.to_string(),
-    );
+    let (rate, log_rate) = (rate.to_string(), rate.min(100).to_string());
     let mut overrides = vec![
         ("control.rate", rate.as_str()),
         ("log.rate", log_rate.as_str()),
-        ("control.barrier.w_T.sampled", sampled.as_str()),
+        (
+            "control.tracker.allocation.barriers.w_T.condition.type",
+            condition,
+        ),
     ];
     if wrist_margin {
-        overrides.push(("control.barrier.wrist", wrist.as_str()));
+        overrides.push(("control.tracker.allocation.barriers.wrist", wrist.as_str()));
     }
     let s = with(&base, &overrides);
     let out = simulate(&s, &AtomicBool::new(false), &mut |_| Ok(()), &mut |_| {});
@@ -91,7 +97,10 @@ fn the_sampled_margin_holds_at_every_control_instant() {
         }
     }
     // The check can fail: the continuous condition, sampled, does dip somewhere.
-    assert!(dipped, "no rate dipped below the margin without `sampled`");
+    assert!(
+        dipped,
+        "no rate dipped below the margin without `sampled_exponential`"
+    );
 }
 
 /// The margin on a plant that is not the controller's model: `tracking_cbf` with the wrist
@@ -110,21 +119,28 @@ fn a_model_error_holds_the_margin_on_a_perturbed_plant() {
         } else {
             String::new()
         };
+        // λ = 2 /s: k1 = 2λ, k0 = λ².
         let wrist = format!(
-            r#"{{ name = "wrist", function = "wrist", index = "wrist_2", condition = "exponential", h_min = {h_wrist}, lambda = 2.0, sampled = true{robust} }}"#
+            r#"{{ name = "wrist", function = {{ type = "wrist", index = "wrist_2" }}, condition = {{ type = "sampled_exponential", h_min = {h_wrist}, k1 = 4.0, k0 = 4.0{robust} }} }}"#
         );
         let mut overrides = vec![
             ("control.rate", "100".to_string()),
             ("log.rate", "100".to_string()),
-            ("control.barrier.w_T.sampled", "true".to_string()),
-            ("control.barrier.wrist", wrist),
+            (
+                "control.tracker.allocation.barriers.w_T.condition.type",
+                "\"sampled_exponential\"".to_string(),
+            ),
+            ("control.tracker.allocation.barriers.wrist", wrist),
             (
                 "plant.perturbation",
                 r#"[{ body = "*", mass_scale = 0.9, inertia_scale = 1.1 }]"#.to_string(),
             ),
         ];
         if model_error > 0.0 {
-            overrides.push(("control.barrier.w_T.model_error", model_error.to_string()));
+            overrides.push((
+                "control.tracker.allocation.barriers.w_T.condition.model_error",
+                model_error.to_string(),
+            ));
         }
         let pairs: Vec<(&str, &str)> = overrides.iter().map(|(k, v)| (*k, v.as_str())).collect();
         let s = with(&base, &pairs);
@@ -166,18 +182,41 @@ fn a_model_error_is_refused_where_it_does_not_apply() {
             .collect();
         base.with_overrides(&overrides).unwrap_err().to_string()
     };
-    let e = refused(&[("control.barrier.w_T.model_error", "0.1")]);
+    let e = refused(&[(
+        "control.tracker.allocation.barriers.w_T.condition.model_error",
+        "0.1",
+    )]);
+    // The exponential condition has no such key (the sampled one has).
     assert!(
         e.contains(
-            "`model_error` belongs to the discrete-time condition: it needs `sampled = true`"
+            "`control.tracker.allocation.barriers[2].condition.model_error`: unknown field \
+             `model_error`, expected one of `h_min`, `k1`, `k0`"
         ),
         "{e}"
     );
     let e = refused(&[
-        ("control.barrier.w_T.sampled", "true"),
-        ("control.barrier.w_T.model_error", "1.0"),
+        (
+            "control.tracker.allocation.barriers.w_T.condition.type",
+            "\"sampled_exponential\"",
+        ),
+        (
+            "control.tracker.allocation.barriers.w_T.condition.model_error",
+            "1.0",
+        ),
     ]);
-    assert!(e.contains("`model_error` must be in [0, 1)"), "{e}");
-    let e = refused(&[("control.barrier.elbow.model_error", "0.1")]);
-    assert!(e.contains("condition `reciprocal`"), "{e}");
+    assert!(
+        e.contains("barrier `w_T`: model_error = 1: must be in [0, 1)"),
+        "{e}"
+    );
+    let e = refused(&[(
+        "control.tracker.allocation.barriers.elbow.condition.model_error",
+        "0.1",
+    )]);
+    assert!(
+        e.contains(
+            "`control.tracker.allocation.barriers[0].condition.model_error`: unknown field \
+             `model_error`, expected one of `alpha`, `b`, `gamma`"
+        ),
+        "{e}"
+    );
 }

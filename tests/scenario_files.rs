@@ -28,29 +28,29 @@ step = 1e-3
 [control]
 rate = 1000
 controller = "tracking"
-base = "cart"
-end_effector = "wrist_3"
-actuated = ["rail", "shoulder_pan", "shoulder_lift", "elbow", "wrist_1", "wrist_2", "wrist_3"]
-allocator = "qp"
-p_delta = 1e-5
 
 [control.end_effector_reference]
 type = "circle"
 center = [0.5, 1.0, -0.08]
 
-[[control.barrier]]
-name = "elbow"
-function = "elbow"
-index = "elbow"
-condition = "reciprocal"
+[control.tracker]
+base = "cart"
+end_effector = "wrist_3"
+actuators = [{ joint = "rail" }, { joint = "shoulder_pan" }, { joint = "shoulder_lift" }, { joint = "elbow" }, { joint = "wrist_1" }, { joint = "wrist_2" }, { joint = "wrist_3" }]
 
-[[control.barrier]]
+[control.tracker.allocation]
+method = "qp"
+p_delta = 1e-5
+
+[[control.tracker.allocation.barriers]]
+name = "elbow"
+function = { type = "elbow", index = "elbow" }
+condition = { type = "reciprocal", alpha = 1.0, b = 1.0, gamma = 1.0 }
+
+[[control.tracker.allocation.barriers]]
 name = "w_T"
-function = "task_manipulability"
-bodies = ["cart", "wrist_3"]
-condition = "exponential"
-h_min = 5e-3
-lambda = 2.0
+function = { type = "task_manipulability", bodies = ["cart", "wrist_3"] }
+condition = { type = "exponential", h_min = 5e-3, k1 = 4.0, k0 = 4.0 }
 
 [[disturbance]]
 type = "sinusoid"
@@ -152,8 +152,8 @@ fn good_text_parses() {
         *reuse_active_set,
         "the reuse of the QP's active set is on by default"
     );
+    // Joints by name.
     assert_eq!(barriers[0].function, FunctionSettings::Elbow { index: 3 });
-    // Table 5.15's elbow values by default.
     assert_eq!(
         barriers[0].condition,
         ConditionSettings::Reciprocal {
@@ -184,9 +184,11 @@ duration = 1.0
 
 [control]
 controller = "tracking"
+
+[control.tracker]
 base = "cart"
 end_effector = "wrist_3"
-allocator = "sda"
+allocation = { method = "sda", alpha0 = 1e-3, k_sigma = 10.0 }
 
 [control.end_effector_reference]
 type = "circle"
@@ -202,15 +204,14 @@ type = "circle"
     let Controller::Tracking(t) = control.controller else {
         panic!("not tracking");
     };
-    assert_eq!(t.tracker.actuators.len(), 7);
-    // Table 5.14.
+    // Every joint, Table 5.13's gains.
     assert_eq!(
-        t.tracker.allocation,
-        AllocationSettings::Sda {
-            alpha0: 1e-3,
-            k_sigma: 10.0
-        }
+        t.tracker.actuators,
+        (0..7).map(Actuator::Joint).collect::<Vec<_>>()
     );
+    let thesis = smm_control::settings::TrackerSettings::default();
+    assert_eq!(t.tracker.base_gains, thesis.base_gains);
+    assert_eq!(t.tracker.end_effector_gains, thesis.end_effector_gains);
     // Table 5.12: centre, radius 0.2 m, rate 0.2 rad/s, the inertial XY plane.
     assert_eq!(
         t.end_effector_reference,
@@ -452,14 +453,31 @@ fn unknown_keys_are_refused() {
         &["unknown field `durration`", "expected one of"],
     );
     refused(
-        &with(GOOD, "p_delta = 1e-5", "p_delta = 1e-5\ngain = 3"),
+        &with(GOOD, "rate = 1000", "rate = 1000\ngain = 3"),
         "gain",
         &["[control]", "unknown field `gain`"],
     );
     refused(
-        &with(GOOD, "lambda = 2.0", "lambda = 2.0\nlamda = 2.0"),
+        &with(
+            GOOD,
+            "end_effector = \"wrist_3\"",
+            "end_effector = \"wrist_3\"\ngain = 3",
+        ),
+        "gain",
+        &["`control.tracker.gain`", "unknown field `gain`"],
+    );
+    refused(
+        &with(GOOD, "p_delta = 1e-5", "p_delta = 1e-5\ngain = 3"),
+        "gain",
+        &["`control.tracker.allocation.gain`", "unknown field `gain`"],
+    );
+    refused(
+        &with(GOOD, "k0 = 4.0 }", "k0 = 4.0, lamda = 2.0 }"),
         "lamda",
-        &["[control.barrier[1]]", "unknown field `lamda`"],
+        &[
+            "`control.tracker.allocation.barriers[1].condition.lamda`",
+            "unknown field `lamda`",
+        ],
     );
 }
 
@@ -476,9 +494,20 @@ fn wrong_types_are_refused() {
         &["invalid length 2", "expected an array of length 3"],
     );
     refused(
-        &with(GOOD, "actuated = [", "actuated = 7 #"),
-        "7 #",
-        &["\"all\" or an array of names"],
+        &with(GOOD, "actuators = [", "actuators = 7 #"),
+        "actuators = 7",
+        &[
+            "`control.tracker.actuators`",
+            "expected an array of actuators",
+        ],
+    );
+    refused(
+        &with(GOOD, "alpha = 1.0", "alpha = \"one\""),
+        "condition = { type = \"reciprocal\", alpha = \"one\"",
+        &[
+            "`control.tracker.allocation.barriers[0].condition`",
+            "invalid type: string \"one\", expected f64",
+        ],
     );
 }
 
@@ -543,9 +572,9 @@ fn tables_written_as_arrays_are_refused() {
 #[test]
 fn unknown_enum_values_are_refused() {
     refused(
-        &with(GOOD, "allocator = \"qp\"", "allocator = \"lsq\""),
-        "\"lsq\"",
-        &["unknown variant `lsq`", "`pinv`, `sda`, `qp`"],
+        &with(GOOD, "method = \"qp\"", "method = \"lsq\""),
+        "method = \"lsq\"",
+        &["unknown variant `lsq`", "`pseudoinverse`, `sda`, `qp`"],
     );
     refused(
         &with(GOOD, "method = \"rk4\"", "method = \"euler\""),
@@ -558,8 +587,8 @@ fn unknown_enum_values_are_refused() {
         &["unknown variant `pid`", "`relocate_and_track`"],
     );
     refused(
-        &with(GOOD, "function = \"elbow\"", "function = \"shoulder\""),
-        "\"shoulder\"",
+        &with(GOOD, "type = \"elbow\"", "type = \"shoulder\""),
+        "type = \"shoulder\"",
         &["unknown variant `shoulder`", "`task_manipulability`"],
     );
     refused(
@@ -603,17 +632,25 @@ fn unknown_bodies_and_joints_are_refused() {
             "end_effector = \"wrist_3\"",
             "end_effector = \"hand\"",
         ),
-        "\"hand\"",
-        &["no body `hand`", "`wrist_3`"],
+        "end_effector = \"hand\"",
+        &[
+            "`control.tracker.end_effector`",
+            "no body `hand`",
+            "`wrist_3`",
+        ],
     );
     refused(
-        &with(GOOD, "\"elbow\", \"wrist_1\"", "\"elbw\", \"wrist_1\""),
-        "\"elbw\"",
-        &["no joint `elbw`", "`elbow`"],
+        &with(GOOD, "{ joint = \"elbow\" }", "{ joint = \"elbw\" }"),
+        "joint = \"elbw\"",
+        &[
+            "`control.tracker.actuators[3].joint`",
+            "no joint `elbw`",
+            "`elbow`",
+        ],
     );
     refused(
         &with(GOOD, "index = \"elbow\"", "index = \"knee\""),
-        "\"knee\"",
+        "index = \"knee\"",
         &["no joint `knee`"],
     );
     refused(
@@ -632,8 +669,12 @@ fn unknown_bodies_and_joints_are_refused() {
     );
     refused(
         &with(GOOD, "index = \"elbow\"", "index = 7"),
-        "7\ncondition",
-        &["not a coordinate (0 to 6)"],
+        "[[control.tracker.allocation.barriers]]",
+        &[
+            "`control.tracker.allocation.barriers[0]`",
+            "barrier `elbow`",
+            "reads Γ[7] but Γ has 7 coordinates",
+        ],
     );
 }
 
@@ -650,8 +691,8 @@ fn lengths_must_match_the_model() {
             "p_delta = 1e-5",
             "p_delta = 1e-5\ntorque_bounds = [100, 100]",
         ),
-        "[100, 100]",
-        &["`torque_bounds` has 2 value(s)", "7 actuated inputs"],
+        "[control.tracker]",
+        &["`control.tracker`", "2 torque bounds for 7 inputs"],
     );
 }
 
@@ -736,8 +777,8 @@ fn barrier_names_must_be_unique() {
     // The second barrier is renamed "elbow": the error points at that name.
     refused(
         &with(GOOD, "name = \"w_T\"", "name = \"elbow\""),
-        "\"elbow\"\nfunction = \"task",
-        &["barrier name `elbow` is used twice"],
+        "[control.tracker]",
+        &["`control.tracker`", "barrier name `elbow` is used twice"],
     );
 }
 
@@ -745,24 +786,20 @@ fn barrier_names_must_be_unique() {
 fn allocator_parameters_of_another_allocator_are_refused() {
     refused(
         &with(GOOD, "p_delta = 1e-5", "p_delta = 1e-5\nalpha0 = 1e-3"),
-        "1e-3\n\n[control.end",
-        &["`alpha0` does not apply to allocator `qp`"],
+        "alpha0",
+        &[
+            "`control.tracker.allocation.alpha0`",
+            "unknown field `alpha0`",
+        ],
     );
-    let pinv = with(GOOD, "allocator = \"qp\"", "allocator = \"pinv\"");
+    let pinv = with(GOOD, "method = \"qp\"", "method = \"pseudoinverse\"");
     refused(
         &pinv,
-        "1e-5",
-        &["`p_delta` does not apply to allocator `pinv`"],
-    );
-    let pinv_reuse = with(
-        &GOOD.replace("p_delta = 1e-5", "reuse_active_set = false"),
-        "allocator = \"qp\"",
-        "allocator = \"pinv\"",
-    );
-    refused(
-        &pinv_reuse,
-        "false",
-        &["`reuse_active_set` does not apply to allocator `pinv`"],
+        "[[control.tracker.allocation.barriers]]",
+        &[
+            "`control.tracker.allocation.barriers`",
+            "the pseudoinverse takes no settings",
+        ],
     );
     refused(
         &with(
@@ -770,41 +807,42 @@ fn allocator_parameters_of_another_allocator_are_refused() {
             "p_delta = 1e-5",
             "p_delta = 1e-5\nreuse_active_set = 1",
         ),
-        "1\n",
-        &["invalid type: integer `1`, expected a boolean"],
+        "reuse_active_set",
+        &[
+            "`control.tracker.allocation.reuse_active_set`",
+            "invalid type: integer `1`, expected a boolean",
+        ],
     );
     let sda = with(
-        &GOOD.replace("p_delta = 1e-5", "k_sigma = 10"),
-        "allocator = \"qp\"",
-        "allocator = \"sda\"",
+        &GOOD.replace("p_delta = 1e-5", "alpha0 = 1e-3\nk_sigma = 10"),
+        "method = \"qp\"",
+        "method = \"sda\"",
     );
     refused(
         &sda,
-        "[[control.barrier]]",
-        &["`barrier` does not apply to allocator `sda`"],
+        "[[control.tracker.allocation.barriers]]",
+        &[
+            "`control.tracker.allocation.barriers`",
+            "unknown field `barriers`",
+        ],
     );
 }
 
 #[test]
 fn keys_of_another_choice_are_refused() {
     refused(
-        &with(GOOD, "p_delta = 1e-5", "p_delta = 1e-5\ndelta = 1.0"),
-        "1.0\n\n[control.end",
-        &["`delta` does not apply to controller `tracking`"],
-    );
-    refused(
         &with(
             GOOD,
-            "condition = \"reciprocal\"",
-            "condition = \"reciprocal\"\nh_min = 0.1",
+            "[control.end_effector_reference]",
+            "[control.maneuver]\ndelta = 1.0\n\n[control.end_effector_reference]",
         ),
-        "0.1",
-        &["`h_min` does not apply", "condition `reciprocal`"],
+        "[control.maneuver]",
+        &["`maneuver` does not apply to controller `tracking`"],
     );
     refused(
-        &with(GOOD, "lambda = 2.0", "lambda = 2.0\nk1 = 4.0"),
-        "4.0",
-        &["`lambda`", "not both"],
+        &with(GOOD, "gamma = 1.0 }", "gamma = 1.0, h_min = 0.1 }"),
+        "h_min",
+        &["unknown field `h_min`", "`alpha`, `b`, `gamma`"],
     );
     refused(
         &with(
@@ -904,8 +942,10 @@ duration = 1.0
 
 [control]
 controller = "joint_stabilization"
-actuated = ["elbow", "wrist_2"]
-target_deg = [90, 45]
+
+[control.stabilizer]
+actuated = ["elbow", 5]
+target = [1.5707963267948966, 0.7853981633974483]
 kp = 2.0
 "#;
     let s = parse(text).unwrap();
@@ -919,18 +959,50 @@ kp = 2.0
     else {
         panic!("not joint stabilization");
     };
+    // Joints by name or coordinate; Table 5.17's gains where none is given.
     assert_eq!(actuated, [3, 5]);
-    assert!((target[0] - core::f64::consts::FRAC_PI_2).abs() < 1e-15);
+    assert_eq!(target[0], core::f64::consts::FRAC_PI_2);
     assert_eq!((kp, kv, ks), (2.0, 5.0, 5.0));
-    refused(
-        &with(text, "kp = 2.0", "kp = 2.0\nallocator = \"pinv\""),
-        "\"pinv\"",
-        &["`allocator` does not apply to controller `joint_stabilization`"],
+    // No target: Γ(0) held at the controlled coordinates.
+    let held = parse(&with(
+        text,
+        "target = [1.5707963267948966, 0.7853981633974483]\n",
+        "",
+    ))
+    .unwrap();
+    let Some(Controller::JointStabilization(settings)) = held.control.map(|c| c.controller) else {
+        panic!("not joint stabilization");
+    };
+    assert_eq!(
+        settings.target,
+        [held.initial.gamma[3], held.initial.gamma[5]]
     );
     refused(
-        &with(text, "[90, 45]", "[90, 45, 0]"),
-        "[90, 45, 0]",
-        &["3 value(s)", "D = 7", "(2)"],
+        &with(
+            text,
+            "kp = 2.0",
+            "kp = 2.0\n\n[control.tracker]\nbase = \"cart\"",
+        ),
+        "[control.tracker]",
+        &["`tracker` does not apply to controller `joint_stabilization`"],
+    );
+    refused(
+        &with(text, "0.7853981633974483]", "0.7853981633974483, 0]"),
+        "[control.stabilizer]",
+        &["`control.stabilizer`", "got 2 and 3"],
+    );
+    refused(
+        &with(text, "[\"elbow\", 5]", "[\"elbow\", 9]"),
+        "9]",
+        &[
+            "`control.stabilizer.actuated[1]`",
+            "coordinate of Γ (0 to 6), got 9",
+        ],
+    );
+    refused(
+        &with(text, "kp = 2.0", "kp = -2.0"),
+        "[control.stabilizer]",
+        &["`control.stabilizer`", "positive"],
     );
 }
 
@@ -962,14 +1034,18 @@ fn the_documented_example_parses() {
 fn controller_requirements_are_checked_before_the_run() {
     // The QP's rows: the CLF, 2 barriers and 2 × 9 torque bounds = 21 > 20.
     let nine = with(
-        GOOD,
+        &with(
+            GOOD,
+            "{ joint = \"wrist_3\" }]",
+            "{ joint = \"wrist_3\" }, { base = \"fx\" }, { base = \"fy\" }]",
+        ),
         "p_delta = 1e-5",
-        "p_delta = 1e-5\nactuated_base = [\"fx\", \"fy\"]\ntorque_bounds = [1, 1, 1, 1, 1, 1, 1, 1, 1]",
+        "p_delta = 1e-5\ntorque_bounds = [1, 1, 1, 1, 1, 1, 1, 1, 1]",
     );
     refused(
         &nine,
-        "[1, 1, 1, 1, 1, 1, 1, 1, 1]",
-        &["21 rows", "more than the 20"],
+        "[control.tracker]",
+        &["`control.tracker`", "rows = 21"],
     );
     // relocate_and_track's relocation phase has no base inputs.
     let relocate = with(
@@ -978,14 +1054,14 @@ fn controller_requirements_are_checked_before_the_run() {
             "controller = \"tracking\"",
             "controller = \"relocate_and_track\"\ncenter = [2, 1, -0.08]",
         ),
-        "p_delta = 1e-5",
-        "p_delta = 1e-5\nactuated_base = [\"fx\"]",
+        "{ joint = \"wrist_3\" }]",
+        "{ joint = \"wrist_3\" }, { base = \"fx\" }]",
     );
     let relocate = relocate.replace(
         "[control.end_effector_reference]\ntype = \"circle\"\ncenter = [0.5, 1.0, -0.08]\n",
         "",
     );
-    refused(&relocate, "[\"fx\"]", &["joint actuators only"]);
+    refused(&relocate, "[control]\n", &["`control.maneuver`", "joint"]);
 }
 
 /// Numbers beyond `MAX_MAGNITUDE` (1e12) are refused at their position, floats and integers

@@ -119,24 +119,24 @@ fn an_override_is_the_file_with_that_value() {
         ),
         (
             "tracking_cbf",
-            "control.end_effector_gains.k",
+            "control.tracker.end_effector_gains.k",
             2.0.into(),
             "k = 3.0",
             "k = 2.0",
         ),
         (
             "tracking_cbf",
-            "control.barrier.w_T.h_min",
+            "control.tracker.allocation.barriers.w_T.condition.h_min",
             1e-2.into(),
             "h_min = 5e-3",
             "h_min = 1e-2",
         ),
         (
             "tracking_cbf",
-            "control.barrier.1.a",
+            "control.tracker.allocation.barriers.1.condition.alpha",
             100.0.into(),
-            "a = 150.0",
-            "a = 100.0",
+            "alpha = 150.0",
+            "alpha = 100.0",
         ),
         (
             "tracking_cbf",
@@ -194,16 +194,16 @@ fn bad_values_get_the_message_of_the_file() {
         ("control.rate", (-5).into(), "rate = 1000 ", "rate = -5 "),
         ("control.rate", true.into(), "rate = 1000 ", "rate = true "),
         (
-            "control.barrier.wrist.a",
+            "control.tracker.allocation.barriers.wrist.condition.alpha",
             "x".into(),
-            "a = 150.0",
-            "a = \"x\"",
+            "alpha = 150.0",
+            "alpha = \"x\"",
         ),
         (
-            "control.allocator",
+            "control.tracker.allocation.method",
             "lu".into(),
-            "allocator = \"qp\"",
-            "allocator = \"lu\"",
+            "method = \"qp\"",
+            "method = \"lu\"",
         ),
         (
             "duration",
@@ -247,9 +247,9 @@ fn bad_keys_are_refused_with_the_valid_ones() {
         e.contains("unknown field `durration`") && e.contains("`duration`"),
         "{e}"
     );
-    let e = refusal("control.barrier.wirst.a");
+    let e = refusal("control.tracker.allocation.barriers.wirst.condition.alpha");
     assert!(
-        e.contains("`control.barrier` has no item `wirst`")
+        e.contains("`control.tracker.allocation.barriers` has no item `wirst`")
             && e.contains("(`elbow`, `wrist`, `w_T`)")
             && e.contains("0 to 2"),
         "{e}"
@@ -268,7 +268,7 @@ fn smm_run_takes_overrides() {
         "--set",
         "duration=0.05",
         "--set",
-        "control.barrier.w_T.h_min=1e-2",
+        "control.tracker.allocation.barriers.w_T.condition.h_min=1e-2",
     ]);
     let stdout = text(&out.stdout);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));

@@ -1,4 +1,4 @@
-//! The weight β of a tracked body's task (`[control.base_gains] weight`,
+//! The weight β of a tracked body's task (`[control.tracker] base_gains.weight`,
 //! `TrackingGains::weight`): the allocation solves the weighted rows of `E ũ = b` (3.104), so a
 //! tall `E` (the thesis's arm without its rail, 12 × 6) is solved in the weighted least-squares
 //! sense, checked against a QR solve of the weighted rows; a square `E` solved exactly is
@@ -142,7 +142,7 @@ fn task_sigma_min_is_the_unweighted_e_s() {
         &load("tracking_pinv.toml"),
         &[
             ("duration", 0.02.into()),
-            ("control.base_gains.weight", 0.2.into()),
+            ("control.tracker.base_gains.weight", 0.2.into()),
         ],
     );
     let mut samples = Vec::new();
@@ -170,24 +170,22 @@ fn task_sigma_min_is_the_unweighted_e_s() {
 fn a_lighter_cart_lets_the_hand_keep_to_the_circle_at_a_binding_wrist_margin() {
     // Issue 17's case: the thesis's wrist barrier replaced by an exponential one on sin²Γ6
     // with h_min = sin²(0.1); at β = 1 the margin holds the hand off the circle.
+    // λ = 2 /s: k1 = 2λ, k0 = λ².
     let wrist = toml::toml! {
         name = "wrist"
-        function = "wrist"
-        index = "wrist_2"
-        condition = "exponential"
-        h_min = 0.009966711079379185
-        lambda = 2.0
+        function = { type = "wrist", index = "wrist_2" }
+        condition = { type = "exponential", h_min = 0.009966711079379185, k1 = 4.0, k0 = 4.0 }
     };
     let base = with(
         &load("tracking_cbf.toml"),
         &[(
-            "control.barrier",
+            "control.tracker.allocation.barriers",
             toml::Value::Array(vec![toml::Value::Table(wrist)]),
         )],
     );
     let mut last: Option<(f64, f64)> = None;
     for beta in [1.0, 0.1, 0.01] {
-        let s = with(&base, &[("control.base_gains.weight", beta.into())]);
+        let s = with(&base, &[("control.tracker.base_gains.weight", beta.into())]);
         let mut cart_error: f64 = 0.0;
         let out = simulate(
             &s,
@@ -227,17 +225,24 @@ fn a_weight_must_be_positive_and_belongs_to_the_tracked_bodies() {
             .unwrap_err()
             .to_string()
     };
-    let m = refused("tracking_cbf.toml", "control.base_gains.weight", 0.0);
-    assert!(m.contains("`base_gains.weight` must be positive"), "{m}");
     let m = refused(
         "tracking_cbf.toml",
-        "control.end_effector_gains.weight",
+        "control.tracker.base_gains.weight",
+        0.0,
+    );
+    assert!(
+        m.contains("base_gains: tracking gains") && m.contains("weight = 0)"),
+        "{m}"
+    );
+    let m = refused(
+        "tracking_cbf.toml",
+        "control.tracker.end_effector_gains.weight",
         f64::NAN,
     );
     assert!(m.contains("end_effector_gains.weight"), "{m}");
     let m = refused(
         "relocate_and_track_cbf.toml",
-        "control.relocation_gains.weight",
+        "control.maneuver.base.weight",
         0.5,
     );
     assert!(m.contains("belongs to the tracked bodies"), "{m}");

@@ -7,11 +7,9 @@
 //! configuration functions of barriers and monitors, and `values` for the numbers, coordinates
 //! and poses they share; this module holds the imports they share and the model's context.
 
-mod allocation;
 mod control;
 mod controller_model;
 mod disturbance;
-mod function;
 mod initial;
 mod integrator;
 mod log;
@@ -27,33 +25,27 @@ use dq::{DualQuaternion, Quaternion};
 use nalgebra::{DVector, Matrix3, Vector3};
 use smm_control::Circle;
 use smm_control::disturbance::Disturbance;
-use smm_control::maneuver::ManeuverSettings;
-use smm_control::settings::{
-    AllocationSettings, BarrierSettings, ConditionSettings, FunctionSettings, QpSettings,
-    StabilizerSettings, TrackerSettings,
-};
-use smm_control::{Actuator, TrackingGains};
+use smm_control::settings::TrackerSettings;
 use smm_dynamics::{
     JointType, MassProperties, Model, State, Workspace, forward_kinematics, frame_pose,
 };
 use toml::Spanned;
 
 use self::{
-    allocation::*, control::*, controller_model::*, disturbance::*, function::*, initial::*,
-    integrator::*, log::*, monitor::*, plant::*, reference::*, values::*,
+    control::*, controller_model::*, disturbance::*, initial::*, integrator::*, log::*, monitor::*,
+    plant::*, reference::*, values::*,
 };
 use super::error::{ScenarioError, Source};
 use super::schema::{
-    AllocatorKind, BarrierToml, BodySelector, ConditionKind, ControlToml, ControllerKind,
-    DisturbanceKind, DisturbanceToml, FunctionKind, GainsToml, IndexOrName, InitialToml,
-    IntegratorToml, KeywordOr, LogToml, Method, MonitorToml, PlantToml, Quat, ReferenceKind,
-    ReferenceToml, ScenarioToml, TorqueBounds, Vector,
+    BodySelector, ControlToml, ControllerKind, DisturbanceKind, DisturbanceToml, InitialToml,
+    IntegratorToml, LogToml, Method, MonitorToml, PlantToml, Quat, ReferenceKind, ReferenceToml,
+    ScenarioToml, Vector,
 };
 use super::spec::{
     Control, Controller, Initial, Integrator, LogSettings, Monitor, Plant, ReferenceSpec, Scenario,
     Tracking,
 };
-use crate::model_file::{Frame, JointLimits, ModelFile, PackagePath, parse_model_at};
+use crate::model_file::{ModelFile, PackagePath, parse_model_at};
 
 /// The log's channel groups (`docs/mcap.md`), in the order they are written: the names of
 /// [`crate::log::Channel::ALL`].
@@ -81,9 +73,6 @@ pub const DEFAULT_LOG_RATE: f64 = 100.0;
 /// the library requires unit, `smm_dynamics::POSE_TOLERANCE`.
 pub const QUATERNION_TOLERANCE: f64 = smm_dynamics::POSE_TOLERANCE;
 
-/// The base wrench components `Actuator::Base(k)`, in the base's tilde layout.
-const BASE_COMPONENTS: [&str; 6] = ["fx", "fy", "fz", "tx", "ty", "tz"];
-
 type Result<T> = core::result::Result<T, ScenarioError>;
 
 /// The validated scenario of `file` with `model`, or with the model its `model` names,
@@ -104,34 +93,30 @@ pub(super) fn build(
     let ctx = Context {
         src,
         model: &model.model,
-        frames: &model.frames,
-        limits: &model.joint_limits,
+        file: &model,
         initial: &initial,
     };
-    let mut control = file
-        .control
-        .as_ref()
-        .map(|c| control(c, &ctx))
-        .transpose()?;
-    if let (Some(c), Some(path)) = (
-        control.as_mut(),
-        file.control
-            .as_ref()
-            .and_then(|t| t.get_ref().model.as_ref()),
-    ) {
-        c.model = Some(controller_model(path, &model.model, src, dir)?);
-    }
+    let control = match &file.control {
+        None => None,
+        Some(c) => {
+            let own = c
+                .get_ref()
+                .model
+                .as_ref()
+                .map(|path| controller_model(path, &model.model, src, dir))
+                .transpose()?;
+            let mut control = control(c, &ctx, &own.as_ref().unwrap_or(&model).model)?;
+            control.model = own;
+            Some(control)
+        }
+    };
     let plant = plant(file.plant.as_ref(), &model, src)?;
     let disturbances = file
         .disturbance
         .iter()
         .map(|d| disturbance(d, &ctx))
         .collect::<Result<Vec<_>>>()?;
-    let tracked = control
-        .as_ref()
-        .and_then(|c| c.controller.tracking())
-        .map(|t| (t.tracker.base, t.tracker.end_effector));
-    let monitors = monitors(&file.monitor, tracked, &ctx)?;
+    let monitors = monitors(&file.monitor, &ctx)?;
     let log = log(file.log.as_ref(), src)?;
     let scenario = Scenario {
         name: file.name,
@@ -179,10 +164,8 @@ pub(super) fn build(
 struct Context<'a> {
     src: Source<'a>,
     model: &'a Model,
-    /// The model file's named frames (`ModelFile::frames`).
-    frames: &'a [Frame],
-    /// Its joints' limits, model joint order (`ModelFile::joint_limits`).
-    limits: &'a [JointLimits],
+    /// The model file: names of bodies, joints and frames, joint limits.
+    file: &'a ModelFile,
     initial: &'a Initial,
 }
 
@@ -201,72 +184,22 @@ impl Context<'_> {
         })
     }
 
-    /// The body or the named frame (`ModelFile::frames`) called `name`, as the body and the
-    /// frame's pose in it `q_{e/o_b}` (the identity for a body), or an error at its span that
-    /// lists the model's bodies and frames. A body's name wins over a frame's.
-    fn body_or_frame(&self, name: &Spanned<String>, key: &str) -> Result<(usize, DualQuaternion)> {
-        if let Some(b) = self.model.body_index(name.get_ref()) {
-            return Ok((b, DualQuaternion::IDENTITY));
-        }
-        if let Some(f) = self.frames.iter().find(|f| f.name == *name.get_ref()) {
-            return Ok((f.body, f.pose));
-        }
-        if self.frames.is_empty() {
-            return self.body(name, key).map(|b| (b, DualQuaternion::IDENTITY));
-        }
-        let frames: Vec<&str> = self.frames.iter().map(|f| f.name.as_str()).collect();
-        Err(self.src.invalid(
-            &name.span(),
-            format!(
-                "`{key}`: the model has no body or frame `{}`; its bodies are {}; its frames \
-                 are {}",
-                name.get_ref(),
-                quoted(&body_names(self.model)),
-                quoted(&frames)
-            ),
-        ))
-    }
-
-    /// The joint named `name`, or an error at `span` that lists the model's joints.
-    fn joint(&self, name: &str, span: &Range<usize>, key: &str) -> Result<usize> {
-        self.model.joint_index(name).ok_or_else(|| {
-            self.src.invalid(
-                span,
-                format!(
-                    "`{key}`: the model has no joint `{name}`; its joints are {}",
-                    quoted(&joint_names(self.model))
-                ),
-            )
-        })
-    }
-
-    /// The joint that moves coordinate `k` of Γ, and its limits from the model file when it
-    /// has one coordinate (limits are given per one-coordinate joint, as in a URDF).
-    fn coordinate_limits(&self, k: usize) -> (&smm_dynamics::Joint, Option<JointLimits>) {
-        let j = self
-            .model
-            .joints()
-            .iter()
-            .position(|j| (j.gamma_offset..j.gamma_offset + j.dof()).contains(&k))
-            .unwrap_or(0);
-        let joint = &self.model.joints()[j];
-        let limits = (joint.dof() == 1)
-            .then(|| self.limits.get(j).copied())
-            .flatten();
-        (joint, limits)
-    }
-
     /// The pose at t = 0, from the initial state, of the frame at `offset = q_{e/o_b}` on
     /// `body` (the body's own frame for the identity).
     fn pose_at_start(&self, (body, offset): (usize, DualQuaternion)) -> DualQuaternion {
+        let mut ws = Workspace::new(self.model);
+        forward_kinematics(self.model, &mut ws, &self.initial_state());
+        frame_pose(&ws, body, &offset)
+    }
+
+    /// The configuration at t = 0 (`Γ(0)` and the base's pose), at rest.
+    fn initial_state(&self) -> State {
         let mut state = State::new(self.model);
         state
             .gamma_mut()
             .copy_from_slice(self.initial.gamma.as_slice());
         state.set_q_base(&self.initial.base_pose);
-        let mut ws = Workspace::new(self.model);
-        forward_kinematics(self.model, &mut ws, &state);
-        frame_pose(&ws, body, &offset)
+        state
     }
 }
 

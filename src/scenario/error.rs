@@ -1,6 +1,7 @@
 //! Errors of reading a scenario file, each located at `file:line:column` (the same
 //! [`Location`] as the model files' errors).
 
+use core::fmt;
 use core::ops::Range;
 
 use thiserror::Error;
@@ -8,6 +9,7 @@ use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
 use crate::model_file::{Location, ModelFileError};
+use crate::named_settings::{Step, dotted};
 use crate::toml_input;
 
 use super::MAX_MAGNITUDE;
@@ -113,6 +115,21 @@ impl Source<'_> {
         }
     }
 
+    /// A [`ScenarioError::Invalid`] about the key at `path` (dotted in the message), located
+    /// at it or, if the file does not have it (a key a default filled in), at the nearest
+    /// table on the path that the file has.
+    pub fn invalid_at(&self, path: &[Step], message: impl fmt::Display) -> ScenarioError {
+        let span = DeTable::parse(self.text).ok().and_then(|root| {
+            (1..=path.len())
+                .rev()
+                .find_map(|n| span_of(root.get_ref(), &path[..n]))
+        });
+        self.invalid(
+            &span.unwrap_or(0..0),
+            format!("`{}`: {message}", dotted(path)),
+        )
+    }
+
     /// A [`ScenarioError::Syntax`] from the TOML reader's error, prefixed by the table it is
     /// in.
     pub fn syntax(&self, error: &toml::de::Error) -> ScenarioError {
@@ -193,7 +210,7 @@ fn walk_value(
 }
 
 /// The dotted path of the innermost table that holds byte `offset` (`control`,
-/// `control.barrier[1]`, …), if it is not the top level.
+/// `control.tracker.allocation.barriers[1]`, …), if it is not the top level.
 fn table_path(text: &str, offset: usize) -> Option<String> {
     let root = DeTable::parse(text).ok()?;
     let mut best: Option<(usize, String)> = None;
@@ -232,4 +249,33 @@ fn tables(table: &DeTable<'_>, prefix: &str, f: &mut dyn FnMut(&str, usize)) {
             _ => {}
         }
     }
+}
+
+/// The span of the value at `path` in `table`, from its key on.
+pub(super) fn span_of(table: &DeTable<'_>, path: &[Step]) -> Option<Range<usize>> {
+    let (Step::Key(first), rest) = path.split_first()? else {
+        return None;
+    };
+    let (key, value) = table.get_key_value(first.as_str())?;
+    let start = key.span().start;
+    let mut value: &Spanned<DeValue<'_>> = value;
+    let mut rest = rest;
+    let mut start = start;
+    while let Some((step, tail)) = rest.split_first() {
+        value = match (step, value.get_ref()) {
+            (Step::Key(k), DeValue::Table(t)) => {
+                let (key, v) = t.get_key_value(k.as_str())?;
+                start = key.span().start;
+                v
+            }
+            (Step::Index(i), DeValue::Array(items)) => {
+                let v = items.get(*i)?;
+                start = v.span().start;
+                v
+            }
+            _ => return None,
+        };
+        rest = tail;
+    }
+    Some(start.min(value.span().start)..value.span().end.max(start))
 }

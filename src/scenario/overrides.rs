@@ -4,24 +4,26 @@
 //! file is, so a value of the wrong type or out of range, or a key the format does not have,
 //! is refused with the message the same value would get in a file.
 //!
-//! A key is a path of table keys joined by `.`; in an array of tables (`[[control.barrier]]`,
-//! `[[disturbance]]`) the next part picks an item by its `name`, or by its index from 0:
-//! `control.barrier.w_T.h_min`, `disturbance.0.amplitude`. Missing tables on the way are
-//! created.
+//! A key is a path of table keys joined by `.`; in an array of tables
+//! (`[[control.tracker.allocation.barriers]]`, `[[disturbance]]`) the next part picks an item
+//! by its `name`, or by its index from 0:
+//! `control.tracker.allocation.barriers.w_T.condition.h_min`, `disturbance.0.amplitude`.
+//! Missing tables on the way are created.
 
 use core::fmt;
-use core::ops::Range;
 
-use toml::de::{DeTable, DeValue};
-use toml::{Spanned, Table, Value};
+use toml::de::DeTable;
+use toml::{Table, Value};
 
 use super::ScenarioError;
+use super::error::span_of;
 use crate::model_file::Location;
+use crate::named_settings::{Step, dotted};
 
 /// One override: a dotted `key` and the TOML value it gets.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Override {
-    /// The dotted key (`control.end_effector_gains.k`).
+    /// The dotted key (`control.tracker.end_effector_gains.k`).
     pub key: String,
     /// The value.
     pub value: Value,
@@ -85,13 +87,6 @@ fn inline(value: &Value) -> String {
         .ok()
         .and_then(|s| s.strip_prefix("v = ").map(|s| s.trim_end().to_owned()))
         .unwrap_or_else(|| format!("{value:?}"))
-}
-
-/// One step of a resolved key: a table's key or an array's index.
-#[derive(Clone, Debug, PartialEq)]
-enum Step {
-    Key(String),
-    Index(usize),
 }
 
 /// The text of `text` with every override applied, in order, and where each one landed.
@@ -246,55 +241,38 @@ impl Applied {
         let Ok(root) = DeTable::parse(&self.text) else {
             return error;
         };
-        let hit = self.paths.iter().zip(overrides).rev().find(|(path, _)| {
-            span_of(root.get_ref(), path).is_some_and(|span| {
-                let start = Location::of(&at.origin, &self.text, span.start);
-                let end = Location::of(&at.origin, &self.text, span.end);
-                (start.line, start.column) <= (at.line, at.column)
-                    && (at.line, at.column) <= (end.line, end.column)
-            })
-        });
-        let Some((_, o)) = hit else { return error };
         let text = error.to_string();
         let message = text
             .strip_prefix(&format!("{at}: "))
             .unwrap_or(&text)
             .to_owned();
+        // An error about a key that holds an override's value (a table the reader cannot look
+        // into, such as a barrier's `condition`) names the key first: `` `a.b`: … ``.
+        let about = message
+            .strip_prefix('`')
+            .and_then(|m| m.split_once("`: "))
+            .map(|(key, _)| key);
+        let hit = self.paths.iter().zip(overrides).rev().find(|(path, _)| {
+            let inside = span_of(root.get_ref(), path).is_some_and(|span| {
+                let start = Location::of(&at.origin, &self.text, span.start);
+                let end = Location::of(&at.origin, &self.text, span.end);
+                (start.line, start.column) <= (at.line, at.column)
+                    && (at.line, at.column) <= (end.line, end.column)
+            });
+            let below = about.is_some_and(|key| {
+                dotted(path)
+                    .strip_prefix(key)
+                    .is_some_and(|rest| rest.starts_with(['.', '[']))
+            });
+            inside || below
+        });
+        let Some((_, o)) = hit else { return error };
         ScenarioError::Override {
             origin: origin.to_owned(),
             assignment: o.to_string(),
             message,
         }
     }
-}
-
-/// The span of the value at `path` in `table`, from its key on.
-fn span_of(table: &DeTable<'_>, path: &[Step]) -> Option<Range<usize>> {
-    let (Step::Key(first), rest) = path.split_first()? else {
-        return None;
-    };
-    let (key, value) = table.get_key_value(first.as_str())?;
-    let start = key.span().start;
-    let mut value: &Spanned<DeValue<'_>> = value;
-    let mut rest = rest;
-    let mut start = start;
-    while let Some((step, tail)) = rest.split_first() {
-        value = match (step, value.get_ref()) {
-            (Step::Key(k), DeValue::Table(t)) => {
-                let (key, v) = t.get_key_value(k.as_str())?;
-                start = key.span().start;
-                v
-            }
-            (Step::Index(i), DeValue::Array(items)) => {
-                let v = items.get(*i)?;
-                start = v.span().start;
-                v
-            }
-            _ => return None,
-        };
-        rest = tail;
-    }
-    Some(start.min(value.span().start)..value.span().end.max(start))
 }
 
 #[cfg(test)]
@@ -311,7 +289,9 @@ mod tests {
         let o = Override::parse(" x = [1, 2.5] ").unwrap();
         assert_eq!(o.to_string(), "x = [1, 2.5]");
         assert_eq!(
-            Override::parse("control.allocator=qp").unwrap().value,
+            Override::parse("control.tracker.allocation.method=qp")
+                .unwrap()
+                .value,
             Value::String("qp".into())
         );
         assert_eq!(

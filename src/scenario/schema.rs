@@ -3,10 +3,9 @@
 //! (`super::build`) can point at them. Every table refuses keys it does not know.
 
 use core::fmt;
-use core::marker::PhantomData;
 
 use serde::Deserialize;
-use serde::de::{self, Deserializer, SeqAccess, Visitor};
+use serde::de::{self, Deserializer, Visitor};
 use toml::Spanned;
 
 use crate::toml_input::Table;
@@ -23,10 +22,6 @@ pub(super) type InitialToml = Table<InitialFields>;
 pub(super) type IntegratorToml = Table<IntegratorFields>;
 /// `[control]`.
 pub(super) type ControlToml = Table<ControlFields>;
-/// `[control.*_gains]`.
-pub(super) type GainsToml = Table<GainsFields>;
-/// `[[control.barrier]]` items.
-pub(super) type BarrierToml = Table<BarrierFields>;
 /// `[control.*_reference]`.
 pub(super) type ReferenceToml = Table<ReferenceFields>;
 /// `[[monitor]]` items.
@@ -109,8 +104,8 @@ pub(super) enum Method {
     Dopri,
 }
 
-/// `[control]`: one table for every controller; `super::build` refuses the keys of another
-/// controller than the one named.
+/// `[control]`: the controller, its settings tables and its references; `super::build`
+/// refuses the tables of another controller than the one named.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct ControlFields {
@@ -119,37 +114,17 @@ pub(super) struct ControlFields {
     pub controller: Spanned<ControllerKind>,
     /// The controller's own model file, relative to the scenario file.
     pub model: Option<Spanned<String>>,
-    // --- tracking (and the tracking phase of relocate_and_track) ---
-    pub base: Option<Spanned<String>>,
-    pub end_effector: Option<Spanned<String>>,
-    /// Joint names, or "all"; also the joint stabilization's controlled joints.
-    pub actuated: Option<Spanned<Names>>,
-    /// Base wrench components (`fx` … `tz`), or "all".
-    pub actuated_base: Option<Spanned<Names>>,
-    pub base_gains: Option<Spanned<GainsToml>>,
-    pub end_effector_gains: Option<Spanned<GainsToml>>,
-    pub allocator: Option<Spanned<AllocatorKind>>,
-    pub alpha0: Option<Spanned<f64>>,
-    pub k_sigma: Option<Spanned<f64>>,
-    pub p_delta: Option<Spanned<f64>>,
-    pub reuse_active_set: Option<Spanned<bool>>,
-    pub torque_bounds: Option<Spanned<TorqueBounds>>,
-    #[serde(default)]
-    pub barrier: Vec<Spanned<BarrierToml>>,
+    /// `[control.tracker]`: `smm_control::settings::TrackerSettings`, with names
+    /// (`crate::named_settings`); the tracking phase of relocate_and_track.
+    pub tracker: Option<Spanned<toml::Table>>,
+    /// `[control.stabilizer]`: `smm_control::settings::StabilizerSettings`, with names.
+    pub stabilizer: Option<Spanned<toml::Table>>,
+    /// `[control.maneuver]`: `smm_control::maneuver::ManeuverSettings`.
+    pub maneuver: Option<Spanned<toml::Table>>,
+    /// relocate_and_track: the centre of the circle the end effector tracks [m].
+    pub center: Option<Spanned<Vector>>,
     pub base_reference: Option<Spanned<ReferenceToml>>,
     pub end_effector_reference: Option<Spanned<ReferenceToml>>,
-    // --- joint_stabilization (kp, kv, ks also hold the arm in relocate_and_track) ---
-    pub target: Option<Spanned<Vec<f64>>>,
-    pub target_deg: Option<Spanned<Vec<f64>>>,
-    pub kp: Option<Spanned<f64>>,
-    pub kv: Option<Spanned<f64>>,
-    pub ks: Option<Spanned<f64>>,
-    // --- relocate_and_track ---
-    pub center: Option<Spanned<Vector>>,
-    pub delta: Option<Spanned<f64>>,
-    pub margin: Option<Spanned<f64>>,
-    pub rest: Option<Spanned<f64>>,
-    pub relocation_gains: Option<Spanned<GainsToml>>,
 }
 
 /// `controller`.
@@ -161,85 +136,13 @@ pub(super) enum ControllerKind {
     RelocateAndTrack,
 }
 
-/// `allocator`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub(super) enum AllocatorKind {
-    Pinv,
-    Sda,
-    Qp,
-}
-
-/// `[control.base_gains]`, `[control.end_effector_gains]`, `[control.relocation_gains]`.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(super) struct GainsFields {
-    pub k: Option<Spanned<f64>>,
-    pub p: Option<Spanned<f64>>,
-    /// The diagonal of `K̃`, `[ω; v]` order.
-    pub k_tilde: Option<Spanned<[f64; 6]>>,
-    /// The weight β of the body's task (tracking only).
-    pub weight: Option<Spanned<f64>>,
-}
-
-/// `[[control.barrier]]`.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(super) struct BarrierFields {
-    pub name: Spanned<String>,
-    pub function: Spanned<FunctionKind>,
-    /// A coordinate of Γ: its index or the name of a one-coordinate joint.
-    pub index: Option<Spanned<IndexOrName>>,
-    /// `limits`: the bounds, SI.
-    pub min: Option<Spanned<f64>>,
-    pub max: Option<Spanned<f64>>,
-    /// `task_manipulability`: the bodies whose Jacobians are stacked.
-    pub bodies: Option<Spanned<Vec<Spanned<String>>>>,
-    pub condition: Spanned<ConditionKind>,
-    pub a: Option<Spanned<f64>>,
-    pub b: Option<Spanned<f64>>,
-    pub c: Option<Spanned<f64>>,
-    pub h_min: Option<Spanned<f64>>,
-    pub lambda: Option<Spanned<f64>>,
-    pub k1: Option<Spanned<f64>>,
-    pub k0: Option<Spanned<f64>>,
-    /// `exponential`: add the discrete-time condition over the control period.
-    pub sampled: Option<Spanned<bool>>,
-    /// `sampled`: the relative model error the condition is made robust to.
-    pub model_error: Option<Spanned<f64>>,
-}
-
 /// `[[monitor]]`: a configuration function evaluated at every log instant, not enforced.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct MonitorFields {
     pub name: Spanned<String>,
-    pub function: Spanned<FunctionKind>,
-    /// As [`BarrierFields`].
-    pub index: Option<Spanned<IndexOrName>>,
-    pub min: Option<Spanned<f64>>,
-    pub max: Option<Spanned<f64>>,
-    pub bodies: Option<Spanned<Vec<Spanned<String>>>>,
-}
-
-/// `function`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub(super) enum FunctionKind {
-    Elbow,
-    ThesisWrist,
-    Wrist,
-    SingularDistance,
-    Limits,
-    TaskManipulability,
-}
-
-/// `condition`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub(super) enum ConditionKind {
-    Reciprocal,
-    Exponential,
+    /// `smm_control::settings::FunctionSettings`, with names (`crate::named_settings`).
+    pub function: Spanned<toml::Table>,
 }
 
 /// `[control.base_reference]`, `[control.end_effector_reference]`.
@@ -367,88 +270,11 @@ pub(super) struct LogFields {
     pub channels: Option<Spanned<Vec<Spanned<String>>>>,
 }
 
-/// A keyword ([`Keyword::WORD`]), or an array of `T`.
-#[derive(Debug)]
-pub(super) enum KeywordOr<K, T> {
-    Keyword(PhantomData<K>),
-    List(Vec<T>),
-}
-
-/// The keyword of a [`KeywordOr`] and what its array holds, for the messages.
-pub(super) trait Keyword {
-    const WORD: &'static str;
-    const ITEMS: &'static str;
-}
-
-/// `"all"`.
-#[derive(Debug)]
-pub(super) struct All;
-
-impl Keyword for All {
-    const WORD: &'static str = "all";
-    const ITEMS: &'static str = "names";
-}
-
-/// `"effort"`.
-#[derive(Debug)]
-pub(super) struct Effort;
-
-impl Keyword for Effort {
-    const WORD: &'static str = "effort";
-    const ITEMS: &'static str = "numbers";
-}
-
-/// A list of names, or the string `"all"`.
-pub(super) type Names = KeywordOr<All, Spanned<String>>;
-
-/// `torque_bounds`: one value per actuated input, or `"effort"`, the model's effort limits.
-pub(super) type TorqueBounds = KeywordOr<Effort, f64>;
-
-impl<'de, K: Keyword, T: Deserialize<'de>> Deserialize<'de> for KeywordOr<K, T> {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        struct KeywordVisitor<K, T>(PhantomData<(K, T)>);
-
-        impl<'de, K: Keyword, T: Deserialize<'de>> Visitor<'de> for KeywordVisitor<K, T> {
-            type Value = KeywordOr<K, T>;
-
-            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                write!(f, "\"{}\" or an array of {}", K::WORD, K::ITEMS)
-            }
-
-            fn visit_str<E: de::Error>(self, v: &str) -> Result<Self::Value, E> {
-                if v == K::WORD {
-                    Ok(KeywordOr::Keyword(PhantomData))
-                } else {
-                    Err(E::invalid_value(de::Unexpected::Str(v), &self))
-                }
-            }
-
-            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
-                let mut items = Vec::new();
-                while let Some(item) = seq.next_element::<T>()? {
-                    items.push(item);
-                }
-                Ok(KeywordOr::List(items))
-            }
-        }
-
-        deserializer.deserialize_any(KeywordVisitor(PhantomData))
-    }
-}
-
-/// A coordinate of Γ: an index from 0, or a joint's name.
+/// A body's index from 0, or its name (what [`BodySelector`] reads).
 #[derive(Debug)]
 pub(super) enum IndexOrName {
     Index(i64),
     Name(String),
-}
-
-impl<'de> Deserialize<'de> for IndexOrName {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        deserializer.deserialize_any(IndexVisitor(
-            "a coordinate index (an integer from 0) or a joint name",
-        ))
-    }
 }
 
 /// An integer from 0 or a name, `expecting` that in its messages.

@@ -63,7 +63,7 @@ def test_the_sampled_margin_holds_at_every_control_instant(quick):
     margin = rows[rows["variant"].str.startswith("margin")]
     margins = sum(v.startswith("margin") for r in study_lib.ROBOTS.values() for v in study_lib.variants(r))
     assert len(margin) == 18 * margins
-    # What `sampled = true` guarantees: a completed run whose controller has the plant's model,
+    # What `sampled_exponential` guarantees: a completed run whose controller has the plant's model,
     # or is told the bound of the plant's error (`model_error`, under the inertial error).
     margin = margin[margin["outcome"] == "completed"]
     assert len(margin) > 250

@@ -243,14 +243,15 @@ fn tracker_settings(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
 #[pymethods]
 impl PyPoseTracker {
     /// `end_effector`: a body (index or name) or a named frame of the model (`Model.frames`, a
-    /// tool centre point), tracked as that frame. `actuated`: the joint coordinates driven (default all), each an index into Γ or a joint's
-    /// name (all its coordinates), as a scenario's `actuated`; `base_actuated`: components of
+    /// tool centre point), tracked as that frame. `actuated`: the joint coordinates driven
+    /// (default all), each an index into Γ or a joint's name (all its coordinates), as a
+    /// scenario tracker's `{ joint = … }` actuators; `base_actuated`: components of
     /// the base wrench `[f_x, f_y, f_z, τ_x, τ_y, τ_z]` driven (default none). References: a
     /// `pydq.Reference`, a constant pose, a callable `t -> (pose, velocity, acceleration)`, or
     /// None to hold the body's pose at the first step. Gains `(k, p)` of (3.92); defaults Table
     /// 5.13's. `alpha0`, `k_sigma`: SDA (Table 5.14); `p_delta`: the QP's weight of the CLF
     /// relaxation (Table 5.15); `reuse_active_set`: the QP first tries the previous step's
-    /// active set, Clarabel running only when it changes (as the scenario key of the same name).
+    /// active set, Clarabel running only when it changes (as the allocation key of the same name).
     /// The QP built here has no barrier: give barriers through `PoseTracker.from_settings`.
     #[new]
     #[pyo3(signature = (
@@ -332,13 +333,14 @@ impl PyPoseTracker {
         Self::with_tracker(model, tracker, base_reference, end_effector_reference)
     }
 
-    /// The tracker of `settings`, a dict of `smm_control::settings::TrackerSettings` (bodies
-    /// by index or name, `end_effector` also a named frame of the model, `Model.frames`, which
-    /// sets `end_effector_offset` to the frame's pose in its body; actuators as `{"joint": k}` — `k` a coordinate of Γ, or a joint's name
-    /// for all its coordinates — or `{"base": k}`, the allocation with its barriers, whose
-    /// `index` may be a one-coordinate joint's name and `bodies` names;
-    /// `pydq.tracker_settings()` gives the thesis's), validated as a scenario's. References as
-    /// for the constructor.
+    /// The tracker of `settings`, a dict of `smm_control::settings::TrackerSettings` with
+    /// names, as a scenario's `[control.tracker]` (`docs/scenarios.md`): bodies by index or
+    /// name, `end_effector` also a named frame of the model (`Model.frames`); actuators as
+    /// `{"joint": k}` (a coordinate of Γ, a joint's name for all its coordinates, or `"all"`)
+    /// or `{"base": k}` (0–5, `"fx"` … `"tz"`, or `"all"`), every free joint if absent; the
+    /// allocation with its barriers, whose `index` may be a one-coordinate joint's name and
+    /// `bodies` names; `pydq.tracker_settings()` gives the thesis's. Validated as a scenario's.
+    /// References as for the constructor.
     #[staticmethod]
     #[pyo3(signature = (model, settings, base_reference = None, end_effector_reference = None))]
     fn from_settings(
@@ -355,10 +357,9 @@ impl PyPoseTracker {
             .call_method("dumps", (settings,), Some(&strict))
             .map_err(|e| smm_err(format!("settings: every number must be finite ({e})")))?
             .extract()?;
-        let mut value: serde_json::Value = serde_json::from_str(&json)
+        let value: serde_json::Value = serde_json::from_str(&json)
             .map_err(|e| PyValueError::new_err(format!("settings: {e}")))?;
-        resolve_names(model.get(), &mut value)?;
-        let settings: TrackerSettings = serde_json::from_value(value)
+        let settings = smm::named_settings::tracker_settings(&model.get().file, value, None)
             .map_err(|e| PyValueError::new_err(format!("settings: {e}")))?;
         let tracker =
             PoseTracker::from_settings(model.get().model(), &settings).map_err(smm_err)?;
@@ -465,113 +466,6 @@ impl PyPoseTracker {
         let s = self.inner();
         s.tracker.command().qp.map(|r| format!("{:?}", r.source))
     }
-}
-
-/// The indices `v`, each in `0..n` (ValueError otherwise), for `name`.
-/// `settings` (a `TrackerSettings` as JSON) with every body and joint given by name replaced
-/// by its index: `base`, `end_effector`, `{"joint": name}` actuators (one per coordinate of the
-/// joint), and a barrier function's `index` (a one-coordinate joint) and `bodies`.
-fn resolve_names(file: &PyModel, settings: &mut serde_json::Value) -> PyResult<()> {
-    use serde_json::Value;
-    let model = file.model();
-    let body = |v: &mut Value, key: &str| -> PyResult<()> {
-        if let Value::String(name) = v {
-            let i = model.body_index(name).ok_or_else(|| {
-                let names: Vec<&str> = model.bodies().iter().map(|b| b.name.as_str()).collect();
-                PyValueError::new_err(format!(
-                    "settings: {key}: no body named {name:?} (bodies: {})",
-                    names.join(", ")
-                ))
-            })?;
-            *v = Value::from(i);
-        }
-        Ok(())
-    };
-    let joint = |name: &str, key: &str| -> PyResult<&smm_dynamics::Joint> {
-        model
-            .joint_index(name)
-            .map(|j| &model.joints()[j])
-            .ok_or_else(|| {
-                let names: Vec<&str> = model.joints().iter().map(|j| j.name.as_str()).collect();
-                PyValueError::new_err(format!(
-                    "settings: {key}: no joint named {name:?} (joints: {})",
-                    names.join(", ")
-                ))
-            })
-    };
-    let Value::Object(map) = settings else {
-        return Ok(()); // serde refuses it with its own message
-    };
-    if let Some(v) = map.get_mut("base") {
-        body(v, "base")?;
-    }
-    // A named frame (a tool centre point) is its body and its pose in it.
-    let frame = match map.get("end_effector") {
-        Some(Value::String(name)) if model.body_index(name).is_none() => file.file.frame(name),
-        _ => None,
-    };
-    match frame {
-        Some(f) if map.contains_key("end_effector_offset") => {
-            return Err(PyValueError::new_err(format!(
-                "settings: end_effector names the frame {:?}, which sets end_effector_offset: \
-                 give one or the other",
-                f.name
-            )));
-        }
-        Some(f) => {
-            let offset: Vec<f64> = f.pose.to_vec8().iter().copied().collect();
-            map.insert("end_effector".into(), Value::from(f.body));
-            map.insert("end_effector_offset".into(), Value::from(offset));
-        }
-        None => {
-            if let Some(v) = map.get_mut("end_effector") {
-                body(v, "end_effector")?;
-            }
-        }
-    }
-    if let Some(Value::Array(actuators)) = map.get_mut("actuators") {
-        let mut resolved = Vec::with_capacity(actuators.len());
-        for a in actuators.drain(..) {
-            match a.get("joint").and_then(Value::as_str) {
-                Some(name) => {
-                    let j = joint(name, "actuators")?;
-                    resolved.extend(
-                        (j.gamma_offset..j.gamma_offset + j.dof())
-                            .map(|k| serde_json::json!({ "joint": k })),
-                    );
-                }
-                None => resolved.push(a),
-            }
-        }
-        *actuators = resolved;
-    }
-    let barriers = map
-        .get_mut("allocation")
-        .and_then(|a| a.get_mut("barriers"))
-        .and_then(Value::as_array_mut);
-    for barrier in barriers.into_iter().flatten() {
-        let Some(function) = barrier.get_mut("function") else {
-            continue;
-        };
-        if let Some(Value::String(name)) = function.get("index") {
-            let j = joint(name, "barrier index")?;
-            if j.dof() != 1 {
-                return Err(PyValueError::new_err(format!(
-                    "settings: barrier index: joint {:?} has {} coordinates; give the \
-                     coordinate's index in Γ instead",
-                    j.name,
-                    j.dof()
-                )));
-            }
-            function["index"] = Value::from(j.gamma_offset);
-        }
-        if let Some(Value::Array(bodies)) = function.get_mut("bodies") {
-            for b in bodies {
-                body(b, "barrier bodies")?;
-            }
-        }
-    }
-    Ok(())
 }
 
 /// The coordinates of Γ named by `list`: an index each, or a joint's name for all its

@@ -199,10 +199,10 @@ impl PyScenario {
     }
 
     /// This scenario with `overrides`, a dict `{"dotted.key": value}` applied in order
-    /// (`"duration"`, `"control.end_effector_gains.k"`, barriers by name:
-    /// `"control.barrier.w_T.h_min"`); values are TOML values (numbers, numpy scalars, str,
-    /// bool, lists, dicts). Refused as in a file: an unknown key with the valid ones listed, a
-    /// wrong type or range with the file's message (`SmmError`).
+    /// (`"duration"`, `"control.tracker.end_effector_gains.k"`, barriers by name:
+    /// `"control.tracker.allocation.barriers.w_T.condition.h_min"`); values are TOML values
+    /// (numbers, numpy scalars, str, bool, lists, dicts). Refused as in a file: an unknown key
+    /// with the valid ones listed, a wrong type or range with the file's message (`SmmError`).
     fn with_overrides(&self, overrides: &Bound<'_, PyAny>) -> PyResult<Self> {
         let overrides = overrides_arg(overrides)?;
         let scenario = self.scenario.with_overrides(&overrides).map_err(smm_err)?;

@@ -19,7 +19,7 @@ from test_run import smm_binary
 
 SCENARIO = ROOT / "scenarios" / "tracking_cbf.toml"
 SAMPLER = {
-    "control.barrier.w_T.h_min": pydq.log_uniform(1e-3, 1e-2),
+    "control.tracker.allocation.barriers.w_T.condition.h_min": pydq.log_uniform(1e-3, 1e-2),
     "control.end_effector_reference.center": pydq.uniform([0.45, 0.95, -0.13], [0.55, 1.05, -0.03]),
 }
 # Figures that depend on the machine's load or on who ran the row.
@@ -72,7 +72,7 @@ def serial():
 def test_rows_have_the_parameters_the_outcome_and_every_figure(serial):
     assert list(serial["index"]) == list(range(20))
     assert (serial["outcome"] == "completed").all() and serial["error"].isna().all()
-    h = serial["control.barrier.w_T.h_min"]
+    h = serial["control.tracker.allocation.barriers.w_T.condition.h_min"]
     assert ((h >= 1e-3) & (h < 1e-2)).all() and h.nunique() == 20
     assert serial["control.end_effector_reference.center[2]"].between(-0.13, -0.03).all()
     for column in ["manipulability_min", "position_error_max", "attitude_error_final", "barrier_min.w_T",
@@ -87,7 +87,8 @@ def test_the_same_seed_gives_the_same_parameters_a_new_seed_others():
     a, b = sample(5, 0.5).parameters, sample(5, 0.5).parameters
     pd.testing.assert_frame_equal(a, b, check_exact=True)
     c = pydq.Campaign.sample(SCENARIO, SAMPLER, count=5, seed=12).parameters
-    assert not np.array_equal(a["control.barrier.w_T.h_min"], c["control.barrier.w_T.h_min"])
+    h_min = "control.tracker.allocation.barriers.w_T.condition.h_min"
+    assert not np.array_equal(a[h_min], c[h_min])
 
 
 def test_a_local_pool_gives_the_serial_rows(serial, tmp_path):
@@ -100,11 +101,11 @@ def test_a_local_pool_gives_the_serial_rows(serial, tmp_path):
 
 
 def test_failed_and_refused_runs_are_rows(tmp_path):
-    sampler = {"control.end_effector_gains.k": pydq.grid([3.0, -1.0, 1e9])}
+    sampler = {"control.tracker.end_effector_gains.k": pydq.grid([3.0, -1.0, 1e9])}
     rows = pydq.campaign(base=SCENARIO, sampler=sampler, set={"duration": 1.0}, executor=Serial(),
                          progress=False, log_dir=tmp_path)
     assert list(rows["outcome"].str.split(":").str[0]) == ["completed", "refused", "failed"]
-    assert "`end_effector_gains.k` must be positive" in rows["error"][1]
+    assert "`control.tracker`: end_effector_gains: tracking gains k, p, K̃ and the weight must be positive" in rows["error"][1]
     assert "diverged" in rows["error"][2] or "failed" in rows["error"][2]
     assert os.path.exists(rows["log"][0]) and rows["log"][0].endswith("run_00000.mcap")
 

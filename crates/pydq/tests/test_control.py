@@ -134,6 +134,26 @@ def test_tracker_from_settings_with_barriers_matches_simulate(model):
     tracker = pydq.PoseTracker.from_settings(
         model, settings, end_effector_reference=pydq.Reference.circle(CENTER)
     )
+    follows_tracking_cbf(model, tracker)
+
+
+def test_a_scenario_s_tracker_table_is_the_settings_dict(model):
+    """The `[control.tracker]` table of scenarios/tracking_cbf.toml, as Python reads the file
+    (names for indices, defaults left out), is the dict `from_settings` takes: it builds the
+    tracker of that scenario's run."""
+    tomllib = pytest.importorskip("tomllib")
+    text = (ROOT / "scenarios" / "tracking_cbf.toml").read_text()
+    table = tomllib.loads(text)["control"]["tracker"]
+    assert table["base"] == "cart" and "actuators" not in table
+    tracker = pydq.PoseTracker.from_settings(
+        model, table, end_effector_reference=pydq.Reference.circle(CENTER)
+    )
+    follows_tracking_cbf(model, tracker)
+
+
+def follows_tracking_cbf(model, tracker):
+    """`tracker` closing the loop for 0.3 s from Table 5.5's configuration ends where a run of
+    scenarios/tracking_cbf.toml does."""
     x = model.initial_state(model.reference_gamma)
     h = 1e-3
     for k in range(300):
@@ -182,7 +202,7 @@ def test_settings_by_name_build_the_tracker_of_their_indices(model):
     )
     assert np.array_equal(direct.step(x, 0.7), by_coordinate.step(x, 0.7))
     by_name["allocation"]["barriers"][1]["function"]["index"] = "wrist_9"
-    with pytest.raises(ValueError, match='no joint named "wrist_9"'):
+    with pytest.raises(ValueError, match=r"`allocation.barriers\[1\].function.index`: the model has no joint `wrist_9`"):
         pydq.PoseTracker.from_settings(model, by_name)
 
 

@@ -2,6 +2,8 @@
 overrides by dotted keys (numpy scalars included) give what the file with that value gives, and
 are refused as the file would be; a scenario carries its model; simulate takes it."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -20,7 +22,7 @@ def test_text_dict_and_file_give_the_same_scenario(base):
     from_text = pydq.Scenario.from_toml(base.to_toml(), base_dir=SCENARIO.parent, origin=str(SCENARIO))
     assert from_text == base
     d = base.to_dict()
-    assert d["control"]["barrier"][2]["name"] == "w_T" and d["duration"] == 40.0
+    assert d["control"]["tracker"]["allocation"]["barriers"][2]["name"] == "w_T" and d["duration"] == 40.0
     from_dict = pydq.Scenario.from_dict(d, base_dir=SCENARIO.parent)
     assert from_dict.to_dict() == d
     assert from_dict.model.name == "ur10e_rail"
@@ -34,21 +36,18 @@ def test_overrides_with_numpy_values_are_the_file_with_those_values(base):
         {
             "duration": np.float64(0.001) * 1000,
             "control.rate": np.int64(500),
-            "control.barrier.w_T.h_min": np.float64(0.001),
+            "control.tracker.allocation.barriers.w_T.condition.h_min": np.float64(0.001),
             "control.end_effector_reference.center": np.array([0.4, 1.0, -0.1]),
         }
     )
-    text = (
-        SCENARIO.read_text()
-        .replace("duration = 40.0", "duration = 1.0")
-        .replace("rate = 1000 ", "rate = 500 ")
-        .replace("h_min = 5e-3", "h_min = 0.001")
-        .replace("center = [0.5, 1.0, -0.08]", "center = [0.4, 1.0, -0.1]")
-    )
+    text = SCENARIO.read_text().replace("duration = 40.0", "duration = 1.0")
+    text = re.sub(r"(?m)^rate = 1000\b", "rate = 500", text)  # [control]'s, not [log]'s 100
+    text = re.sub(r"h_min = (?:5e-3|0\.005)\b", "h_min = 0.001", text)  # w_T's
+    text = text.replace("center = [0.5, 1.0, -0.08]", "center = [0.4, 1.0, -0.1]")
     edited = pydq.Scenario.from_toml(text, base_dir=SCENARIO.parent)
     assert o.to_dict() == edited.to_dict()
     assert o.duration == 1.0 and o.origin == str(SCENARIO)
-    assert o.to_dict()["control"]["barrier"][2]["h_min"] == 0.001
+    assert o.to_dict()["control"]["tracker"]["allocation"]["barriers"][2]["condition"]["h_min"] == 0.001
     # The base is a value: unchanged.
     assert base.duration == 40.0
 
@@ -57,7 +56,7 @@ def test_bad_overrides_are_refused_as_in_a_file(base):
     with pytest.raises(pydq.SmmError, match=r"unknown field `rat`, expected one of `rate`"):
         base.with_overrides({"control.rat": 5})
     with pytest.raises(pydq.SmmError, match=r"no item `wirst`.*`elbow`, `wrist`, `w_T`"):
-        base.with_overrides({"control.barrier.wirst.a": 1.0})
+        base.with_overrides({"control.tracker.allocation.barriers.wirst.condition.alpha": 1.0})
     with pytest.raises(pydq.SmmError, match=r"override `control.rate = -5`: `rate` must be positive"):
         base.with_overrides({"control.rate": -5})
     with pytest.raises(pydq.SmmError, match=r"invalid type: string \"x\", expected a number"):
@@ -104,7 +103,8 @@ def test_a_sweep_of_the_w_t_margin_without_files(base):
     """The sweep of docs/campaigns.md: a larger margin keeps w_T higher."""
     minima = []
     for h_min in [1e-3, 2e-2]:
-        run = pydq.simulate(base.with_overrides({"duration": 6.0, "control.barrier.w_T.h_min": h_min}))
+        overrides = {"duration": 6.0, "control.tracker.allocation.barriers.w_T.condition.h_min": h_min}
+        run = pydq.simulate(base.with_overrides(overrides))
         minima.append(dict(run.summary["barrier_min"])["w_T"])
     assert minima[0] != minima[1]
 

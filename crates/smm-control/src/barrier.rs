@@ -79,7 +79,7 @@ pub enum BarrierError {
         found: usize,
     },
     /// The configuration function reads a coordinate that Γ does not have.
-    #[error("the barrier reads Γ[{index}] but Γ has {len} coordinates")]
+    #[error("the function reads Γ[{index}] but Γ has {len} coordinates")]
     Coordinate {
         /// The coordinate read.
         index: usize,

@@ -42,9 +42,10 @@ pub enum Phase {
     Tracking,
 }
 
-/// The parameters of the maneuver (Sec. 5.6, Table 5.17).
+/// The parameters of the maneuver (Sec. 5.6, Table 5.17); a field absent when deserialized is
+/// [`Self::thesis`]'s.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default = "ManeuverSettings::thesis")]
 pub struct ManeuverSettings {
     /// `δ` of (5.12) \[m\]: the base stops `δ/2` from the trajectory's centre along the rail.
     pub delta: f64,
@@ -137,7 +138,8 @@ impl RelocateAndTrack {
     /// The rail is the prismatic joint carrying the tracker's base and must be among the
     /// actuators, all of which are joint actuators. `gamma_d` (length D) holds `Γ_d` of every
     /// other actuated coordinate (the thesis: Table 5.5's configuration); its rail entry is
-    /// ignored and replaced by the (5.12)–(5.13) target.
+    /// ignored and replaced by the (5.12)–(5.13) target. The relocation's base gains take no
+    /// weight (it is 1): a weight ranks the tracked bodies' tasks against each other.
     pub fn from_settings(
         model: &Model,
         state: &State,
@@ -179,6 +181,13 @@ impl RelocateAndTrack {
             return settings_error(format!(
                 "maneuver settings need δ ≥ 0, margin ≥ 0, rest > 0; got {}, {}, {}",
                 settings.delta, settings.margin, settings.rest
+            ));
+        }
+        if settings.base.weight != 1.0 {
+            return settings_error(format!(
+                "the relocation's base gains take no weight (got {}): a weight belongs to the \
+                 tracked bodies' gains, and the relocation tracks the base alone",
+                settings.base.weight
             ));
         }
         if gamma_d.len() != model.dof() || state.dof() != model.dof() {

@@ -33,6 +33,7 @@ use crate::barrier::{
 use crate::clf_cbf::ClfCbfQp;
 use crate::error::ControlError;
 use crate::linearization::Actuator;
+use crate::maneuver::ManeuverSettings;
 use crate::thesis;
 use crate::tracking::TrackingGains;
 
@@ -57,9 +58,11 @@ pub struct TrackerSettings {
     pub end_effector_offset: DualQuaternion,
     /// The actuated inputs, in the order of `ũ` (the thesis: the rail and the six joints).
     pub actuators: Vec<Actuator>,
-    /// Gains of the base (Table 5.13).
+    /// Gains of the base (absent: Table 5.13's).
+    #[serde(default = "thesis_base_gains")]
     pub base_gains: TrackingGains,
-    /// Gains of the end effector (Table 5.13).
+    /// Gains of the end effector (absent: Table 5.13's).
+    #[serde(default = "thesis_end_effector_gains")]
     pub end_effector_gains: TrackingGains,
     /// How `ũ` is recovered from `E ũ = b` (3.104).
     pub allocation: AllocationSettings,
@@ -73,14 +76,21 @@ impl Default for TrackerSettings {
             end_effector: thesis::HAND,
             end_effector_offset: DualQuaternion::IDENTITY,
             actuators: (0..thesis::COORDINATES).map(Actuator::Joint).collect(),
-            base_gains: TrackingGains::new(thesis::BASE_GAINS.0, thesis::BASE_GAINS.1),
-            end_effector_gains: TrackingGains::new(
-                thesis::END_EFFECTOR_GAINS.0,
-                thesis::END_EFFECTOR_GAINS.1,
-            ),
+            base_gains: thesis_base_gains(),
+            end_effector_gains: thesis_end_effector_gains(),
             allocation: AllocationSettings::Qp(QpSettings::default()),
         }
     }
+}
+
+/// Table 5.13's `k_B`, `p_B`.
+fn thesis_base_gains() -> TrackingGains {
+    TrackingGains::new(thesis::BASE_GAINS.0, thesis::BASE_GAINS.1)
+}
+
+/// Table 5.13's `k_E`, `p_E`.
+fn thesis_end_effector_gains() -> TrackingGains {
+    TrackingGains::new(thesis::END_EFFECTOR_GAINS.0, thesis::END_EFFECTOR_GAINS.1)
 }
 
 /// The end effector's own frame: no offset.
@@ -111,7 +121,7 @@ mod pose_array {
 
 /// How `ũ` is recovered from `E ũ = b` (3.104): one choice, with its own parameters.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "method", rename_all = "snake_case")]
+#[serde(tag = "method", rename_all = "snake_case", deny_unknown_fields)]
 pub enum AllocationSettings {
     /// `ũ = E⁺ b` (Sec. 5.5.1).
     Pseudoinverse,
@@ -202,13 +212,27 @@ impl Default for QpSettings {
 
 impl QpSettings {
     /// The QP for `m` inputs on `model`, its barriers built from their settings, then the
-    /// user-defined `extra` rows.
+    /// user-defined `extra` rows. Refuses a barrier name that is empty or given twice (the log
+    /// names each row by it).
     pub fn build(
         &self,
         model: &Model,
         m: usize,
         extra: Vec<Box<dyn Barrier + Send>>,
     ) -> Result<ClfCbfQp, ControlError> {
+        for (i, b) in self.barriers.iter().enumerate() {
+            if b.name.trim().is_empty() {
+                return Err(ControlError::Settings(format!(
+                    "barrier {i} has an empty name"
+                )));
+            }
+            if self.barriers[..i].iter().any(|other| other.name == b.name) {
+                return Err(ControlError::Settings(format!(
+                    "barrier name `{}` is used twice",
+                    b.name
+                )));
+            }
+        }
         let mut rows = self
             .barriers
             .iter()
@@ -286,9 +310,29 @@ pub enum FunctionSettings {
 }
 
 impl FunctionSettings {
+    /// The coordinate of Γ a joint function reads (`None` for `task_manipulability`).
+    pub fn index(&self) -> Option<usize> {
+        match *self {
+            Self::Elbow { index }
+            | Self::ThesisWrist { index }
+            | Self::Wrist { index }
+            | Self::SingularDistance { index }
+            | Self::Limits { index, .. } => Some(index),
+            Self::TaskManipulability { .. } => None,
+        }
+    }
+
     /// The function `h(Γ)` (4.34) on `model`: a barrier's, or a monitor's (evaluated, not
-    /// enforced).
+    /// enforced). Refuses a coordinate that `model` does not have.
     pub fn build(&self, model: &Model) -> Result<Box<dyn Configuration + Send>, BarrierError> {
+        if let Some(index) = self.index()
+            && index >= model.dof()
+        {
+            return Err(BarrierError::Coordinate {
+                index,
+                len: model.dof(),
+            });
+        }
         Ok(match self {
             Self::Elbow { index } => Box::new(JointFunction::elbow(*index)),
             Self::ThesisWrist { index } => Box::new(JointFunction::thesis_wrist(*index)),
@@ -383,10 +427,28 @@ pub struct StabilizerSettings {
     pub actuated: Vec<usize>,
     /// `Γ_d` of the controlled coordinates \[rad or m\].
     pub target: Vec<f64>,
-    /// `K_p` of every coordinate.
+    /// `K_p` of every coordinate (absent: Table 5.17's).
+    #[serde(default = "thesis_kp")]
     pub kp: f64,
-    /// `K_v` of every coordinate.
+    /// `K_v` of every coordinate (absent: Table 5.17's).
+    #[serde(default = "thesis_kv")]
     pub kv: f64,
-    /// `K_s` of every coordinate.
+    /// `K_s` of every coordinate (absent: Table 5.17's).
+    #[serde(default = "thesis_ks")]
     pub ks: f64,
+}
+
+/// Table 5.17's `K_p`.
+fn thesis_kp() -> f64 {
+    ManeuverSettings::thesis().arm_kp
+}
+
+/// Table 5.17's `K_v`.
+fn thesis_kv() -> f64 {
+    ManeuverSettings::thesis().arm_kv
+}
+
+/// Table 5.17's `K_s`.
+fn thesis_ks() -> f64 {
+    ManeuverSettings::thesis().arm_ks
 }

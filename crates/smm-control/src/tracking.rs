@@ -328,16 +328,30 @@ impl PoseTracker {
             ));
         }
         allocator.check()?;
+        // E of (3.104) is 12 × m: with more inputs than rows EᵀE is singular, which the
+        // pseudoinverse refuses and SDA's single regularized direction does not repair.
+        if actuators.len() > 12 && !matches!(allocation, AllocationSettings::Qp(_)) {
+            return Err(ControlError::Settings(format!(
+                "{} actuated inputs, but the pseudoinverse and SDA need at most 12 (two tracked \
+                 poses): E of (3.104) is 12 × m and must keep full column rank",
+                actuators.len()
+            )));
+        }
         let positive = |x: f64| x > 0.0 && x.is_finite();
-        for g in [base_gains, end_effector_gains] {
+        for (whose, g) in [("base", base_gains), ("end_effector", end_effector_gains)] {
             if !(positive(g.k)
                 && positive(g.p)
                 && g.k_tilde.iter().all(|&x| positive(x))
                 && positive(g.weight))
             {
-                return Err(ControlError::Settings(
-                    "tracking gains k, p, K̃ and the weight must be positive and finite".into(),
-                ));
+                return Err(ControlError::Settings(format!(
+                    "{whose}_gains: tracking gains k, p, K̃ and the weight must be positive and \
+                     finite (got k = {}, p = {}, K̃ = {:?}, weight = {})",
+                    g.k,
+                    g.p,
+                    g.k_tilde.as_slice(),
+                    g.weight
+                )));
             }
         }
         let m = actuators.len();

@@ -1,66 +1,73 @@
-//! `[control]`: the controller and its settings (`smm_control::settings`), names resolved
-//! against the model.
+//! `[control]`: the controller, its settings tables (`smm_control::settings` with names,
+//! read by `crate::named_settings`), and its references. Each controller is built once here
+//! on the controller's model, so that what it refuses is reported at its table.
 
 use super::*;
-use smm_control::thesis;
+use crate::named_settings::{self, SettingsError, Step};
+use smm_control::maneuver::{ManeuverSettings, RelocateAndTrack};
+use smm_control::settings::AllocationSettings;
+use smm_control::{JointStabilizer, PoseTracker};
 
-pub(super) fn control(c: &Spanned<ControlToml>, ctx: &Context<'_>) -> Result<Control> {
+pub(super) fn control(
+    c: &Spanned<ControlToml>,
+    ctx: &Context<'_>,
+    controller_model: &Model,
+) -> Result<Control> {
     let src = ctx.src;
     let t = c.get_ref();
     let rate = opt_positive(&t.rate, "rate", DEFAULT_CONTROL_RATE, src)?;
-    let tracking_keys = [
-        ("base", span(&t.base)),
-        ("end_effector", span(&t.end_effector)),
-        ("actuated_base", span(&t.actuated_base)),
-        ("base_gains", span(&t.base_gains)),
-        ("end_effector_gains", span(&t.end_effector_gains)),
-        ("allocator", span(&t.allocator)),
-        ("alpha0", span(&t.alpha0)),
-        ("k_sigma", span(&t.k_sigma)),
-        ("p_delta", span(&t.p_delta)),
-        ("reuse_active_set", span(&t.reuse_active_set)),
-        ("torque_bounds", span(&t.torque_bounds)),
-        ("barrier", t.barrier.first().map(Spanned::span)),
-    ];
     let references = [
         ("base_reference", span(&t.base_reference)),
         ("end_effector_reference", span(&t.end_effector_reference)),
     ];
-    let stabilization_keys = [
-        ("target", span(&t.target)),
-        ("target_deg", span(&t.target_deg)),
-    ];
-    let holding_gains = [
-        ("kp", span(&t.kp)),
-        ("kv", span(&t.kv)),
-        ("ks", span(&t.ks)),
-    ];
-    let relocation_keys = [
-        ("center", span(&t.center)),
-        ("delta", span(&t.delta)),
-        ("margin", span(&t.margin)),
-        ("rest", span(&t.rest)),
-        ("relocation_gains", span(&t.relocation_gains)),
-    ];
     let controller = match t.controller.get_ref() {
         ControllerKind::Tracking => {
-            let choice = "controller `tracking`";
-            refuse(&stabilization_keys, choice, src)?;
-            refuse(&holding_gains, choice, src)?;
-            refuse(&relocation_keys, choice, src)?;
-            Controller::Tracking(tracking(t, ctx, None)?)
+            let choice = "controller `tracking` (it takes `[control.tracker]` and the references)";
+            refuse(
+                &[
+                    ("stabilizer", span(&t.stabilizer)),
+                    ("maneuver", span(&t.maneuver)),
+                    ("center", span(&t.center)),
+                ],
+                choice,
+                src,
+            )?;
+            let tracker = tracker(t, ctx, rate, controller_model)?;
+            let base = (tracker.base, DualQuaternion::IDENTITY);
+            let end_effector = (tracker.end_effector, tracker.end_effector_offset);
+            Controller::Tracking(Tracking {
+                base_reference: reference(&t.base_reference, "base_reference", base, ctx)?,
+                end_effector_reference: reference(
+                    &t.end_effector_reference,
+                    "end_effector_reference",
+                    end_effector,
+                    ctx,
+                )?,
+                tracker,
+            })
         }
         ControllerKind::JointStabilization => {
-            let choice = "controller `joint_stabilization` (it takes `actuated`, `target` or \
-                          `target_deg`, `kp`, `kv`, `ks`)";
-            refuse(&tracking_keys, choice, src)?;
+            let choice = "controller `joint_stabilization` (it takes `[control.stabilizer]`)";
+            refuse(
+                &[
+                    ("tracker", span(&t.tracker)),
+                    ("maneuver", span(&t.maneuver)),
+                    ("center", span(&t.center)),
+                ],
+                choice,
+                src,
+            )?;
             refuse(&references, choice, src)?;
-            refuse(&relocation_keys, choice, src)?;
-            joint_stabilization(t, ctx)?
+            let settings = read(&t.stabilizer, "stabilizer", ctx, |v| {
+                named_settings::stabilizer_settings(ctx.file, v, ctx.initial.gamma.as_slice())
+            })?;
+            JointStabilizer::from_settings(controller_model, &settings)
+                .map_err(|e| refused(&t.stabilizer, "stabilizer", c, e, src))?;
+            Controller::JointStabilization(settings)
         }
         ControllerKind::RelocateAndTrack => {
             refuse(
-                &stabilization_keys,
+                &[("stabilizer", span(&t.stabilizer))],
                 "controller `relocate_and_track` (it holds the initial Γ while relocating)",
                 src,
             )?;
@@ -70,7 +77,7 @@ pub(super) fn control(c: &Spanned<ControlToml>, ctx: &Context<'_>) -> Result<Con
                  effector's the thesis's circle at `center`)",
                 src,
             )?;
-            relocate_and_track(t, ctx)?
+            relocate_and_track(c, ctx, rate, controller_model)?
         }
     };
     Ok(Control {
@@ -80,286 +87,100 @@ pub(super) fn control(c: &Spanned<ControlToml>, ctx: &Context<'_>) -> Result<Con
     })
 }
 
-/// The joint coordinates named by `actuated`, in the order the names are listed; by default
-/// (or `"all"`) every coordinate but the followers of couplings (`smm_dynamics::coupling`),
-/// which their leaders drive. Refuses a follower named with its leader.
-pub(super) fn actuated_coordinates(t: &ControlToml, ctx: &Context<'_>) -> Result<Vec<usize>> {
-    let model = ctx.model;
-    let all = || {
-        let free = (0..model.n_joints()).filter(|&j| model.coupling_of(j).is_none());
-        let joints = model.joints();
-        free.flat_map(|j| joints[j].gamma_offset..joints[j].gamma_offset + joints[j].dof())
-            .collect()
-    };
-    let Some(names) = &t.actuated else {
-        return Ok(all());
-    };
-    let list = match names.get_ref() {
-        KeywordOr::Keyword(_) => return Ok(all()),
-        KeywordOr::List(list) => list,
-    };
-    let named = |j: usize| list.iter().any(|n| *n.get_ref() == model.joints()[j].name);
-    for name in list {
-        let Some(c) = model
-            .joint_index(name.get_ref())
-            .and_then(|j| model.coupling_of(j))
-        else {
-            continue;
-        };
-        if named(c.leader) {
-            return Err(ctx.src.invalid(
-                &name.span(),
-                format!(
-                    "`actuated`: joints `{}` and `{}` are both actuated, but the first follows \
-                     the second (a coupling): one input moves both, so actuate one of them",
-                    name.get_ref(),
-                    model.joints()[c.leader].name
-                ),
-            ));
-        }
-    }
-    let mut coordinates = Vec::new();
-    let mut seen: Vec<&str> = Vec::new();
-    for name in list {
-        let j = ctx.joint(name.get_ref(), &name.span(), "actuated")?;
-        if seen.contains(&name.get_ref().as_str()) {
-            return Err(ctx.src.invalid(
-                &name.span(),
-                format!("`actuated`: joint `{}` is named twice", name.get_ref()),
-            ));
-        }
-        seen.push(name.get_ref());
-        let joint = &ctx.model.joints()[j];
-        coordinates.extend(joint.gamma_offset..joint.gamma_offset + joint.dof());
-    }
-    Ok(coordinates)
-}
-
-/// The base wrench components of `actuated_base` (default none).
-pub(super) fn base_actuators(t: &ControlToml, ctx: &Context<'_>) -> Result<Vec<Actuator>> {
-    let Some(names) = &t.actuated_base else {
-        return Ok(Vec::new());
-    };
-    let list = match names.get_ref() {
-        KeywordOr::Keyword(_) => return Ok((0..6).map(Actuator::Base).collect()),
-        KeywordOr::List(list) => list,
-    };
-    let mut actuators = Vec::new();
-    for name in list {
-        let Some(k) = BASE_COMPONENTS.iter().position(|c| c == name.get_ref()) else {
-            return Err(ctx.src.invalid(
-                &name.span(),
-                format!(
-                    "`actuated_base`: unknown component `{}`, expected one of {} (force and \
-                     torque on the base, body axes) or \"all\"",
-                    name.get_ref(),
-                    quoted(&BASE_COMPONENTS)
-                ),
-            ));
-        };
-        if actuators.contains(&Actuator::Base(k)) {
-            return Err(ctx.src.invalid(
-                &name.span(),
-                format!("`actuated_base`: `{}` is named twice", name.get_ref()),
-            ));
-        }
-        actuators.push(Actuator::Base(k));
-    }
-    Ok(actuators)
-}
-
-pub(super) fn gains(
-    g: &Option<Spanned<GainsToml>>,
+/// `[control.<key>]` read by `settings` (an empty table if the file has none); an error is
+/// located at the key it is about.
+fn read<T>(
+    table: &Option<Spanned<toml::Table>>,
     key: &str,
-    default: (f64, f64),
-    src: Source<'_>,
-) -> Result<TrackingGains> {
-    let Some(g) = g else {
-        return Ok(TrackingGains::new(default.0, default.1));
-    };
-    let t = g.get_ref();
-    let k = opt_positive(&t.k, &format!("{key}.k"), default.0, src)?;
-    let p = opt_positive(&t.p, &format!("{key}.p"), default.1, src)?;
-    let mut gains = TrackingGains::new(k, p);
-    if let Some(kt) = &t.k_tilde {
-        let v = vector3(kt, &format!("{key}.k_tilde"), src)?;
-        if !v.iter().all(|&x| x > 0.0) {
-            return Err(src.invalid(
-                &kt.span(),
-                format!("`{key}.k_tilde` must hold six positive numbers"),
-            ));
-        }
-        gains.k_tilde = dq::Vector6::from_row_slice(&v);
-    }
-    gains.weight = opt_positive(&t.weight, &format!("{key}.weight"), 1.0, src)?;
-    Ok(gains)
-}
-
-/// The tracker's configuration; `circle_center` is `Some` for the tracking phase of
-/// relocate-and-track, whose references are fixed.
-pub(super) fn tracking(
-    t: &ControlToml,
     ctx: &Context<'_>,
-    circle_center: Option<Vector3<f64>>,
-) -> Result<Tracking> {
-    let src = ctx.src;
-    let body = |v: &Option<Spanned<String>>, key: &str| -> Result<usize> {
-        match v {
-            Some(name) => ctx.body(name, key),
-            None => Err(src.invalid(
-                &t.controller.span(),
-                format!(
-                    "this controller needs `{key}`, the name of the tracked body (the thesis: \
-                     base = \"cart\", end_effector = \"wrist_3\")"
-                ),
-            )),
-        }
-    };
-    let base = body(&t.base, "base")?;
-    let (end_effector, end_effector_offset) = match &t.end_effector {
-        Some(name) => ctx.body_or_frame(name, "end_effector")?,
-        None => (body(&None, "end_effector")?, DualQuaternion::IDENTITY),
-    };
-    if base == end_effector
-        && let Some(e) = &t.end_effector
-    {
-        return Err(src.invalid(
-            &e.span(),
-            "`end_effector` must be another body than `base`, or a frame on another body",
-        ));
+    settings: impl FnOnce(serde_json::Value) -> core::result::Result<T, SettingsError>,
+) -> Result<T> {
+    let value = match table {
+        Some(t) => serde_json::to_value(t.get_ref()),
+        None => serde_json::to_value(toml::Table::new()),
     }
-    let mut actuators: Vec<Actuator> = actuated_coordinates(t, ctx)?
-        .into_iter()
-        .map(Actuator::Joint)
-        .collect();
-    actuators.extend(base_actuators(t, ctx)?);
-    if actuators.is_empty() {
-        let at = span(&t.actuated).unwrap_or_else(|| t.controller.span());
-        return Err(src.invalid(&at, "the tracker needs at least one actuated input"));
-    }
-    // Table 5.13.
-    let base_gains = gains(&t.base_gains, "base_gains", thesis::BASE_GAINS, src)?;
-    let end_effector_gains = gains(
-        &t.end_effector_gains,
-        "end_effector_gains",
-        thesis::END_EFFECTOR_GAINS,
-        src,
-    )?;
-    let allocation = allocation(t, ctx, (base, end_effector), &actuators)?;
-    // E of (3.104) is 12 × m: with more inputs than rows EᵀE is singular, which the
-    // pseudoinverse refuses and SDA's single regularized direction does not repair.
-    if actuators.len() > 12 && !matches!(allocation, AllocationSettings::Qp(_)) {
-        let at = span(&t.actuated_base)
-            .or_else(|| span(&t.actuated))
-            .unwrap_or_else(|| t.controller.span());
-        return Err(src.invalid(
-            &at,
-            format!(
-                "{} actuated inputs, but the pseudoinverse and SDA need at most 12 (two tracked \
-                 poses): E of (3.104) is 12 × m and must keep full column rank",
-                actuators.len()
-            ),
-        ));
-    }
-    let (base_reference, end_effector_reference) = match circle_center {
-        Some(center) => (
-            ReferenceSpec::Hold,
-            ReferenceSpec::Circle {
-                center,
-                radius: Circle::thesis().radius(),
-                rate: Circle::thesis().rate(),
-                plane: Circle::thesis().plane(),
-                attitude: Circle::thesis().attitude(),
-            },
-        ),
-        None => (
-            reference(
-                &t.base_reference,
-                "base_reference",
-                (base, DualQuaternion::IDENTITY),
-                ctx,
-            )?,
-            reference(
-                &t.end_effector_reference,
-                "end_effector_reference",
-                (end_effector, end_effector_offset),
-                ctx,
-            )?,
-        ),
-    };
-    Ok(Tracking {
-        tracker: TrackerSettings {
-            base,
-            end_effector,
-            end_effector_offset,
-            actuators,
-            base_gains,
-            end_effector_gains,
-            allocation,
-        },
-        base_reference,
-        end_effector_reference,
+    .map_err(|e| ctx.src.invalid(&span(table).unwrap_or(0..0), e.to_string()))?;
+    settings(value).map_err(|e| {
+        let path = [
+            vec![Step::Key("control".into()), Step::Key(key.into())],
+            e.path,
+        ]
+        .concat();
+        ctx.src.invalid_at(&path, e.message)
     })
 }
 
-pub(super) fn joint_stabilization(t: &ControlToml, ctx: &Context<'_>) -> Result<Controller> {
-    let src = ctx.src;
-    let actuated = actuated_coordinates(t, ctx)?;
-    if actuated.is_empty() {
-        let at = span(&t.actuated).unwrap_or_else(|| t.controller.span());
-        return Err(src.invalid(&at, "`actuated` must name at least one joint"));
-    }
-    let target = match one_of(("target", &t.target), ("target_deg", &t.target_deg), src)? {
-        None => DVector::from_iterator(
-            actuated.len(),
-            actuated.iter().map(|&k| ctx.initial.gamma[k]),
-        ),
-        Some((v, deg)) => {
-            let key = if deg { "target_deg" } else { "target" };
-            let d = ctx.model.dof();
-            let n = v.get_ref().len();
-            if n == d {
-                let full = coordinates(v, key, deg, ctx.model, src)?;
-                DVector::from_iterator(actuated.len(), actuated.iter().map(|&k| full[k]))
-            } else if n == actuated.len() {
-                let flags = angular(ctx.model);
-                let values = v.get_ref();
-                if !values.iter().all(|x| x.is_finite()) {
-                    return Err(src.invalid(&v.span(), format!("`{key}` must hold finite numbers")));
-                }
-                DVector::from_iterator(
-                    n,
-                    actuated
-                        .iter()
-                        .zip(values)
-                        .map(|(&k, &x)| if deg && flags[k] { x.to_radians() } else { x }),
-                )
-            } else {
-                return Err(src.invalid(
-                    &v.span(),
-                    format!(
-                        "`{key}` has {n} value(s): give all D = {d} coordinates, or one per \
-                         actuated coordinate ({})",
-                        actuated.len()
-                    ),
-                ));
-            }
-        }
-    };
-    // Table 5.17's K_p = K_v = K_s = 5.
-    Ok(Controller::JointStabilization(StabilizerSettings {
-        actuated,
-        target: target.as_slice().to_vec(),
-        // Table 5.17's K_p = K_v = K_s.
-        kp: opt_positive(&t.kp, "kp", ManeuverSettings::thesis().arm_kp, src)?,
-        kv: opt_positive(&t.kv, "kv", ManeuverSettings::thesis().arm_kv, src)?,
-        ks: opt_positive(&t.ks, "ks", ManeuverSettings::thesis().arm_ks, src)?,
-    }))
+/// What the controller refused of `[control.<key>]`, located at that table (or at
+/// `[control]` if the file has none).
+fn refused(
+    table: &Option<Spanned<toml::Table>>,
+    key: &str,
+    control: &Spanned<ControlToml>,
+    error: smm_control::ControlError,
+    src: Source<'_>,
+) -> ScenarioError {
+    let at = span(table).unwrap_or_else(|| control.span());
+    src.invalid(&at, format!("`control.{key}`: {error}"))
 }
 
-pub(super) fn relocate_and_track(t: &ControlToml, ctx: &Context<'_>) -> Result<Controller> {
+/// `[control.tracker]`, built once on the controller's model.
+fn tracker(
+    t: &ControlToml,
+    ctx: &Context<'_>,
+    rate: f64,
+    controller_model: &Model,
+) -> Result<TrackerSettings> {
+    if t.tracker.is_none() {
+        return Err(ctx.src.invalid(
+            &t.controller.span(),
+            "this controller needs `[control.tracker]`: the tracked bodies (the thesis: base = \
+             \"cart\", end_effector = \"wrist_3\") and the `allocation`",
+        ));
+    }
+    let settings = read(&t.tracker, "tracker", ctx, |v| {
+        named_settings::tracker_settings(ctx.file, v, Some(1.0 / rate))
+    })?;
+    PoseTracker::from_settings(controller_model, &settings).map_err(|e| {
+        // A barrier's error names it: located at its item.
+        let message = e.to_string();
+        let barrier = match &settings.allocation {
+            AllocationSettings::Qp(qp) => qp
+                .barriers
+                .iter()
+                .position(|b| message.starts_with(&format!("barrier `{}`:", b.name))),
+            _ => None,
+        };
+        match barrier {
+            Some(i) => ctx.src.invalid_at(
+                &[
+                    Step::Key("control".into()),
+                    Step::Key("tracker".into()),
+                    Step::Key("allocation".into()),
+                    Step::Key("barriers".into()),
+                    Step::Index(i),
+                ],
+                message,
+            ),
+            None => {
+                let at = span(&t.tracker).unwrap_or_else(|| t.controller.span());
+                ctx.src
+                    .invalid(&at, format!("`control.tracker`: {message}"))
+            }
+        }
+    })?;
+    Ok(settings)
+}
+
+/// `relocate_and_track`: `center`, `[control.tracker]` for the tracking phase and
+/// `[control.maneuver]` (Table 5.17's where absent).
+fn relocate_and_track(
+    c: &Spanned<ControlToml>,
+    ctx: &Context<'_>,
+    rate: f64,
+    controller_model: &Model,
+) -> Result<Controller> {
     let src = ctx.src;
-    let thesis = ManeuverSettings::thesis();
+    let t = c.get_ref();
     let center = match &t.center {
         Some(c) => to_vector(vector3(c, "center", src)?),
         None => {
@@ -370,47 +191,33 @@ pub(super) fn relocate_and_track(t: &ControlToml, ctx: &Context<'_>) -> Result<C
             ));
         }
     };
-    if let Some(at) = span(&t.actuated_base) {
-        return Err(src.invalid(
-            &at,
-            "controller `relocate_and_track` takes joint actuators only: its relocation phase \
-             is the joint-space stabilization (3.82), which has no base inputs",
-        ));
-    }
-    let tracking = tracking(t, ctx, Some(center))?;
-    let rest = opt_positive(&t.rest, "rest", thesis.rest, src)?;
-    let nonneg = |v: &Option<Spanned<f64>>, key: &str, default: f64| {
-        v.as_ref()
-            .map_or(Ok(default), |v| non_negative(v, key, src))
-    };
-    let settings = ManeuverSettings {
-        delta: nonneg(&t.delta, "delta", thesis.delta)?,
-        margin: nonneg(&t.margin, "margin", thesis.margin)?,
-        rest,
-        arm_kp: opt_positive(&t.kp, "kp", thesis.arm_kp, src)?,
-        arm_kv: opt_positive(&t.kv, "kv", thesis.arm_kv, src)?,
-        arm_ks: opt_positive(&t.ks, "ks", thesis.arm_ks, src)?,
-        base: gains(
-            &t.relocation_gains,
-            "relocation_gains",
-            (thesis.base.k, thesis.base.p),
-            src,
-        )?,
-    };
-    if let Some(w) = t
-        .relocation_gains
-        .as_ref()
-        .and_then(|g| g.get_ref().weight.as_ref())
-    {
-        return Err(src.invalid(
-            &w.span(),
-            "`relocation_gains.weight`: a weight belongs to the tracked bodies' gains \
-             (`base_gains`, `end_effector_gains`); the relocation tracks the base alone",
-        ));
-    }
+    let tracker = tracker(t, ctx, rate, controller_model)?;
+    let settings: ManeuverSettings =
+        read(&t.maneuver, "maneuver", ctx, named_settings::deserialize)?;
+    let hold = ctx.initial.gamma.clone();
+    RelocateAndTrack::from_settings(
+        controller_model,
+        &ctx.initial_state(),
+        &tracker,
+        hold.as_slice(),
+        center,
+        settings.clone(),
+    )
+    .map_err(|e| refused(&t.maneuver, "maneuver", c, e, src))?;
+    let circle = Circle::thesis();
     Ok(Controller::RelocateAndTrack {
-        tracking,
-        hold: ctx.initial.gamma.clone(),
+        tracking: Tracking {
+            tracker,
+            base_reference: ReferenceSpec::Hold,
+            end_effector_reference: ReferenceSpec::Circle {
+                center,
+                radius: circle.radius(),
+                rate: circle.rate(),
+                plane: circle.plane(),
+                attitude: circle.attitude(),
+            },
+        },
+        hold,
         center,
         settings,
     })

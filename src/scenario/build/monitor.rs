@@ -3,16 +3,13 @@
 //! controller, so that runs with and without barriers compare on the same figures.
 
 use super::*;
+use crate::named_settings::{self, Step};
 
 /// The monitors of the file, names unique and not empty.
-pub(super) fn monitors(
-    items: &[Spanned<MonitorToml>],
-    tracked: Option<(usize, usize)>,
-    ctx: &Context<'_>,
-) -> Result<Vec<Monitor>> {
+pub(super) fn monitors(items: &[Spanned<MonitorToml>], ctx: &Context<'_>) -> Result<Vec<Monitor>> {
     let src = ctx.src;
     let mut out: Vec<Monitor> = Vec::with_capacity(items.len());
-    for item in items {
+    for (i, item) in items.iter().enumerate() {
         let t = item.get_ref();
         let name = t.name.get_ref().trim().to_owned();
         if name.is_empty() {
@@ -24,18 +21,21 @@ pub(super) fn monitors(
                 format!("monitor `{name}` is named twice: names must be unique"),
             ));
         }
-        let function = configuration_function(
-            &FunctionKeys {
-                function: &t.function,
-                index: &t.index,
-                min: &t.min,
-                max: &t.max,
-                bodies: &t.bodies,
-            },
-            &format!("monitor `{name}`"),
-            tracked,
-            ctx,
-        )?;
+        let value = serde_json::to_value(t.function.get_ref())
+            .map_err(|e| src.invalid(&t.function.span(), e.to_string()))?;
+        let at = [
+            Step::Key("monitor".into()),
+            Step::Index(i),
+            Step::Key("function".into()),
+        ];
+        let function = named_settings::function_settings(ctx.file, value).map_err(|e| {
+            let path = [at.to_vec(), e.path].concat();
+            src.invalid_at(&path, format!("monitor `{name}`: {}", e.message))
+        })?;
+        // Built once, so that what it refuses is reported here, not when the run starts.
+        function
+            .build(ctx.model)
+            .map_err(|e| src.invalid_at(&at, format!("monitor `{name}`: {e}")))?;
         out.push(Monitor { name, function });
     }
     Ok(out)

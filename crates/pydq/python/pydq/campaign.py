@@ -222,10 +222,10 @@ def campaign(
 
     Either ``scenarios``, a list of ``Scenario`` values or paths (run as they are, the row's
     ``scenario`` column naming each), or ``base`` with a ``sampler`` of overrides
-    (``{"control.barrier.w_T.h_min": pydq.log_uniform(1e-3, 1e-2), ...}``), fixed overrides
-    ``set``, ``count`` runs per grid point and a ``seed``. ``executor``: any
-    ``concurrent.futures.Executor`` (default: a local process pool; Dask:
-    ``distributed.Client(...).get_executor()``).
+    (``{"control.tracker.allocation.barriers.w_T.condition.h_min":
+    pydq.log_uniform(1e-3, 1e-2), ...}``), fixed overrides ``set``, ``count`` runs per grid
+    point and a ``seed``. ``executor``: any ``concurrent.futures.Executor`` (default: a local
+    process pool; Dask: ``distributed.Client(...).get_executor()``).
     """
     if (scenarios is None) == (base is None):
         raise TypeError("campaign: give either `scenarios` (a list) or `base` with a `sampler`")

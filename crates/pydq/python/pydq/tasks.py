@@ -72,13 +72,13 @@ class _Setup:
                 f"{what}: the scenario must have `controller = \"tracking\"` "
                 f"(got {control.get('controller')!r})"
             )
+        tracker = control.get("tracker", {})
         self.model = model = self.scenario.model
         self.gamma0, self.base_pose = _initial_state(self.scenario)
         self.initial = dict(doc.get("initial", {}))
         names = model.joint_names
         offsets = np.cumsum([0] + [_joint_dof(k) for k in model.joint_types])
-        actuated = control.get("actuated", "all")
-        actuated = names if actuated == "all" else list(actuated)
+        actuated = _actuated_joints(tracker.get("actuators"), names, offsets)
         ranges = dict(ranges or {})
         explicit = joints is not None
         joints = list(actuated if joints is None else joints)
@@ -121,8 +121,15 @@ class _Setup:
         frames = {f[0]: (f[1], DualQuaternion(f[2])) for f in model.frames}
         x0 = self.state(self.gamma0)
         self.tracked = []
+        if "end_effector_offset" in tracker:
+            raise ValueError(
+                f"{what}: `control.tracker.end_effector_offset` is not supported: name the "
+                "end effector's frame in the model file instead"
+            )
         for key in ("base", "end_effector"):
-            name = control[key]
+            name = tracker[key]
+            if not isinstance(name, str):  # a body's index
+                name = model.body_names[name]
             if name in model.body_names:  # a body's name wins over a frame's, as the tracker's
                 body, offset = model.body_names.index(name), None
             else:
@@ -428,6 +435,27 @@ def _initial_state(scenario):
     x0 = scenario.with_overrides({"plant.perturbation": []}).initial_state
     d = scenario.model.dof
     return x0[8 : 8 + d].copy(), x0[:8].copy()
+
+
+def _actuated_joints(actuators, names, offsets):
+    """The names of the joints that ``[control.tracker] actuators`` actuates (a joint by its
+    name, ``"all"``, or one of its coordinates in Γ; the base's wrench components are not
+    joints): every joint if ``actuators`` is absent."""
+    if actuators is None:
+        return list(names)
+    out = []
+    for actuator in actuators:
+        joint = actuator.get("joint") if isinstance(actuator, dict) else None
+        if joint is None:
+            continue  # `{ base = ... }`
+        if joint == "all":
+            chosen = list(names)
+        elif isinstance(joint, str):
+            chosen = [joint]
+        else:  # a coordinate of Γ: its joint
+            chosen = [names[int(np.searchsorted(offsets, joint, side="right")) - 1]]
+        out += [n for n in chosen if n not in out]
+    return out
 
 
 def _joint_dof(kind):
