@@ -310,15 +310,10 @@ impl Names<'_> {
     fn body_value(&self, v: &mut Value, path: &[Step]) -> Result<()> {
         if let Value::String(name) = v {
             let model = self.model();
-            let i = model.body_index(name).ok_or_else(|| {
-                SettingsError::at(
-                    path,
-                    format!(
-                        "the model has no body `{name}`; its bodies are {}",
-                        quoted(model.bodies().iter().map(|b| b.name.as_str()))
-                    ),
-                )
-            })?;
+            let names = model.bodies().iter().map(|b| b.name.as_str());
+            let i = model
+                .body_index(name)
+                .ok_or_else(|| unknown(path, ("body", "bodies"), name, names))?;
             *v = Value::from(i);
         }
         Ok(())
@@ -362,15 +357,10 @@ impl Names<'_> {
     /// The coordinates of the joint `name`.
     fn joint_coordinates(&self, name: &str, path: &[Step]) -> Result<core::ops::Range<usize>> {
         let model = self.model();
-        let j = model.joint_index(name).ok_or_else(|| {
-            SettingsError::at(
-                path,
-                format!(
-                    "the model has no joint `{name}`; its joints are {}",
-                    quoted(model.joints().iter().map(|j| j.name.as_str()))
-                ),
-            )
-        })?;
+        let names = model.joints().iter().map(|j| j.name.as_str());
+        let j = model
+            .joint_index(name)
+            .ok_or_else(|| unknown(path, ("joint", "joints"), name, names))?;
         let joint = &model.joints()[j];
         Ok(joint.gamma_offset..joint.gamma_offset + joint.dof())
     }
@@ -536,6 +526,22 @@ impl Names<'_> {
         }
         Ok(())
     }
+}
+
+/// The model has no `what` (singular, plural) called `name`: the error lists those it has.
+fn unknown<'a>(
+    path: &[Step],
+    (one, many): (&str, &str),
+    name: &str,
+    names: impl Iterator<Item = &'a str>,
+) -> SettingsError {
+    SettingsError::at(
+        path,
+        format!(
+            "the model has no {one} `{name}`; its {many} are {}",
+            quoted(names)
+        ),
+    )
 }
 
 /// `` `a`, `b`, `c` ``.

@@ -182,41 +182,32 @@ fn a_model_error_is_refused_where_it_does_not_apply() {
             .collect();
         base.with_overrides(&overrides).unwrap_err().to_string()
     };
-    let e = refused(&[(
-        "control.tracker.allocation.barriers.w_T.condition.model_error",
-        "0.1",
-    )]);
-    // The exponential condition has no such key (the sampled one has).
-    assert!(
-        e.contains(
+    let model_error = "control.tracker.allocation.barriers.w_T.condition.model_error";
+    let sampled = (
+        "control.tracker.allocation.barriers.w_T.condition.type",
+        "\"sampled_exponential\"",
+    );
+    for (overrides, says) in [
+        // The exponential condition and the reciprocal one have no such key.
+        (
+            vec![(model_error, "0.1")],
             "`control.tracker.allocation.barriers[2].condition.model_error`: unknown field \
-             `model_error`, expected one of `h_min`, `k1`, `k0`"
-        ),
-        "{e}"
-    );
-    let e = refused(&[
-        (
-            "control.tracker.allocation.barriers.w_T.condition.type",
-            "\"sampled_exponential\"",
+             `model_error`, expected one of `h_min`, `k1`, `k0`",
         ),
         (
-            "control.tracker.allocation.barriers.w_T.condition.model_error",
-            "1.0",
-        ),
-    ]);
-    assert!(
-        e.contains("barrier `w_T`: model_error = 1: must be in [0, 1)"),
-        "{e}"
-    );
-    let e = refused(&[(
-        "control.tracker.allocation.barriers.elbow.condition.model_error",
-        "0.1",
-    )]);
-    assert!(
-        e.contains(
+            vec![(
+                "control.tracker.allocation.barriers.elbow.condition.model_error",
+                "0.1",
+            )],
             "`control.tracker.allocation.barriers[0].condition.model_error`: unknown field \
-             `model_error`, expected one of `alpha`, `b`, `gamma`"
+             `model_error`, expected one of `alpha`, `b`, `gamma`",
         ),
-        "{e}"
-    );
+        (
+            vec![sampled, (model_error, "1.0")],
+            "barrier `w_T`: model_error = 1: must be in [0, 1)",
+        ),
+    ] {
+        let e = refused(&overrides);
+        assert!(e.contains(says), "{e}");
+    }
 }

@@ -37,6 +37,7 @@ center = [0.5, 1.0, -0.08]
 base = "cart"
 end_effector = "wrist_3"
 actuators = [{ joint = "rail" }, { joint = "shoulder_pan" }, { joint = "shoulder_lift" }, { joint = "elbow" }, { joint = "wrist_1" }, { joint = "wrist_2" }, { joint = "wrist_3" }]
+base_gains = { k = 1.0, p = 1.0, k_tilde = [1, 1, 1, 1, 1, 1] }
 
 [control.tracker.allocation]
 method = "qp"
@@ -454,7 +455,7 @@ fn unknown_keys_are_refused() {
     );
     refused(
         &with(GOOD, "rate = 1000", "rate = 1000\ngain = 3"),
-        "gain",
+        "gain = 3",
         &["[control]", "unknown field `gain`"],
     );
     refused(
@@ -463,12 +464,12 @@ fn unknown_keys_are_refused() {
             "end_effector = \"wrist_3\"",
             "end_effector = \"wrist_3\"\ngain = 3",
         ),
-        "gain",
+        "gain = 3",
         &["`control.tracker.gain`", "unknown field `gain`"],
     );
     refused(
         &with(GOOD, "p_delta = 1e-5", "p_delta = 1e-5\ngain = 3"),
-        "gain",
+        "gain = 3",
         &["`control.tracker.allocation.gain`", "unknown field `gain`"],
     );
     refused(

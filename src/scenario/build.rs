@@ -1,11 +1,12 @@
 //! From the parsed file to a validated [`Scenario`]: the model loaded, names resolved to
-//! indices, degrees turned into radians, defaults filled in from the thesis's tables, and every
-//! rule of `docs/scenarios.md` checked with the position of the offending value.
+//! indices, degrees turned into radians, and every rule of `docs/scenarios.md` checked with the
+//! position of the offending value. The controllers' settings are read by
+//! `crate::named_settings` and checked by the controllers themselves, each built once here.
 //!
 //! One module per section of the file (`initial`, `integrator`, `log`, `disturbance`,
-//! `monitor`, `control` with its `allocation` and `reference`), `function` for the
-//! configuration functions of barriers and monitors, and `values` for the numbers, coordinates
-//! and poses they share; this module holds the imports they share and the model's context.
+//! `monitor`, `plant`, `control` with its `reference`s and `controller_model`), and `values`
+//! for the numbers, coordinates and poses they share; this module holds the imports they share
+//! and the model's context.
 
 mod control;
 mod controller_model;

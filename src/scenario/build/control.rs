@@ -8,6 +8,8 @@ use smm_control::maneuver::{ManeuverSettings, RelocateAndTrack};
 use smm_control::settings::AllocationSettings;
 use smm_control::{JointStabilizer, PoseTracker};
 
+/// `[control]`: the rate, and the controller `controller` names from its own tables (those of
+/// another controller refused), built once on `controller_model`.
 pub(super) fn control(
     c: &Spanned<ControlToml>,
     ctx: &Context<'_>,
@@ -16,22 +18,38 @@ pub(super) fn control(
     let src = ctx.src;
     let t = c.get_ref();
     let rate = opt_positive(&t.rate, "rate", DEFAULT_CONTROL_RATE, src)?;
-    let references = [
+    // The tables and keys of `[control]` that belong to one controller or another.
+    let keys = [
+        ("tracker", span(&t.tracker)),
+        ("stabilizer", span(&t.stabilizer)),
+        ("maneuver", span(&t.maneuver)),
+        ("center", span(&t.center)),
         ("base_reference", span(&t.base_reference)),
         ("end_effector_reference", span(&t.end_effector_reference)),
     ];
+    let (takes, choice): (&[&str], _) = match t.controller.get_ref() {
+        ControllerKind::Tracking => (
+            &["tracker", "base_reference", "end_effector_reference"],
+            "controller `tracking` (it takes `[control.tracker]` and the references)",
+        ),
+        ControllerKind::JointStabilization => (
+            &["stabilizer"],
+            "controller `joint_stabilization` (it takes `[control.stabilizer]`)",
+        ),
+        ControllerKind::RelocateAndTrack => (
+            &["tracker", "maneuver", "center"],
+            "controller `relocate_and_track` (it takes `[control.tracker]`, `[control.maneuver]` \
+             and `center`; it holds Γ(0) while relocating, and its references are (5.13)'s and \
+             the thesis's circle at `center`)",
+        ),
+    };
+    let others: Vec<_> = keys
+        .into_iter()
+        .filter(|(k, _)| !takes.contains(k))
+        .collect();
+    refuse(&others, choice, src)?;
     let controller = match t.controller.get_ref() {
         ControllerKind::Tracking => {
-            let choice = "controller `tracking` (it takes `[control.tracker]` and the references)";
-            refuse(
-                &[
-                    ("stabilizer", span(&t.stabilizer)),
-                    ("maneuver", span(&t.maneuver)),
-                    ("center", span(&t.center)),
-                ],
-                choice,
-                src,
-            )?;
             let tracker = tracker(t, ctx, rate, controller_model)?;
             let base = (tracker.base, DualQuaternion::IDENTITY);
             let end_effector = (tracker.end_effector, tracker.end_effector_offset);
@@ -47,17 +65,6 @@ pub(super) fn control(
             })
         }
         ControllerKind::JointStabilization => {
-            let choice = "controller `joint_stabilization` (it takes `[control.stabilizer]`)";
-            refuse(
-                &[
-                    ("tracker", span(&t.tracker)),
-                    ("maneuver", span(&t.maneuver)),
-                    ("center", span(&t.center)),
-                ],
-                choice,
-                src,
-            )?;
-            refuse(&references, choice, src)?;
             let settings = read(&t.stabilizer, "stabilizer", ctx, |v| {
                 named_settings::stabilizer_settings(ctx.file, v, ctx.initial.gamma.as_slice())
             })?;
@@ -65,20 +72,7 @@ pub(super) fn control(
                 .map_err(|e| refused(&t.stabilizer, "stabilizer", c, e, src))?;
             Controller::JointStabilization(settings)
         }
-        ControllerKind::RelocateAndTrack => {
-            refuse(
-                &[("stabilizer", span(&t.stabilizer))],
-                "controller `relocate_and_track` (it holds the initial Γ while relocating)",
-                src,
-            )?;
-            refuse(
-                &references,
-                "controller `relocate_and_track` (the base reference is (5.13)'s, the end \
-                 effector's the thesis's circle at `center`)",
-                src,
-            )?;
-            relocate_and_track(c, ctx, rate, controller_model)?
-        }
+        ControllerKind::RelocateAndTrack => relocate_and_track(c, ctx, rate, controller_model)?,
     };
     Ok(Control {
         rate,
