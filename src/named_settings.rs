@@ -119,6 +119,7 @@ pub fn tracker_settings(
     map.insert("actuators".into(), Value::Array(list.clone()));
     if let Some(Value::Object(allocation)) = map.get_mut("allocation") {
         let at = key(&[], "allocation");
+        no_pseudoinverse_keys(allocation, &at)?;
         names.torque_bounds(allocation, &list, &at)?;
         if let Some(Value::Array(barriers)) = allocation.get_mut("barriers") {
             let at = key(&at, "barriers");
@@ -139,7 +140,7 @@ pub fn tracker_settings(
                 }
             }
         }
-        allocation_keys(allocation, &at)?;
+        qp_keys(allocation, &at)?;
     }
     deserialize(value)
 }
@@ -171,9 +172,8 @@ pub fn stabilizer_settings(
                             return Err(SettingsError::at(
                                 &at,
                                 format!(
-                                    "expected a joint name or a coordinate of Γ (0 to {}), got \
-                                     {item}",
-                                    d - 1
+                                    "expected a joint name or a coordinate of Γ (0 ≤ k < {d}), \
+                                     got {item}"
                                 ),
                             ));
                         }
@@ -201,31 +201,35 @@ pub fn stabilizer_settings(
     deserialize(value)
 }
 
-/// The errors serde would report at `allocation` itself, at their keys. An internally tagged
-/// enum reads its content in one piece, so an error inside it names only the enum's key: the
-/// QP's settings are read once more on their own, where an error names its key (the barrier,
-/// its function or condition). And a unit variant ignores other keys: the pseudoinverse's are
+/// A unit variant of an internally tagged enum ignores other keys: the pseudoinverse's are
 /// refused here.
-fn allocation_keys(allocation: &Map<String, Value>, path: &[Step]) -> Result<()> {
-    let mut rest = allocation.clone();
-    let method = rest.remove("method");
-    match method.as_ref().and_then(Value::as_str) {
-        Some("qp") => {
-            deserialize::<QpSettings>(Value::Object(rest)).map_err(|e| SettingsError {
-                path: [path.to_vec(), e.path].concat(),
-                message: e.message,
-            })?;
-        }
-        Some("pseudoinverse") => {
-            if let Some(k) = rest.keys().next() {
-                return Err(SettingsError::at(
-                    &key(path, k),
-                    format!("unknown field `{k}`: the pseudoinverse takes no settings"),
-                ));
-            }
-        }
-        _ => {}
+fn no_pseudoinverse_keys(allocation: &Map<String, Value>, path: &[Step]) -> Result<()> {
+    if allocation.get("method").and_then(Value::as_str) != Some("pseudoinverse") {
+        return Ok(());
     }
+    match allocation.keys().find(|k| *k != "method") {
+        Some(k) => Err(SettingsError::at(
+            &key(path, k),
+            format!("unknown field `{k}`: the pseudoinverse takes no settings"),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// The errors serde would report at a QP `allocation` itself, at their keys: an internally
+/// tagged enum reads its content in one piece, so an error inside it names only the enum's
+/// key. The QP's settings are read once more on their own, where an error names its key (the
+/// barrier, its function or condition).
+fn qp_keys(allocation: &Map<String, Value>, path: &[Step]) -> Result<()> {
+    if allocation.get("method").and_then(Value::as_str) != Some("qp") {
+        return Ok(());
+    }
+    let mut rest = allocation.clone();
+    rest.remove("method");
+    deserialize::<QpSettings>(Value::Object(rest)).map_err(|e| SettingsError {
+        path: [path.to_vec(), e.path].concat(),
+        message: e.message,
+    })?;
     Ok(())
 }
 
@@ -365,36 +369,67 @@ impl Names<'_> {
         Ok(joint.gamma_offset..joint.gamma_offset + joint.dof())
     }
 
-    /// A tracker's `actuators`, joints and base components by name resolved.
+    /// A tracker's `actuators`, each item checked and its joints and base components by name
+    /// resolved (a joint's name or `"all"` gives several).
     fn actuators(&self, items: Vec<Value>, path: &[Step]) -> Result<Vec<Value>> {
+        let d = self.model().dof();
         let mut out = Vec::with_capacity(items.len());
-        for (i, item) in items.into_iter().enumerate() {
+        for (i, item) in items.iter().enumerate() {
             let at = [path.to_vec(), vec![Step::Index(i)]].concat();
-            if item.get("joint").and_then(Value::as_str) == Some("all") {
-                out.extend(self.free_coordinates().map(|k| json!({ "joint": k })));
-            } else if item.get("base").and_then(Value::as_str) == Some("all") {
-                out.extend((0..BASE_COMPONENTS.len()).map(|k| json!({ "base": k })));
-            } else if let Some(Value::String(name)) = item.get("joint") {
-                let coordinates = self.joint_coordinates(name, &key(&at, "joint"))?;
-                out.extend(coordinates.map(|k| json!({ "joint": k })));
-            } else if let Some(Value::String(name)) = item.get("base") {
-                let k = BASE_COMPONENTS
-                    .iter()
-                    .position(|c| c == name)
+            let Some((kind, v)) = item
+                .as_object()
+                .filter(|m| m.len() == 1)
+                .and_then(|m| m.iter().next())
+            else {
+                return Err(SettingsError::at(
+                    &at,
+                    format!(
+                        "expected `{{ joint = name, index or \"all\" }}` or `{{ base = \"fx\" … \
+                         \"tz\", index or \"all\" }}`, got {item}"
+                    ),
+                ));
+            };
+            let at = key(&at, kind);
+            let index = |n: usize, what: &str| {
+                v.as_u64()
+                    .map(|k| k as usize)
+                    .filter(|&k| k < n)
                     .ok_or_else(|| {
-                        SettingsError::at(
-                            &key(&at, "base"),
-                            format!(
-                                "unknown base wrench component `{name}`, expected one of {} \
-                                 (force and torque on the base, body axes)",
-                                quoted(BASE_COMPONENTS.iter().copied())
-                            ),
-                        )
-                    })?;
-                out.push(json!({ "base": k }));
-            } else {
-                out.push(item);
-            }
+                        SettingsError::at(&at, format!("expected {what} (0 ≤ k < {n}), got {v}"))
+                    })
+            };
+            let inputs: Vec<usize> = match (kind.as_str(), v.as_str()) {
+                ("joint", Some("all")) => self.free_coordinates().collect(),
+                ("joint", Some(name)) => self.joint_coordinates(name, &at)?.collect(),
+                ("joint", None) => vec![index(d, "a joint name, \"all\" or a coordinate of Γ")?],
+                ("base", Some("all")) => (0..BASE_COMPONENTS.len()).collect(),
+                ("base", Some(name)) => {
+                    vec![
+                        BASE_COMPONENTS
+                            .iter()
+                            .position(|c| c == &name)
+                            .ok_or_else(|| {
+                                SettingsError::at(
+                                    &at,
+                                    format!(
+                                        "unknown base wrench component `{name}`, expected one \
+                                         of {} (force and torque on the base, body axes) or \
+                                         \"all\"",
+                                        quoted(BASE_COMPONENTS.iter().copied())
+                                    ),
+                                )
+                            })?,
+                    ]
+                }
+                ("base", None) => vec![index(6, "a component name, \"all\" or an index")?],
+                _ => {
+                    return Err(SettingsError::at(
+                        &at,
+                        format!("unknown actuator `{kind}`, expected `joint` or `base`"),
+                    ));
+                }
+            };
+            out.extend(inputs.into_iter().map(|k| json!({ kind: k })));
         }
         Ok(out)
     }
@@ -431,6 +466,7 @@ impl Names<'_> {
                     ),
                 )
             };
+            // Every actuator is checked by `Self::actuators`.
             if let Some(k) = a.get("joint").and_then(Value::as_u64) {
                 let (joint, limits) = self.coordinate_limits(k as usize);
                 let name = joint.map_or("?", |j| j.name.as_str());
@@ -503,6 +539,13 @@ impl Names<'_> {
             && let Some(k) = map.get("index").and_then(Value::as_u64)
         {
             let (joint, limits) = self.coordinate_limits(k as usize);
+            if joint.is_none() {
+                let d = self.model().dof();
+                return Err(SettingsError::at(
+                    &key(path, "index"),
+                    format!("coordinate {k} is not in Γ (0 ≤ k < {d})"),
+                ));
+            }
             for (bound, model_bound) in [
                 ("min", limits.and_then(|l| l.lower)),
                 ("max", limits.and_then(|l| l.upper)),

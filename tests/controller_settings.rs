@@ -154,7 +154,7 @@ fn settings_are_checked_when_the_tracker_is_built() {
         unreachable!()
     };
     qp.barriers[1].name = qp.barriers[0].name.clone();
-    assert!(refused(&twice).contains("barrier name `elbow` is used twice"));
+    assert!(refused(&twice).contains("barrier `elbow`: the name is used twice"));
 
     let mut beyond = TrackerSettings::default();
     let AllocationSettings::Qp(qp) = &mut beyond.allocation else {

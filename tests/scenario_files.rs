@@ -502,6 +502,29 @@ fn wrong_types_are_refused() {
             "expected an array of actuators",
         ],
     );
+    // An actuator is a table of one key, its value a name, "all" or an index in range.
+    refused(
+        &with(
+            GOOD,
+            "{ joint = \"rail\" }",
+            "{ joint = \"rail\", base = \"fx\" }",
+        ),
+        "{ joint = \"rail\", base",
+        &["`control.tracker.actuators[0]`", "expected `{ joint = name"],
+    );
+    refused(
+        &with(GOOD, "{ joint = \"rail\" }", "{ joint = -1 }"),
+        "joint = -1",
+        &[
+            "`control.tracker.actuators[0].joint`",
+            "(0 ≤ k < 7), got -1",
+        ],
+    );
+    refused(
+        &with(GOOD, "{ joint = \"rail\" }", "{ base = 6 }"),
+        "base = 6",
+        &["`control.tracker.actuators[0].base`", "(0 ≤ k < 6), got 6"],
+    );
     refused(
         &with(GOOD, "alpha = 1.0", "alpha = \"one\""),
         "condition = { type = \"reciprocal\", alpha = \"one\"",
@@ -775,11 +798,14 @@ fn the_control_period_must_be_a_multiple_of_the_step() {
 
 #[test]
 fn barrier_names_must_be_unique() {
-    // The second barrier is renamed "elbow": the error points at that name.
+    // The second barrier is renamed "elbow": the error points at that barrier.
     refused(
         &with(GOOD, "name = \"w_T\"", "name = \"elbow\""),
-        "[control.tracker]",
-        &["`control.tracker`", "barrier name `elbow` is used twice"],
+        "[[control.tracker.allocation.barriers]]\nname = \"elbow\"\nfunction = { type = \"task",
+        &[
+            "`control.tracker.allocation.barriers[1]`",
+            "barrier `elbow`: the name is used twice",
+        ],
     );
 }
 
@@ -997,7 +1023,7 @@ kp = 2.0
         "9]",
         &[
             "`control.stabilizer.actuated[1]`",
-            "coordinate of Γ (0 to 6), got 9",
+            "coordinate of Γ (0 ≤ k < 7), got 9",
         ],
     );
     refused(
@@ -1062,7 +1088,14 @@ fn controller_requirements_are_checked_before_the_run() {
         "[control.end_effector_reference]\ntype = \"circle\"\ncenter = [0.5, 1.0, -0.08]\n",
         "",
     );
-    refused(&relocate, "[control]\n", &["`control.maneuver`", "joint"]);
+    refused(
+        &relocate,
+        "\"relocate_and_track\"",
+        &[
+            "`control`: the relocate-and-track maneuver",
+            "joint actuators only",
+        ],
+    );
 }
 
 /// Numbers beyond `MAX_MAGNITUDE` (1e12) are refused at their position, floats and integers

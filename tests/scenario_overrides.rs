@@ -225,6 +225,28 @@ fn bad_values_get_the_message_of_the_file() {
         );
         assert_eq!(e, expected, "{o}");
     }
+    // A value the tracker refuses is reported at its table: the one override below it is
+    // named; of two, neither is blamed, and the error stays located in the overridden text.
+    let p_delta = Override::new("control.tracker.allocation.p_delta", -1.0);
+    let reuse = Override::new("control.tracker.allocation.reuse_active_set", false);
+    let one = bundled("tracking_cbf")
+        .with_overrides(std::slice::from_ref(&p_delta))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        one.starts_with(&format!(
+            "scenarios/tracking_cbf.toml: override `{p_delta}`: `control.tracker`: p_delta"
+        )),
+        "{one}"
+    );
+    let two = bundled("tracking_cbf")
+        .with_overrides(&[p_delta, reuse])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        two.starts_with("scenarios/tracking_cbf.toml as overridden:") && two.contains("p_delta"),
+        "{two}"
+    );
 }
 
 /// An unknown key lists the valid ones; an unknown barrier lists the barriers; a key through a

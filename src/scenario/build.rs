@@ -106,7 +106,7 @@ pub(super) fn build(
                 .as_ref()
                 .map(|path| controller_model(path, &model.model, src, dir))
                 .transpose()?;
-            let mut control = control(c, &ctx, &own.as_ref().unwrap_or(&model).model)?;
+            let mut control = control(c, &ctx, own.as_ref().unwrap_or(&model))?;
             control.model = own;
             Some(control)
         }

@@ -252,20 +252,27 @@ impl Applied {
             .strip_prefix('`')
             .and_then(|m| m.split_once("`: "))
             .map(|(key, _)| key);
-        let hit = self.paths.iter().zip(overrides).rev().find(|(path, _)| {
-            let inside = span_of(root.get_ref(), path).is_some_and(|span| {
+        let inside = |path: &[Step]| {
+            span_of(root.get_ref(), path).is_some_and(|span| {
                 let start = Location::of(&at.origin, &self.text, span.start);
                 let end = Location::of(&at.origin, &self.text, span.end);
                 (start.line, start.column) <= (at.line, at.column)
                     && (at.line, at.column) <= (end.line, end.column)
-            });
-            let below = about.is_some_and(|key| {
+            })
+        };
+        let below = |path: &[Step]| {
+            about.is_some_and(|key| {
                 dotted(path)
                     .strip_prefix(key)
                     .is_some_and(|rest| rest.starts_with(['.', '[']))
-            });
-            inside || below
-        });
+            })
+        };
+        let pairs = || self.paths.iter().zip(overrides).rev();
+        // The last override the error is located in; else the one override below its key.
+        let mut under = pairs().filter(|(path, _)| below(path));
+        let hit = pairs()
+            .find(|(path, _)| inside(path))
+            .or_else(|| under.next().filter(|_| under.next().is_none()));
         let Some((_, o)) = hit else { return error };
         ScenarioError::Override {
             origin: origin.to_owned(),

@@ -291,18 +291,11 @@ impl PyPoseTracker {
                 .into_iter()
                 .map(Actuator::Base),
         );
-        // Checked whichever the allocator (Table 5.14), as a scenario's keys are.
+        // The keyword arguments of every allocator are checked, whichever is chosen: a bad
+        // value is a mistake even where it is not used.
         SvdMethod::Sda { alpha0, k_sigma }
             .check()
             .map_err(smm_err)?;
-        if actuators.len() > 12 && allocator != "qp" {
-            return Err(smm_err(format!(
-                "{} actuated inputs, but the pseudoinverse and SDA need at most 12 (two tracked \
-                 poses): E of (3.104) is 12 × m and must keep full column rank",
-                actuators.len()
-            )));
-        }
-        // Checked whichever the allocator, as a scenario's `p_delta` is.
         ClfCbfQp::new(actuators.len(), p_delta, Vec::new()).map_err(smm_err)?;
         let allocation = match allocator {
             "pinv" => AllocationSettings::Pseudoinverse,
@@ -339,7 +332,8 @@ impl PyPoseTracker {
     /// `{"joint": k}` (a coordinate of Γ, a joint's name for all its coordinates, or `"all"`)
     /// or `{"base": k}` (0–5, `"fx"` … `"tz"`, or `"all"`), every free joint if absent; the
     /// allocation with its barriers, whose `index` may be a one-coordinate joint's name and
-    /// `bodies` names; `pydq.tracker_settings()` gives the thesis's. Validated as a scenario's.
+    /// `bodies` names (a `sampled_exponential` condition needs its `period` here: no control
+    /// rate is known); `pydq.tracker_settings()` gives the thesis's. Validated as a scenario's.
     /// References as for the constructor.
     #[staticmethod]
     #[pyo3(signature = (model, settings, base_reference = None, end_effector_reference = None))]

@@ -228,7 +228,7 @@ impl QpSettings {
             }
             if self.barriers[..i].iter().any(|other| other.name == b.name) {
                 return Err(ControlError::Settings(format!(
-                    "barrier name `{}` is used twice",
+                    "barrier `{}`: the name is used twice",
                     b.name
                 )));
             }

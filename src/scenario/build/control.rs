@@ -9,11 +9,12 @@ use smm_control::settings::AllocationSettings;
 use smm_control::{JointStabilizer, PoseTracker};
 
 /// `[control]`: the rate, and the controller `controller` names from its own tables (those of
-/// another controller refused), built once on `controller_model`.
+/// another controller refused), names resolved against the controller's model file `own` (its
+/// frames, limits and efforts) and built once on it.
 pub(super) fn control(
     c: &Spanned<ControlToml>,
     ctx: &Context<'_>,
-    controller_model: &Model,
+    own: &ModelFile,
 ) -> Result<Control> {
     let src = ctx.src;
     let t = c.get_ref();
@@ -50,7 +51,7 @@ pub(super) fn control(
     refuse(&others, choice, src)?;
     let controller = match t.controller.get_ref() {
         ControllerKind::Tracking => {
-            let tracker = tracker(t, ctx, rate, controller_model)?;
+            let tracker = tracker(t, ctx, rate, own)?;
             let base = (tracker.base, DualQuaternion::IDENTITY);
             let end_effector = (tracker.end_effector, tracker.end_effector_offset);
             Controller::Tracking(Tracking {
@@ -66,13 +67,15 @@ pub(super) fn control(
         }
         ControllerKind::JointStabilization => {
             let settings = read(&t.stabilizer, "stabilizer", ctx, |v| {
-                named_settings::stabilizer_settings(ctx.file, v, ctx.initial.gamma.as_slice())
+                named_settings::stabilizer_settings(own, v, ctx.initial.gamma.as_slice())
             })?;
-            JointStabilizer::from_settings(controller_model, &settings)
-                .map_err(|e| refused(&t.stabilizer, "stabilizer", c, e, src))?;
+            JointStabilizer::from_settings(&own.model, &settings).map_err(|e| {
+                let at = span(&t.stabilizer).unwrap_or_else(|| c.span());
+                src.invalid(&at, format!("`control.stabilizer`: {e}"))
+            })?;
             Controller::JointStabilization(settings)
         }
-        ControllerKind::RelocateAndTrack => relocate_and_track(c, ctx, rate, controller_model)?,
+        ControllerKind::RelocateAndTrack => relocate_and_track(c, ctx, rate, own)?,
     };
     Ok(Control {
         rate,
@@ -104,25 +107,12 @@ fn read<T>(
     })
 }
 
-/// What the controller refused of `[control.<key>]`, located at that table (or at
-/// `[control]` if the file has none).
-fn refused(
-    table: &Option<Spanned<toml::Table>>,
-    key: &str,
-    control: &Spanned<ControlToml>,
-    error: smm_control::ControlError,
-    src: Source<'_>,
-) -> ScenarioError {
-    let at = span(table).unwrap_or_else(|| control.span());
-    src.invalid(&at, format!("`control.{key}`: {error}"))
-}
-
 /// `[control.tracker]`, built once on the controller's model.
 fn tracker(
     t: &ControlToml,
     ctx: &Context<'_>,
     rate: f64,
-    controller_model: &Model,
+    own: &ModelFile,
 ) -> Result<TrackerSettings> {
     if t.tracker.is_none() {
         return Err(ctx.src.invalid(
@@ -132,16 +122,16 @@ fn tracker(
         ));
     }
     let settings = read(&t.tracker, "tracker", ctx, |v| {
-        named_settings::tracker_settings(ctx.file, v, Some(1.0 / rate))
+        named_settings::tracker_settings(own, v, Some(1.0 / rate))
     })?;
-    PoseTracker::from_settings(controller_model, &settings).map_err(|e| {
-        // A barrier's error names it: located at its item.
+    PoseTracker::from_settings(&own.model, &settings).map_err(|e| {
+        // A barrier's error names it: located at its item (a repeated name at the last).
         let message = e.to_string();
         let barrier = match &settings.allocation {
             AllocationSettings::Qp(qp) => qp
                 .barriers
                 .iter()
-                .position(|b| message.starts_with(&format!("barrier `{}`:", b.name))),
+                .rposition(|b| message.starts_with(&format!("barrier `{}`:", b.name))),
             _ => None,
         };
         match barrier {
@@ -171,7 +161,7 @@ fn relocate_and_track(
     c: &Spanned<ControlToml>,
     ctx: &Context<'_>,
     rate: f64,
-    controller_model: &Model,
+    own: &ModelFile,
 ) -> Result<Controller> {
     let src = ctx.src;
     let t = c.get_ref();
@@ -185,19 +175,26 @@ fn relocate_and_track(
             ));
         }
     };
-    let tracker = tracker(t, ctx, rate, controller_model)?;
+    let tracker = tracker(t, ctx, rate, own)?;
     let settings: ManeuverSettings =
         read(&t.maneuver, "maneuver", ctx, named_settings::deserialize)?;
     let hold = ctx.initial.gamma.clone();
     RelocateAndTrack::from_settings(
-        controller_model,
+        &own.model,
         &ctx.initial_state(),
         &tracker,
         hold.as_slice(),
         center,
         settings.clone(),
     )
-    .map_err(|e| refused(&t.maneuver, "maneuver", c, e, src))?;
+    // What the maneuver refuses may be about its own settings or about the tracker's (the
+    // rail, the actuators): located at the controller.
+    .map_err(|e| {
+        src.invalid(
+            &t.controller.span(),
+            format!("`control`: the relocate-and-track maneuver: {e}"),
+        )
+    })?;
     let circle = Circle::thesis();
     Ok(Controller::RelocateAndTrack {
         tracking: Tracking {

@@ -81,7 +81,7 @@ pub(super) fn multiple_of_step(
     ))
 }
 
-/// Refuses keys that do not belong to the choice `choice` (e.g. "allocator `pinv`").
+/// Refuses keys that do not belong to the choice `choice` (e.g. "controller `tracking`").
 pub(super) fn refuse(
     keys: &[(&str, Option<Range<usize>>)],
     choice: &str,
