@@ -96,8 +96,22 @@ fn cart_and_hand_vanish_at_the_wrist_and_elbow_singularities() {
 
 #[test]
 fn gradient_and_curvature_agree_with_differences_along_curves() {
-    let (model, _, _) = common::ur10e_at_rest();
-    let w_t = TaskManipulability::new(&model, &[1, model.n_bodies() - 1]).unwrap();
+    let (ur10e, _, _) = common::ur10e_at_rest();
+    let cu = cylindrical_and_cartesian_chain();
+    let cases = [
+        (&ur10e, vec![1, ur10e.n_bodies() - 1]),
+        (&cu, vec![cu.n_bodies() - 1]),
+        (&cu, vec![2, cu.n_bodies() - 1]),
+    ];
+    for (model, bodies) in cases {
+        curvature_agrees_with_differences(model, &bodies);
+    }
+}
+
+/// `w_T`'s slope and curvature along 50 random curves against differences of `w_T`, and the
+/// closed-form curvature against differences of the analytic gradient.
+fn curvature_agrees_with_differences(model: &Model, bodies: &[usize]) {
+    let w_t = TaskManipulability::new(model, bodies).unwrap();
     let d = model.dof();
     let mut rng = SplitMix64::new(11);
     let (mut worst_slope, mut worst_curvature, mut worst_central) = (0.0_f64, 0.0_f64, 0.0_f64);
@@ -115,27 +129,73 @@ fn gradient_and_curvature_agree_with_differences_along_curves() {
         let mut grad_v = 0.0;
         w_t.gradient(gamma.as_slice(), &mut |k, g| grad_v += g * v[k]);
         let c = w_t.curvature(gamma.as_slice(), v.as_slice());
-        // A sharper reference for the curvature: the central difference of the analytic
-        // gradient along v (error ≈ 1e-10 · ∂³w_T), against which the configuration's forward
-        // difference shows its first-order error.
+        // A sharper reference for the curvature: Richardson-extrapolated central differences
+        // of the analytic gradient along v (steps 1e-3 and 5e-4: truncation ≈ 1e-13 · ∂⁵w_T,
+        // round-off ≈ 1e-10 / 5e-4 where w_T is small), against which the closed form shows
+        // only round-off (a forward difference of the gradient, as the spherical joints' path
+        // takes, is 4e-6 off).
         let slope_at = |s: f64| {
             let mut g = 0.0;
             w_t.gradient((&gamma + &v * s).as_slice(), &mut |k, d| g += d * v[k]);
             g
         };
-        let central = (slope_at(1e-5) - slope_at(-1e-5)) / 2e-5;
+        let central_at = |h: f64| (slope_at(h) - slope_at(-h)) / (2.0 * h);
+        let central = (4.0 * central_at(5e-4) - central_at(1e-3)) / 3.0;
         let scale = 1.0 + h_at(0.0).abs();
         worst_slope = worst_slope.max((grad_v - slope).abs() / scale);
         worst_curvature = worst_curvature.max((c - curvature).abs() / scale);
         worst_central = worst_central.max((c - central).abs() / scale);
     }
     println!(
-        "∇w_T·v: {worst_slope:.1e}, vᵀ∇²w_T v: {worst_curvature:.1e} (against the central \
-         difference of the gradient: {worst_central:.1e})"
+        "bodies {bodies:?} (D = {d}): ∇w_T·v: {worst_slope:.1e}, vᵀ∇²w_T v: {worst_curvature:.1e} (against the central \
+         differences of the gradient: {worst_central:.1e})"
     );
     assert!(worst_slope < 1e-7, "{worst_slope:e}");
     assert!(worst_curvature < 1e-4, "{worst_curvature:e}");
-    assert!(worst_central < 1e-5, "{worst_central:e}");
+    assert!(worst_central < 1e-7, "{worst_central:e}");
+}
+
+/// A chain of R, C, U, R and R joints (no S, whose columns depend on their own angles) in
+/// tilted, offset frames: the closed-form curvature's joint types beyond the thesis's R and P.
+/// The hand alone has more columns than rows (`G = J Jᵀ`); the hand and body 2 stacked, more
+/// rows than columns (`G = Jᵀ J`).
+fn cylindrical_and_cartesian_chain() -> Model {
+    use dq::Quaternion;
+    use smm_dynamics::{Body, JointSpec, JointType, ModelBuilder};
+    let kinds = [
+        JointType::Revolute,
+        JointType::Cylindrical,
+        JointType::Cartesian,
+        JointType::Revolute,
+        JointType::Revolute,
+    ];
+    let tilt =
+        |k: f64| Quaternion::from_axis_angle(Vector3::new(1.0, k, -0.5).normalize(), 0.4 * k);
+    let mut b = ModelBuilder::new();
+    b.body(Body {
+        name: "b0".into(),
+        mass: 100.0,
+        inertia: nalgebra::Matrix3::identity() * 20.0,
+    });
+    for (k, kind) in kinds.into_iter().enumerate() {
+        let x = k as f64 + 1.0;
+        b.body(Body {
+            name: format!("b{}", k + 1),
+            mass: 2.0 + x,
+            inertia: nalgebra::Matrix3::from_diagonal(&Vector3::new(0.1, 0.2, 0.15)) * x,
+        });
+        b.joint(JointSpec {
+            name: format!("j{}", k + 1),
+            kind,
+            parent: format!("b{k}"),
+            child: format!("b{}", k + 1),
+            q_joint_parent: tilt(x),
+            r_joint_parent: Vector3::new(0.3, -0.1 * x, 0.2),
+            q_child_joint: tilt(-0.5 * x),
+            r_child_joint: Vector3::new(0.05 * x, 0.25, -0.1),
+        });
+    }
+    b.build().expect("the chain is valid")
 }
 
 #[test]

@@ -16,7 +16,8 @@ use super::{BarrierError, Configuration, parameter};
 const GRADIENT_STEP: f64 = 1e-6;
 
 /// Step [rad or m] of the forward difference of the analytic gradient along Γ̇ (the curvature
-/// term of ḧ). The gradient's own round-off, up to ≈ 1e-10 where `w_T` is small, bounds any
+/// term of ḧ where it is not in closed form: a spherical joint on a tracked body's path, a
+/// singular Gram matrix). The gradient's own round-off, up to ≈ 1e-10 where `w_T` is small, bounds any
 /// difference of it: at 1e-7 the error is 8e-4, at 1e-6 1e-5, at this step 4e-6 (relative to
 /// 1 + w_T, against a central difference of the gradient and against Richardson differences
 /// of `w_T`, `tests/task_manipulability.rs`); the central difference of step 1e-5 this
@@ -47,11 +48,13 @@ const CURVATURE_STEP: f64 = 3e-6;
 /// coordinates only for S, whose `M(φ, θ)` of (2.51) is differentiated in closed form; R, P, C
 /// and U have constant columns in their moved frames. Where the Gram matrix is singular
 /// (`w_T = 0`, a kink of the square root), the gradient falls back to central differences
-/// (step 1e-6, 2D evaluations). The curvature along Γ̇ is a forward difference of the analytic
-/// gradient from Γ (step 3e-6): one more evaluation. The value and the gradient at Γ are kept
-/// between the calls, so one barrier row costs two evaluations of the kinematics and the
-/// Jacobians (about 1.4 µs each on the thesis model) and two gradients. The model is cloned
-/// and the evaluations use buffers made once, so nothing is allocated per row.
+/// (step 1e-6, 2D evaluations). The curvature along Γ̇ is in closed form too, from the same
+/// brackets (`analytic_curvature`); with a spherical joint on a path, or at a singular Gram
+/// matrix, it is a forward difference of the gradient from Γ (step 3e-6): one more
+/// evaluation. The value and the gradient at Γ are kept between the calls, so one barrier row
+/// costs one evaluation of the kinematics and the Jacobians (about 1.4 µs on the thesis
+/// model), one gradient and one curvature. The model is cloned and the evaluations use
+/// buffers made once, so nothing is allocated per row.
 #[derive(Debug)]
 pub struct TaskManipulability {
     model: Model,
@@ -103,6 +106,16 @@ struct Scratch {
     centre_value: f64,
     centre_gradient: Vec<f64>,
     has_gradient: bool,
+    /// Whether the last gradient was the analytic one.
+    analytic: bool,
+    /// Whether `J_T`, the factors of `G` and `P` are still those of the centre's analytic
+    /// gradient (no other evaluation since).
+    factored_centre: bool,
+    /// `J̇_T`, `J̈_T` and `Ṗ` along a direction v (rows × D), and `Ġ`, for the curvature.
+    jdot: DMatrix<f64>,
+    jddot: DMatrix<f64>,
+    pdot: DMatrix<f64>,
+    gdot: DMatrix<f64>,
 }
 
 /// The six rows of a body Jacobian (2.54) that carry ω and v: all but the scalar rows 0 and 4.
@@ -176,6 +189,12 @@ impl TaskManipulability {
                 centre_value: f64::NAN,
                 centre_gradient: vec![0.0; d],
                 has_gradient: false,
+                analytic: false,
+                factored_centre: false,
+                jdot: DMatrix::zeros(rows, d),
+                jddot: DMatrix::zeros(rows, d),
+                pdot: DMatrix::zeros(rows, d),
+                gdot: DMatrix::zeros(size, size),
             }),
         })
     }
@@ -188,6 +207,7 @@ impl TaskManipulability {
     /// `w_T` at Γ = `s.probe`; leaves the kinematics, `J_T` and the LU factors of its Gram
     /// matrix in `s`. `None` for the value where the factorization fails (then `w_T = 0`).
     fn eval_factored(&self, s: &mut Scratch) -> Option<f64> {
+        s.factored_centre = false;
         let Scratch {
             ws,
             state,
@@ -246,11 +266,13 @@ impl TaskManipulability {
         match self.eval_factored(s) {
             Some(w) if w > 0.0 => {
                 self.analytic_gradient(s, w);
+                s.analytic = true;
                 w
             }
             value => {
                 let w = value.unwrap_or(0.0);
                 self.difference_gradient(s);
+                s.analytic = false;
                 w
             }
         }
@@ -287,19 +309,11 @@ impl TaskManipulability {
                 }
             }
         }
-        let twist = |m: &DMatrix<f64>, block: usize, c: usize| {
-            let r = 6 * block;
-            (
-                Vector3::new(m[(r, c)], m[(r + 1, c)], m[(r + 2, c)]),
-                Vector3::new(m[(r + 3, c)], m[(r + 4, c)], m[(r + 5, c)]),
-            )
-        };
         grad.fill(0.0);
         for &Bracket { block, n, m } in &self.brackets {
-            let (w_n, v_n) = twist(stacked, block, n);
-            let (w_m, v_m) = twist(stacked, block, m);
+            let (b_w, b_v) = lie_bracket(twist(stacked, block, n), twist(stacked, block, m));
             let (p_w, p_v) = twist(weights, block, n);
-            grad[m] += p_w.dot(&w_n.cross(&w_m)) + p_v.dot(&(w_n.cross(&v_m) + v_n.cross(&w_m)));
+            grad[m] += p_w.dot(&b_w) + p_v.dot(&b_v);
         }
         for sj in &self.spherical {
             // The body-axes images A_i of a unit rotation about the joint's axis i, and the
@@ -333,6 +347,90 @@ impl TaskManipulability {
         for g in grad.iter_mut() {
             *g *= w;
         }
+    }
+
+    /// `vᵀ∇²w_T v`, the second derivative of `w_T(Γ + s v)` at s = 0, in closed form from what
+    /// the analytic gradient left at Γ (`J = J_T`, the factors of `G`, `P`; no spherical joint,
+    /// whose columns depend on their own angles): along v, `J̇_n = Σ_m v_m [J_n, J_m]` and
+    /// `J̈_n = Σ_m v_m ([J̇_n, J_m] + [J_n, J̇_m])` (the brackets of the gradient); with
+    /// `a = Σ P∘J̇` (so that `∇w_T · v = w_T a`), `ẇ_T = w_T a` and `ȧ = Σ Ṗ∘J̇ + Σ P∘J̈`, where
+    /// `Ṗ = (J̇ − P Ġ) G⁻¹` for `G = JᵀJ` (`Ġ = J̇ᵀJ + JᵀJ̇`), `Ṗ = G⁻¹ (J̇ − Ġ P)` for `G = JJᵀ`
+    /// (`Ġ = J̇Jᵀ + JJ̇ᵀ`): `ẅ_T = w_T (a² + ȧ)`.
+    fn analytic_curvature(&self, s: &mut Scratch, w: f64, v: &[f64]) -> f64 {
+        let Scratch {
+            stacked: j,
+            gram,
+            pivots,
+            weights: p,
+            rhs,
+            jdot,
+            jddot,
+            pdot,
+            gdot,
+            ..
+        } = s;
+        let (rows, d) = j.shape();
+        let at = |block: usize, c: usize| c * rows + 6 * block;
+        let (jv, jdv) = (j.as_slice(), jdot.as_mut_slice());
+        jdv.fill(0.0);
+        for &Bracket { block, n, m } in &self.brackets {
+            let b = lie_bracket(twist_at(jv, at(block, n)), twist_at(jv, at(block, m)));
+            add_twist(jdv, at(block, n), v[m], b);
+        }
+        let jdv = jdot.as_slice();
+        let jddv = jddot.as_mut_slice();
+        jddv.fill(0.0);
+        for &Bracket { block, n, m } in &self.brackets {
+            let (on, om) = (at(block, n), at(block, m));
+            let (x_w, x_v) = lie_bracket(twist_at(jdv, on), twist_at(jv, om));
+            let (y_w, y_v) = lie_bracket(twist_at(jv, on), twist_at(jdv, om));
+            add_twist(jddv, on, v[m], (x_w + y_w, x_v + y_v));
+        }
+        let a = dot(p.as_slice(), jdot.as_slice());
+        pdot.copy_from(jdot);
+        if rows >= d {
+            // Ġ (D × D), then Ṗ = (J̇ − P Ġ) G⁻¹ row by row, as P.
+            for r in 0..d {
+                for c in r..d {
+                    let g = dot(col(jdot, r), col(j, c)) + dot(col(j, r), col(jdot, c));
+                    gdot[(r, c)] = g;
+                    gdot[(c, r)] = g;
+                }
+            }
+            let pd = pdot.as_mut_slice();
+            for c in 0..d {
+                for k in 0..d {
+                    let g = gdot[(k, c)];
+                    for (x, pk) in pd[c * rows..(c + 1) * rows].iter_mut().zip(col(p, k)) {
+                        *x -= pk * g;
+                    }
+                }
+            }
+            lu_solve_rows(gram, pivots, pdot);
+        } else {
+            // Ġ (rows × rows), then Ṗ = G⁻¹ (J̇ − Ġ P) column by column, as P.
+            gdot.fill(0.0);
+            for c in 0..d {
+                let (jd, jc) = (col(jdot, c), col(j, c));
+                for r in 0..rows {
+                    for k in 0..rows {
+                        gdot[(r, k)] += jd[r] * jc[k] + jc[r] * jd[k];
+                    }
+                }
+            }
+            for c in 0..d {
+                let pc = col(p, c);
+                for r in 0..rows {
+                    rhs[r] = jdot[(r, c)] - (0..rows).map(|k| gdot[(r, k)] * pc[k]).sum::<f64>();
+                }
+                lu_solve(gram, pivots, rhs);
+                for r in 0..rows {
+                    pdot[(r, c)] = rhs[r];
+                }
+            }
+        }
+        let a_dot = dot(pdot.as_slice(), jdot.as_slice()) + dot(p.as_slice(), jddot.as_slice());
+        w * (a * a + a_dot)
     }
 
     /// Central differences of `w_T` at Γ = `s.base` into `s.grad` (2D evaluations).
@@ -375,6 +473,7 @@ impl TaskManipulability {
             s.centre_gradient.copy_from_slice(&s.grad);
             s.centre.copy_from_slice(gamma);
             s.has_gradient = true;
+            s.factored_centre = s.analytic;
         }
     }
 }
@@ -411,13 +510,66 @@ impl Configuration for TaskManipulability {
         if norm == 0.0 {
             return 0.0;
         }
+        let mut s = self.scratch.borrow_mut();
+        self.centre_gradient(&mut s, gamma);
+        if s.factored_centre && self.spherical.is_empty() {
+            let w = s.centre_value;
+            return self.analytic_curvature(&mut s, w, v);
+        }
         // vᵀ∇²h v = d/ds (∇h(Γ + s v) · v), by a forward difference with |s v| = CURVATURE_STEP
         // from the gradient at Γ, which the barrier row has already asked for.
         let step = CURVATURE_STEP / norm;
-        let mut s = self.scratch.borrow_mut();
-        self.centre_gradient(&mut s, gamma);
         let here: f64 = s.centre_gradient.iter().zip(v).map(|(g, dv)| g * dv).sum();
         let ahead = self.slope_along(&mut s, gamma, v, step);
         (ahead - here) / step
     }
+}
+
+/// The twist `(ω, v)` of column `c` in block `block` of a stacked Jacobian (6 rows a block).
+#[inline]
+fn twist(m: &DMatrix<f64>, block: usize, c: usize) -> (Vector3<f64>, Vector3<f64>) {
+    twist_at(m.as_slice(), c * m.nrows() + 6 * block)
+}
+
+/// Column `c` of `m`, contiguous (column-major).
+#[inline]
+fn col(m: &DMatrix<f64>, c: usize) -> &[f64] {
+    let rows = m.nrows();
+    &m.as_slice()[c * rows..(c + 1) * rows]
+}
+
+/// `x · y`.
+#[inline]
+fn dot(x: &[f64], y: &[f64]) -> f64 {
+    x.iter().zip(y).map(|(a, b)| a * b).sum()
+}
+
+/// The twist `(ω, v)` at `m[o..o + 6]` (a column's block, column-major).
+#[inline]
+fn twist_at(m: &[f64], o: usize) -> (Vector3<f64>, Vector3<f64>) {
+    let t = &m[o..o + 6];
+    (
+        Vector3::new(t[0], t[1], t[2]),
+        Vector3::new(t[3], t[4], t[5]),
+    )
+}
+
+/// `m[o..o + 6] += scale · t`.
+#[inline]
+fn add_twist(m: &mut [f64], o: usize, scale: f64, (w, v): (Vector3<f64>, Vector3<f64>)) {
+    let t = &mut m[o..o + 6];
+    for i in 0..3 {
+        t[i] += scale * w[i];
+        t[3 + i] += scale * v[i];
+    }
+}
+
+/// The Lie bracket of two body-axes twists, `[J_n, J_m] = (ω_n × ω_m, ω_n × v_m + v_n × ω_m)`:
+/// `∂J_n/∂Γ_m` for a coordinate m nearer the body.
+#[inline]
+fn lie_bracket(
+    (w_n, v_n): (Vector3<f64>, Vector3<f64>),
+    (w_m, v_m): (Vector3<f64>, Vector3<f64>),
+) -> (Vector3<f64>, Vector3<f64>) {
+    (w_n.cross(&w_m), w_n.cross(&v_m) + v_n.cross(&w_m))
 }
