@@ -467,13 +467,12 @@ impl Names<'_> {
                 )
             };
             // Every actuator is checked by `Self::actuators`.
-            if let Some(k) = a.get("joint").and_then(Value::as_u64) {
-                let (joint, limits) = self.coordinate_limits(k as usize);
-                let name = joint.map_or("?", |j| j.name.as_str());
+            if let Some(k) = a.get("joint").and_then(Value::as_u64)
+                && let Some((joint, limits)) = self.coordinate_limits(k as usize)
+            {
                 let effort = limits.and_then(|l| l.effort);
-                bounds.push(
-                    effort.ok_or_else(|| refuse(format!("joint `{name}` (coordinate {k})")))?,
-                );
+                let what = || format!("joint `{}` (coordinate {k})", joint.name);
+                bounds.push(effort.ok_or_else(|| refuse(what()))?);
             } else {
                 let k = a.get("base").and_then(Value::as_u64).unwrap_or(0) as usize;
                 let name = BASE_COMPONENTS.get(k).copied().unwrap_or("?");
@@ -484,28 +483,21 @@ impl Names<'_> {
         Ok(())
     }
 
-    /// The joint that moves coordinate `k` of Γ, and its limits from the model file when it
-    /// has one coordinate (limits are given per one-coordinate joint, as in a URDF).
+    /// The joint that moves coordinate `k` of Γ (`None` if Γ has no such coordinate), and its
+    /// limits from the model file when it has one coordinate (limits are given per
+    /// one-coordinate joint, as in a URDF).
     fn coordinate_limits(
         &self,
         k: usize,
-    ) -> (
-        Option<&smm_dynamics::Joint>,
-        Option<crate::model_file::JointLimits>,
-    ) {
-        let model = self.model();
-        let Some(j) = model
-            .joints()
+    ) -> Option<(&smm_dynamics::Joint, Option<crate::model_file::JointLimits>)> {
+        let joints = self.model().joints();
+        let j = joints
             .iter()
-            .position(|j| (j.gamma_offset..j.gamma_offset + j.dof()).contains(&k))
-        else {
-            return (None, None);
-        };
-        let joint = &model.joints()[j];
-        let limits = (joint.dof() == 1)
+            .position(|j| (j.gamma_offset..j.gamma_offset + j.dof()).contains(&k))?;
+        let limits = (joints[j].dof() == 1)
             .then(|| self.file.joint_limits.get(j).copied())
             .flatten();
-        (Some(joint), limits)
+        Some((&joints[j], limits))
     }
 
     /// A configuration function: `index` by a one-coordinate joint's name, `bodies` by name,
@@ -538,14 +530,13 @@ impl Names<'_> {
         if map.get("type").and_then(Value::as_str) == Some("limits")
             && let Some(k) = map.get("index").and_then(Value::as_u64)
         {
-            let (joint, limits) = self.coordinate_limits(k as usize);
-            if joint.is_none() {
+            let Some((joint, limits)) = self.coordinate_limits(k as usize) else {
                 let d = self.model().dof();
                 return Err(SettingsError::at(
                     &key(path, "index"),
                     format!("coordinate {k} is not in Γ (0 ≤ k < {d})"),
                 ));
-            }
+            };
             for (bound, model_bound) in [
                 ("min", limits.and_then(|l| l.lower)),
                 ("max", limits.and_then(|l| l.upper)),
@@ -560,7 +551,7 @@ impl Names<'_> {
                             "function `limits` needs `{bound}` [rad or m]: the model gives no \
                              {} limit for joint `{}` (coordinate {k})",
                             if bound == "min" { "lower" } else { "upper" },
-                            joint.map_or("?", |j| j.name.as_str())
+                            joint.name
                         ),
                     ));
                 };
@@ -587,10 +578,11 @@ fn unknown<'a>(
     )
 }
 
-/// `` `a`, `b`, `c` ``.
-fn quoted<'a>(names: impl Iterator<Item = &'a str>) -> String {
+/// `` `a`, `b`, `c` ``: names listed in an error message.
+pub(crate) fn quoted<S: AsRef<str>>(names: impl IntoIterator<Item = S>) -> String {
     names
-        .map(|n| format!("`{n}`"))
+        .into_iter()
+        .map(|n| format!("`{}`", n.as_ref()))
         .collect::<Vec<_>>()
         .join(", ")
 }

@@ -47,6 +47,7 @@ use super::spec::{
     Tracking,
 };
 use crate::model_file::{ModelFile, PackagePath, parse_model_at};
+use crate::named_settings::quoted;
 
 /// The log's channel groups (`docs/mcap.md`), in the order they are written: the names of
 /// [`crate::log::Channel::ALL`].
@@ -93,7 +94,6 @@ pub(super) fn build(
     let integrator = integrator(file.integrator.as_ref(), src)?;
     let ctx = Context {
         src,
-        model: &model.model,
         file: &model,
         initial: &initial,
     };
@@ -164,8 +164,7 @@ pub(super) fn build(
 /// What the checks of the control and the disturbances need.
 struct Context<'a> {
     src: Source<'a>,
-    model: &'a Model,
-    /// The model file: names of bodies, joints and frames, joint limits.
+    /// The model file: its model, the names of bodies, joints and frames, joint limits.
     file: &'a ModelFile,
     initial: &'a Initial,
 }
@@ -173,13 +172,13 @@ struct Context<'a> {
 impl Context<'_> {
     /// The body named `name`, or an error at its span that lists the model's bodies.
     fn body(&self, name: &Spanned<String>, key: &str) -> Result<usize> {
-        self.model.body_index(name.get_ref()).ok_or_else(|| {
+        self.file.model.body_index(name.get_ref()).ok_or_else(|| {
             self.src.invalid(
                 &name.span(),
                 format!(
                     "`{key}`: the model has no body `{}`; its bodies are {}",
                     name.get_ref(),
-                    quoted(&body_names(self.model))
+                    quoted(body_names(&self.file.model))
                 ),
             )
         })
@@ -188,14 +187,14 @@ impl Context<'_> {
     /// The pose at t = 0, from the initial state, of the frame at `offset = q_{e/o_b}` on
     /// `body` (the body's own frame for the identity).
     fn pose_at_start(&self, (body, offset): (usize, DualQuaternion)) -> DualQuaternion {
-        let mut ws = Workspace::new(self.model);
-        forward_kinematics(self.model, &mut ws, &self.initial_state());
+        let mut ws = Workspace::new(&self.file.model);
+        forward_kinematics(&self.file.model, &mut ws, &self.initial_state());
         frame_pose(&ws, body, &offset)
     }
 
     /// The configuration at t = 0 (`Γ(0)` and the base's pose), at rest.
     fn initial_state(&self) -> State {
-        let mut state = State::new(self.model);
+        let mut state = State::new(&self.file.model);
         state
             .gamma_mut()
             .copy_from_slice(self.initial.gamma.as_slice());
@@ -210,11 +209,6 @@ pub(super) fn body_names(model: &Model) -> Vec<&str> {
 
 pub(super) fn joint_names(model: &Model) -> Vec<&str> {
     model.joints().iter().map(|j| j.name.as_str()).collect()
-}
-
-pub(super) fn quoted(names: &[&str]) -> String {
-    let quoted: Vec<String> = names.iter().map(|n| format!("`{n}`")).collect();
-    quoted.join(", ")
 }
 
 /// Reads and validates the model file `model` names, relative to `dir`.

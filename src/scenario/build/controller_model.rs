@@ -24,13 +24,8 @@ fn same_topology(controller: &Model, plant: &Model) -> core::result::Result<(), 
         return Err(format!(
             "its bodies are {}, the scenario model's are {}: the controller's model must have the \
              same bodies, joints and coordinates",
-            quoted(
-                &names(controller)
-                    .iter()
-                    .map(String::as_str)
-                    .collect::<Vec<_>>()
-            ),
-            quoted(&names(plant).iter().map(String::as_str).collect::<Vec<_>>()),
+            quoted(names(controller)),
+            quoted(names(plant)),
         ));
     }
     let describe = |m: &Model, j: &smm_dynamics::Joint| {

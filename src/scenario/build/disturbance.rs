@@ -39,7 +39,7 @@ pub(super) fn disturbance(d: &Spanned<DisturbanceToml>, ctx: &Context<'_>) -> Re
                 .phase
                 .as_ref()
                 .map_or(Ok(0.0), |p| finite(p, "phase", src))?;
-            Disturbance::sinusoid(ctx.model, body, axis, amplitude, omega, phase)
+            Disturbance::sinusoid(&ctx.file.model, body, axis, amplitude, omega, phase)
         }
         DisturbanceKind::Constant => {
             refuse(
@@ -54,7 +54,7 @@ pub(super) fn disturbance(d: &Spanned<DisturbanceToml>, ctx: &Context<'_>) -> Re
             )?;
             let force = vec(&t.force, "force")?.unwrap_or_else(Vector3::zeros);
             let torque = vec(&t.torque, "torque")?.unwrap_or_else(Vector3::zeros);
-            Disturbance::constant(ctx.model, body, force, torque)
+            Disturbance::constant(&ctx.file.model, body, force, torque)
         }
     };
     let at = span(&t.axis).unwrap_or_else(|| d.span());

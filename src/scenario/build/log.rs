@@ -17,7 +17,7 @@ pub(super) fn log(t: Option<&LogToml>, src: Source<'_>) -> Result<LogSettings> {
                         &c.span(),
                         format!(
                             "unknown channel group `{name}`, expected one of {}",
-                            quoted(&CHANNELS)
+                            quoted(CHANNELS)
                         ),
                     ));
                 }

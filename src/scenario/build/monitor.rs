@@ -34,7 +34,7 @@ pub(super) fn monitors(items: &[Spanned<MonitorToml>], ctx: &Context<'_>) -> Res
         })?;
         // Built once, so that what it refuses is reported here, not when the run starts.
         function
-            .build(ctx.model)
+            .build(&ctx.file.model)
             .map_err(|e| src.invalid_at(&at, format!("monitor `{name}`: {e}")))?;
         out.push(Monitor { name, function });
     }

@@ -148,7 +148,7 @@ pub(super) fn coordinates(
                 "`{key}` has {} value(s), but the model has D = {d} coordinates (joints in Γ \
                  order: {})",
                 v.len(),
-                quoted(&joint_names(model))
+                quoted(joint_names(model))
             ),
         ));
     }

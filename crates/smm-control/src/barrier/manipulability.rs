@@ -106,8 +106,6 @@ struct Scratch {
     centre_value: f64,
     centre_gradient: Vec<f64>,
     has_gradient: bool,
-    /// Whether the last gradient was the analytic one.
-    analytic: bool,
     /// Whether `J_T`, the factors of `G` and `P` are still those of the centre's analytic
     /// gradient (no other evaluation since).
     factored_centre: bool,
@@ -189,7 +187,6 @@ impl TaskManipulability {
                 centre_value: f64::NAN,
                 centre_gradient: vec![0.0; d],
                 has_gradient: false,
-                analytic: false,
                 factored_centre: false,
                 jdot: DMatrix::zeros(rows, d),
                 jddot: DMatrix::zeros(rows, d),
@@ -260,19 +257,18 @@ impl TaskManipulability {
         self.eval_factored(s).unwrap_or(0.0)
     }
 
-    /// `w_T` and its gradient (into `s.grad`) at Γ = `s.base`.
+    /// `w_T` and its gradient (into `s.grad`) at Γ = `s.base`: analytic where `w_T > 0`, by
+    /// central differences where the Gram matrix is singular.
     fn gradient_at(&self, s: &mut Scratch) -> f64 {
         s.probe.copy_from_slice(&s.base);
         match self.eval_factored(s) {
             Some(w) if w > 0.0 => {
                 self.analytic_gradient(s, w);
-                s.analytic = true;
                 w
             }
             value => {
                 let w = value.unwrap_or(0.0);
                 self.difference_gradient(s);
-                s.analytic = false;
                 w
             }
         }
@@ -473,7 +469,8 @@ impl TaskManipulability {
             s.centre_gradient.copy_from_slice(&s.grad);
             s.centre.copy_from_slice(gamma);
             s.has_gradient = true;
-            s.factored_centre = s.analytic;
+            // The gradient is analytic exactly where `w_T > 0` (`Self::gradient_at`).
+            s.factored_centre = s.centre_value > 0.0;
         }
     }
 }
