@@ -577,7 +577,9 @@ fn sigkill_loses_at_most_the_flush_budget() {
     let worst = lost.iter().copied().fold(0.0, f64::max);
     println!("lost [s]: {lost:.2?}; worst {worst:.2} s");
     assert!(!lost.is_empty(), "every run completed before its kill");
-    // ≤ 1 MiB of uncompressed JSON per chunk is ≈ 2 s of this log (100 Hz, every channel).
+    // At most the open chunk (≤ 1 MiB of uncompressed JSON, ≈ 1.1 s of this log at 100 Hz,
+    // every channel) and the log thread's queue (100 samples, 1 s), however the machine's load
+    // delays the writer.
     assert!(worst <= 2.5, "lost {worst} s");
 }
 

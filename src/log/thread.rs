@@ -11,9 +11,10 @@ use super::{LogError, McapLog};
 use crate::sample::Sample;
 use crate::summary::Summary;
 
-/// Samples queued at most before [`LogThread::write`] waits for the writer (10 s of a 100 Hz
-/// log).
-const QUEUE: usize = 1000;
+/// Samples queued at most before [`LogThread::write`] waits for the writer (1 s of a 100 Hz
+/// log): what a SIGKILL can lose besides the open chunk, however long the writer is kept from
+/// running (a disk that stalls its writes, a loaded machine).
+const QUEUE: usize = 100;
 
 /// A [`McapLog`] moved to a writer thread. [`Self::write`] checks a sample as
 /// [`McapLog::write`] does — a non-finite number or a wrong size is refused at once, for the

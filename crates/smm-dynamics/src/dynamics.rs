@@ -552,16 +552,14 @@ fn articulated_pass(model: &Model, ws: &mut Workspace, state: &State, full: bool
     for b in (1..model.n_bodies()).rev() {
         let j = b - 1;
         let (k, joint) = (model.joint_constants(j), &model.joints()[j]);
-        let mut u = Vector3::zeros();
-        for r in 0..k.dof {
-            u[r] = ws.actuation[joint.gamma_offset + k.force[r]] - ws.pa[b][pair(k.motion[r])];
-        }
+        let actuation = &ws.actuation.as_slice()[joint.gamma_offset..];
+        let (u_mat, d_inv) = (&ws.u_mat[j], &ws.d_inv[j]);
+        let (u, mut pa) = match k.dof {
+            1 => joint_bias::<1>(k, actuation, &ws.pa[b], u_mat, d_inv),
+            2 => joint_bias::<2>(k, actuation, &ws.pa[b], u_mat, d_inv),
+            _ => joint_bias::<3>(k, actuation, &ws.pa[b], u_mat, d_inv),
+        };
         ws.u_force[j] = u;
-        let mut pa = ws.pa[b];
-        for a in 0..k.dof {
-            let coef: f64 = (0..k.dof).map(|e| ws.d_inv[j][(a, e)] * u[e]).sum();
-            pa += ws.u_mat[j].column(a) * coef;
-        }
         if full {
             pa += ws.ia[b] * ws.c_acc[j];
         }
@@ -578,20 +576,12 @@ fn articulated_pass(model: &Model, ws: &mut Workspace, state: &State, full: bool
         if full {
             a += ws.c_acc[j];
         }
-        let u = &ws.u_mat[j];
-        let mut rhs = ws.u_force[j];
-        for c in 0..k.dof {
-            let mut s = 0.0;
-            for r in 0..6 {
-                s += u[(r, c)] * a[pair(r)];
-            }
-            rhs[c] -= s;
-        }
-        let mut nu_dot = [0.0; 3];
-        for (r, n) in nu_dot.iter_mut().enumerate().take(k.dof) {
-            *n = (0..k.dof).map(|e| ws.d_inv[j][(r, e)] * rhs[e]).sum();
-            a[k.motion[r]] += *n;
-        }
+        let (u_mat, d_inv, u) = (&ws.u_mat[j], &ws.d_inv[j], &ws.u_force[j]);
+        let nu_dot = match k.dof {
+            1 => joint_acceleration::<1>(k, u_mat, d_inv, u, &mut a),
+            2 => joint_acceleration::<2>(k, u_mat, d_inv, u, &mut a),
+            _ => joint_acceleration::<3>(k, u_mat, d_inv, u, &mut a),
+        };
         ws.acc[b] = a;
         let range = joint.gamma_offset..joint.gamma_offset + k.dof;
         if joint.kind != JointType::Spherical {
@@ -617,6 +607,60 @@ fn articulated_pass(model: &Model, ws: &mut Workspace, state: &State, full: bool
             *o += extra;
         }
     }
+}
+
+/// A joint's share of the backward pass, for its `D` motion components: `u = τ − Sᵀ p^A` (the
+/// actuation less the articulated bias's power on the motion subspace) and `p^A + U D⁻¹ u`.
+#[inline]
+fn joint_bias<const D: usize>(
+    k: &JointConstants,
+    actuation: &[f64],
+    pa: &Vector6,
+    u_mat: &SMatrix<f64, 6, 3>,
+    d_inv: &Matrix3<f64>,
+) -> (Vector3<f64>, Vector6) {
+    let mut u = Vector3::zeros();
+    for r in 0..D {
+        u[r] = actuation[k.force[r]] - pa[pair(k.motion[r])];
+    }
+    let mut out = *pa;
+    for a in 0..D {
+        let mut coef = 0.0;
+        for e in 0..D {
+            coef += d_inv[(a, e)] * u[e];
+        }
+        out += u_mat.column(a) * coef;
+    }
+    (u, out)
+}
+
+/// A joint's share of the forward pass, for its `D` motion components: `ν̇ = D⁻¹ (u − Uᵀ a')`
+/// from the parent's acceleration `a'` carried into the joint's frame (`a`), which becomes the
+/// body's, `a' + S ν̇`.
+#[inline]
+fn joint_acceleration<const D: usize>(
+    k: &JointConstants,
+    u_mat: &SMatrix<f64, 6, 3>,
+    d_inv: &Matrix3<f64>,
+    u: &Vector3<f64>,
+    a: &mut Vector6,
+) -> [f64; 3] {
+    let mut rhs = [0.0; 3];
+    for c in 0..D {
+        let mut s = 0.0;
+        for r in 0..6 {
+            s += u_mat[(r, c)] * a[pair(r)];
+        }
+        rhs[c] = u[c] - s;
+    }
+    let mut nu_dot = [0.0; 3];
+    for r in 0..D {
+        for e in 0..D {
+            nu_dot[r] += d_inv[(r, e)] * rhs[e];
+        }
+        a[k.motion[r]] += nu_dot[r];
+    }
+    nu_dot
 }
 
 /// The reduced reaction wrenches `𝒯` (2.57), (2.95) of the last [`forward_dynamics`] or

@@ -87,43 +87,65 @@ impl FrameChange {
 
     /// `out += Ad(g) I Ad(g*)`: an inertia `I` (dual velocity in Y to wrench in Y) added, as
     /// one in X, to `out`. `I = [[A, B], [C, Aᵀ]]` with `B`, `C` symmetric, as every inertia
-    /// here is (`P I` is symmetric, `P` the swap of the power pairing; its lower-right block
-    /// is not read). `Ad(g)` is a rotation then a translation, `[[1, 0], [S, 1]]
-    /// diag(R, R)` with `S = [t]×`: rotated, `X ↦ R X Rᵀ` block by block; translated,
-    /// `A' = A − B S`, `B' = B`, `C' = C + S A − A'ᵀ S`, and the lower-right block `A'ᵀ`.
+    /// here is (`P I` is symmetric, `P` the swap of the power pairing): of `B` and `C` the upper
+    /// triangles are read, and the lower-right block not at all. `Ad(g)` is a rotation then a
+    /// translation, `[[1, 0], [S, 1]] diag(R, R)` with `S = [t]×`: rotated, `X ↦ R X Rᵀ` block
+    /// by block; translated, `A' = A − B S`, `B' = B` and `C' = C + S A − Aᵀ S − S B S = C + N
+    /// + Nᵀ − S (B S)` with `N = S A`, symmetric, and the lower-right block `A'ᵀ`.
     pub(crate) fn fold_into(&self, i: &Matrix6, out: &mut Matrix6) {
-        let block = |r: usize, c: usize| Matrix3::from_fn(|a, b| i[(r + a, c + b)]);
-        let (r, rt, t) = (&self.rot, self.rot.transpose(), &self.t);
-        let (a, b, c) = (
-            r * block(0, 0) * rt,
-            r * block(0, 3) * rt,
-            r * block(3, 0) * rt,
-        );
-        // [t]× M: each column crossed by t; M [t]×: each row m crossing t, m × t.
-        let skew_left = |m: &Matrix3<f64>| {
-            let (c0, c1, c2) = (
-                t.cross(&m.column(0)),
-                t.cross(&m.column(1)),
-                t.cross(&m.column(2)),
-            );
-            Matrix3::new(c0.x, c1.x, c2.x, c0.y, c1.y, c2.y, c0.z, c1.z, c2.z)
+        let r = &self.rot;
+        let a = r * Matrix3::from_fn(|x, y| i[(x, y)]) * r.transpose();
+        let b = rotated_symmetric(r, |x, y| i[(x, y + 3)]);
+        let c = rotated_symmetric(r, |x, y| i[(x + 3, y)]);
+        let t = &self.t;
+        // Row k of B S is (row k of B) × t; column k of S M is t × (column k of M).
+        let bs = Matrix3::from_rows(&[
+            b.row(0).transpose().cross(t).transpose(),
+            b.row(1).transpose().cross(t).transpose(),
+            b.row(2).transpose().cross(t).transpose(),
+        ]);
+        let n = Matrix3::from_columns(&[
+            t.cross(&a.column(0)),
+            t.cross(&a.column(1)),
+            t.cross(&a.column(2)),
+        ]);
+        let sbs = |x: usize, y: usize| {
+            let (u, w) = ((x + 1) % 3, (x + 2) % 3);
+            t[u] * bs[(w, y)] - t[w] * bs[(u, y)]
         };
-        let skew_right = |m: &Matrix3<f64>| {
-            let row = |i: usize| Vector3::new(m[(i, 0)], m[(i, 1)], m[(i, 2)]).cross(t);
-            let (r0, r1, r2) = (row(0), row(1), row(2));
-            Matrix3::new(r0.x, r0.y, r0.z, r1.x, r1.y, r1.z, r2.x, r2.y, r2.z)
-        };
-        let a2 = a - skew_right(&b);
-        let c2 = c + skew_left(&a) - skew_right(&a2.transpose());
         for x in 0..3 {
             for y in 0..3 {
-                out[(x, y)] += a2[(x, y)];
-                out[(x, y + 3)] += b[(x, y)];
-                out[(x + 3, y)] += c2[(x, y)];
-                out[(x + 3, y + 3)] += a2[(y, x)];
+                let a2 = a[(x, y)] - bs[(x, y)];
+                out[(x, y)] += a2;
+                out[(y + 3, x + 3)] += a2;
+                if y >= x {
+                    let c2 = c[(x, y)] + n[(x, y)] + n[(y, x)] - sbs(x, y);
+                    out[(x, y + 3)] += b[(x, y)];
+                    out[(x + 3, y)] += c2;
+                    if y > x {
+                        out[(y, x + 3)] += b[(x, y)];
+                        out[(y + 3, x)] += c2;
+                    }
+                }
             }
         }
     }
+}
+
+/// `R X Rᵀ` of a symmetric `X` given by `entry(x, y)` for `y ≥ x` (the upper triangle), in full.
+#[inline]
+fn rotated_symmetric(r: &Matrix3<f64>, entry: impl Fn(usize, usize) -> f64) -> Matrix3<f64> {
+    let x = Matrix3::from_fn(|a, b| entry(a.min(b), a.max(b)));
+    let rx = r * x;
+    let mut out = Matrix3::zeros();
+    for a in 0..3 {
+        for b in a..3 {
+            let v = rx.row(a).dot(&r.row(b));
+            out[(a, b)] = v;
+            out[(b, a)] = v;
+        }
+    }
+    out
 }
 
 #[cfg(test)]
