@@ -119,6 +119,12 @@ fn settings_are_checked_when_the_tracker_is_built() {
         Err(ControlError::Settings(message)) => message,
         other => panic!("accepted: {other:?}"),
     };
+    // A barrier's refusal carries its position in the list.
+    let refused_barrier =
+        |settings: &TrackerSettings| match PoseTracker::from_settings(model, settings) {
+            Err(ControlError::BarrierSettings { index, message }) => (index, message),
+            other => panic!("not a barrier's refusal: {other:?}"),
+        };
     let mut same_body = TrackerSettings::default();
     same_body.end_effector = same_body.base;
     assert!(refused(&same_body).contains("must be different bodies"));
@@ -140,7 +146,9 @@ fn settings_are_checked_when_the_tracker_is_built() {
             k0: 1.0,
         },
     });
-    assert!(refused(&bad_barrier).starts_with("barrier `reach`: "));
+    let (index, message) = refused_barrier(&bad_barrier);
+    assert_eq!(index, 2, "{message}");
+    assert!(message.starts_with("barrier `reach`: "), "{message}");
 
     let mut bad_bounds = TrackerSettings::default();
     let AllocationSettings::Qp(qp) = &mut bad_bounds.allocation else {
@@ -154,14 +162,22 @@ fn settings_are_checked_when_the_tracker_is_built() {
         unreachable!()
     };
     qp.barriers[1].name = qp.barriers[0].name.clone();
-    assert!(refused(&twice).contains("barrier `elbow`: the name is used twice"));
+    assert_eq!(
+        refused_barrier(&twice),
+        (1, "barrier `elbow`: the name is used twice".to_string())
+    );
 
     let mut beyond = TrackerSettings::default();
     let AllocationSettings::Qp(qp) = &mut beyond.allocation else {
         unreachable!()
     };
     qp.barriers[0].function = FunctionSettings::Elbow { index: 7 };
-    assert!(refused(&beyond).contains("reads Γ[7] but Γ has 7 coordinates"));
+    let (index, message) = refused_barrier(&beyond);
+    assert_eq!(index, 0, "{message}");
+    assert!(
+        message.contains("reads Γ[7] but Γ has 7 coordinates"),
+        "{message}"
+    );
 
     // E (3.104) is 12 × m: the pseudoinverse needs m ≤ 12.
     let mut wide = TrackerSettings {

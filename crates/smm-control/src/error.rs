@@ -16,6 +16,16 @@ pub enum ControlError {
     /// A setting that does not fit the model.
     #[error("{0}")]
     Settings(String),
+    /// A barrier's settings that do not fit the model or the other barriers: the barrier's
+    /// position in [`QpSettings::barriers`](crate::settings::QpSettings::barriers) and the
+    /// message, which names it (``barrier `elbow`: …``).
+    #[error("{message}")]
+    BarrierSettings {
+        /// The barrier's position in the list.
+        index: usize,
+        /// What is wrong with it.
+        message: String,
+    },
     /// A barrier could not write its row of (4.48).
     #[error(transparent)]
     Barrier(#[from] BarrierError),

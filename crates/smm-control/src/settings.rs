@@ -213,30 +213,31 @@ impl Default for QpSettings {
 impl QpSettings {
     /// The QP for `m` inputs on `model`, its barriers built from their settings, then the
     /// user-defined `extra` rows. Refuses a barrier name that is empty or given twice (the log
-    /// names each row by it).
+    /// names each row by it); what is refused of a barrier is a
+    /// [`ControlError::BarrierSettings`] at its position (a repeated name at the later one).
     pub fn build(
         &self,
         model: &Model,
         m: usize,
         extra: Vec<Box<dyn Barrier + Send>>,
     ) -> Result<ClfCbfQp, ControlError> {
+        let at = |index: usize, message: String| ControlError::BarrierSettings { index, message };
         for (i, b) in self.barriers.iter().enumerate() {
             if b.name.trim().is_empty() {
-                return Err(ControlError::Settings(format!(
-                    "barrier {i} has an empty name"
-                )));
+                return Err(at(i, format!("barrier {i} has an empty name")));
             }
             if self.barriers[..i].iter().any(|other| other.name == b.name) {
-                return Err(ControlError::Settings(format!(
-                    "barrier `{}`: the name is used twice",
-                    b.name
-                )));
+                return Err(at(
+                    i,
+                    format!("barrier `{}`: the name is used twice", b.name),
+                ));
             }
         }
         let mut rows = self
             .barriers
             .iter()
-            .map(|b| b.build(model))
+            .enumerate()
+            .map(|(i, b)| b.build(model).map_err(|e| at(i, e.to_string())))
             .collect::<Result<Vec<_>, _>>()?;
         rows.extend(extra);
         let qp = ClfCbfQp::new(m, self.p_delta, rows)?.with_active_set_reuse(self.reuse_active_set);

@@ -5,8 +5,7 @@
 use super::*;
 use crate::named_settings::{self, SettingsError, Step};
 use smm_control::maneuver::{ManeuverSettings, RelocateAndTrack};
-use smm_control::settings::AllocationSettings;
-use smm_control::{JointStabilizer, PoseTracker};
+use smm_control::{ControlError, JointStabilizer, PoseTracker};
 
 /// `[control]`: the rate, and the controller `controller` names from its own tables (those of
 /// another controller refused), names resolved against the controller's model file `own` (its
@@ -125,13 +124,10 @@ fn tracker(
         named_settings::tracker_settings(own, v, Some(1.0 / rate))
     })?;
     PoseTracker::from_settings(&own.model, &settings).map_err(|e| {
-        // A barrier's error names it: located at its item (a repeated name at the last).
+        // A barrier's refusal is located at its item (a repeated name at the later one).
         let message = e.to_string();
-        let barrier = match &settings.allocation {
-            AllocationSettings::Qp(qp) => qp
-                .barriers
-                .iter()
-                .rposition(|b| message.starts_with(&format!("barrier `{}`:", b.name))),
+        let barrier = match e {
+            ControlError::BarrierSettings { index, .. } => Some(index),
             _ => None,
         };
         match barrier {
