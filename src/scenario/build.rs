@@ -173,10 +173,11 @@ impl Context<'_> {
     /// The body named `name`, or an error at its span that lists the model's bodies.
     fn body(&self, name: &Spanned<String>, key: &str) -> Result<usize> {
         self.file.model.body_index(name.get_ref()).ok_or_else(|| {
-            self.src.invalid(
+            self.src.invalid_about(
                 &name.span(),
+                key,
                 format!(
-                    "`{key}`: the model has no body `{}`; its bodies are {}",
+                    "the model has no body `{}`; its bodies are {}",
                     name.get_ref(),
                     quoted(body_names(&self.file.model))
                 ),

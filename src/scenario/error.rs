@@ -45,6 +45,10 @@ pub enum ScenarioError {
         at: Location,
         /// What.
         message: String,
+        /// The dotted key the error is about, where it is about one (`message` then starts
+        /// with it, `` `control.tracker.base`: … ``): a key whose value the file may hold in a
+        /// table it is located at rather than at the key itself.
+        key: Option<String>,
     },
     /// The model file named by `model` could not be read.
     #[error("{at}: model `{model}`: cannot read {tried}: {error}")]
@@ -112,6 +116,7 @@ impl Source<'_> {
         ScenarioError::Invalid {
             at: self.at(span),
             message: message.into(),
+            key: None,
         }
     }
 
@@ -124,10 +129,22 @@ impl Source<'_> {
                 .rev()
                 .find_map(|n| span_of(root.get_ref(), &path[..n]))
         });
-        self.invalid(
-            &span.unwrap_or(0..0),
-            format!("`{}`: {message}", dotted(path)),
-        )
+        self.invalid_about(&span.unwrap_or(0..0), &dotted(path), message)
+    }
+
+    /// A [`ScenarioError::Invalid`] at `span` about the dotted `key`, which leads the message:
+    /// `` `key`: message ``.
+    pub fn invalid_about(
+        &self,
+        span: &Range<usize>,
+        key: &str,
+        message: impl fmt::Display,
+    ) -> ScenarioError {
+        ScenarioError::Invalid {
+            at: self.at(span),
+            message: format!("`{key}`: {message}"),
+            key: Some(key.to_owned()),
+        }
     }
 
     /// A [`ScenarioError::Syntax`] from the TOML reader's error, prefixed by the table it is

@@ -247,11 +247,11 @@ impl Applied {
             .unwrap_or(&text)
             .to_owned();
         // An error about a key that holds an override's value (a table the reader cannot look
-        // into, such as a barrier's `condition`) names the key first: `` `a.b`: … ``.
-        let about = message
-            .strip_prefix('`')
-            .and_then(|m| m.split_once("`: "))
-            .map(|(key, _)| key);
+        // into, such as a barrier's `condition`) carries that key.
+        let about = match &error {
+            ScenarioError::Invalid { key, .. } => key.as_deref(),
+            _ => None,
+        };
         let inside = |path: &[Step]| {
             span_of(root.get_ref(), path).is_some_and(|span| {
                 let start = Location::of(&at.origin, &self.text, span.start);

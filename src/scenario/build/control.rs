@@ -70,7 +70,7 @@ pub(super) fn control(
             })?;
             JointStabilizer::from_settings(&own.model, &settings).map_err(|e| {
                 let at = span(&t.stabilizer).unwrap_or_else(|| c.span());
-                src.invalid(&at, format!("`control.stabilizer`: {e}"))
+                src.invalid_about(&at, "control.stabilizer", e)
             })?;
             Controller::JointStabilization(settings)
         }
@@ -143,8 +143,7 @@ fn tracker(
             ),
             None => {
                 let at = span(&t.tracker).unwrap_or_else(|| t.controller.span());
-                ctx.src
-                    .invalid(&at, format!("`control.tracker`: {message}"))
+                ctx.src.invalid_about(&at, "control.tracker", message)
             }
         }
     })?;
@@ -186,9 +185,10 @@ fn relocate_and_track(
     // What the maneuver refuses may be about its own settings or about the tracker's (the
     // rail, the actuators): located at the controller.
     .map_err(|e| {
-        src.invalid(
+        src.invalid_about(
             &t.controller.span(),
-            format!("`control`: the relocate-and-track maneuver: {e}"),
+            "control",
+            format!("the relocate-and-track maneuver: {e}"),
         )
     })?;
     let circle = Circle::thesis();

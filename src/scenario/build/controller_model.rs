@@ -13,7 +13,7 @@ pub(super) fn controller_model(
 ) -> Result<ModelFile> {
     let file = load_model(path, src, dir)?;
     same_topology(&file.model, plant)
-        .map_err(|why| src.invalid(&path.span(), format!("`control.model`: {why}")))?;
+        .map_err(|why| src.invalid_about(&path.span(), "control.model", why))?;
     Ok(file)
 }
 

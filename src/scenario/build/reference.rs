@@ -35,12 +35,11 @@ pub(super) fn reference(
                 start.translation_reference() + to_vector(vector3(o, "offset", src)?)
             }
             None if kind == ReferenceKind::PointToPoint => {
-                return Err(src.invalid(
+                return Err(src.invalid_about(
                     &t.kind.span(),
-                    format!(
-                        "`{key}`: a `point_to_point` move needs `position` (inertial) or `offset` \
-                         (from the body's position at t = 0) [m]"
-                    ),
+                    key,
+                    "a `point_to_point` move needs `position` (inertial) or `offset` (from the \
+                     body's position at t = 0) [m]",
                 ));
             }
             None => start.translation_reference(),
@@ -110,9 +109,10 @@ pub(super) fn reference(
                 .as_ref()
                 .map_or(Ok(0.0), |s| non_negative(s, "start", src))?;
             let Some(duration) = &t.duration else {
-                return Err(src.invalid(
+                return Err(src.invalid_about(
                     &t.kind.span(),
-                    format!("`{key}`: a `point_to_point` move needs `duration` [s]"),
+                    key,
+                    "a `point_to_point` move needs `duration` [s]",
                 ));
             };
             let duration = positive(duration, "duration", src)?;
