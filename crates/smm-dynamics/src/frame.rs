@@ -90,8 +90,9 @@ impl FrameChange {
     /// here is (`P I` is symmetric, `P` the swap of the power pairing): of `B` and `C` the upper
     /// triangles are read, and the lower-right block not at all. `Ad(g)` is a rotation then a
     /// translation, `[[1, 0], [S, 1]] diag(R, R)` with `S = [t]×`: rotated, `X ↦ R X Rᵀ` block
-    /// by block; translated, `A' = A − B S`, `B' = B` and `C' = C + S A − Aᵀ S − S B S = C + N
-    /// + Nᵀ − S (B S)` with `N = S A`, symmetric, and the lower-right block `A'ᵀ`.
+    /// by block; translated, `A' = A − B S`, `B' = B`, the symmetric
+    /// `C' = C + S A − Aᵀ S − S B S = C + N + Nᵀ − S (B S)` with `N = S A`, and the lower-right
+    /// block `A'ᵀ`.
     pub(crate) fn fold_into(&self, i: &Matrix6, out: &mut Matrix6) {
         let r = &self.rot;
         let a = r * Matrix3::from_fn(|x, y| i[(x, y)]) * r.transpose();
