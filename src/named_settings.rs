@@ -565,16 +565,23 @@ impl Names<'_> {
 /// The model has no `what` (singular, plural) called `name`: the error lists those it has.
 fn unknown<'a>(
     path: &[Step],
-    (one, many): (&str, &str),
+    what: (&str, &str),
     name: &str,
     names: impl Iterator<Item = &'a str>,
 ) -> SettingsError {
-    SettingsError::at(
-        path,
-        format!(
-            "the model has no {one} `{name}`; its {many} are {}",
-            quoted(names)
-        ),
+    SettingsError::at(path, not_in_model(what, name, names))
+}
+
+/// `the model has no body `x`; its bodies are …`: a name the model does not have, for an error
+/// message, with the names it has (`what` singular and plural).
+pub(crate) fn not_in_model<S: AsRef<str>>(
+    (one, many): (&str, &str),
+    name: &str,
+    names: impl IntoIterator<Item = S>,
+) -> String {
+    format!(
+        "the model has no {one} `{name}`; its {many} are {}",
+        quoted(names)
     )
 }
 

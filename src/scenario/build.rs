@@ -47,7 +47,7 @@ use super::spec::{
     Tracking,
 };
 use crate::model_file::{ModelFile, PackagePath, parse_model_at};
-use crate::named_settings::quoted;
+use crate::named_settings::{not_in_model, quoted};
 
 /// The log's channel groups (`docs/mcap.md`), in the order they are written: the names of
 /// [`crate::log::Channel::ALL`].
@@ -176,10 +176,10 @@ impl Context<'_> {
             self.src.invalid_about(
                 &name.span(),
                 key,
-                format!(
-                    "the model has no body `{}`; its bodies are {}",
+                not_in_model(
+                    ("body", "bodies"),
                     name.get_ref(),
-                    quoted(body_names(&self.file.model))
+                    body_names(&self.file.model),
                 ),
             )
         })

@@ -123,28 +123,21 @@ fn tracker(
     let settings = read(&t.tracker, "tracker", ctx, |v| {
         named_settings::tracker_settings(own, v, Some(1.0 / rate))
     })?;
-    PoseTracker::from_settings(&own.model, &settings).map_err(|e| {
+    PoseTracker::from_settings(&own.model, &settings).map_err(|e| match e {
         // A barrier's refusal is located at its item (a repeated name at the later one).
-        let message = e.to_string();
-        let barrier = match e {
-            ControlError::BarrierSettings { index, .. } => Some(index),
-            _ => None,
-        };
-        match barrier {
-            Some(i) => ctx.src.invalid_at(
-                &[
-                    Step::Key("control".into()),
-                    Step::Key("tracker".into()),
-                    Step::Key("allocation".into()),
-                    Step::Key("barriers".into()),
-                    Step::Index(i),
-                ],
-                message,
-            ),
-            None => {
-                let at = span(&t.tracker).unwrap_or_else(|| t.controller.span());
-                ctx.src.invalid_about(&at, "control.tracker", message)
-            }
+        ControlError::BarrierSettings { index, message } => ctx.src.invalid_at(
+            &[
+                Step::Key("control".into()),
+                Step::Key("tracker".into()),
+                Step::Key("allocation".into()),
+                Step::Key("barriers".into()),
+                Step::Index(index),
+            ],
+            message,
+        ),
+        e => {
+            let at = span(&t.tracker).unwrap_or_else(|| t.controller.span());
+            ctx.src.invalid_about(&at, "control.tracker", e)
         }
     })?;
     Ok(settings)

@@ -88,7 +88,6 @@ pub(super) fn plant(
 /// The bodies `body` selects: one by index or name, or all (`"*"`).
 fn selected(body: &Spanned<BodySelector>, model: &Model, src: Source<'_>) -> Result<Vec<usize>> {
     let n = model.n_bodies();
-    let names: Vec<&str> = model.bodies().iter().map(|b| b.name.as_str()).collect();
     match body.get_ref() {
         BodySelector::All => Ok((0..n).collect()),
         BodySelector::Index(i) => usize::try_from(*i)
@@ -108,8 +107,8 @@ fn selected(body: &Spanned<BodySelector>, model: &Model, src: Source<'_>) -> Res
             src.invalid(
                 &body.span(),
                 format!(
-                    "`body`: the model has no body `{name}`; its bodies are {} (or \"*\", all)",
-                    quoted(&names)
+                    "`body`: {} (or \"*\", all)",
+                    not_in_model(("body", "bodies"), name, body_names(model))
                 ),
             )
         }),
