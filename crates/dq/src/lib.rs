@@ -32,6 +32,7 @@
 //! enable `libm`). The `serde` feature derives `Serialize`/`Deserialize`.
 #![cfg_attr(not(feature = "std"), no_std)]
 
+pub mod cholesky;
 mod convert;
 mod dual_quaternion;
 mod error;

@@ -12,6 +12,8 @@
 //! (`G_jk = J_c,j Γ̈_k`, symmetric positive definite) and `Γ̈ = Γ̈₀ + Σ λ_k Γ̈_k`. Linear in the
 //! input, so `Φ + Ψ u` (3.38) holds for a coupled model as it does for the tree.
 
+use dq::cholesky::{cholesky_factor, cholesky_solve};
+
 use crate::error::{DynamicsError, ModelError};
 use crate::{Joint, JointType};
 
@@ -142,7 +144,8 @@ pub(crate) fn unit_force(model: &crate::Model, c: &Coupling, actuation: &mut [f6
 }
 
 /// Fills `G_jk = J_c,j Γ̈_k` from the unit responses and factors it in place (Cholesky, lower
-/// triangle, row-major `K × K`); [`DynamicsError::Singular`] if it is not positive definite.
+/// triangle, column-major `K × K`, [`dq::cholesky`]); [`DynamicsError::Singular`] if it is not
+/// positive definite.
 pub(crate) fn factor_gram(
     model: &crate::Model,
     ws: &mut crate::Workspace,
@@ -154,42 +157,7 @@ pub(crate) fn factor_gram(
             ws.coupling_gram[j * kk + k] = constraint_row(model, c, response);
         }
     }
-    cholesky_in_place(&mut ws.coupling_gram, kk)
-}
-
-/// The lower Cholesky factor `L` of the symmetric positive definite `K × K` row-major `a`,
-/// written over its lower triangle (the symmetric average of `a` is factored).
-fn cholesky_in_place(a: &mut [f64], kk: usize) -> Result<(), DynamicsError> {
-    for j in 0..kk {
-        for i in j..kk {
-            let mut s = 0.5 * (a[i * kk + j] + a[j * kk + i]);
-            for p in 0..j {
-                s -= a[i * kk + p] * a[j * kk + p];
-            }
-            if i == j {
-                if !(s > 0.0 && s.is_finite()) {
-                    return Err(DynamicsError::Singular);
-                }
-                a[j * kk + j] = s.sqrt();
-            } else {
-                a[i * kk + j] = s / a[j * kk + j];
-            }
-        }
-    }
-    Ok(())
-}
-
-/// Solves `L Lᵀ x = b` in place, `l` from [`cholesky_in_place`].
-fn cholesky_solve(l: &[f64], b: &mut [f64]) {
-    let kk = b.len();
-    for i in 0..kk {
-        let s: f64 = (0..i).map(|p| l[i * kk + p] * b[p]).sum();
-        b[i] = (b[i] - s) / l[i * kk + i];
-    }
-    for i in (0..kk).rev() {
-        let s: f64 = (i + 1..kk).map(|p| l[p * kk + i] * b[p]).sum();
-        b[i] = (b[i] - s) / l[i * kk + i];
-    }
+    cholesky_factor(&mut ws.coupling_gram, kk).ok_or(DynamicsError::Singular)
 }
 
 impl crate::Model {

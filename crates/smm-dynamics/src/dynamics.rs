@@ -375,7 +375,7 @@ fn coupling_responses(
     for (k, c) in model.couplings().iter().enumerate() {
         ws.bias.fill(Vector6::zeros());
         coupling::unit_force(model, c, ws.actuation.as_mut_slice());
-        articulated_pass(model, ws, state, false);
+        articulated_pass(model, ws, state, Sources::All);
         ws.coupling_acc[k * n..(k + 1) * n].copy_from_slice(&ws.acc);
         ws.coupling_gamma_ddot[k * d..(k + 1) * d].copy_from_slice(ws.gamma_ddot.as_slice());
     }
@@ -452,9 +452,10 @@ pub enum UnitInput {
 /// [`solve`] with [`Terms::InputOnly`] for the input that is `unit` alone: one column of the
 /// response to the inputs, as the controller's linearization (3.39)–(3.40) takes one per
 /// actuator, without building that input — no wrench to move into the bodies' frames and no
-/// input to check but the index. The results equal that solve's (a zero may differ in sign).
-/// Needs the last [`factorize`] at `state`; refuses a state of another model's length and an
-/// index past the model's coordinates or the six wrench components
+/// input to check but the index, and a backward pass along the input's path to the base only
+/// (the articulated bias is zero elsewhere). The results equal that solve's (a zero may differ
+/// in sign). Needs the last [`factorize`] at `state`; refuses a state of another model's length
+/// and an index past the model's coordinates or the six wrench components
 /// ([`DynamicsError::OutOfRange`]).
 pub fn solve_unit(
     model: &Model,
@@ -472,12 +473,21 @@ pub fn solve_unit(
     }
     ws.bias.fill(Vector6::zeros());
     ws.actuation.fill(0.0);
-    match unit {
-        UnitInput::Actuation(k) => ws.actuation[k] = 1.0,
-        // As `bias_wrenches`: the base's bias is minus its wrench.
-        UnitInput::BaseWrench(k) => ws.bias[0][k] = -1.0,
-    }
-    passes(model, ws, state, false);
+    let source = match unit {
+        UnitInput::Actuation(k) => {
+            ws.actuation[k] = 1.0;
+            // Joint j, between its parent and body j + 1, owns coordinates from its offset.
+            model
+                .joints()
+                .partition_point(|joint| joint.gamma_offset <= k)
+        }
+        UnitInput::BaseWrench(k) => {
+            // As `bias_wrenches`: the base's bias is minus its wrench.
+            ws.bias[0][k] = -1.0;
+            0
+        }
+    };
+    passes(model, ws, state, Sources::Path(source));
     Ok(())
 }
 
@@ -520,13 +530,31 @@ fn solve_checked(model: &Model, ws: &mut Workspace, state: &State, input: &Input
         full,
     );
     ws.actuation.copy_from(&input.joint_actuation);
-    passes(model, ws, state, full);
+    let sources = if full {
+        Sources::AllWithDrift
+    } else {
+        Sources::All
+    };
+    passes(model, ws, state, sources);
+}
+
+/// Where the backward pass of [`articulated_pass`] finds bias wrenches and actuation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Sources {
+    /// Anywhere, with the velocity-product terms `c` of every joint (the drift).
+    AllWithDrift,
+    /// Anywhere, without the velocity-product terms.
+    All,
+    /// A unit input: on the joint of this body (its actuation) or on the base (body 0, its
+    /// wrench) alone. The articulated bias is zero off the body's path to the base, so the
+    /// backward pass walks that path alone; the forward pass visits every body as before.
+    Path(usize),
 }
 
 /// From the bias wrenches and the actuation in `ws`: the articulated-body passes, for a
 /// coupled model the coupling forces ([`coupling::apply`]), then `𝒴̇`.
-fn passes(model: &Model, ws: &mut Workspace, state: &State, full: bool) {
-    articulated_pass(model, ws, state, full);
+fn passes(model: &Model, ws: &mut Workspace, state: &State, sources: Sources) {
+    articulated_pass(model, ws, state, sources);
     if !model.couplings().is_empty() {
         coupling::apply(model, ws);
     }
@@ -544,27 +572,24 @@ fn body_accelerations(model: &Model, ws: &mut Workspace) {
 
 /// The backward pass of the bias wrenches `ws.bias` and the joint actuation `ws.actuation`,
 /// folded into each parent's articulated bias, and the forward pass from the base out to the
-/// leaves (with the velocity-product terms if `full`): `ws.acc`, `ws.gamma_ddot`.
-fn articulated_pass(model: &Model, ws: &mut Workspace, state: &State, full: bool) {
-    for b in 0..model.n_bodies() {
-        ws.pa[b] = ws.bias[b];
-    }
-    for b in (1..model.n_bodies()).rev() {
-        let j = b - 1;
-        let (k, joint) = (model.joint_constants(j), &model.joints()[j]);
-        let actuation = &ws.actuation.as_slice()[joint.gamma_offset..];
-        let (u_mat, d_inv) = (&ws.u_mat[j], &ws.d_inv[j]);
-        let (u, mut pa) = match k.dof {
-            1 => joint_bias::<1>(k, actuation, &ws.pa[b], u_mat, d_inv),
-            2 => joint_bias::<2>(k, actuation, &ws.pa[b], u_mat, d_inv),
-            _ => joint_bias::<3>(k, actuation, &ws.pa[b], u_mat, d_inv),
-        };
-        ws.u_force[j] = u;
-        if full {
-            pa += ws.ia[b] * ws.c_acc[j];
+/// leaves (with the velocity-product terms for [`Sources::AllWithDrift`]): `ws.acc`,
+/// `ws.gamma_ddot`.
+fn articulated_pass(model: &Model, ws: &mut Workspace, state: &State, sources: Sources) {
+    let full = sources == Sources::AllWithDrift;
+    if let Sources::Path(body) = sources {
+        ws.pa.fill(Vector6::zeros());
+        ws.pa[0] = ws.bias[0];
+        ws.u_force.fill(Vector3::zeros());
+        let mut b = body;
+        while b > 0 {
+            fold_bias(model, ws, b, false);
+            b = model.joints()[b - 1].parent;
         }
-        let up = ws.x[j].up(&pa);
-        ws.pa[joint.parent] += up;
+    } else {
+        ws.pa.copy_from_slice(&ws.bias);
+        for b in (1..model.n_bodies()).rev() {
+            fold_bias(model, ws, b, full);
+        }
     }
     let p0 = ws.pa[0];
     ws.acc[0] = -ws.ia0.solve(&Vector6::from_fn(|r, _| p0[pair(r)]));
@@ -607,6 +632,27 @@ fn articulated_pass(model: &Model, ws: &mut Workspace, state: &State, full: bool
             *o += extra;
         }
     }
+}
+
+/// Body `b`'s step of the backward pass: its joint's `u` and `p^A + U D⁻¹ u` (plus `I^A c`,
+/// the velocity-product term, if `full`) carried into the parent's articulated bias.
+#[inline(always)]
+fn fold_bias(model: &Model, ws: &mut Workspace, b: usize, full: bool) {
+    let j = b - 1;
+    let (k, joint) = (model.joint_constants(j), &model.joints()[j]);
+    let actuation = &ws.actuation.as_slice()[joint.gamma_offset..];
+    let (u_mat, d_inv) = (&ws.u_mat[j], &ws.d_inv[j]);
+    let (u, mut pa) = match k.dof {
+        1 => joint_bias::<1>(k, actuation, &ws.pa[b], u_mat, d_inv),
+        2 => joint_bias::<2>(k, actuation, &ws.pa[b], u_mat, d_inv),
+        _ => joint_bias::<3>(k, actuation, &ws.pa[b], u_mat, d_inv),
+    };
+    ws.u_force[j] = u;
+    if full {
+        pa += ws.ia[b] * ws.c_acc[j];
+    }
+    let up = ws.x[j].up(&pa);
+    ws.pa[joint.parent] += up;
 }
 
 /// A joint's share of the backward pass, for its `D` motion components: `u = τ − Sᵀ p^A` (the

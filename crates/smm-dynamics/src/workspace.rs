@@ -71,7 +71,7 @@ pub struct Workspace {
     pub(crate) jacobian: DMatrix<f64>,
     /// Per coupling `k` ([`crate::coupling`]), the response to its unit force `J_cᵀ e_k`: each
     /// body's dual acceleration in its frame (`coupling_acc[k N + b]`) and `Γ̈`
-    /// (`coupling_gamma_ddot[k D ..]`); the Cholesky factor of `G = J_c M⁻¹ J_cᵀ` (row-major);
+    /// (`coupling_gamma_ddot[k D ..]`); the Cholesky factor of `G = J_c M⁻¹ J_cᵀ` (column-major);
     /// `λ` of the last solve.
     pub(crate) coupling_acc: Vec<Vector6>,
     pub(crate) coupling_gamma_ddot: Vec<f64>,

@@ -4,8 +4,11 @@
 use std::cell::RefCell;
 
 use dq::DualQuaternion;
-use dq::lu::{lu_factor, lu_solve, lu_solve_rows};
-use nalgebra::{DMatrix, DVector, Vector3};
+use dq::cholesky::{
+    back_substitute, back_substitute_rows, cholesky_factor, forward_substitute,
+    forward_substitute_rows,
+};
+use nalgebra::{DMatrix, Vector3};
 use smm_dynamics::{JointType, Model, State, Workspace, body_jacobian, forward_kinematics};
 
 use super::{BarrierError, Configuration, parameter};
@@ -46,11 +49,13 @@ const CURVATURE_STEP: f64 = 3e-6;
 /// joints nearer the base. This holds for every joint type, since each screw column is the
 /// joint's velocity in its own moved frame per unit rate. A joint's columns depend on its own
 /// coordinates only for S, whose `M(φ, θ)` of (2.51) is differentiated in closed form; R, P, C
-/// and U have constant columns in their moved frames. Where the Gram matrix is singular
+/// and U have constant columns in their moved frames. The bracket is bilinear, so the sums over
+/// `m` are brackets with running sums along each tracked body's path: D brackets a body, not
+/// D²/2. `G` is factored by Cholesky, `G = L Lᵀ`, so `w_T = Π L_kk`. Where `G` is singular
 /// (`w_T = 0`, a kink of the square root), the gradient falls back to central differences
 /// (step 1e-6, 2D evaluations). The curvature along Γ̇ is in closed form too, from the same
-/// brackets (`analytic_curvature`); with a spherical joint on a path, or at a singular Gram
-/// matrix, it is a forward difference of the gradient from Γ (step 3e-6): one more
+/// brackets and `L` (`analytic_curvature`); with a spherical joint on a path, or at a singular
+/// Gram matrix, it is a forward difference of the gradient from Γ (step 3e-6): one more
 /// evaluation. The value and the gradient at Γ are kept between the calls, so one barrier row
 /// costs one evaluation of the kinematics and the Jacobians (about 1.4 µs on the thesis
 /// model), one gradient and one curvature. The model is cloned and the evaluations use
@@ -60,18 +65,19 @@ pub struct TaskManipulability {
     model: Model,
     bodies: Vec<usize>,
     coordinates: Vec<usize>,
-    brackets: Vec<Bracket>,
+    path: Vec<PathJoint>,
     spherical: Vec<SphericalJoint>,
     scratch: RefCell<Scratch>,
 }
 
-/// Columns `n` and `m` of the block of tracked body `block` with `∂J_n/∂Γ_m = [J_n, J_m]`:
-/// `m` a coordinate of a joint nearer the body than `n`'s, on the body's path.
+/// A joint on the path of tracked body `block` to the base, its coordinates `offset..offset +
+/// dof`: the columns of that block whose derivatives by a coordinate `m` nearer the body are
+/// the Lie brackets `[J_n, J_m]`. Kept block by block, each from the body toward the base.
 #[derive(Clone, Copy, Debug)]
-struct Bracket {
+struct PathJoint {
     block: usize,
-    n: usize,
-    m: usize,
+    offset: usize,
+    dof: usize,
 }
 
 /// A spherical joint on the path of tracked body `body` (block `block`): its columns depend on
@@ -90,14 +96,14 @@ struct Scratch {
     state: State,
     jacobian: DMatrix<f64>,
     stacked: DMatrix<f64>,
+    /// `G`, then its Cholesky factor `L` (lower triangle).
     gram: DMatrix<f64>,
-    pivots: Vec<usize>,
     probe: Vec<f64>,
     /// The point at which a gradient is taken.
     base: Vec<f64>,
-    /// `P` (rows × D) and one right-hand side of its solves.
+    /// `P` (rows × D), and `K = J_T L⁻ᵀ` (`J_T` tall) or `L⁻¹ J_T` (wide), rows × D.
     weights: DMatrix<f64>,
-    rhs: DVector<f64>,
+    k: DMatrix<f64>,
     /// The last gradient taken.
     grad: Vec<f64>,
     /// The last Γ at which `w_T` itself was asked for, its value and, if `has_gradient`, its
@@ -109,11 +115,12 @@ struct Scratch {
     /// Whether `J_T`, the factors of `G` and `P` are still those of the centre's analytic
     /// gradient (no other evaluation since).
     factored_centre: bool,
-    /// `J̇_T`, `J̈_T` and `Ṗ` along a direction v (rows × D), and `Ġ`, for the curvature.
+    /// `J̇_T` and `J̈_T` along a direction v, `C` of `J̇_T` as `K` of `J_T` (each rows × D), and
+    /// `B = Kᵀ C` (tall) or `K Cᵀ` (wide), for the curvature.
     jdot: DMatrix<f64>,
     jddot: DMatrix<f64>,
-    pdot: DMatrix<f64>,
-    gdot: DMatrix<f64>,
+    c: DMatrix<f64>,
+    b: DMatrix<f64>,
 }
 
 /// The six rows of a body Jacobian (2.54) that carry ω and v: all but the scalar rows 0 and 4.
@@ -136,40 +143,33 @@ impl TaskManipulability {
         let d = model.dof();
         let rows = 6 * bodies.len();
         let size = rows.min(d);
-        let (mut brackets, mut spherical) = (Vec::new(), Vec::new());
+        let (mut path, mut spherical) = (Vec::new(), Vec::new());
         for (block, &body) in bodies.iter().enumerate() {
-            // The joints from the body back to the base: index 0 is the nearest the body.
-            let mut path = Vec::new();
+            // The joints from the body back to the base, the nearest the body first.
             let mut b = body;
             while let Some(j) = model.parent_joint(b) {
-                path.push(j);
-                b = model.joints()[j].parent;
-            }
-            for (near, &jm) in path.iter().enumerate() {
-                let joint_m = &model.joints()[jm];
-                for &jn in &path[near + 1..] {
-                    let joint_n = &model.joints()[jn];
-                    for n in joint_n.gamma_offset..joint_n.gamma_offset + joint_n.dof() {
-                        for m in joint_m.gamma_offset..joint_m.gamma_offset + joint_m.dof() {
-                            brackets.push(Bracket { block, n, m });
-                        }
-                    }
-                }
-                if joint_m.kind == JointType::Spherical {
+                let joint = &model.joints()[j];
+                path.push(PathJoint {
+                    block,
+                    offset: joint.gamma_offset,
+                    dof: joint.dof(),
+                });
+                if joint.kind == JointType::Spherical {
                     spherical.push(SphericalJoint {
                         block,
                         body,
-                        joint: jm,
-                        offset: joint_m.gamma_offset,
+                        joint: j,
+                        offset: joint.gamma_offset,
                     });
                 }
+                b = joint.parent;
             }
         }
         Ok(Self {
             model: model.clone(),
             bodies: bodies.to_vec(),
             coordinates: (0..d).collect(),
-            brackets,
+            path,
             spherical,
             scratch: RefCell::new(Scratch {
                 ws: Workspace::new(model),
@@ -177,11 +177,10 @@ impl TaskManipulability {
                 jacobian: DMatrix::zeros(8, d),
                 stacked: DMatrix::zeros(rows, d),
                 gram: DMatrix::zeros(size, size),
-                pivots: vec![0; size],
                 probe: vec![0.0; d],
                 base: vec![0.0; d],
                 weights: DMatrix::zeros(rows, d),
-                rhs: DVector::zeros(size),
+                k: DMatrix::zeros(rows, d),
                 grad: vec![0.0; d],
                 centre: vec![f64::NAN; d],
                 centre_value: f64::NAN,
@@ -190,8 +189,8 @@ impl TaskManipulability {
                 factored_centre: false,
                 jdot: DMatrix::zeros(rows, d),
                 jddot: DMatrix::zeros(rows, d),
-                pdot: DMatrix::zeros(rows, d),
-                gdot: DMatrix::zeros(size, size),
+                c: DMatrix::zeros(rows, d),
+                b: DMatrix::zeros(size, size),
             }),
         })
     }
@@ -201,8 +200,9 @@ impl TaskManipulability {
         &self.bodies
     }
 
-    /// `w_T` at Γ = `s.probe`; leaves the kinematics, `J_T` and the LU factors of its Gram
-    /// matrix in `s`. `None` for the value where the factorization fails (then `w_T = 0`).
+    /// `w_T` at Γ = `s.probe`; leaves the kinematics, `J_T` and the Cholesky factor `L` of its
+    /// Gram matrix `G` in `s`, so that `w_T = √det G = Π L_kk`. `None` for the value where
+    /// `G` is not positive definite to round-off (then `w_T = 0`).
     fn eval_factored(&self, s: &mut Scratch) -> Option<f64> {
         s.factored_centre = false;
         let Scratch {
@@ -211,7 +211,6 @@ impl TaskManipulability {
             jacobian,
             stacked,
             gram,
-            pivots,
             probe,
             ..
         } = s;
@@ -223,33 +222,11 @@ impl TaskManipulability {
                 stacked.row_mut(6 * k + r).copy_from(&jacobian.row(row));
             }
         }
-        // G = J_Tᵀ J_T (columns) or J_T J_Tᵀ (rows), its upper triangle summed and mirrored
-        // (nalgebra's general product packs its operands first: a copy dearer than the sums).
-        let tall = stacked.nrows() >= stacked.ncols();
-        let (n, len) = if tall {
-            (stacked.ncols(), stacked.nrows())
-        } else {
-            (stacked.nrows(), stacked.ncols())
-        };
-        let entry = |a: usize, k: usize| {
-            if tall {
-                stacked[(k, a)]
-            } else {
-                stacked[(a, k)]
-            }
-        };
-        for a in 0..n {
-            for b in a..n {
-                let g: f64 = (0..len).map(|k| entry(a, k) * entry(b, k)).sum();
-                gram[(a, b)] = g;
-                gram[(b, a)] = g;
-            }
-        }
-        lu_factor(gram, pivots)?;
-        let swaps = pivots.iter().enumerate().filter(|(k, p)| k != *p).count();
-        let sign = if swaps % 2 == 0 { 1.0 } else { -1.0 };
-        let det = (0..gram.nrows()).fold(sign, |product, k| product * gram[(k, k)]);
-        Some(det.max(0.0).sqrt())
+        // G = J_Tᵀ J_T (tall) or J_T J_Tᵀ (wide).
+        short_product(stacked, stacked, gram);
+        let n = gram.nrows();
+        cholesky_factor(gram.as_mut_slice(), n)?;
+        Some((0..n).map(|k| gram[(k, k)]).product())
     }
 
     /// `w_T` at Γ = `s.probe`.
@@ -281,35 +258,44 @@ impl TaskManipulability {
             ws,
             stacked,
             gram,
-            pivots,
             weights,
-            rhs,
+            k,
             grad,
             base,
             ..
         } = s;
-        let (rows, d) = stacked.shape();
-        if rows >= d {
-            // P = J G⁻¹, every row at once: G pᵀ = J_rᵀ (G symmetric).
-            weights.copy_from(stacked);
-            lu_solve_rows(gram, pivots, weights);
+        // P = J G⁻¹ = K L⁻¹ (`J` tall, every row at once), or G⁻¹ J = L⁻ᵀ K (wide, by columns).
+        let tall = root_of(gram, stacked, k);
+        weights.copy_from(k);
+        let (l, n) = (gram.as_slice(), gram.nrows());
+        if tall {
+            back_substitute_rows(l, weights.as_mut_slice(), n);
         } else {
-            // P = G⁻¹ J, column by column.
-            for c in 0..d {
-                for r in 0..rows {
-                    rhs[r] = stacked[(r, c)];
-                }
-                lu_solve(gram, pivots, rhs);
-                for r in 0..rows {
-                    weights[(r, c)] = rhs[r];
-                }
+            for column in weights.as_mut_slice().chunks_exact_mut(n) {
+                back_substitute(l, column);
             }
         }
         grad.fill(0.0);
-        for &Bracket { block, n, m } in &self.brackets {
-            let (b_w, b_v) = lie_bracket(twist(stacked, block, n), twist(stacked, block, m));
-            let (p_w, p_v) = twist(weights, block, n);
-            grad[m] += p_w.dot(&b_w) + p_v.dot(&b_v);
+        // ∂w_T/∂Γ_m / w_T = Σ_n P_n · [J_n, J_m] over the columns n farther from the body than
+        // m, = Q · J_m with Q = Σ_n ad*(J_n) P_n, (p_ω × ω_n + p_v × v_n, p_v × ω_n): one sum
+        // per block from the base toward the body.
+        for block in self.path.chunk_by(|a, b| a.block == b.block) {
+            let mut q = (Vector3::zeros(), Vector3::zeros());
+            for joint in block.iter().rev() {
+                let columns = joint.offset..joint.offset + joint.dof;
+                for m in columns.clone() {
+                    let (w_m, v_m) = twist(stacked, joint.block, m);
+                    grad[m] += q.0.dot(&w_m) + q.1.dot(&v_m);
+                }
+                for n in columns {
+                    let ((w_n, v_n), (p_w, p_v)) = (
+                        twist(stacked, joint.block, n),
+                        twist(weights, joint.block, n),
+                    );
+                    q.0 += p_w.cross(&w_n) + p_v.cross(&v_n);
+                    q.1 += p_v.cross(&w_n);
+                }
+            }
         }
         for sj in &self.spherical {
             // The body-axes images A_i of a unit rotation about the joint's axis i, and the
@@ -346,86 +332,65 @@ impl TaskManipulability {
     }
 
     /// `vᵀ∇²w_T v`, the second derivative of `w_T(Γ + s v)` at s = 0, in closed form from what
-    /// the analytic gradient left at Γ (`J = J_T`, the factors of `G`, `P`; no spherical joint,
+    /// the analytic gradient left at Γ (the factor `L` of `G`, `K`, `P`; no spherical joint,
     /// whose columns depend on their own angles): along v, `J̇_n = Σ_m v_m [J_n, J_m]` and
-    /// `J̈_n = Σ_m v_m ([J̇_n, J_m] + [J_n, J̇_m])` (the brackets of the gradient); with
-    /// `a = Σ P∘J̇` (so that `∇w_T · v = w_T a`), `ẇ_T = w_T a` and `ȧ = Σ Ṗ∘J̇ + Σ P∘J̈`, where
-    /// `Ṗ = (J̇ − P Ġ) G⁻¹` for `G = JᵀJ` (`Ġ = J̇ᵀJ + JᵀJ̇`), `Ṗ = G⁻¹ (J̇ − Ġ P)` for `G = JJᵀ`
-    /// (`Ġ = J̇Jᵀ + JJ̇ᵀ`): `ẅ_T = w_T (a² + ȧ)`.
+    /// `J̈_n = Σ_m v_m ([J̇_n, J_m] + [J_n, J̇_m])` (the brackets of the gradient). For a tall
+    /// `J = J_T` (`G = JᵀJ`), with `K = J L⁻ᵀ`, `C = J̇ L⁻ᵀ` and `B = Kᵀ C = L⁻¹ JᵀJ̇ L⁻ᵀ`:
+    /// `ẇ_T = w_T a` for `a = ½ tr(G⁻¹ Ġ) = tr B`, and `ȧ = tr(G⁻¹ J̇ᵀJ̇) + tr(G⁻¹ JᵀJ̈) −
+    /// tr(G⁻¹ Ġ G⁻¹ JᵀJ̇) = ‖C‖² + Σ P∘J̈ − Σ B∘(B + Bᵀ)`, so `ẅ_T = w_T (a² + ȧ)`; for a wide
+    /// one the same of `J_Tᵀ` (`K = L⁻¹ J`, `C = L⁻¹ J̇`, `B = K Cᵀ`).
     fn analytic_curvature(&self, s: &mut Scratch, w: f64, v: &[f64]) -> f64 {
         let Scratch {
             stacked: j,
             gram,
-            pivots,
             weights: p,
-            rhs,
+            k,
             jdot,
             jddot,
-            pdot,
-            gdot,
+            c,
+            b,
             ..
         } = s;
-        let (rows, d) = j.shape();
+        let rows = j.nrows();
         let at = |block: usize, c: usize| c * rows + 6 * block;
-        let (jv, jdv) = (j.as_slice(), jdot.as_mut_slice());
+        let (jv, jdv, jddv) = (j.as_slice(), jdot.as_mut_slice(), jddot.as_mut_slice());
         jdv.fill(0.0);
-        for &Bracket { block, n, m } in &self.brackets {
-            let b = lie_bracket(twist_at(jv, at(block, n)), twist_at(jv, at(block, m)));
-            add_twist(jdv, at(block, n), v[m], b);
-        }
-        let jdv = jdot.as_slice();
-        let jddv = jddot.as_mut_slice();
         jddv.fill(0.0);
-        for &Bracket { block, n, m } in &self.brackets {
-            let (on, om) = (at(block, n), at(block, m));
-            let (x_w, x_v) = lie_bracket(twist_at(jdv, on), twist_at(jv, om));
-            let (y_w, y_v) = lie_bracket(twist_at(jv, on), twist_at(jdv, om));
-            add_twist(jddv, on, v[m], (x_w + y_w, x_v + y_v));
-        }
-        let a = dot(p.as_slice(), jdot.as_slice());
-        pdot.copy_from(jdot);
-        if rows >= d {
-            // Ġ (D × D), then Ṗ = (J̇ − P Ġ) G⁻¹ row by row, as P.
-            for r in 0..d {
-                for c in r..d {
-                    let g = dot(col(jdot, r), col(j, c)) + dot(col(j, r), col(jdot, c));
-                    gdot[(r, c)] = g;
-                    gdot[(c, r)] = g;
+        // J̇_n = [J_n, V], J̈_n = [J̇_n, V] + [J_n, W] with the sums V = Σ_m v_m J_m and
+        // W = Σ_m v_m J̇_m over the columns nearer the body: one sum per block from the body.
+        for block in self.path.chunk_by(|a, b| a.block == b.block) {
+            let zero = (Vector3::zeros(), Vector3::zeros());
+            let (mut sum_v, mut sum_w) = (zero, zero);
+            for joint in block {
+                let columns = joint.offset..joint.offset + joint.dof;
+                for n in columns.clone() {
+                    let o = at(joint.block, n);
+                    let j_n = twist_at(jv, o);
+                    let jd_n = lie_bracket(j_n, sum_v);
+                    let (x, y) = (lie_bracket(jd_n, sum_v), lie_bracket(j_n, sum_w));
+                    add_twist(jdv, o, 1.0, jd_n);
+                    add_twist(jddv, o, 1.0, (x.0 + y.0, x.1 + y.1));
                 }
-            }
-            let pd = pdot.as_mut_slice();
-            for c in 0..d {
-                for k in 0..d {
-                    let g = gdot[(k, c)];
-                    for (x, pk) in pd[c * rows..(c + 1) * rows].iter_mut().zip(col(p, k)) {
-                        *x -= pk * g;
-                    }
-                }
-            }
-            lu_solve_rows(gram, pivots, pdot);
-        } else {
-            // Ġ (rows × rows), then Ṗ = G⁻¹ (J̇ − Ġ P) column by column, as P.
-            gdot.fill(0.0);
-            for c in 0..d {
-                let (jd, jc) = (col(jdot, c), col(j, c));
-                for r in 0..rows {
-                    for k in 0..rows {
-                        gdot[(r, k)] += jd[r] * jc[k] + jc[r] * jd[k];
-                    }
-                }
-            }
-            for c in 0..d {
-                let pc = col(p, c);
-                for r in 0..rows {
-                    rhs[r] = jdot[(r, c)] - (0..rows).map(|k| gdot[(r, k)] * pc[k]).sum::<f64>();
-                }
-                lu_solve(gram, pivots, rhs);
-                for r in 0..rows {
-                    pdot[(r, c)] = rhs[r];
+                for n in columns {
+                    let o = at(joint.block, n);
+                    let (j_n, jd_n) = (twist_at(jv, o), twist_at(jdv, o));
+                    sum_v = (sum_v.0 + j_n.0 * v[n], sum_v.1 + j_n.1 * v[n]);
+                    sum_w = (sum_w.0 + jd_n.0 * v[n], sum_w.1 + jd_n.1 * v[n]);
                 }
             }
         }
-        let a_dot = dot(pdot.as_slice(), jdot.as_slice()) + dot(p.as_slice(), jddot.as_slice());
+        root_of(gram, jdot, c);
+        let n = gram.nrows();
+        short_product(k, c, b);
+        let (cv, bv) = (c.as_slice(), b.as_slice());
+        let a: f64 = (0..n).map(|i| bv[i * n + i]).sum();
+        let mut b_terms = 0.0;
+        for col in 0..n {
+            for row in 0..n {
+                b_terms += bv[col * n + row] * (bv[col * n + row] + bv[row * n + col]);
+            }
+        }
+        let a_dot = dot(cv, cv) + dot(p.as_slice(), jddot.as_slice()) - b_terms;
         w * (a * a + a_dot)
     }
 
@@ -528,11 +493,47 @@ fn twist(m: &DMatrix<f64>, block: usize, c: usize) -> (Vector3<f64>, Vector3<f64
     twist_at(m.as_slice(), c * m.nrows() + 6 * block)
 }
 
-/// Column `c` of `m`, contiguous (column-major).
-#[inline]
-fn col(m: &DMatrix<f64>, c: usize) -> &[f64] {
-    let rows = m.nrows();
-    &m.as_slice()[c * rows..(c + 1) * rows]
+/// `XᵀY` if `x` is tall (at least as many rows as columns), `XYᵀ` if it is wide, into `out`
+/// (`n × n`, `n` the short side of `x` and `y`, which have the same shape): the Gram matrix
+/// `G` of `J_T` and the `B` of the curvature.
+fn short_product(x: &DMatrix<f64>, y: &DMatrix<f64>, out: &mut DMatrix<f64>) {
+    let (rows, n) = (x.nrows(), out.nrows());
+    let (xv, yv, ov) = (x.as_slice(), y.as_slice(), out.as_mut_slice());
+    if rows >= x.ncols() {
+        // (XᵀY)_ab = X_aᵀ Y_b over the columns.
+        for (oc, yc) in ov.chunks_exact_mut(n).zip(yv.chunks_exact(rows)) {
+            for (o, xc) in oc.iter_mut().zip(xv.chunks_exact(rows)) {
+                *o = dot(xc, yc);
+            }
+        }
+    } else {
+        // XYᵀ = Σ_k X_k Y_kᵀ over the columns.
+        ov.fill(0.0);
+        for (xc, yc) in xv.chunks_exact(n).zip(yv.chunks_exact(n)) {
+            for (oc, &y_b) in ov.chunks_exact_mut(n).zip(yc) {
+                for (o, &x_a) in oc.iter_mut().zip(xc) {
+                    *o += x_a * y_b;
+                }
+            }
+        }
+    }
+}
+
+/// `out = m L⁻ᵀ` if `m` is tall (at least as many rows as columns), `L⁻¹ m` if it is wide,
+/// `l` the Cholesky factor of the Gram matrix (`n × n`, `n` the short side of `m`): `K` of the
+/// Jacobian, `C` of its derivative. Whether `m` is tall.
+fn root_of(l: &DMatrix<f64>, m: &DMatrix<f64>, out: &mut DMatrix<f64>) -> bool {
+    let (l, n) = (l.as_slice(), l.nrows());
+    out.copy_from(m);
+    let tall = m.nrows() >= m.ncols();
+    if tall {
+        forward_substitute_rows(l, out.as_mut_slice(), n);
+    } else {
+        for column in out.as_mut_slice().chunks_exact_mut(n) {
+            forward_substitute(l, column);
+        }
+    }
+    tall
 }
 
 /// `x · y`.
