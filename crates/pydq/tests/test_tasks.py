@@ -279,3 +279,37 @@ MOVING_BASE = {"control.base_reference": {"type": "constant", "offset": [0.1, 0,
 def test_bad_arguments_are_refused(call, message):
     with pytest.raises(ValueError, match=message):
         call(_scenario("tracking_cbf"))
+
+
+def test_a_coupled_follower_is_neither_sampled_nor_left_behind(tmp_path):
+    # The Panda on its bus with its second finger coupled to the first (`mimic = "coupled"`)
+    # and every joint actuated: the scenario refuses an initial Γ whose follower differs from
+    # m Γ_leader + o, so every task's Γ(0) must carry the follower along.
+    urdf = ROOT / "models" / "example-robot-data" / "panda.urdf"
+    model = (ROOT / "models" / "panda_on_bus.toml").read_text()
+    model = model.replace(
+        'urdf = "example-robot-data/panda.urdf"', f'urdf = "{urdf}"\nmimic = "coupled"'
+    )
+    (tmp_path / "model.toml").write_text(model)
+    text = (ROOT / "scenarios" / "panda_bus_tracking.toml").read_text()
+    text = text.replace('model = "../models/panda_on_bus.toml"', 'model = "model.toml"')
+    start, end = text.index("actuators = ["), text.index('{ base = "all" }')
+    text = text[:start] + 'actuators = [\n    { joint = "all" },\n    ' + text[end:]
+    (tmp_path / "scenario.toml").write_text(text)
+    scenario = pydq.Scenario.load(tmp_path / "scenario.toml")
+    assert scenario.model.couplings == [("panda_finger_joint2", "panda_finger_joint1", 1.0, 0.0)]
+    leader, follower = 7, 8
+    drawn = (
+        tasks.configurations(scenario, 3, SEED)
+        + tasks.circles(scenario, 2, SEED)
+        + tasks.point_to_point(scenario, 2, SEED)
+    )
+    for task in drawn:
+        assert "gamma.panda_finger_joint1" in task.parameters
+        assert "gamma.panda_finger_joint2" not in task.parameters
+        gamma = task.apply(scenario).initial_state[8 : 8 + scenario.model.dof]
+        assert gamma[follower] == gamma[leader] == task.parameters["gamma.panda_finger_joint1"]
+    run = pydq.simulate(drawn[-1].apply(scenario), duration=0.01)
+    assert np.array_equal(run.gamma[0][[leader, follower]], gamma[[leader, follower]])
+    with pytest.raises(ValueError, match="follows 'panda_finger_joint1'"):
+        tasks.configurations(scenario, 1, joints=["panda_joint1", "panda_finger_joint2"])

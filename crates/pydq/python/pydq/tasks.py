@@ -78,7 +78,14 @@ class _Setup:
         self.initial = dict(doc.get("initial", {}))
         names = model.joint_names
         offsets = np.cumsum([0] + [_joint_dof(k) for k in model.joint_types])
-        actuated = _actuated_joints(tracker.get("actuators"), names, offsets)
+        # A coupling's follower moves with its leader (Γ_f = m Γ_l + o): it is neither sampled
+        # nor actuated, and its column of a Jacobian adds to its leader's (m J_f).
+        self.couplings = [
+            (int(offsets[names.index(f)]), int(offsets[names.index(l)]), m, o)
+            for f, l, m, o in model.couplings
+        ]
+        followers = {f: l for f, l, _, _ in model.couplings}
+        actuated = _actuated_joints(tracker.get("actuators"), names, offsets, followers)
         ranges = dict(ranges or {})
         explicit = joints is not None
         joints = list(actuated if joints is None else joints)
@@ -94,6 +101,11 @@ class _Setup:
         for name in joints:
             if name not in names:
                 raise ValueError(f"{what}: no joint named {name!r} (joints: {', '.join(names)})")
+            if name in followers:
+                raise ValueError(
+                    f"{what}: joint {name!r} follows {followers[name]!r} (a coupling): sample "
+                    "its leader"
+                )
             j = names.index(name)
             kind = model.joint_types[j]
             if kind not in ("R", "P"):
@@ -134,7 +146,7 @@ class _Setup:
                 body, offset = model.body_names.index(name), None
             else:
                 body, offset = frames[name]
-            jac = model.jacobian(x0, name)
+            jac = self.jacobian(x0, name)
             columns = [c for c in self.controlled if np.any(jac[:, c] != 0.0)]
             self.tracked.append(_Tracked(name, body, offset, columns))
         self.base, self.end_effector = self.tracked
@@ -142,6 +154,20 @@ class _Setup:
     def state(self, gamma):
         """The state at rest with joints at ``gamma`` and the base at its initial pose."""
         return self.model.initial_state(gamma, base_pose=self.base_pose)
+
+    def follow(self, gamma):
+        """``gamma`` with every follower's coordinate set from its leader's, in place."""
+        for f, l, m, o in self.couplings:
+            gamma[f] = m * gamma[l] + o
+        return gamma
+
+    def jacobian(self, x, name):
+        """``Model.jacobian`` of ``name`` with each follower's column added, times its
+        multiplier, to its leader's: the frame's velocity per unit rate of a free coordinate."""
+        jac = self.model.jacobian(x, name)
+        for f, l, m, _ in self.couplings:
+            jac[:, l] += m * jac[:, f]
+        return jac
 
     def pose(self, poses, tracked):
         """The inertial pose of ``tracked`` from the body poses ``poses`` (``Model.body_poses``)."""
@@ -154,7 +180,7 @@ class _Setup:
         sigmas = []
         for t in self.tracked:
             if t.columns:
-                jac = self.model.jacobian(x, t.name)[TWIST_ROWS][:, t.columns]
+                jac = self.jacobian(x, t.name)[TWIST_ROWS][:, t.columns]
                 sigmas.append(np.linalg.svd(jac, compute_uv=False)[-1])
         return min(sigmas, default=math.inf)
 
@@ -186,6 +212,7 @@ class _Setup:
         with its σ; None if σ < ``min_sigma``."""
         gamma = self.gamma0.copy()
         gamma[self.coordinates] = rng.uniform(self.low, self.high)
+        self.follow(gamma)
         sigma = self.sigma(self.state(gamma))
         return (gamma, sigma) if sigma >= min_sigma else None
 
@@ -212,7 +239,7 @@ class _Setup:
                 attitude = _rotation_vector(goal.rotation() * pose.rotation().conj())
                 worst = max(worst, np.linalg.norm(position), np.linalg.norm(attitude))
                 r = pose.rotation().to_matrix()
-                jac = self.model.jacobian(x, tracked.name)[:, columns]
+                jac = self.jacobian(x, tracked.name)[:, columns]
                 rows += [r @ jac[1:4], r @ jac[5:8]]  # inertial ω and origin velocity
                 errors += [attitude, position]
             if worst <= IK_TOLERANCE:
@@ -223,6 +250,7 @@ class _Setup:
             if largest > IK_MAX_STEP:
                 step *= IK_MAX_STEP / largest
             gamma[columns] = np.clip(gamma[columns] + step, low, high)
+            self.follow(gamma)
             x = self.state(gamma)
             poses = self.model.body_poses(x)
         return None
@@ -437,19 +465,21 @@ def _initial_state(scenario):
     return x0[8 : 8 + d].copy(), x0[:8].copy()
 
 
-def _actuated_joints(actuators, names, offsets):
+def _actuated_joints(actuators, names, offsets, followers):
     """The names of the joints that ``[control.tracker] actuators`` actuates (a joint by its
     name, ``"all"``, or one of its coordinates in Γ; the base's wrench components are not
-    joints): every joint if ``actuators`` is absent."""
+    joints): every joint but the couplings' ``followers`` if ``actuators`` is absent or
+    ``"all"``, as the tracker's."""
+    free = [n for n in names if n not in followers]
     if actuators is None:
-        return list(names)
+        return free
     out = []
     for actuator in actuators:
         joint = actuator.get("joint") if isinstance(actuator, dict) else None
         if joint is None:
             continue  # `{ base = ... }`
         if joint == "all":
-            chosen = list(names)
+            chosen = free
         elif isinstance(joint, str):
             chosen = [joint]
         else:  # a coordinate of Γ: its joint
