@@ -104,6 +104,7 @@ pub fn tracker_settings(
     let actuators = key(&[], "actuators");
     let list = match map.remove("actuators") {
         None => names
+            .model()
             .free_coordinates()
             .map(|k| json!({ "joint": k }))
             .collect(),
@@ -156,7 +157,7 @@ pub fn stabilizer_settings(
     let map = root(&mut value)?;
     let at = key(&[], "actuated");
     let actuated: Vec<Value> = match map.remove("actuated") {
-        None => names.free_coordinates().map(Value::from).collect(),
+        None => names.model().free_coordinates().map(Value::from).collect(),
         Some(Value::Array(items)) => {
             let mut out = Vec::with_capacity(items.len());
             let d = names.model().dof();
@@ -291,17 +292,6 @@ impl Names<'_> {
         &self.file.model
     }
 
-    /// Every joint coordinate that no coupling drives, in Γ order.
-    fn free_coordinates(&self) -> impl Iterator<Item = usize> + '_ {
-        let model = self.model();
-        (0..model.n_joints())
-            .filter(|&j| model.coupling_of(j).is_none())
-            .flat_map(|j| {
-                let joint = &model.joints()[j];
-                joint.gamma_offset..joint.gamma_offset + joint.dof()
-            })
-    }
-
     /// `map[k]`, a body's name, replaced by its index.
     fn body(&self, map: &mut Map<String, Value>, k: &str, path: &[Step]) -> Result<()> {
         if let Some(v) = map.get_mut(k) {
@@ -399,7 +389,7 @@ impl Names<'_> {
                     })
             };
             let inputs: Vec<usize> = match (kind.as_str(), v.as_str()) {
-                ("joint", Some("all")) => self.free_coordinates().collect(),
+                ("joint", Some("all")) => self.model().free_coordinates().collect(),
                 ("joint", Some(name)) => self.joint_coordinates(name, &at)?.collect(),
                 ("joint", None) => vec![index(d, "a joint name, \"all\" or a coordinate of Γ")?],
                 ("base", Some("all")) => (0..BASE_COMPONENTS.len()).collect(),

@@ -244,7 +244,8 @@ fn tracker_settings(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
 impl PyPoseTracker {
     /// `end_effector`: a body (index or name) or a named frame of the model (`Model.frames`, a
     /// tool centre point), tracked as that frame. `actuated`: the joint coordinates driven
-    /// (default all), each an index into Γ or a joint's name (all its coordinates), as a
+    /// (default every one that no coupling drives, as `from_settings`), each an index into Γ or
+    /// a joint's name (all its coordinates), as a
     /// scenario tracker's `{ joint = … }` actuators; `base_actuated`: components of
     /// the base wrench `[f_x, f_y, f_z, τ_x, τ_y, τ_z]` driven (default none). References: a
     /// `pydq.Reference`, a constant pose, a callable `t -> (pose, velocity, acceleration)`, or
@@ -282,7 +283,7 @@ impl PyPoseTracker {
         let m = model.get();
         let dynamics = m.model();
         let coordinates = match actuated {
-            None => (0..dynamics.dof()).collect(),
+            None => dynamics.free_coordinates().collect(),
             Some(list) => coordinates(dynamics, &list)?,
         };
         let mut actuators: Vec<_> = coordinates.into_iter().map(Actuator::Joint).collect();

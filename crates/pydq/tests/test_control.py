@@ -206,6 +206,41 @@ def test_settings_by_name_build_the_tracker_of_their_indices(model):
         pydq.PoseTracker.from_settings(model, by_name)
 
 
+def test_a_coupled_follower_is_not_actuated_by_default(tmp_path):
+    """On the Panda with its second finger coupled to the first, the constructor's default
+    actuates every coordinate but the follower's, as `from_settings`'s `"all"` does (actuating
+    both a follower and its leader is refused: one input would move both). The bus is held by
+    its thrusters, as in scenarios/panda_bus_tracking.toml."""
+    urdf = ROOT / "models" / "example-robot-data" / "panda.urdf"
+    text = (ROOT / "models" / "panda_on_bus.toml").read_text().replace(
+        'urdf = "example-robot-data/panda.urdf"', f'urdf = "{urdf}"\nmimic = "coupled"'
+    )
+    (tmp_path / "coupled.toml").write_text(text)
+    model = pydq.Model.load(tmp_path / "coupled.toml")
+    assert model.couplings == [("panda_finger_joint2", "panda_finger_joint1", 1.0, 0.0)]
+    settings = {
+        "base": "bus", "end_effector": "panda_hand_tcp",
+        "base_gains": {"k": 1.0, "p": 1.0}, "end_effector_gains": {"k": 3.0, "p": 3.0},
+        "allocation": {"method": "qp", "p_delta": 1e-5},
+        "actuators": [{"joint": "all"}, {"base": "all"}],
+    }
+    thrusters = list(range(6))
+    direct = pydq.PoseTracker(
+        model, "bus", "panda_hand_tcp", allocator="qp", p_delta=1e-5, base_actuated=thrusters
+    )
+    by_settings = pydq.PoseTracker.from_settings(model, settings)
+    gamma = np.array([0.1, -0.785398, 0.2, -2.356194, 0.1, 1.570796, 0.785398, 0.02, 0.02])
+    x = model.initial_state(gamma)
+    u = direct.step(x, 0.1)
+    assert u.shape == (model.dof - 1 + 6,)
+    assert np.array_equal(u, by_settings.step(x, 0.1)) and np.any(u != 0)
+    with pytest.raises(pydq.SmmError, match="follows the second"):
+        pydq.PoseTracker(
+            model, "bus", "panda_hand_tcp", allocator="qp", actuated=list(range(model.dof)),
+            base_actuated=thrusters,
+        )
+
+
 def test_tracker_settings_are_refused_with_their_reason(model):
     settings = pydq.tracker_settings()
     settings["allocation"]["barriers"][0]["function"] = {

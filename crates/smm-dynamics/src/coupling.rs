@@ -166,6 +166,17 @@ impl crate::Model {
         self.couplings().iter().find(|c| c.follower == joint)
     }
 
+    /// Every coordinate of `Γ` that no coupling drives (all but the followers'), in order: the
+    /// joints a controller can actuate, "every joint" of a tracker's or a stabilizer's settings.
+    pub fn free_coordinates(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.n_joints())
+            .filter(|&j| self.coupling_of(j).is_none())
+            .flat_map(|j| {
+                let joint = &self.joints()[j];
+                joint.gamma_offset..joint.gamma_offset + joint.dof()
+            })
+    }
+
     /// Sets every follower's entry of `gamma` and `gamma_dot` (length `D`) from its leader's:
     /// `Γ_f = m Γ_l + o`, `Γ̇_f = m Γ̇_l` ([`crate::Model::couplings`]).
     pub fn apply_couplings(&self, gamma: &mut [f64], gamma_dot: &mut [f64]) {
