@@ -476,7 +476,8 @@ pub fn solve_unit(
     let source = match unit {
         UnitInput::Actuation(k) => {
             ws.actuation[k] = 1.0;
-            // Joint j, between its parent and body j + 1, owns coordinates from its offset.
+            // The body of the joint that owns coordinate k: joint j, whose child is body
+            // j + 1, is the last whose coordinates start at or before k.
             model
                 .joints()
                 .partition_point(|joint| joint.gamma_offset <= k)
