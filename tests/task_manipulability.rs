@@ -1,7 +1,8 @@
 //! The task manipulability `w_T` (barrier::TaskManipulability) on the thesis model: with the
 //! end effector alone it is the manipulability index (5.4); with the cart and the end
 //! effector it vanishes at the wrist and elbow singularities; its gradient and curvature agree
-//! with differences of `w_T` along curves; its analytic gradient agrees with central
+//! with differences of `w_T` along curves (on `scu_chain` too, where a spherical joint makes the
+//! curvature a difference of the gradient); its analytic gradient agrees with central
 //! differences of `w_T` on the thesis model and on `scu_chain` (S, C and U joints), and the Lie
 //! bracket it rests on with differences of the body Jacobian; its barrier row allocates
 //! nothing.
@@ -104,19 +105,46 @@ fn gradient_and_curvature_agree_with_differences_along_curves() {
         (&cu, vec![2, cu.n_bodies() - 1]),
     ];
     for (model, bodies) in cases {
-        curvature_agrees_with_differences(model, &bodies);
+        let d = model.dof();
+        curvature_agrees_with_differences(model, &bodies, |rng| random_gamma(rng, d), 1e-7);
     }
 }
 
-/// `w_T`'s slope and curvature along 50 random curves against differences of `w_T`, and the
-/// closed-form curvature against differences of the analytic gradient.
-fn curvature_agrees_with_differences(model: &Model, bodies: &[usize]) {
+/// With a spherical joint on the tracked body's path the curvature is a forward difference of
+/// the analytic gradient (`CURVATURE_STEP`), of the accuracy its doc gives (≈ 4e-6 relative to
+/// 1 + w_T).
+#[test]
+fn curvature_with_a_spherical_joint_agrees_with_differences() {
+    let model = load_model(Path::new("models/scu_chain.toml"))
+        .expect("scu_chain loads")
+        .model;
+    let d = model.dof();
+    // The S joint's θ (Γ[1]) away from the gimbal lock at ±π/2.
+    let gamma = |rng: &mut SplitMix64| -> Vec<f64> {
+        (0..d)
+            .map(|k| rng.range(-1.5, 1.5) * if k == 1 { 0.8 } else { 1.0 })
+            .collect()
+    };
+    for bodies in [vec![4], vec![3]] {
+        curvature_agrees_with_differences(&model, &bodies, gamma, 1e-5);
+    }
+}
+
+/// `w_T`'s slope and curvature along 50 random curves from Γ drawn by `gamma_of` against
+/// differences of `w_T`, and the curvature against differences of the analytic gradient, to
+/// `central_bound`.
+fn curvature_agrees_with_differences(
+    model: &Model,
+    bodies: &[usize],
+    mut gamma_of: impl FnMut(&mut SplitMix64) -> Vec<f64>,
+    central_bound: f64,
+) {
     let w_t = TaskManipulability::new(model, bodies).unwrap();
     let d = model.dof();
     let mut rng = SplitMix64::new(11);
     let (mut worst_slope, mut worst_curvature, mut worst_central) = (0.0_f64, 0.0_f64, 0.0_f64);
     for _ in 0..50 {
-        let gamma = DVector::from_vec(random_gamma(&mut rng, d));
+        let gamma = DVector::from_vec(gamma_of(&mut rng));
         let v = DVector::from_fn(d, |_, _| rng.range(-1.0, 1.0));
         let h_at = |s: f64| w_t.h((&gamma + &v * s).as_slice());
         // Richardson-extrapolated first and second differences with a larger step than the
@@ -152,7 +180,7 @@ fn curvature_agrees_with_differences(model: &Model, bodies: &[usize]) {
     );
     assert!(worst_slope < 1e-7, "{worst_slope:e}");
     assert!(worst_curvature < 1e-4, "{worst_curvature:e}");
-    assert!(worst_central < 1e-7, "{worst_central:e}");
+    assert!(worst_central < central_bound, "{worst_central:e}");
 }
 
 /// A chain of R, C, U, R and R joints (no S, whose columns depend on their own angles) in
