@@ -1,18 +1,18 @@
 //! Dense Cholesky factorization `A = L Lᵀ` of a small symmetric positive definite matrix on
 //! the caller's buffer, and its triangular solves, without allocation: the coupling forces'
-//! Gram matrix `J_c M⁻¹ J_cᵀ` and the task manipulability's `J_Tᵀ J_T` (5.4). Matrices are
-//! column-major slices (entry `(i, j)` of an `n × n` matrix at `a[j n + i]`), as nalgebra's.
+//! Gram matrix `J_c M⁻¹ J_cᵀ`, the task manipulability's `J_Tᵀ J_T` (5.4) and the QP's `H`
+//! (4.53). Matrices are column-major slices (entry `(i, j)` of an `n × n` matrix at
+//! `a[j n + i]`), as nalgebra's.
 
 use crate::math::sqrt;
 
-/// The lower Cholesky factor `L` of the symmetric `n × n` matrix `a`, written over its lower
-/// triangle (the average of `a`'s two triangles is factored; the strict upper triangle is
-/// left as it was). `None` if a pivot is not positive and finite: `a` is not positive
-/// definite, up to round-off.
+/// The lower Cholesky factor `L` of the symmetric `n × n` matrix `a`, from and over its lower
+/// triangle (the strict upper triangle is neither read nor written). `None` if a pivot is not
+/// positive and finite: `a` is not positive definite, up to round-off.
 pub fn cholesky_factor(a: &mut [f64], n: usize) -> Option<()> {
     for j in 0..n {
         for i in j..n {
-            let mut s = 0.5 * (a[j * n + i] + a[i * n + j]);
+            let mut s = a[j * n + i];
             for p in 0..j {
                 s -= a[p * n + i] * a[p * n + j];
             }

@@ -39,8 +39,10 @@ proptest! {
     #[test]
     fn factor_is_nalgebras_and_solves_invert((a, b) in spd_and_rhs()) {
         let n = a.nrows();
-        let mut f = a.clone();
+        // The strict upper triangle is neither read (NaN there would spread) nor written.
+        let mut f = DMatrix::from_fn(n, n, |i, j| if i >= j { a[(i, j)] } else { f64::NAN });
         prop_assert!(cholesky_factor(f.as_mut_slice(), n).is_some());
+        prop_assert!((0..n).all(|j| (0..j).all(|i| f[(i, j)].is_nan())));
         let l = lower(&f);
         let reference = a.clone().cholesky().unwrap().l();
         prop_assert!(gap(&l, &reference) < 1e-12, "{}", gap(&l, &reference));

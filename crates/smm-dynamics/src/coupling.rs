@@ -157,7 +157,15 @@ pub(crate) fn factor_gram(
             ws.coupling_gram[j * kk + k] = constraint_row(model, c, response);
         }
     }
-    cholesky_factor(&mut ws.coupling_gram, kk).ok_or(DynamicsError::Singular)
+    // Symmetric but for round-off: the average of the two triangles is factored.
+    let g = &mut ws.coupling_gram;
+    for j in 0..kk {
+        for k in j + 1..kk {
+            let mean = 0.5 * (g[j * kk + k] + g[k * kk + j]);
+            (g[j * kk + k], g[k * kk + j]) = (mean, mean);
+        }
+    }
+    cholesky_factor(g, kk).ok_or(DynamicsError::Singular)
 }
 
 impl crate::Model {

@@ -5,6 +5,8 @@
 mod exchange;
 mod polish;
 
+use dq::cholesky::{cholesky_factor, cholesky_solve};
+
 use super::{DenseQp, MAX_ROWS, QpError, QpSolution, QpSource, QpStatus};
 
 /// Default tolerance of [`ActiveSetSolver`](super::ActiveSetSolver) on the scaled KKT residual.
@@ -25,7 +27,7 @@ pub(super) struct Enumeration {
     /// A (rows × n).
     a: Vec<f64>,
     b: Vec<f64>,
-    /// Cholesky factor of H (n × n), and scratch (n).
+    /// Cholesky factor of H (n × n, [`dq::cholesky`]'s layout), and scratch (n).
     chol: Vec<f64>,
     w: Vec<f64>,
     /// Per row: ‖H⁻¹aᵢ‖∞, how far u moves per unit multiplier, and aᵢᵀH⁻¹aᵢ.
@@ -163,43 +165,19 @@ impl Enumeration {
     fn factor(&mut self) -> Result<(), QpError> {
         let n = self.n;
         let max_diag = (0..n).map(|j| self.h[j * n + j].abs()).fold(0.0, f64::max);
+        // H is symmetric, so its row-major entries are its column-major ones.
         let l = &mut self.chol;
-        for j in 0..n {
-            let mut d = self.h[j * n + j];
-            for p in 0..j {
-                d -= l[j * n + p] * l[j * n + p];
-            }
-            if !d.is_finite() || d <= 1e-14 * max_diag {
-                return Err(QpError::NotPositiveDefinite);
-            }
-            let ljj = d.sqrt();
-            l[j * n + j] = ljj;
-            for i in j + 1..n {
-                let mut s = self.h[j * n + i];
-                for p in 0..j {
-                    s -= l[i * n + p] * l[j * n + p];
-                }
-                l[i * n + j] = s / ljj;
-            }
+        l.copy_from_slice(&self.h);
+        let definite = cholesky_factor(l, n).is_some()
+            && (0..n).all(|j| l[j * n + j] * l[j * n + j] > 1e-14 * max_diag);
+        if !definite {
+            return Err(QpError::NotPositiveDefinite);
         }
         for r in 0..self.rows {
             let a = &self.a[r * n..(r + 1) * n];
             let w = &mut self.w;
             w.copy_from_slice(a);
-            for i in 0..n {
-                let mut s = w[i];
-                for p in 0..i {
-                    s -= l[i * n + p] * w[p];
-                }
-                w[i] = s / l[i * n + i];
-            }
-            for i in (0..n).rev() {
-                let mut s = w[i];
-                for p in i + 1..n {
-                    s -= l[p * n + i] * w[p];
-                }
-                w[i] = s / l[i * n + i];
-            }
+            cholesky_solve(l, w);
             self.reach[r] = w.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
             self.curvature[r] = a.iter().zip(w.iter()).map(|(a, w)| a * w).sum();
         }
@@ -265,10 +243,12 @@ impl Enumeration {
                 }
             }
             for r in c + 1..size {
-                let factor = m[r * w + c] / pivot;
+                let (upper, lower) = m.split_at_mut(r * w);
+                let (pivot_row, row) = (&upper[c * w..(c + 1) * w], &mut lower[..w]);
+                let factor = row[c] / pivot;
                 if factor != 0.0 {
-                    for j in c + 1..w {
-                        m[r * w + j] -= factor * m[c * w + j];
+                    for (x, y) in row[c + 1..].iter_mut().zip(&pivot_row[c + 1..]) {
+                        *x -= factor * y;
                     }
                 }
             }
