@@ -157,12 +157,12 @@ pub(crate) fn factor_gram(
             ws.coupling_gram[j * kk + k] = constraint_row(model, c, response);
         }
     }
-    // Symmetric but for round-off: the average of the two triangles is factored.
+    // Symmetric but for round-off: the lower triangle, which the factor reads, is made the
+    // average of the two.
     let g = &mut ws.coupling_gram;
     for j in 0..kk {
         for k in j + 1..kk {
-            let mean = 0.5 * (g[j * kk + k] + g[k * kk + j]);
-            (g[j * kk + k], g[k * kk + j]) = (mean, mean);
+            g[j * kk + k] = 0.5 * (g[j * kk + k] + g[k * kk + j]);
         }
     }
     cholesky_factor(g, kk).ok_or(DynamicsError::Singular)

@@ -264,17 +264,11 @@ impl TaskManipulability {
             base,
             ..
         } = s;
-        // P = J G⁻¹ = K L⁻¹ (`J` tall, every row at once), or G⁻¹ J = L⁻ᵀ K (wide, by columns).
-        let tall = root_of(gram, stacked, k);
+        // P = J G⁻¹ = K L⁻¹ (`J` tall), or G⁻¹ J = L⁻ᵀ K (wide).
+        k.copy_from(stacked);
+        substitute(gram, k, Substitution::Forward);
         weights.copy_from(k);
-        let (l, n) = (gram.as_slice(), gram.nrows());
-        if tall {
-            back_substitute_rows(l, weights.as_mut_slice(), n);
-        } else {
-            for column in weights.as_mut_slice().chunks_exact_mut(n) {
-                back_substitute(l, column);
-            }
-        }
+        substitute(gram, weights, Substitution::Back);
         grad.fill(0.0);
         // ∂w_T/∂Γ_m / w_T = Σ_n P_n · [J_n, J_m] over the columns n farther from the body than
         // m, = Q · J_m with Q = Σ_n ad*(J_n) P_n, (p_ω × ω_n + p_v × v_n, p_v × ω_n): one sum
@@ -379,7 +373,8 @@ impl TaskManipulability {
                 }
             }
         }
-        root_of(gram, jdot, c);
+        c.copy_from(jdot);
+        substitute(gram, c, Substitution::Forward);
         let n = gram.nrows();
         short_product(k, c, b);
         let (cv, bv) = (c.as_slice(), b.as_slice());
@@ -519,21 +514,34 @@ fn short_product(x: &DMatrix<f64>, y: &DMatrix<f64>, out: &mut DMatrix<f64>) {
     }
 }
 
-/// `out = m L⁻ᵀ` if `m` is tall (at least as many rows as columns), `L⁻¹ m` if it is wide,
-/// `l` the Cholesky factor of the Gram matrix (`n × n`, `n` the short side of `m`): `K` of the
-/// Jacobian, `C` of its derivative. Whether `m` is tall.
-fn root_of(l: &DMatrix<f64>, m: &DMatrix<f64>, out: &mut DMatrix<f64>) -> bool {
+/// Which triangular solve [`substitute`] makes with `L`.
+#[derive(Clone, Copy)]
+enum Substitution {
+    /// `L⁻¹` from the left, `L⁻ᵀ` from the right.
+    Forward,
+    /// `L⁻ᵀ` from the left, `L⁻¹` from the right.
+    Back,
+}
+
+/// `m ← m L⁻ᵀ` (forward) or `m L⁻¹` (back) if `m` is tall (at least as many rows as columns),
+/// `L⁻¹ m` or `L⁻ᵀ m` if it is wide, `l` the Cholesky factor of the Gram matrix (`n × n`, `n`
+/// the short side of `m`): `K` of the Jacobian and `C` of its derivative (forward), `P` from `K`
+/// (back).
+fn substitute(l: &DMatrix<f64>, m: &mut DMatrix<f64>, which: Substitution) {
     let (l, n) = (l.as_slice(), l.nrows());
-    out.copy_from(m);
     let tall = m.nrows() >= m.ncols();
-    if tall {
-        forward_substitute_rows(l, out.as_mut_slice(), n);
-    } else {
-        for column in out.as_mut_slice().chunks_exact_mut(n) {
-            forward_substitute(l, column);
+    let mv = m.as_mut_slice();
+    match (tall, which) {
+        (true, Substitution::Forward) => forward_substitute_rows(l, mv, n),
+        (true, Substitution::Back) => back_substitute_rows(l, mv, n),
+        (false, Substitution::Forward) => {
+            mv.chunks_exact_mut(n)
+                .for_each(|c| forward_substitute(l, c));
+        }
+        (false, Substitution::Back) => {
+            mv.chunks_exact_mut(n).for_each(|c| back_substitute(l, c));
         }
     }
-    tall
 }
 
 /// `x · y`.
