@@ -19,7 +19,7 @@ use nalgebra::{Matrix3, SMatrix, Vector3};
 
 use crate::coupling;
 use crate::error::DynamicsError;
-use crate::frame::FrameChange;
+use crate::frame::{FrameChange, Offset};
 use crate::inverse::check_len;
 use crate::kinematics::joint_motions;
 use crate::state::{all_finite, all_finite_dq};
@@ -121,8 +121,8 @@ pub(crate) struct JointConstants {
     /// turned about z (R) or moved along z (P), the frame change at any Γ.
     pub(crate) frame_at_zero: FrameChange,
     /// `Ad(q_c)` of the child's `q_c = q_{o_{i+1}/i}`: the child's centre-of-mass axes to
-    /// `F_b` ([`FrameChange::up`]; `down` back).
-    pub(crate) child: FrameChange,
+    /// `F_b` ([`Offset::up`]; `down` back).
+    pub(crate) child: Offset,
     /// The child's `H(M)` (2.67) carried into `F_b`, `Ad(q_c) H Ad(q_c*)`.
     pub(crate) inertia: Matrix6,
     /// The tilde indices of the motion subspace in `F_b`, in the order of `Γ` (the rows that
@@ -161,7 +161,7 @@ impl JointConstants {
         Self {
             parent_frame,
             frame_at_zero: FrameChange::of(&(parent_frame * joint.pose_joint_parent)),
-            child: FrameChange::of(&q_c),
+            child: Offset::of(&q_c),
             inertia,
             motion,
             force,
@@ -335,15 +335,20 @@ fn factorize_with(
 ) -> Result<(), DynamicsError> {
     check_len("state", state.x.len(), model.state_len())?;
     joint_transforms(model, ws, state, poses);
-    ws.ia[0] = *model.base_inertia();
-    for j in 0..model.n_joints() {
-        ws.ia[j + 1] = model.joint_constants(j).inertia;
+    // A body's I^A is its own inertia plus its children's folds: the first child to fold (the
+    // last in the joint order, the pass running backwards) writes the sum over the body's own,
+    // the others add to it; a leaf's is its own.
+    if model.child_joints(0).is_empty() {
+        ws.ia[0] = *model.base_inertia();
     }
     for b in (1..model.n_bodies()).rev() {
         let j = b - 1;
         let k = model.joint_constants(j);
         let (lower, upper) = ws.ia.split_at_mut(b);
         let ia = &mut upper[0];
+        if model.child_joints(b).is_empty() {
+            *ia = k.inertia;
+        }
         let projected = match k.dof {
             1 => project::<1>(ia, &k.motion),
             2 => project::<2>(ia, &k.motion),
@@ -352,7 +357,16 @@ fn factorize_with(
         let (u, d_inv) = projected.ok_or(DynamicsError::Singular)?;
         ws.u_mat[j] = u;
         ws.d_inv[j] = d_inv;
-        ws.x[j].fold_into(ia, &mut lower[model.joints()[j].parent]);
+        let parent = model.joints()[j].parent;
+        if model.child_joints(parent).last() == Some(&j) {
+            let own = match parent {
+                0 => model.base_inertia(),
+                p => &model.joint_constants(p - 1).inertia,
+            };
+            ws.x[j].fold_onto(ia, own, &mut lower[parent]);
+        } else {
+            ws.x[j].fold_into(ia, &mut lower[parent]);
+        }
     }
     ws.ia0 = swap_halves_rows(&ws.ia[0])
         .cholesky()

@@ -3,7 +3,7 @@
 //! recursions need: a dual velocity or wrench carried by `Ad(g)` or `Ad(g*)`, and an inertia
 //! carried by both, `Ad(g) I Ad(g*)`.
 
-use dq::DualQuaternion;
+use dq::{DualQuaternion, Quaternion};
 use nalgebra::{Matrix3, Vector3};
 
 use crate::workspace::{Matrix6, Vector6};
@@ -86,14 +86,27 @@ impl FrameChange {
     }
 
     /// `out += Ad(g) I Ad(g*)`: an inertia `I` (dual velocity in Y to wrench in Y) added, as
-    /// one in X, to `out`. `I = [[A, B], [C, Aᵀ]]` with `B`, `C` symmetric, as every inertia
-    /// here is (`P I` is symmetric, `P` the swap of the power pairing): of `B` and `C` the upper
-    /// triangles are read, and the lower-right block not at all. `Ad(g)` is a rotation then a
-    /// translation, `[[1, 0], [S, 1]] diag(R, R)` with `S = [t]×`: rotated, `X ↦ R X Rᵀ` block
-    /// by block; translated, `A' = A − B S`, `B' = B`, the symmetric
-    /// `C' = C + S A − Aᵀ S − S B S = C + N + Nᵀ − S (B S)` with `N = S A`, and the lower-right
-    /// block `A'ᵀ`.
+    /// one in X, to `out` ([`Self::fold`]).
     pub(crate) fn fold_into(&self, i: &Matrix6, out: &mut Matrix6) {
+        self.fold(i, |r, c, v| out[(r, c)] += v);
+    }
+
+    /// `out = start + Ad(g) I Ad(g*)`: [`Self::fold_into`] of an `out` that held `start`,
+    /// without copying `start` first ([`Self::fold`]).
+    pub(crate) fn fold_onto(&self, i: &Matrix6, start: &Matrix6, out: &mut Matrix6) {
+        self.fold(i, |r, c, v| out[(r, c)] = start[(r, c)] + v);
+    }
+
+    /// Each entry `(r, c, v)` of `Ad(g) I Ad(g*)` for an inertia `I` (dual velocity in Y to
+    /// wrench in Y) carried to X, once each, into `write`. `I = [[A, B], [C, Aᵀ]]` with `B`, `C`
+    /// symmetric, as every inertia here is (`P I` is symmetric, `P` the swap of the power
+    /// pairing): of `B` and `C` the upper triangles are read, and the lower-right block not at
+    /// all. `Ad(g)` is a rotation then a translation, `[[1, 0], [S, 1]] diag(R, R)` with
+    /// `S = [t]×`: rotated, `X ↦ R X Rᵀ` block by block; translated, `A' = A − B S`, `B' = B`,
+    /// the symmetric `C' = C + S A − Aᵀ S − S B S = C + N + Nᵀ − S (B S)` with `N = S A`, and
+    /// the lower-right block `A'ᵀ`.
+    #[inline(always)]
+    fn fold(&self, i: &Matrix6, mut write: impl FnMut(usize, usize, f64)) {
         let r = &self.rot;
         let a = r * Matrix3::from_fn(|x, y| i[(x, y)]) * r.transpose();
         let b = rotated_symmetric(r, |x, y| i[(x, y + 3)]);
@@ -117,18 +130,86 @@ impl FrameChange {
         for x in 0..3 {
             for y in 0..3 {
                 let a2 = a[(x, y)] - bs[(x, y)];
-                out[(x, y)] += a2;
-                out[(y + 3, x + 3)] += a2;
+                write(x, y, a2);
+                write(y + 3, x + 3, a2);
                 if y >= x {
                     let c2 = c[(x, y)] + n[(x, y)] + n[(y, x)] - sbs(x, y);
-                    out[(x, y + 3)] += b[(x, y)];
-                    out[(x + 3, y)] += c2;
+                    write(x, y + 3, b[(x, y)]);
+                    write(x + 3, y, c2);
                     if y > x {
-                        out[(y, x + 3)] += b[(x, y)];
-                        out[(y + 3, x)] += c2;
+                        write(y, x + 3, b[(x, y)]);
+                        write(y + 3, x, c2);
                     }
                 }
             }
+        }
+    }
+}
+
+/// `Ad(q_c)` of a body's constant pose `q_c = q_{o_{i+1}/i}` in its joint's frame, kept as the
+/// translation alone when `q_c` does not turn (the thesis's models, whose `q_{o_{i+1}/i}` are
+/// translations, Table 5.2, and the centre-of-mass frames of most robot descriptions). Then
+/// `Ad(q_c) [a; b] = [a; t × a + b]` and `g q_c = g_r + ε (g_d + g_r ½ t)`: the general forms
+/// with their products by the unit rotation left out, the same numbers at a third of the
+/// arithmetic.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Offset {
+    /// `q_c = 1 + ε ½ t`: the translation `t`.
+    Translation(Vector3<f64>),
+    /// Any other `q_c`, with its frame change.
+    Pose(DualQuaternion, FrameChange),
+}
+
+impl Offset {
+    /// The offset `q_c`.
+    pub(crate) fn of(q_c: &DualQuaternion) -> Self {
+        if q_c.r == Quaternion::IDENTITY && q_c.d.w == 0.0 {
+            Self::Translation(q_c.translation_reference())
+        } else {
+            Self::Pose(*q_c, FrameChange::of(q_c))
+        }
+    }
+
+    /// `Ad(q_c) v`, as [`FrameChange::up`].
+    #[inline]
+    pub(crate) fn up(&self, v: &Vector6) -> Vector6 {
+        match self {
+            Self::Translation(t) => {
+                let (a, b) = halves(v);
+                join(a, t.cross(&a) + b)
+            }
+            Self::Pose(_, x) => x.up(v),
+        }
+    }
+
+    /// `Ad(q_c*) v`, as [`FrameChange::down`].
+    #[inline]
+    pub(crate) fn down(&self, v: &Vector6) -> Vector6 {
+        match self {
+            Self::Translation(t) => {
+                let (a, b) = halves(v);
+                join(a, b - t.cross(&a))
+            }
+            Self::Pose(_, x) => x.down(v),
+        }
+    }
+
+    /// The product `g q_c` (Table 2.4): for a translation, `g_r + ε (g_d + g_r h)` with the pure
+    /// `h = ½ t`, whose Hamilton product with `g_r` (Table 2.2) has no scalar part to multiply.
+    #[inline]
+    pub(crate) fn after(&self, g: &DualQuaternion) -> DualQuaternion {
+        match self {
+            Self::Translation(t) => {
+                let (r, h) = (g.r, *t * 0.5);
+                let rh = Quaternion::new(
+                    -r.x * h.x - r.y * h.y - r.z * h.z,
+                    r.w * h.x + r.y * h.z - r.z * h.y,
+                    r.w * h.y - r.x * h.z + r.z * h.x,
+                    r.w * h.z + r.x * h.y - r.y * h.x,
+                );
+                DualQuaternion::new(r, g.d + rh)
+            }
+            Self::Pose(q_c, _) => *g * *q_c,
         }
     }
 }
@@ -153,8 +234,6 @@ fn rotated_symmetric(r: &Matrix3<f64>, entry: impl Fn(usize, usize) -> f64) -> M
 mod tests {
     use super::*;
     use crate::dynamics::adjoint;
-    use dq::Quaternion;
-    use nalgebra::Vector3;
 
     #[test]
     fn blocks_agree_with_the_adjoint_matrices() {
@@ -173,5 +252,34 @@ mod tests {
         let mut out = Matrix6::identity();
         x.fold_into(&i, &mut out);
         assert!((out - Matrix6::identity() - up * i * down).norm() < 1e-12);
+    }
+
+    /// A translation's offset gives the general frame change's and product's numbers bit for
+    /// bit (the products by the unit rotation it leaves out are exact); a turning one is kept
+    /// whole.
+    #[test]
+    fn a_translation_offset_is_the_general_one_exactly() {
+        let g = DualQuaternion::from_rotation_translation_reference(
+            Quaternion::from_axis_angle(Vector3::new(-0.6, 0.2, 0.7).normalize(), 2.3),
+            Vector3::new(-0.3, 0.8, 1.9),
+        );
+        let v = Vector6::new(0.7, -0.1, 0.4, -1.3, 0.6, 0.2);
+        let t = Vector3::new(0.083, -0.0129, 0.2081);
+        let q_c = DualQuaternion::from_rotation_translation_local(Quaternion::IDENTITY, t);
+        let offset = Offset::of(&q_c);
+        assert_eq!(offset, Offset::Translation(t));
+        let x = FrameChange::of(&q_c);
+        assert_eq!(offset.up(&v), x.up(&v));
+        assert_eq!(offset.down(&v), x.down(&v));
+        assert_eq!(offset.after(&g), g * q_c);
+        let turning = DualQuaternion::from_rotation_translation_local(
+            Quaternion::from_axis_angle(Vector3::x(), 0.4),
+            t,
+        );
+        let offset = Offset::of(&turning);
+        assert_eq!(offset, Offset::Pose(turning, FrameChange::of(&turning)));
+        assert!((offset.up(&v) - adjoint(&turning) * v).norm() < 1e-15);
+        assert!((offset.down(&v) - adjoint(&turning.conj()) * v).norm() < 1e-15);
+        assert_eq!(offset.after(&g), g * turning);
     }
 }

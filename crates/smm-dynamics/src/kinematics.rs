@@ -24,7 +24,10 @@ pub fn forward_kinematics(model: &Model, ws: &mut Workspace, state: &State) {
             _ => joint.pose(g),
         };
         ws.pose_joint_frame[j] = ws.pose_body[joint.parent] * ws.pose_joint[j];
-        ws.pose_body[joint.child] = ws.pose_joint_frame[j] * joint.pose_child_joint;
+        ws.pose_body[joint.child] = model
+            .joint_constants(j)
+            .child
+            .after(&ws.pose_joint_frame[j]);
     }
 }
 
