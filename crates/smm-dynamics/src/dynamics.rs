@@ -518,16 +518,20 @@ pub(crate) fn bias_wrenches(
     velocity_products: bool,
 ) {
     for (b, body) in model.bodies().iter().enumerate() {
-        let mut own = -exogenous[b];
+        let mut own = -exogenous[b].to_vec6();
         if velocity_products {
+            // ω × h of the pure ω = ω_r + ε v and h = m v + ε I ω_r by Table 2.4's
+            // `(a_r × b_r) + ε (a_d × b_r + a_r × b_d)` on their 3-vectors.
             let w = state.y(b);
-            let h = DualQuaternion::pure(w.d.vector() * body.mass, body.inertia * w.r.vector());
-            own += w.cross(&h);
+            let (omega, v) = (w.r.vector(), w.d.vector());
+            let (mv, i_omega) = (v * body.mass, body.inertia * omega);
+            let (r, d) = (omega.cross(&mv), v.cross(&mv) + omega.cross(&i_omega));
+            own += Vector6::new(r.x, r.y, r.z, d.x, d.y, d.z);
         }
         ws.bias[b] = if b == 0 {
-            (own - *base_wrench).to_vec6()
+            own - base_wrench.to_vec6()
         } else {
-            model.joint_constants(b - 1).child.up(&own.to_vec6())
+            model.joint_constants(b - 1).child.up(&own)
         };
     }
 }
@@ -617,18 +621,18 @@ fn articulated_pass(model: &Model, ws: &mut Workspace, state: &State, sources: S
             a += ws.c_acc[j];
         }
         let (u_mat, d_inv, u) = (&ws.u_mat[j], &ws.d_inv[j], &ws.u_force[j]);
+        // Γ̇ is ν itself (Table 2.9) but for S: Γ̈ = ν̇, written here, and for S rewritten below.
+        let out = &mut ws.gamma_ddot.as_mut_slice()[joint.gamma_offset..];
         let nu_dot = match k.dof {
-            1 => joint_acceleration::<1>(k, u_mat, d_inv, u, &mut a),
-            2 => joint_acceleration::<2>(k, u_mat, d_inv, u, &mut a),
-            _ => joint_acceleration::<3>(k, u_mat, d_inv, u, &mut a),
+            1 => joint_acceleration::<1>(k, u_mat, d_inv, u, &mut a, out),
+            2 => joint_acceleration::<2>(k, u_mat, d_inv, u, &mut a, out),
+            _ => joint_acceleration::<3>(k, u_mat, d_inv, u, &mut a, out),
         };
         ws.acc[b] = a;
-        let range = joint.gamma_offset..joint.gamma_offset + k.dof;
         if joint.kind != JointType::Spherical {
-            // Γ̇ is ν itself (Table 2.9): Γ̈ = ν̇.
-            ws.gamma_ddot.as_mut_slice()[range].copy_from_slice(&nu_dot[..k.dof]);
             continue;
         }
+        let range = joint.gamma_offset..joint.gamma_offset + k.dof;
         let g = &gamma[range.clone()];
         let mut l_dot_w = [0.0; 3];
         if full {
@@ -697,7 +701,7 @@ fn joint_bias<const D: usize>(
 
 /// A joint's share of the forward pass, for its `D` motion components: `ν̇ = D⁻¹ (u − Uᵀ a')`
 /// from the parent's acceleration `a'` carried into the joint's frame (`a`), which becomes the
-/// body's, `a' + S ν̇`.
+/// body's, `a' + S ν̇`; `ν̇` also into `out[..D]`.
 #[inline]
 fn joint_acceleration<const D: usize>(
     k: &JointConstants,
@@ -705,6 +709,7 @@ fn joint_acceleration<const D: usize>(
     d_inv: &Matrix3<f64>,
     u: &Vector3<f64>,
     a: &mut Vector6,
+    out: &mut [f64],
 ) -> [f64; 3] {
     let mut rhs = [0.0; 3];
     for c in 0..D {
@@ -720,6 +725,7 @@ fn joint_acceleration<const D: usize>(
             nu_dot[r] += d_inv[(r, e)] * rhs[e];
         }
         a[k.motion[r]] += nu_dot[r];
+        out[r] = nu_dot[r];
     }
     nu_dot
 }

@@ -50,6 +50,7 @@ impl FrameChange {
 
     /// The frame change of `g (cos θ/2 + sin θ/2 k)`, `g` turned about its own z by `θ`:
     /// `R Rz(θ)`, the same `t`.
+    #[inline]
     pub(crate) fn turned_about_z(&self, sin: f64, cos: f64) -> Self {
         let (x, y) = (self.rot.column(0), self.rot.column(1));
         let mut rot = self.rot;
@@ -60,6 +61,7 @@ impl FrameChange {
 
     /// The frame change of `g (1 + ε ½ h k)`, `g` moved along its own z by `h`: the same `R`,
     /// `t + h R e_z`.
+    #[inline]
     pub(crate) fn moved_along_z(&self, h: f64) -> Self {
         Self {
             rot: self.rot,

@@ -78,6 +78,7 @@ pub fn joint_rates(model: &Model, ws: &mut Workspace, state: &State) {
 /// [`forward_kinematics`] (or `joint_motions`) first. An R joint's is its frame change at zero
 /// turned about z by `θ`, a P joint's moved along z by `h` (`gamma` are the state's Γ); the
 /// other joints' are made from the product of the poses.
+#[inline]
 pub(crate) fn joint_frame_change(
     model: &Model,
     ws: &Workspace,

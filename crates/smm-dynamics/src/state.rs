@@ -170,23 +170,44 @@ impl Input {
     }
 }
 
-/// Whether every entry of `v` is finite: `|x| < ∞` is false for NaN and ±∞, and the
-/// comparisons are and-ed without an early exit, so that the loop runs two entries at a time
-/// with no chain of additions between them (the states and inputs checked at every
-/// evaluation are short and almost always finite, so an early exit would buy nothing).
+/// Whether every entry of `v` is finite: `0 x` is ±0 for a finite `x` and NaN for NaN and
+/// ±∞, and a sum of zeros stays zero where a NaN stays NaN. The differences are summed in four
+/// running sums, one per lane, with no early exit, so that the loop runs in vector registers
+/// without reassociating any sum (the states and inputs checked at every evaluation are short
+/// and almost always finite, so an early exit would buy nothing).
 pub fn all_finite(v: &[f64]) -> bool {
-    v.iter().fold(true, |ok, x| ok & (x.abs() < f64::INFINITY))
+    let chunks = v.chunks_exact(4);
+    let tail = chunks.remainder();
+    let mut lanes = [0.0; 4];
+    for chunk in chunks {
+        for (lane, x) in lanes.iter_mut().zip(chunk) {
+            *lane += x * 0.0;
+        }
+    }
+    let total = tail
+        .iter()
+        .fold(lanes.iter().sum::<f64>(), |sum, x| sum + x * 0.0);
+    total == 0.0
 }
 
-/// Whether every entry of every wrench (or dual velocity) of `v` is finite, in one pass as
-/// [`all_finite`].
+/// Whether every entry of every wrench (or dual velocity) of `v` is finite, by the sums of
+/// [`all_finite`], one lane per entry of a dual quaternion.
 pub(crate) fn all_finite_dq(v: &[DualQuaternion]) -> bool {
-    v.iter().fold(true, |ok, w| ok & w.is_finite())
+    let mut lanes = [0.0; 8];
+    for w in v {
+        let entries = [w.r.w, w.r.x, w.r.y, w.r.z, w.d.w, w.d.x, w.d.y, w.d.z];
+        for (lane, x) in lanes.iter_mut().zip(entries) {
+            *lane += x * 0.0;
+        }
+    }
+    lanes.iter().sum::<f64>() == 0.0
 }
 
 #[cfg(test)]
 mod tests {
-    use super::all_finite;
+    use super::{all_finite, all_finite_dq};
+    use dq::DualQuaternion;
+    use nalgebra::Vector3;
 
     /// Every length up to 11 (the vector loop and its tail), one entry of every kind at every
     /// position among finite extremes: the one-pass check agrees with `f64::is_finite`.
@@ -217,6 +238,29 @@ mod tests {
                     let mut v = base.clone();
                     v[k] = x;
                     assert_eq!(all_finite(&v), v.iter().all(|x| x.is_finite()), "{v:?}");
+                }
+            }
+        }
+    }
+
+    /// Each of the eight entries of any of three dual quaternions made NaN or infinite: the
+    /// lane sums agree with `DualQuaternion::is_finite` (and finite extremes pass).
+    #[test]
+    fn all_finite_dq_agrees_with_is_finite_everywhere() {
+        let w = DualQuaternion::pure(
+            Vector3::new(f64::MAX, -0.0, 5e-324),
+            Vector3::new(1.0, f64::MIN, 2.0),
+        );
+        let base = [w, DualQuaternion::IDENTITY, -w];
+        assert!(all_finite_dq(&base) && all_finite_dq(&[]));
+        for k in 0..3 {
+            for entry in 0..8 {
+                for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                    let mut v = base;
+                    let mut e = v[k].to_vec8();
+                    e[entry] = x;
+                    v[k] = DualQuaternion::from_vec8(&e);
+                    assert!(!all_finite_dq(&v) && !v[k].is_finite(), "{v:?}");
                 }
             }
         }
