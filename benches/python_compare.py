@@ -273,6 +273,20 @@ def main() -> None:
     rows.append(
         ("pin", "forward kinematics: `body_poses` (N × 8)", ours_fk, "`pin.forwardKinematics(q)`", fk)
     )
+    # Both sides' forward kinematics into a workspace kept by the caller, nothing returned;
+    # timed back to back (Pinocchio's again), as this machine's speed drifts within a run.
+    kin = pydq.Kinematics(model)
+    update = kin.update
+    rows.append(
+        (
+            "pin",
+            "forward kinematics into a workspace: `Kinematics.update(x)`",
+            median_us(lambda: update(x)),
+            "`pin.forwardKinematics(q)` (into `data`)",
+            median_us(lambda: pin.forwardKinematics(pm, pd, q)),
+        )
+    )
+    assert np.array_equal(kin.body_poses(), bp(x)), "Kinematics reads what body_poses computes"
     # The same output on both sides: every body's pose in one array (Pinocchio's placements
     # as [x, y, z, qx, qy, qz, qw] rows, N × 7).
     joints = range(1, pm.njoints)

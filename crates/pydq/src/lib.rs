@@ -3,6 +3,8 @@
 //!
 //! - [`algebra`]: `pydq.Quaternion`, `pydq.DualQuaternion` over the `dq` crate.
 //! - [`model`]: `pydq.Model`, a model file with its dynamics, kinematics and diagnostics.
+//! - [`kinematics`]: `pydq.Kinematics`, one state's forward kinematics, computed once, read
+//!   many times.
 //! - [`run`]: `pydq.simulate`, `pydq.read_mcap` and their `pydq.Run`.
 //! - [`scenario`]: `pydq.Scenario`, a scenario as a value (overrides, dicts, pickling).
 //! - [`campaign`]: the Rust side of `pydq.campaign` (draws, one run as one row).
@@ -20,6 +22,7 @@ pub mod algebra;
 pub mod arrays;
 pub mod campaign;
 pub mod control;
+pub mod kinematics;
 pub mod model;
 pub mod run;
 pub mod scenario;
@@ -71,6 +74,7 @@ fn _pydq(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SmmError", py.get_type::<SmmError>())?;
     algebra::register(m)?;
     model::register(m)?;
+    kinematics::register(m)?;
     run::register(m)?;
     scenario::register(m)?;
     campaign::register(m)?;

@@ -568,15 +568,8 @@ impl PyModel {
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let model = self.model();
         let (_, ws) = self.kinematics(x)?;
-        let n = model.n_bodies();
-        let mut v = Vec::with_capacity(8 * n);
-        for i in 0..n {
-            v.extend_from_slice(ws.body_pose(i).to_vec8().as_slice());
-        }
-        finite_output(&v, "body_poses")?;
-        Ok(out2(py, n, 8, v))
+        body_poses_out(py, self.model(), &ws)
     }
 
     /// The body Jacobian (2.54) of `body` (index or name), 8 × D: `ω^{o_b}_{o_b/o_1} = J Γ̇`;
@@ -677,11 +670,38 @@ impl PyModel {
         let (b, offset) = self.frame_arg(body)?;
         let mut ws = self.ws();
         forward_kinematics(model, &mut ws, &state);
-        let mut jac = DMatrix::zeros(8, model.dof());
-        frame_jacobian(model, &ws, state.gamma(), b, &offset, &mut jac);
-        finite_output(jac.as_slice(), "jacobian")?;
-        Ok(jac)
+        frame_jacobian_out(model, &ws, state.gamma(), b, &offset)
     }
+}
+
+/// Every body's pose `q_{o_i/I}` from the forward kinematics in `ws`, N × 8.
+pub(crate) fn body_poses_out<'py>(
+    py: Python<'py>,
+    model: &Model,
+    ws: &Workspace,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let n = model.n_bodies();
+    let mut v = Vec::with_capacity(8 * n);
+    for i in 0..n {
+        v.extend_from_slice(ws.body_pose(i).to_vec8().as_slice());
+    }
+    finite_output(&v, "body_poses")?;
+    Ok(out2(py, n, 8, v))
+}
+
+/// The Jacobian (8 × D) of the frame at `offset` on `body` from the forward kinematics in `ws`
+/// at coordinates `gamma` ([`frame_jacobian`]).
+pub(crate) fn frame_jacobian_out(
+    model: &Model,
+    ws: &Workspace,
+    gamma: &[f64],
+    body: usize,
+    offset: &DualQuaternion,
+) -> PyResult<DMatrix<f64>> {
+    let mut jac = DMatrix::zeros(8, model.dof());
+    frame_jacobian(model, ws, gamma, body, offset, &mut jac);
+    finite_output(jac.as_slice(), "jacobian")?;
+    Ok(jac)
 }
 
 /// Adds the class to the module.

@@ -242,6 +242,10 @@ def state_cases():
                  "manipulability"):
         cases[f"{name}(x)"] = lambda m, x, b, name=name: getattr(m, name)(x_bad(m, x, b))
     cases["jacobian(x)"] = lambda m, x, b: m.jacobian(x_bad(m, x, b), "wrist_3")
+    cases["Kinematics(model, x)"] = lambda m, x, b: pydq.Kinematics(m, x_bad(m, x, b))
+    cases["Kinematics(…).update(x)"] = lambda m, x, b: pydq.Kinematics(m).update(x_bad(m, x, b))
+    cases["Kinematics(…).update(x: base pose)"] = (
+        lambda m, x, b: pydq.Kinematics(m).update(x_bad(m, x, b, 0)))
     cases["inverse_dynamics(x)"] = lambda m, x, b: m.inverse_dynamics(x_bad(m, x, b), d(m))
     cases["inverse_dynamics(gamma_ddot)"] = (
         lambda m, x, b: m.inverse_dynamics(x, with_bad(d(m), 2, b)))
@@ -446,6 +450,8 @@ TAKES_NO_NUMBER = {
                      "norm", "normalize", "exp", "log"},
     Reference: set(),
     PoseTracker: {"input"},
+    # A frame is a body's index or a name.
+    pydq.Kinematics: {"body_poses", "pose", "jacobian"},
 }
 
 
@@ -503,6 +509,10 @@ def overflow_cases():
             np.concatenate([x[:8 + m.dof], np.full(8 * m.n_bodies, BIG)])),
         "Model.body_poses": lambda m, x: m.body_poses(
             np.concatenate([x[:8], np.full(m.dof, BIG), x[8 + m.dof:]])),
+        "Kinematics.body_poses": lambda m, x: pydq.Kinematics(
+            m, np.concatenate([x[:8], np.full(m.dof, BIG), x[8 + m.dof:]])).body_poses(),
+        "Kinematics.pose": lambda m, x: pydq.Kinematics(
+            m, np.concatenate([x[:8], np.full(m.dof, BIG), x[8 + m.dof:]])).pose("wrist_3"),
         "PoseTracker.step (reference acceleration)": lambda m, x: tracker(
             m, lambda t: (hand_pose(m, x), np.zeros(8), np.full(8, BIG))).step(x, 0.0),
     }

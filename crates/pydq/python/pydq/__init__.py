@@ -3,6 +3,8 @@ manipulators (the `smm` Rust crates) from Python. numpy float64 arrays in and ou
 
 - ``Quaternion``, ``DualQuaternion``: the algebra of thesis Sec. 2.2.
 - ``Model``: a model file, its dynamics (2.96), kinematics and diagnostics.
+- ``Kinematics``: one state's forward kinematics, computed once by ``update(x)`` (returning
+  nothing, as Pinocchio's ``forwardKinematics``) and read many times: poses, Jacobians.
 - ``Scenario``: a scenario as a value (files, TOML text, dicts, overrides by dotted keys).
 - ``simulate``, ``read_mcap``, ``Run``: scenario runs and their MCAP logs.
 - ``campaign``, ``Campaign`` and the distributions ``uniform``, ``normal``, ``log_uniform``,
@@ -13,7 +15,7 @@ manipulators (the `smm` Rust crates) from Python. numpy float64 arrays in and ou
   ``tracker_settings``: the thesis's tracker settings, for ``PoseTracker.from_settings``.
 - ``SmmError``: every error of the Rust crates (a ``ValueError``).
 
-Every value pickles and deep-copies (``Model``, ``Scenario``, ``Quaternion``,
+Every value pickles and deep-copies (``Model``, ``Kinematics``, ``Scenario``, ``Quaternion``,
 ``DualQuaternion``, ``Reference``, ``Run``, ``SmmError``); ``PoseTracker``, which holds a
 controller's state, refuses to, saying what to pickle instead.
 """
@@ -22,6 +24,7 @@ import copyreg as _copyreg
 
 from ._pydq import (
     DualQuaternion,
+    Kinematics,
     Model,
     PoseTracker,
     Quaternion,
@@ -59,6 +62,7 @@ _copyreg.pickle(
 __all__ = [
     *_campaign.__all__,
     "DualQuaternion",
+    "Kinematics",
     "Model",
     "PoseTracker",
     "Quaternion",
