@@ -341,9 +341,11 @@ fn factorize_with(
     if model.child_joints(0).is_empty() {
         ws.ia[0] = *model.base_inertia();
     }
-    for b in (1..model.n_bodies()).rev() {
-        let j = b - 1;
-        let k = model.joint_constants(j);
+    let d = model.n_joints();
+    let (x, u_mats, d_invs) = (&ws.x[..d], &mut ws.u_mat[..d], &mut ws.d_inv[..d]);
+    let joints = model.joints().iter().zip(model.all_joint_constants());
+    for (j, (joint, k)) in joints.enumerate().rev() {
+        let b = j + 1;
         let (lower, upper) = ws.ia.split_at_mut(b);
         let ia = &mut upper[0];
         if model.child_joints(b).is_empty() {
@@ -355,17 +357,17 @@ fn factorize_with(
             _ => project::<3>(ia, &k.motion),
         };
         let (u, d_inv) = projected.ok_or(DynamicsError::Singular)?;
-        ws.u_mat[j] = u;
-        ws.d_inv[j] = d_inv;
-        let parent = model.joints()[j].parent;
+        u_mats[j] = u;
+        d_invs[j] = d_inv;
+        let parent = joint.parent;
         if model.child_joints(parent).last() == Some(&j) {
             let own = match parent {
                 0 => model.base_inertia(),
                 p => &model.joint_constants(p - 1).inertia,
             };
-            ws.x[j].fold_onto(ia, own, &mut lower[parent]);
+            x[j].fold_onto(ia, own, &mut lower[parent]);
         } else {
-            ws.x[j].fold_into(ia, &mut lower[parent]);
+            x[j].fold_into(ia, &mut lower[parent]);
         }
     }
     ws.ia0 = swap_halves_rows(&ws.ia[0])
@@ -613,14 +615,17 @@ fn articulated_pass(model: &Model, ws: &mut Workspace, state: &State, sources: S
     let p0 = ws.pa[0];
     ws.acc[0] = -ws.ia0.solve(&Vector6::from_fn(|r, _| p0[pair(r)]));
     let gamma = state.gamma();
-    for b in 1..model.n_bodies() {
-        let j = b - 1;
-        let (k, joint) = (model.joint_constants(j), &model.joints()[j]);
-        let mut a = ws.x[j].down(&ws.acc[joint.parent]);
+    let d = model.n_joints();
+    let (x, c_acc) = (&ws.x[..d], &ws.c_acc[..d]);
+    let (u_mats, d_invs, u_forces) = (&ws.u_mat[..d], &ws.d_inv[..d], &ws.u_force[..d]);
+    let joints = model.joints().iter().zip(model.all_joint_constants());
+    for (j, (joint, k)) in joints.enumerate() {
+        let b = j + 1;
+        let mut a = x[j].down(&ws.acc[joint.parent]);
         if full {
-            a += ws.c_acc[j];
+            a += c_acc[j];
         }
-        let (u_mat, d_inv, u) = (&ws.u_mat[j], &ws.d_inv[j], &ws.u_force[j]);
+        let (u_mat, d_inv, u) = (&u_mats[j], &d_invs[j], &u_forces[j]);
         // Γ̇ is ν itself (Table 2.9) but for S: Γ̈ = ν̇, written here, and for S rewritten below.
         let out = &mut ws.gamma_ddot.as_mut_slice()[joint.gamma_offset..];
         let nu_dot = match k.dof {
@@ -676,7 +681,7 @@ fn fold_bias(model: &Model, ws: &mut Workspace, b: usize, full: bool) {
 
 /// A joint's share of the backward pass, for its `D` motion components: `u = τ − Sᵀ p^A` (the
 /// actuation less the articulated bias's power on the motion subspace) and `p^A + U D⁻¹ u`.
-#[inline]
+#[inline(always)]
 fn joint_bias<const D: usize>(
     k: &JointConstants,
     actuation: &[f64],

@@ -14,7 +14,8 @@ use crate::{JointType, Model, State, Workspace};
 pub fn forward_kinematics(model: &Model, ws: &mut Workspace, state: &State) {
     let gamma = state.gamma();
     ws.pose_body[0] = state.q_base();
-    for (j, joint) in model.joints().iter().enumerate() {
+    let joints = model.joints().iter().zip(model.all_joint_constants());
+    for (j, (joint, k)) in joints.enumerate() {
         let g = &gamma[joint.gamma_offset..joint.gamma_offset + joint.dof()];
         ws.pose_joint[j] = match joint.kind {
             JointType::Revolute => {
@@ -24,10 +25,7 @@ pub fn forward_kinematics(model: &Model, ws: &mut Workspace, state: &State) {
             _ => joint.pose(g),
         };
         ws.pose_joint_frame[j] = ws.pose_body[joint.parent] * ws.pose_joint[j];
-        ws.pose_body[joint.child] = model
-            .joint_constants(j)
-            .child
-            .after(&ws.pose_joint_frame[j]);
+        ws.pose_body[joint.child] = k.child.after(&ws.pose_joint_frame[j]);
     }
 }
 
@@ -56,8 +54,8 @@ pub(crate) fn joint_motions(model: &Model, ws: &mut Workspace, state: &State) {
 pub fn joint_rates(model: &Model, ws: &mut Workspace, state: &State) {
     let gamma = state.gamma();
     ws.v_frame[0] = state.y(0).to_vec6();
-    for (j, joint) in model.joints().iter().enumerate() {
-        let k = model.joint_constants(j);
+    let joints = model.joints().iter().zip(model.all_joint_constants());
+    for (j, (joint, k)) in joints.enumerate() {
         ws.x[j] = joint_frame_change(model, ws, gamma, j);
         let v = k.child.up(&state.y(joint.child).to_vec6());
         ws.v_frame[joint.child] = v;

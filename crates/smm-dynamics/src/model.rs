@@ -217,6 +217,11 @@ impl Model {
         &self.constants[j]
     }
 
+    /// The constants of every joint, joint order ([`Self::joint_constants`]).
+    pub(crate) fn all_joint_constants(&self) -> &[JointConstants] {
+        &self.constants
+    }
+
     /// The joints whose parent is `body`, in increasing order.
     pub fn child_joints(&self, body: usize) -> &[usize] {
         &self.child_joints[self.child_start[body]..self.child_start[body + 1]]
