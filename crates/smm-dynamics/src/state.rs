@@ -171,9 +171,9 @@ impl Input {
 }
 
 /// Whether every entry of `v` is finite: `0 x` is ±0 for a finite `x` and NaN for NaN and
-/// ±∞, and a sum of zeros stays zero where a NaN stays NaN. The differences are summed in four
-/// running sums, one per lane, with no early exit, so that the loop runs in vector registers
-/// without reassociating any sum (the states and inputs checked at every evaluation are short
+/// ±∞, and a sum of zeros stays zero where a NaN stays NaN. The products go into four running
+/// sums, one per lane, with no early exit, so that the loop runs in vector registers without
+/// reassociating any sum (the states and inputs checked at every evaluation are short
 /// and almost always finite, so an early exit would buy nothing).
 pub fn all_finite(v: &[f64]) -> bool {
     let chunks = v.chunks_exact(4);
