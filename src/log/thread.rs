@@ -4,29 +4,42 @@
 
 use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, sync_channel};
 use std::thread::JoinHandle;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use super::writer::SampleCheck;
 use super::{LogError, McapLog};
 use crate::sample::Sample;
 use crate::summary::Summary;
 
-/// Samples queued at most before [`LogThread::write`] waits for the writer (1 s of a 100 Hz
-/// log): what a SIGKILL can lose besides the open chunk, however long the writer is kept from
-/// running (a disk that stalls its writes, a loaded machine).
-const QUEUE: usize = 100;
+/// Samples handed to the writer at once: one wake-up of its thread a batch, not a sample (at
+/// one a sample, the wake-ups took ≈ 4 % of `tracking_cbf`'s wall time, in the kernel).
+const BATCH: usize = 20;
+
+/// A batch not yet full is handed over with the first sample that finds its oldest one this old,
+/// so that a slow run's samples still reach the writer within about this much wall time.
+const BATCH_AGE: Duration = Duration::from_millis(20);
+
+/// Batches queued at most before [`LogThread::write`] waits for the writer. With the batch
+/// being filled, at most `(QUEUE + 1) × BATCH` = 100 samples (1 s of a 100 Hz log) are not yet
+/// with the writer: what a SIGKILL can lose besides the open chunk, however long the writer is
+/// kept from running (a disk that stalls its writes, a loaded machine).
+const QUEUE: usize = 4;
 
 /// A [`McapLog`] moved to a writer thread. [`Self::write`] checks a sample as
 /// [`McapLog::write`] does — a non-finite number or a wrong size is refused at once, for the
-/// sample that has it — and queues a copy; the thread writes the samples in order, so the file
-/// is the one [`McapLog`] alone would write. An error of the writer itself (a full disk) stops
-/// the thread and is returned by the next [`Self::write`] or by [`Self::finish`]. Dropped
-/// unfinished, it waits for the queued samples and finishes the file without `/summary`, as
-/// [`McapLog`] does.
+/// sample that has it — and keeps a copy, handed to the thread in batches of [`BATCH`]; the
+/// thread writes the samples in order, so the file is the one [`McapLog`] alone would write.
+/// An error of the writer itself (a full disk) stops the thread and is returned by the
+/// [`Self::write`] that hands over the next batch or by [`Self::finish`]. Dropped unfinished,
+/// it hands over what it holds, waits for the writer and finishes the file without
+/// `/summary`, as [`McapLog`] does.
 #[derive(Debug)]
 pub struct LogThread {
     check: SampleCheck,
-    queue: Option<SyncSender<Sample>>,
+    queue: Option<SyncSender<Vec<Sample>>>,
+    /// The samples not yet handed over, and when the first of them came.
+    batch: Vec<Sample>,
+    batch_since: Instant,
     worker: Option<JoinHandle<Result<McapLog, LogError>>>,
 }
 
@@ -43,17 +56,28 @@ impl LogThread {
         Ok(Self {
             check,
             queue: Some(queue),
+            batch: Vec::with_capacity(BATCH),
+            batch_since: Instant::now(),
             worker: Some(worker),
         })
     }
 
-    /// Checks `sample` and queues it for writing; waits only if the queue is full.
+    /// Checks `sample` and keeps a copy for writing; a full batch, or one whose first sample is
+    /// [`BATCH_AGE`] old, is handed to the writer, waiting only if its queue is full.
     pub fn write(&mut self, sample: &Sample) -> Result<(), LogError> {
         self.check.check(sample)?;
         let Some(queue) = &self.queue else {
             return Err(LogError::Finished);
         };
-        if queue.send(sample.clone()).is_ok() {
+        if self.batch.is_empty() {
+            self.batch_since = Instant::now();
+        }
+        self.batch.push(sample.clone());
+        if self.batch.len() < BATCH && self.batch_since.elapsed() < BATCH_AGE {
+            return Ok(());
+        }
+        let batch = std::mem::replace(&mut self.batch, Vec::with_capacity(BATCH));
+        if queue.send(batch).is_ok() {
             return Ok(());
         }
         // The writer stopped on an error: report it.
@@ -63,16 +87,22 @@ impl LogThread {
         }
     }
 
-    /// Writes every queued sample, then `/summary` and the MCAP summary section
+    /// Writes every sample kept, then `/summary` and the MCAP summary section
     /// ([`McapLog::finish`]).
     pub fn finish(mut self, summary: &Summary) -> Result<(), LogError> {
         self.stop()?.finish(summary)
     }
 
-    /// Closes the queue and waits for the writer: the log, once every queued sample is in it,
-    /// or the writer's error (the log then already finished without `/summary`).
+    /// Hands over the batch being filled, closes the queue and waits for the writer: the log,
+    /// once every sample is in it, or the writer's error (the log then already finished
+    /// without `/summary`).
     fn stop(&mut self) -> Result<McapLog, LogError> {
-        self.queue = None;
+        if let Some(queue) = self.queue.take()
+            && !self.batch.is_empty()
+        {
+            // A writer that stopped on an error reports it below.
+            let _ = queue.send(std::mem::take(&mut self.batch));
+        }
         let worker = self.worker.take().ok_or(LogError::Finished)?;
         worker.join().unwrap_or_else(|panic| {
             let what = panic
@@ -95,20 +125,25 @@ impl Drop for LogThread {
     }
 }
 
-/// The writer thread: every sample in order, until the queue closes or a write fails; with a
-/// flush budget ([`McapLog::set_flush_every`]) the open chunk is closed and flushed once that
-/// much wall time has passed since the last flush, also while no sample comes.
-fn write_all(mut log: McapLog, samples: Receiver<Sample>) -> Result<McapLog, LogError> {
+/// The writer thread: every sample of every batch in order, until the queue closes or a write
+/// fails; with a flush budget ([`McapLog::set_flush_every`]) the open chunk is closed and
+/// flushed once that much wall time has passed since the last flush, also while no sample
+/// comes.
+fn write_all(mut log: McapLog, batches: Receiver<Vec<Sample>>) -> Result<McapLog, LogError> {
     let Some(every) = log.flush_every() else {
-        for sample in samples {
+        for sample in batches.iter().flatten() {
             log.write(&sample)?;
         }
         return Ok(log);
     };
     let mut flushed = Instant::now();
     loop {
-        match samples.recv_timeout(every.saturating_sub(flushed.elapsed())) {
-            Ok(sample) => log.write(&sample)?,
+        match batches.recv_timeout(every.saturating_sub(flushed.elapsed())) {
+            Ok(batch) => {
+                for sample in &batch {
+                    log.write(sample)?;
+                }
+            }
             Err(RecvTimeoutError::Timeout) => {}
             Err(RecvTimeoutError::Disconnected) => return Ok(log),
         }
