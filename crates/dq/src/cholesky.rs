@@ -47,6 +47,24 @@ pub fn back_substitute(l: &[f64], b: &mut [f64]) {
     }
 }
 
+/// `x · y`, the products summed in order.
+#[inline]
+pub fn dot(x: &[f64], y: &[f64]) -> f64 {
+    x.iter().zip(y).map(|(a, b)| a * b).sum()
+}
+
+/// The lower triangle of the Gram matrix `XᵀX` of the column-major `x` (`rows` rows) into the
+/// `n × n` column-major `out`, `n` the columns of `x`: entry `(a, b)`, `a ≥ b`, is
+/// `x_a · x_b`, as [`cholesky_factor`] reads it (the strict upper triangle is not written).
+pub fn gram_lower(x: &[f64], rows: usize, out: &mut [f64]) {
+    let n = x.len() / rows;
+    for (b, x_b) in x.chunks_exact(rows).enumerate() {
+        for (a, x_a) in x.chunks_exact(rows).enumerate().skip(b) {
+            out[b * n + a] = dot(x_a, x_b);
+        }
+    }
+}
+
 /// Solves `L Lᵀ x = b` in place, `l` from [`cholesky_factor`].
 pub fn cholesky_solve(l: &[f64], b: &mut [f64]) {
     forward_substitute(l, b);

@@ -24,6 +24,7 @@
 //! save it. Within the bounds block the rows are `[+ũ₀, −ũ₀, +ũ₁, −ũ₁, …]`, so the bounds
 //! of the last inputs go first.
 
+use dq::cholesky::dot;
 use nalgebra::{DMatrix, DMatrixView, DVector};
 
 use crate::barrier::Barrier;
@@ -191,14 +192,25 @@ impl ClfCbfQp {
         u: &mut DVector<f64>,
     ) -> Result<(), ControlError> {
         let m = u.len();
-        // (4.49)–(4.50): H = blockdiag(EᵀE, p_δ), F = [−Eᵀ b; 0].
-        self.qp.h.fill(0.0);
-        self.qp.h.view_mut((0, 0), (m, m)).gemm_tr(1.0, e, e, 0.0);
-        self.qp.h[(m, m)] = self.p_delta;
-        self.qp.f.rows_mut(0, m).gemv_tr(-1.0, e, b, 0.0);
+        // (4.49)–(4.50): H = blockdiag(EᵀE, p_δ), F = [−Eᵀ b; 0], column by column of E, each
+        // entry of the symmetric EᵀE computed once; the CLF row's ψ₁ = Eᵀ clf_weights.
+        let column = |c: usize| &e.as_slice()[c * e.nrows()..(c + 1) * e.nrows()];
+        let h = &mut self.qp.h;
+        for j in 0..m {
+            for i in 0..j {
+                let v = dot(column(i), column(j));
+                h[(i, j)] = v;
+                h[(j, i)] = v;
+            }
+            h[(j, j)] = dot(column(j), column(j));
+            h[(m, j)] = 0.0;
+            h[(j, m)] = 0.0;
+            self.qp.f[j] = -dot(column(j), b.as_slice());
+            self.psi1[j] = dot(column(j), clf_weights.as_slice());
+        }
+        h[(m, m)] = self.p_delta;
         self.qp.f[m] = 0.0;
         // (4.52), CLF row: ψ₁ᵀ ũ − δ ≤ −ψ₀.
-        self.psi1.gemv_tr(1.0, e, clf_weights, 0.0);
         for c in 0..m {
             self.qp.a[(0, c)] = self.psi1[c];
         }

@@ -9,7 +9,7 @@
 use dq::DualQuaternion;
 use nalgebra::{DMatrix, DVector};
 use smm_dynamics::{
-    Input, Model, State, Terms, UnitInput, Workspace, factorize, solve, solve_unit,
+    Input, Model, State, Terms, UnitInput, Workspace, factorize, solve, solve_unit_into,
     state_derivative_factorized,
 };
 
@@ -138,13 +138,14 @@ impl Linearization {
                 Actuator::Joint(k) => UnitInput::Actuation(k),
                 Actuator::Base(k) => UnitInput::BaseWrench(k),
             };
-            solve_unit(model, &mut self.ws, state, unit)?;
-            for i in 0..model.n_bodies() {
-                self.psi
-                    .fixed_view_mut::<6, 1>(6 * i, c)
-                    .copy_from(&self.ws.y_dot(i).to_vec6());
-            }
-            self.h.set_column(c, self.ws.gamma_ddot());
+            solve_unit_into(
+                model,
+                &mut self.ws,
+                state,
+                unit,
+                self.h.column_mut(c).as_mut_slice(),
+                self.psi.column_mut(c).as_mut_slice(),
+            )?;
         }
         self.at.copy_from(&state.x);
         self.updated = true;

@@ -479,6 +479,42 @@ pub fn solve_unit(
     state: &State,
     unit: UnitInput,
 ) -> Result<(), DynamicsError> {
+    unit_passes(model, ws, state, unit)?;
+    body_accelerations(model, ws);
+    Ok(())
+}
+
+/// [`solve_unit`], its two results written into the caller's slices rather than the
+/// workspace's `Γ̈` and `𝒴̇`: `Γ̈` into `gamma_ddot` (D) and each body's tilde dual
+/// acceleration `(𝒴̇̃)_i` into `y_dot[6i..6i + 6]` (6N) — one column each of the input maps
+/// `H V_map` (3.49) and `Ψ V_map` (3.40), as the linearization keeps them, with no copy
+/// through the workspace. The workspace's [`Workspace::y_dot`] is left as it was. Refuses
+/// what [`solve_unit`] refuses, and slices of other lengths ([`DynamicsError::Length`]).
+pub fn solve_unit_into(
+    model: &Model,
+    ws: &mut Workspace,
+    state: &State,
+    unit: UnitInput,
+    gamma_ddot: &mut [f64],
+    y_dot: &mut [f64],
+) -> Result<(), DynamicsError> {
+    check_len("joint accelerations", gamma_ddot.len(), model.dof())?;
+    check_len("body accelerations", y_dot.len(), 6 * model.n_bodies())?;
+    unit_passes(model, ws, state, unit)?;
+    gamma_ddot.copy_from_slice(ws.gamma_ddot.as_slice());
+    for (b, out) in y_dot.chunks_exact_mut(6).enumerate() {
+        out.copy_from_slice(body_acceleration(model, ws, b).as_slice());
+    }
+    Ok(())
+}
+
+/// The checks and the articulated-body passes of [`solve_unit`]: `ws.acc` and `ws.gamma_ddot`.
+fn unit_passes(
+    model: &Model,
+    ws: &mut Workspace,
+    state: &State,
+    unit: UnitInput,
+) -> Result<(), DynamicsError> {
     check_len("state", state.x.len(), model.state_len())?;
     let (what, index, count) = match unit {
         UnitInput::Actuation(k) => ("actuated coordinate", k, model.dof()),
@@ -504,7 +540,10 @@ pub fn solve_unit(
             0
         }
     };
-    passes(model, ws, state, Sources::Path(source));
+    articulated_pass(model, ws, state, Sources::Path(source));
+    if !model.couplings().is_empty() {
+        coupling::apply(model, ws);
+    }
     Ok(())
 }
 
@@ -584,10 +623,18 @@ fn passes(model: &Model, ws: &mut Workspace, state: &State, sources: Sources) {
 
 /// `𝒴̇` from the accelerations in the bodies' frames `F_b` (`ws.acc`).
 fn body_accelerations(model: &Model, ws: &mut Workspace) {
-    ws.y_dot[0] = DualQuaternion::from_vec6(&ws.acc[0]);
-    for b in 1..model.n_bodies() {
-        ws.y_dot[b] =
-            DualQuaternion::from_vec6(&model.joint_constants(b - 1).child.down(&ws.acc[b]));
+    for b in 0..model.n_bodies() {
+        ws.y_dot[b] = DualQuaternion::from_vec6(&body_acceleration(model, ws, b));
+    }
+}
+
+/// Body `b`'s tilde dual acceleration `(𝒴̇̃)_b` in its own frame, from its acceleration in
+/// `F_b` (`ws.acc[b]`; the base's frame is its own).
+#[inline(always)]
+fn body_acceleration(model: &Model, ws: &Workspace, b: usize) -> Vector6 {
+    match b {
+        0 => ws.acc[0],
+        b => model.joint_constants(b - 1).child.down(&ws.acc[b]),
     }
 }
 

@@ -5,8 +5,8 @@ use std::cell::RefCell;
 
 use dq::DualQuaternion;
 use dq::cholesky::{
-    back_substitute, back_substitute_rows, cholesky_factor, forward_substitute,
-    forward_substitute_rows,
+    back_substitute, back_substitute_rows, cholesky_factor, dot, forward_substitute,
+    forward_substitute_rows, gram_lower,
 };
 use nalgebra::{DMatrix, Vector3};
 use smm_dynamics::{JointType, Model, State, Workspace, body_jacobian, forward_kinematics};
@@ -222,8 +222,13 @@ impl TaskManipulability {
                 stacked.row_mut(6 * k + r).copy_from(&jacobian.row(row));
             }
         }
-        // G = J_Tᵀ J_T (tall) or J_T J_Tᵀ (wide).
-        short_product(stacked, stacked, gram);
+        // G = J_Tᵀ J_T (tall; its lower triangle, all the factorization reads) or J_T J_Tᵀ
+        // (wide).
+        if stacked.nrows() >= stacked.ncols() {
+            gram_lower(stacked.as_slice(), stacked.nrows(), gram.as_mut_slice());
+        } else {
+            short_product(stacked, stacked, gram);
+        }
         let n = gram.nrows();
         cholesky_factor(gram.as_mut_slice(), n)?;
         Some((0..n).map(|k| gram[(k, k)]).product())
@@ -542,12 +547,6 @@ fn substitute(l: &DMatrix<f64>, m: &mut DMatrix<f64>, which: Substitution) {
             mv.chunks_exact_mut(n).for_each(|c| back_substitute(l, c));
         }
     }
-}
-
-/// `x · y`.
-#[inline]
-fn dot(x: &[f64], y: &[f64]) -> f64 {
-    x.iter().zip(y).map(|(a, b)| a * b).sum()
 }
 
 /// The twist `(ω, v)` at `m[o..o + 6]` (a column's block, column-major).
