@@ -12,7 +12,7 @@ use smm_dynamics::dense::{DenseWorkspace, forward_dynamics_dense};
 use smm_dynamics::tree::{TreeWorkspace, forward_dynamics_tree};
 use smm_dynamics::{
     DynamicsError, UnitInput, Workspace, factorize, forward_dynamics, forward_kinematics,
-    joint_reactions, solve_unit, stage_derivative, state_derivative,
+    joint_reactions, solve_unit, solve_unit_into, stage_derivative, state_derivative,
 };
 use smm_testkit::relative_gap;
 
@@ -133,6 +133,15 @@ fn unit_solves_are_the_input_only_solves_of_unit_inputs() {
         short.x = short.x.rows(0, model.state_len() - 1).into_owned();
         let err = solve_unit(&model, &mut ws, &short, UnitInput::Actuation(0)).unwrap_err();
         assert!(matches!(err, DynamicsError::Length { .. }), "{err}");
+        // Slices of other lengths than D and 6N are refused.
+        let (d, n6) = (model.dof(), 6 * model.n_bodies());
+        for (g, y) in [(d + 1, n6), (d, n6 - 1)] {
+            let (mut gamma_ddot, mut y_dot) = (vec![0.0; g], vec![0.0; y]);
+            let unit = UnitInput::Actuation(0);
+            let err = solve_unit_into(&model, &mut ws, &state, unit, &mut gamma_ddot, &mut y_dot)
+                .unwrap_err();
+            assert!(matches!(err, DynamicsError::Length { .. }), "{err}");
+        }
     }
 }
 

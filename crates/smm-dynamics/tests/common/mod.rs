@@ -6,7 +6,7 @@ use nalgebra::{DVector, Matrix3, Vector3};
 use smm_dynamics::{
     Body, Input, JointSpec, JointType, Model, ModelBuilder, State, Terms, UnitInput, Workspace,
     factorize, forward_dynamics, inverse_dynamics, joint_reactions, set_body_velocities, solve,
-    solve_unit,
+    solve_unit, solve_unit_into,
 };
 use smm_testkit::{SplitMix64, relative_gap};
 
@@ -257,11 +257,14 @@ pub fn superposition_gap(model: &Model, ws: &mut Workspace, state: &State, input
 
 /// Asserts that [`solve_unit`] of every unit input — each coordinate's actuation, each base
 /// wrench component — gives exactly (`==`, so up to the sign of a zero) the [`Terms::InputOnly`]
-/// solve of the input built with that entry at 1: every body's `𝒴̇`, `Γ̈` and the reactions.
+/// solve of the input built with that entry at 1: every body's `𝒴̇`, `Γ̈` and the reactions;
+/// and that [`solve_unit_into`] writes the same `Γ̈` and `𝒴̇` into its slices.
 pub fn assert_unit_solves_are_input_only_solves(model: &Model, state: &State, what: &str) {
     let (mut ws, mut reference) = (Workspace::new(model), Workspace::new(model));
+    let mut into = Workspace::new(model);
     factorize(model, &mut ws, state).unwrap();
     factorize(model, &mut reference, state).unwrap();
+    factorize(model, &mut into, state).unwrap();
     let units = (0..model.dof())
         .map(UnitInput::Actuation)
         .chain((0..6).map(UnitInput::BaseWrench));
@@ -286,6 +289,16 @@ pub fn assert_unit_solves_are_input_only_solves(model: &Model, state: &State, wh
         assert!(
             outputs(&ws) == outputs(&reference),
             "{what}: {unit:?} differs from its input-only solve"
+        );
+        let mut gamma_ddot = vec![f64::NAN; model.dof()];
+        let mut y_dot = vec![f64::NAN; 6 * model.n_bodies()];
+        solve_unit_into(model, &mut into, state, unit, &mut gamma_ddot, &mut y_dot).unwrap();
+        let expected: Vec<f64> = (0..model.n_bodies())
+            .flat_map(|i| reference.y_dot(i).to_vec6().as_slice().to_vec())
+            .collect();
+        assert!(
+            gamma_ddot == reference.gamma_ddot().as_slice() && y_dot == expected,
+            "{what}: {unit:?} written into slices differs from its input-only solve"
         );
     }
 }
