@@ -8,13 +8,13 @@ use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use dq::{DualQuaternion, Quaternion};
-use nalgebra::{DVector, Matrix3, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use smm_dynamics::dense::{DenseWorkspace, forward_dynamics_dense};
 use smm_dynamics::tree::{TreeWorkspace, forward_dynamics_tree};
 use smm_dynamics::{
     Body, Input, JointSpec, JointType, Model, ModelBuilder, Rk4, State, Terms, UnitInput,
     Workspace, factorize, forward_dynamics, joint_reactions, set_body_velocities, solve,
-    solve_unit, state_derivative,
+    solve_units_into, state_derivative,
 };
 
 /// A serial chain of `n` bodies on a 1000 kg base: revolute joints whose axes turn by 90° from
@@ -145,15 +145,17 @@ fn bundled_models(c: &mut Criterion) {
             })
         });
         // The linearization's 1 + m right-hand sides, m = D: one factorization, the drift's
-        // solve and D unit solves (as `Linearization::update`), against 1 + D full evaluations.
+        // solve and the D unit solves at once (as `Linearization::update`), against 1 + D
+        // full evaluations.
         let mut unit = Input::zero(&model);
+        let units: Vec<UnitInput> = (0..model.dof()).map(UnitInput::Actuation).collect();
+        let mut h = DMatrix::zeros(model.dof(), units.len());
+        let mut psi = DMatrix::zeros(6 * model.n_bodies(), units.len());
         g.bench_function("linearization_factorized", |bench| {
             bench.iter(|| {
                 factorize(&model, &mut ws, black_box(&state)).unwrap();
                 solve(&model, &mut ws, &state, &input, Terms::DriftAndInput).unwrap();
-                for k in 0..model.dof() {
-                    solve_unit(&model, &mut ws, &state, UnitInput::Actuation(k)).unwrap();
-                }
+                solve_units_into(&model, &mut ws, &state, &units, &mut h, &mut psi).unwrap();
             })
         });
         g.bench_function("linearization_full_evaluations", |bench| {

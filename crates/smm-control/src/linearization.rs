@@ -9,7 +9,7 @@
 use dq::DualQuaternion;
 use nalgebra::{DMatrix, DVector};
 use smm_dynamics::{
-    Input, Model, State, Terms, UnitInput, Workspace, factorize, solve, solve_unit_into,
+    Input, Model, State, Terms, UnitInput, Workspace, factorize, solve, solve_units_into,
     state_derivative_factorized,
 };
 
@@ -31,6 +31,8 @@ pub enum Actuator {
 #[derive(Clone, Debug)]
 pub struct Linearization {
     actuators: Vec<Actuator>,
+    /// Each actuator's unit input, in the same order.
+    units: Vec<UnitInput>,
     ws: Workspace,
     input: Input,
     /// Body dual accelerations with no actuation, `Φ(x)` (3.39), one per body (tilde layout
@@ -85,8 +87,16 @@ impl Linearization {
             }
         }
         let (n, d, m) = (model.n_bodies(), model.dof(), actuators.len());
+        let units = actuators
+            .iter()
+            .map(|a| match *a {
+                Actuator::Joint(k) => UnitInput::Actuation(k),
+                Actuator::Base(k) => UnitInput::BaseWrench(k),
+            })
+            .collect();
         Ok(Self {
             actuators: actuators.to_vec(),
+            units,
             ws: Workspace::new(model),
             input: Input::zero(model),
             phi: DMatrix::zeros(6, n),
@@ -133,20 +143,14 @@ impl Linearization {
             self.phi.set_column(i, &self.ws.y_dot(i).to_vec6());
         }
         self.delta.copy_from(self.ws.gamma_ddot());
-        for (c, a) in self.actuators.iter().enumerate() {
-            let unit = match *a {
-                Actuator::Joint(k) => UnitInput::Actuation(k),
-                Actuator::Base(k) => UnitInput::BaseWrench(k),
-            };
-            solve_unit_into(
-                model,
-                &mut self.ws,
-                state,
-                unit,
-                self.h.column_mut(c).as_mut_slice(),
-                self.psi.column_mut(c).as_mut_slice(),
-            )?;
-        }
+        solve_units_into(
+            model,
+            &mut self.ws,
+            state,
+            &self.units,
+            &mut self.h,
+            &mut self.psi,
+        )?;
         self.at.copy_from(&state.x);
         self.updated = true;
         Ok(())

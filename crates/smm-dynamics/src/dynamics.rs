@@ -15,7 +15,7 @@
 //! `f · v + τ · ω` ([`pair`]).
 
 use dq::DualQuaternion;
-use nalgebra::{Matrix3, SMatrix, Vector3};
+use nalgebra::{DMatrix, Matrix3, SMatrix, Vector3};
 
 use crate::coupling;
 use crate::error::DynamicsError;
@@ -508,6 +508,82 @@ pub fn solve_unit_into(
     Ok(())
 }
 
+/// [`solve_unit_into`] for each input of `units` at once, column `c` of `gamma_ddot` (D × m)
+/// and of `y_dot` (6N × m) the `Γ̈` and `𝒴̇` of `units[c]` — the linearization's `H V_map`
+/// (3.49) and `Ψ V_map` (3.40) — the numbers of [`solve_unit`] bit for bit (up to the sign
+/// of a zero). Each column's backward pass walks its input's path as [`solve_unit`]'s does;
+/// the forward pass then runs joint by joint over all the columns, whose recursions are
+/// independent, so that the processor overlaps them instead of waiting on one column's chain
+/// of products at a time. A coupled model's columns are solved one by one
+/// ([`solve_unit_into`]). Refuses what [`solve_unit`] refuses, and matrices of other shapes
+/// ([`DynamicsError::Length`]).
+pub fn solve_units_into(
+    model: &Model,
+    ws: &mut Workspace,
+    state: &State,
+    units: &[UnitInput],
+    gamma_ddot: &mut DMatrix<f64>,
+    y_dot: &mut DMatrix<f64>,
+) -> Result<(), DynamicsError> {
+    let (d, n, m) = (model.dof(), model.n_bodies(), units.len());
+    check_len("joint accelerations' rows", gamma_ddot.nrows(), d)?;
+    check_len("joint accelerations' columns", gamma_ddot.ncols(), m)?;
+    check_len("body accelerations' rows", y_dot.nrows(), 6 * n)?;
+    check_len("body accelerations' columns", y_dot.ncols(), m)?;
+    let (gv, yv) = (gamma_ddot.as_mut_slice(), y_dot.as_mut_slice());
+    let columns = units
+        .iter()
+        .zip(gv.chunks_exact_mut(d).zip(yv.chunks_exact_mut(6 * n)));
+    if !model.couplings().is_empty() {
+        for (&unit, (g, y)) in columns {
+            solve_unit_into(model, ws, state, unit, g, y)?;
+        }
+        return Ok(());
+    }
+    // Backward, column by column: each joint's u into its column of Γ̈ (read back by the
+    // forward pass), the base's acceleration into its column of 𝒴̇.
+    for (&unit, (g, y)) in columns {
+        let source = unit_source(model, ws, state, unit)?;
+        backward_pass(model, ws, Sources::Path(source));
+        for (joint, u) in model.joints().iter().zip(&ws.u_force) {
+            let dof = joint.dof();
+            g[joint.gamma_offset..joint.gamma_offset + dof].copy_from_slice(&u.as_slice()[..dof]);
+        }
+        y[..6].copy_from_slice(ws.acc[0].as_slice());
+    }
+    // Forward, joint by joint over the columns: each body's acceleration in F_b into its rows
+    // of 𝒴̇, each joint's Γ̈ over its u.
+    let gamma = state.gamma();
+    let joints = model.joints().iter().zip(model.all_joint_constants());
+    for (j, (joint, k)) in joints.enumerate() {
+        let step = JointStep {
+            joint,
+            k,
+            x: &ws.x[j],
+            u_mat: &ws.u_mat[j],
+            d_inv: &ws.d_inv[j],
+        };
+        let (p, b) = (6 * joint.parent, 6 * (j + 1));
+        for (g, y) in gv.chunks_exact_mut(d).zip(yv.chunks_exact_mut(6 * n)) {
+            let out = &mut g[joint.gamma_offset..];
+            let u = Vector3::from_fn(|r, _| if r < k.dof { out[r] } else { 0.0 });
+            let a_parent = Vector6::from_column_slice(&y[p..p + 6]);
+            let a = step.forward(&a_parent, &u, None, gamma, out, || [0.0; 3]);
+            y[b..b + 6].copy_from_slice(a.as_slice());
+        }
+    }
+    for y in yv.chunks_exact_mut(6 * n) {
+        for (b, y_b) in y.chunks_exact_mut(6).enumerate().skip(1) {
+            let a = model
+                .joint_constants(b - 1)
+                .child
+                .down(&Vector6::from_column_slice(y_b));
+            y_b.copy_from_slice(a.as_slice());
+        }
+    }
+    Ok(())
+}
+
 /// The checks and the articulated-body passes of [`solve_unit`]: `ws.acc` and `ws.gamma_ddot`.
 fn unit_passes(
     model: &Model,
@@ -515,6 +591,22 @@ fn unit_passes(
     state: &State,
     unit: UnitInput,
 ) -> Result<(), DynamicsError> {
+    let source = unit_source(model, ws, state, unit)?;
+    articulated_pass(model, ws, state, Sources::Path(source));
+    if !model.couplings().is_empty() {
+        coupling::apply(model, ws);
+    }
+    Ok(())
+}
+
+/// The checks of [`solve_unit`], and `unit` alone as the workspace's bias wrenches and
+/// actuation; returns the body on whose path to the base the articulated bias lives.
+fn unit_source(
+    model: &Model,
+    ws: &mut Workspace,
+    state: &State,
+    unit: UnitInput,
+) -> Result<usize, DynamicsError> {
     check_len("state", state.x.len(), model.state_len())?;
     let (what, index, count) = match unit {
         UnitInput::Actuation(k) => ("actuated coordinate", k, model.dof()),
@@ -525,7 +617,7 @@ fn unit_passes(
     }
     ws.bias.fill(Vector6::zeros());
     ws.actuation.fill(0.0);
-    let source = match unit {
+    Ok(match unit {
         UnitInput::Actuation(k) => {
             ws.actuation[k] = 1.0;
             // The body of the joint that owns coordinate k: joint j, whose child is body
@@ -539,12 +631,7 @@ fn unit_passes(
             ws.bias[0][k] = -1.0;
             0
         }
-    };
-    articulated_pass(model, ws, state, Sources::Path(source));
-    if !model.couplings().is_empty() {
-        coupling::apply(model, ws);
-    }
-    Ok(())
+    })
 }
 
 /// Each body's own bias wrench in its frame, `p = ω × (M ⋆ ω^S) − W` (the velocity product only
@@ -643,6 +730,42 @@ fn body_acceleration(model: &Model, ws: &Workspace, b: usize) -> Vector6 {
 /// leaves (with the velocity-product terms for [`Sources::AllWithDrift`]): `ws.acc`,
 /// `ws.gamma_ddot`.
 fn articulated_pass(model: &Model, ws: &mut Workspace, state: &State, sources: Sources) {
+    backward_pass(model, ws, sources);
+    let full = sources == Sources::AllWithDrift;
+    let gamma = state.gamma();
+    let d = model.n_joints();
+    let (x, c_acc) = (&ws.x[..d], &ws.c_acc[..d]);
+    let (u_mats, d_invs, u_forces) = (&ws.u_mat[..d], &ws.d_inv[..d], &ws.u_force[..d]);
+    let joints = model.joints().iter().zip(model.all_joint_constants());
+    for (j, (joint, k)) in joints.enumerate() {
+        // L̇ ν of a spherical joint (2.58), with the velocity-product terms only.
+        let l_dot_w = || {
+            let mut l_dot_w = [0.0; 3];
+            if full {
+                let range = joint.gamma_offset..joint.gamma_offset + 3;
+                let (g, rates) = (&gamma[range.clone()], &ws.gamma_dot.as_slice()[range]);
+                joint
+                    .kind
+                    .rates_derivative(g, rates, &ws.w_joint[j], &mut l_dot_w);
+            }
+            l_dot_w
+        };
+        let step = JointStep {
+            joint,
+            k,
+            x: &x[j],
+            u_mat: &u_mats[j],
+            d_inv: &d_invs[j],
+        };
+        let out = &mut ws.gamma_ddot.as_mut_slice()[joint.gamma_offset..];
+        let c = if full { Some(&c_acc[j]) } else { None };
+        ws.acc[j + 1] = step.forward(&ws.acc[joint.parent], &u_forces[j], c, gamma, out, l_dot_w);
+    }
+}
+
+/// The backward pass of [`articulated_pass`]: `ws.u_force` of every joint, and the base's
+/// acceleration `ws.acc[0] = −(I^A_0)⁻¹ p^A_0`.
+fn backward_pass(model: &Model, ws: &mut Workspace, sources: Sources) {
     let full = sources == Sources::AllWithDrift;
     if let Sources::Path(body) = sources {
         ws.pa.fill(Vector6::zeros());
@@ -661,47 +784,57 @@ fn articulated_pass(model: &Model, ws: &mut Workspace, state: &State, sources: S
     }
     let p0 = ws.pa[0];
     ws.acc[0] = -ws.ia0.solve(&Vector6::from_fn(|r, _| p0[pair(r)]));
-    let gamma = state.gamma();
-    let d = model.n_joints();
-    let (x, c_acc) = (&ws.x[..d], &ws.c_acc[..d]);
-    let (u_mats, d_invs, u_forces) = (&ws.u_mat[..d], &ws.d_inv[..d], &ws.u_force[..d]);
-    let joints = model.joints().iter().zip(model.all_joint_constants());
-    for (j, (joint, k)) in joints.enumerate() {
-        let b = j + 1;
-        let mut a = x[j].down(&ws.acc[joint.parent]);
-        if full {
-            a += c_acc[j];
+}
+
+/// What one joint's step of the forward pass reads of the model and the factorization.
+struct JointStep<'a> {
+    joint: &'a Joint,
+    k: &'a JointConstants,
+    x: &'a FrameChange,
+    u_mat: &'a SMatrix<f64, 6, 3>,
+    d_inv: &'a Matrix3<f64>,
+}
+
+impl JointStep<'_> {
+    /// The body's acceleration in its frame from its parent's `a_parent`, with the joint's
+    /// `u` of the backward pass and, with the velocity-product terms, `c_acc`: `a = X a' + c
+    /// + S ν̇`, and the joint's `Γ̈` into `out[..dof]` (`out` from the joint's first
+    /// coordinate on). `Γ̇` is `ν` itself (Table 2.9) but for S, whose `Γ̈ = L ν̇ + L̇ ν`
+    /// (2.58), `l_dot_w` giving `L̇ ν`.
+    #[inline(always)]
+    fn forward(
+        &self,
+        a_parent: &Vector6,
+        u: &Vector3<f64>,
+        c_acc: Option<&Vector6>,
+        gamma: &[f64],
+        out: &mut [f64],
+        l_dot_w: impl FnOnce() -> [f64; 3],
+    ) -> Vector6 {
+        let (k, joint) = (self.k, self.joint);
+        let mut a = self.x.down(a_parent);
+        if let Some(c) = c_acc {
+            a += c;
         }
-        let (u_mat, d_inv, u) = (&u_mats[j], &d_invs[j], &u_forces[j]);
-        // Γ̇ is ν itself (Table 2.9) but for S: Γ̈ = ν̇, written here, and for S rewritten below.
-        let out = &mut ws.gamma_ddot.as_mut_slice()[joint.gamma_offset..];
         let nu_dot = match k.dof {
-            1 => joint_acceleration::<1>(k, u_mat, d_inv, u, &mut a, out),
-            2 => joint_acceleration::<2>(k, u_mat, d_inv, u, &mut a, out),
-            _ => joint_acceleration::<3>(k, u_mat, d_inv, u, &mut a, out),
+            1 => joint_acceleration::<1>(k, self.u_mat, self.d_inv, u, &mut a, out),
+            2 => joint_acceleration::<2>(k, self.u_mat, self.d_inv, u, &mut a, out),
+            _ => joint_acceleration::<3>(k, self.u_mat, self.d_inv, u, &mut a, out),
         };
-        ws.acc[b] = a;
-        if joint.kind != JointType::Spherical {
-            continue;
+        if joint.kind == JointType::Spherical {
+            let g = &gamma[joint.gamma_offset..joint.gamma_offset + k.dof];
+            let extra = l_dot_w();
+            let mut w_dot = Vector6::zeros();
+            for r in 0..3 {
+                w_dot[k.motion[r]] = nu_dot[r];
+            }
+            let out = &mut out[..3];
+            joint.kind.rates(g, &DualQuaternion::from_vec6(&w_dot), out);
+            for (o, extra) in out.iter_mut().zip(extra) {
+                *o += extra;
+            }
         }
-        let range = joint.gamma_offset..joint.gamma_offset + k.dof;
-        let g = &gamma[range.clone()];
-        let mut l_dot_w = [0.0; 3];
-        if full {
-            let rates = &ws.gamma_dot.as_slice()[range.clone()];
-            joint
-                .kind
-                .rates_derivative(g, rates, &ws.w_joint[j], &mut l_dot_w);
-        }
-        let mut w_dot = Vector6::zeros();
-        for r in 0..3 {
-            w_dot[k.motion[r]] = nu_dot[r];
-        }
-        let out = &mut ws.gamma_ddot.as_mut_slice()[range];
-        joint.kind.rates(g, &DualQuaternion::from_vec6(&w_dot), out);
-        for (o, extra) in out.iter_mut().zip(l_dot_w) {
-            *o += extra;
-        }
+        a
     }
 }
 

@@ -56,7 +56,7 @@ mod workspace;
 pub use coupling::{Coupling, CouplingSpec};
 pub use dynamics::{
     Terms, UnitInput, factorize, forward_dynamics, joint_reactions, solve, solve_unit,
-    solve_unit_into,
+    solve_unit_into, solve_units_into,
 };
 pub use error::{DynamicsError, ModelError};
 pub use integrate::{

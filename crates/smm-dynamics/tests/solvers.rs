@@ -7,12 +7,13 @@ use common::{
     ALL_KINDS, Rng, assert_unit_solves_are_input_only_solves, random_input, random_state,
     random_tree, superposition_gap,
 };
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
 use smm_dynamics::dense::{DenseWorkspace, forward_dynamics_dense};
 use smm_dynamics::tree::{TreeWorkspace, forward_dynamics_tree};
 use smm_dynamics::{
     DynamicsError, UnitInput, Workspace, factorize, forward_dynamics, forward_kinematics,
-    joint_reactions, solve_unit, solve_unit_into, stage_derivative, state_derivative,
+    joint_reactions, solve_unit, solve_unit_into, solve_units_into, stage_derivative,
+    state_derivative,
 };
 use smm_testkit::relative_gap;
 
@@ -133,7 +134,7 @@ fn unit_solves_are_the_input_only_solves_of_unit_inputs() {
         short.x = short.x.rows(0, model.state_len() - 1).into_owned();
         let err = solve_unit(&model, &mut ws, &short, UnitInput::Actuation(0)).unwrap_err();
         assert!(matches!(err, DynamicsError::Length { .. }), "{err}");
-        // Slices of other lengths than D and 6N are refused.
+        // Slices of other lengths than D and 6N, and matrices of other shapes, are refused.
         let (d, n6) = (model.dof(), 6 * model.n_bodies());
         for (g, y) in [(d + 1, n6), (d, n6 - 1)] {
             let (mut gamma_ddot, mut y_dot) = (vec![0.0; g], vec![0.0; y]);
@@ -141,7 +142,18 @@ fn unit_solves_are_the_input_only_solves_of_unit_inputs() {
             let err = solve_unit_into(&model, &mut ws, &state, unit, &mut gamma_ddot, &mut y_dot)
                 .unwrap_err();
             assert!(matches!(err, DynamicsError::Length { .. }), "{err}");
+            let (mut gamma_ddot, mut y_dot) = (DMatrix::zeros(g, 2), DMatrix::zeros(y, 2));
+            let units = [UnitInput::Actuation(0), UnitInput::BaseWrench(0)];
+            let err =
+                solve_units_into(&model, &mut ws, &state, &units, &mut gamma_ddot, &mut y_dot)
+                    .unwrap_err();
+            assert!(matches!(err, DynamicsError::Length { .. }), "{err}");
         }
+        let (mut gamma_ddot, mut y_dot) = (DMatrix::zeros(d, 1), DMatrix::zeros(n6, 2));
+        let units = [UnitInput::Actuation(0), UnitInput::BaseWrench(0)];
+        let err = solve_units_into(&model, &mut ws, &state, &units, &mut gamma_ddot, &mut y_dot)
+            .unwrap_err();
+        assert!(matches!(err, DynamicsError::Length { .. }), "{err}");
     }
 }
 

@@ -2,11 +2,11 @@
 #![allow(dead_code)] // each test binary uses a different part
 
 use dq::{DualQuaternion, Quaternion};
-use nalgebra::{DVector, Matrix3, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use smm_dynamics::{
     Body, Input, JointSpec, JointType, Model, ModelBuilder, State, Terms, UnitInput, Workspace,
     factorize, forward_dynamics, inverse_dynamics, joint_reactions, set_body_velocities, solve,
-    solve_unit, solve_unit_into,
+    solve_unit, solve_unit_into, solve_units_into,
 };
 use smm_testkit::{SplitMix64, relative_gap};
 
@@ -258,23 +258,37 @@ pub fn superposition_gap(model: &Model, ws: &mut Workspace, state: &State, input
 /// Asserts that [`solve_unit`] of every unit input — each coordinate's actuation, each base
 /// wrench component — gives exactly (`==`, so up to the sign of a zero) the [`Terms::InputOnly`]
 /// solve of the input built with that entry at 1: every body's `𝒴̇`, `Γ̈` and the reactions;
-/// and that [`solve_unit_into`] writes the same `Γ̈` and `𝒴̇` into its slices.
+/// that [`solve_unit_into`] writes the same `Γ̈` and `𝒴̇` into its slices, and
+/// [`solve_units_into`] into the columns of its matrices, all the units at once.
 pub fn assert_unit_solves_are_input_only_solves(model: &Model, state: &State, what: &str) {
     let (mut ws, mut reference) = (Workspace::new(model), Workspace::new(model));
     let mut into = Workspace::new(model);
     factorize(model, &mut ws, state).unwrap();
     factorize(model, &mut reference, state).unwrap();
     factorize(model, &mut into, state).unwrap();
-    let units = (0..model.dof())
+    let units: Vec<UnitInput> = (0..model.dof())
         .map(UnitInput::Actuation)
-        .chain((0..6).map(UnitInput::BaseWrench));
+        .chain((0..6).map(UnitInput::BaseWrench))
+        .collect();
+    let (d, n6) = (model.dof(), 6 * model.n_bodies());
+    let mut batched_gamma_ddot = DMatrix::from_element(d, units.len(), f64::NAN);
+    let mut batched_y_dot = DMatrix::from_element(n6, units.len(), f64::NAN);
+    solve_units_into(
+        model,
+        &mut into,
+        state,
+        &units,
+        &mut batched_gamma_ddot,
+        &mut batched_y_dot,
+    )
+    .unwrap();
     let outputs = |ws: &Workspace| {
         let mut reactions = vec![0.0; model.n_reactions()];
         joint_reactions(model, ws, &mut reactions).unwrap();
         let y_dot: Vec<DualQuaternion> = (0..model.n_bodies()).map(|i| ws.y_dot(i)).collect();
         (y_dot, ws.gamma_ddot().clone(), reactions)
     };
-    for unit in units {
+    for (c, &unit) in units.iter().enumerate() {
         let mut input = Input::zero(model);
         match unit {
             UnitInput::Actuation(k) => input.joint_actuation[k] = 1.0,
@@ -299,6 +313,11 @@ pub fn assert_unit_solves_are_input_only_solves(model: &Model, state: &State, wh
         assert!(
             gamma_ddot == reference.gamma_ddot().as_slice() && y_dot == expected,
             "{what}: {unit:?} written into slices differs from its input-only solve"
+        );
+        assert!(
+            batched_gamma_ddot.column(c).as_slice() == gamma_ddot.as_slice()
+                && batched_y_dot.column(c).as_slice() == y_dot.as_slice(),
+            "{what}: {unit:?} solved with the others differs from its own solve"
         );
     }
 }
