@@ -568,7 +568,7 @@ pub fn solve_units_into(
             let out = &mut g[joint.gamma_offset..];
             let u = Vector3::from_fn(|r, _| if r < k.dof { out[r] } else { 0.0 });
             let a_parent = Vector6::from_column_slice(&y[p..p + 6]);
-            let a = step.forward(&a_parent, &u, None, gamma, out, || [0.0; 3]);
+            let a = step.forward::<false>(&a_parent, &u, &ws.c_acc[j], gamma, out, || [0.0; 3]);
             y[b..b + 6].copy_from_slice(a.as_slice());
         }
     }
@@ -758,13 +758,18 @@ fn articulated_pass(model: &Model, ws: &mut Workspace, state: &State, sources: S
             d_inv: &d_invs[j],
         };
         let out = &mut ws.gamma_ddot.as_mut_slice()[joint.gamma_offset..];
-        let c = if full { Some(&c_acc[j]) } else { None };
-        ws.acc[j + 1] = step.forward(&ws.acc[joint.parent], &u_forces[j], c, gamma, out, l_dot_w);
+        let (a_parent, u) = (&ws.acc[joint.parent], &u_forces[j]);
+        ws.acc[j + 1] = if full {
+            step.forward::<true>(a_parent, u, &c_acc[j], gamma, out, l_dot_w)
+        } else {
+            step.forward::<false>(a_parent, u, &c_acc[j], gamma, out, l_dot_w)
+        };
     }
 }
 
 /// The backward pass of [`articulated_pass`]: `ws.u_force` of every joint, and the base's
 /// acceleration `ws.acc[0] = −(I^A_0)⁻¹ p^A_0`.
+#[inline(always)]
 fn backward_pass(model: &Model, ws: &mut Workspace, sources: Sources) {
     let full = sources == Sources::AllWithDrift;
     if let Sources::Path(body) = sources {
@@ -797,24 +802,24 @@ struct JointStep<'a> {
 
 impl JointStep<'_> {
     /// The body's acceleration in its frame from its parent's `a_parent`, with the joint's
-    /// `u` of the backward pass and, with the velocity-product terms, `c_acc`: `a = X a' + c
-    /// + S ν̇`, and the joint's `Γ̈` into `out[..dof]` (`out` from the joint's first
-    /// coordinate on). `Γ̇` is `ν` itself (Table 2.9) but for S, whose `Γ̈ = L ν̇ + L̇ ν`
-    /// (2.58), `l_dot_w` giving `L̇ ν`.
+    /// `u` of the backward pass and, with the velocity-product terms (`VELOCITY_PRODUCTS`),
+    /// `c_acc`: `a = X a' + c + S ν̇`, and the joint's `Γ̈` into `out[..dof]` (`out` from the
+    /// joint's first coordinate on). `Γ̇` is `ν` itself (Table 2.9) but for S, whose
+    /// `Γ̈ = L ν̇ + L̇ ν` (2.58), `l_dot_w` giving `L̇ ν`.
     #[inline(always)]
-    fn forward(
+    fn forward<const VELOCITY_PRODUCTS: bool>(
         &self,
         a_parent: &Vector6,
         u: &Vector3<f64>,
-        c_acc: Option<&Vector6>,
+        c_acc: &Vector6,
         gamma: &[f64],
         out: &mut [f64],
         l_dot_w: impl FnOnce() -> [f64; 3],
     ) -> Vector6 {
         let (k, joint) = (self.k, self.joint);
         let mut a = self.x.down(a_parent);
-        if let Some(c) = c_acc {
-            a += c;
+        if VELOCITY_PRODUCTS {
+            a += c_acc;
         }
         let nu_dot = match k.dof {
             1 => joint_acceleration::<1>(k, self.u_mat, self.d_inv, u, &mut a, out),
