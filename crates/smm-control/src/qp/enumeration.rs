@@ -27,12 +27,10 @@ pub(super) struct Enumeration {
     /// A (rows × n).
     a: Vec<f64>,
     b: Vec<f64>,
-    /// Cholesky factor of H (n × n, [`dq::cholesky`]'s layout), and scratch (n).
+    /// Cholesky factor of H (n × n, [`dq::cholesky`]'s layout).
     chol: Vec<f64>,
-    w: Vec<f64>,
-    /// Per row: ‖H⁻¹aᵢ‖∞, how far u moves per unit multiplier, and aᵢᵀH⁻¹aᵢ.
-    reach: Vec<f64>,
-    curvature: Vec<f64>,
+    /// Per row, from one solve with `chol` when first asked for.
+    steps: RowSteps,
     /// The KKT system [K | rhs] of one active set, (n + |S|) × (n + |S| + 1) at most.
     kkt: Vec<f64>,
     /// Its solution [u; λ_S].
@@ -73,9 +71,12 @@ impl Enumeration {
             a: vec![0.0; rows * n],
             b: vec![0.0; rows],
             chol: vec![0.0; n * n],
-            w: vec![0.0; n],
-            reach: vec![0.0; rows],
-            curvature: vec![0.0; rows],
+            steps: RowSteps {
+                w: vec![0.0; n],
+                reach: vec![0.0; rows],
+                curvature: vec![0.0; rows],
+                solved: 0,
+            },
             kkt: vec![0.0; size * (size + 1)],
             x: vec![0.0; size],
             set: vec![0; rows],
@@ -160,8 +161,8 @@ impl Enumeration {
         }
     }
 
-    /// Checks by a Cholesky factorization that H is positive definite, then finds for each
-    /// row how far u moves per unit of its multiplier (‖H⁻¹aᵢ‖∞) and aᵢᵀH⁻¹aᵢ.
+    /// Checks by a Cholesky factorization that H is positive definite, and forgets the rows'
+    /// [`RowSteps`] of the last factor.
     fn factor(&mut self) -> Result<(), QpError> {
         let n = self.n;
         let max_diag = (0..n).map(|j| self.h[j * n + j].abs()).fold(0.0, f64::max);
@@ -173,14 +174,7 @@ impl Enumeration {
         if !definite {
             return Err(QpError::NotPositiveDefinite);
         }
-        for r in 0..self.rows {
-            let a = &self.a[r * n..(r + 1) * n];
-            let w = &mut self.w;
-            w.copy_from_slice(a);
-            cholesky_solve(l, w);
-            self.reach[r] = w.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-            self.curvature[r] = a.iter().zip(w.iter()).map(|(a, w)| a * w).sum();
-        }
+        self.steps.solved = 0;
         Ok(())
     }
 
@@ -272,7 +266,11 @@ impl Enumeration {
         let u_scale = 1.0 + u.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         let mut score = 0.0_f64;
         for (p, &r) in self.set[..k].iter().enumerate() {
-            score = score.max(-lambda[p] * self.reach[r] / u_scale);
+            // A nonnegative multiplier scores 0 or less here: no solve is needed.
+            if lambda[p] < 0.0 {
+                let (reach, _) = self.steps.of(&self.chol, &self.a[r * n..(r + 1) * n], r);
+                score = score.max(-lambda[p] * reach / u_scale);
+            }
         }
         let mut p = 0;
         for r in 0..limit {
@@ -288,8 +286,9 @@ impl Enumeration {
                 score = score.max(s.abs() / scale);
             } else if s > 0.0 {
                 score = score.max(s / scale);
-                if self.curvature[r] > 0.0 {
-                    score = score.max(s * self.reach[r] / self.curvature[r] / u_scale);
+                let (reach, curvature) = self.steps.of(&self.chol, &self.a[r * n..(r + 1) * n], r);
+                if curvature > 0.0 {
+                    score = score.max(s * reach / curvature / u_scale);
                 }
             }
         }
@@ -341,5 +340,34 @@ impl Enumeration {
             .as_mut_slice()
             .copy_from_slice(&self.best_lambda);
         true
+    }
+}
+
+/// For each row i of A, how far u moves per unit of its multiplier (‖H⁻¹aᵢ‖∞) and
+/// aᵢᵀH⁻¹aᵢ: one solve with the Cholesky factor of H, made when a score first asks for the
+/// row after a factorization. The usual candidate (every multiplier nonnegative, no row
+/// violated) asks for none.
+#[derive(Clone, Debug)]
+struct RowSteps {
+    /// Scratch of the solve (n).
+    w: Vec<f64>,
+    reach: Vec<f64>,
+    curvature: Vec<f64>,
+    /// Bit r set: row r's values are those of the current factor.
+    solved: u32,
+}
+
+impl RowSteps {
+    /// Row `r`'s (‖H⁻¹a‖∞, aᵀH⁻¹a), `a` the row and `l` the factor of H.
+    fn of(&mut self, l: &[f64], a: &[f64], r: usize) -> (f64, f64) {
+        if self.solved & (1 << r) == 0 {
+            let w = &mut self.w;
+            w.copy_from_slice(a);
+            cholesky_solve(l, w);
+            self.reach[r] = w.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            self.curvature[r] = a.iter().zip(w.iter()).map(|(a, w)| a * w).sum();
+            self.solved |= 1 << r;
+        }
+        (self.reach[r], self.curvature[r])
     }
 }

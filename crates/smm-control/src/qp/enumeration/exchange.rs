@@ -66,18 +66,23 @@ impl Enumeration {
     /// For the candidate in `x` (active set of size `k`): the position in `set` of the most
     /// negative multiplier and the inactive row most violated, each with its measure (the
     /// step in u it causes relative to 1 + ‖u‖∞), if it exceeds the tolerance.
-    fn worst_violations(&self, k: usize) -> (Violation, Violation) {
+    fn worst_violations(&mut self, k: usize) -> (Violation, Violation) {
         let n = self.n;
         let (u, lambda) = self.x[..n + k].split_at(n);
         let u_scale = 1.0 + u.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let tolerance = self.tolerance;
         let above = |worst: Violation, i: usize, v: f64| match worst {
             Some((_, w)) if w >= v => worst,
-            _ if v > self.tolerance => Some((i, v)),
+            _ if v > tolerance => Some((i, v)),
             _ => worst,
         };
         let mut leave = None;
         for (p, &r) in self.set[..k].iter().enumerate() {
-            leave = above(leave, p, -lambda[p] * self.reach[r] / u_scale);
+            // A nonnegative multiplier is no violation: no solve is needed.
+            if lambda[p] < 0.0 {
+                let (reach, _) = self.steps.of(&self.chol, &self.a[r * n..(r + 1) * n], r);
+                leave = above(leave, p, -lambda[p] * reach / u_scale);
+            }
         }
         let mut enter = None;
         let mut p = 0;
@@ -93,8 +98,9 @@ impl Enumeration {
                 scale += t.abs();
             }
             if s > 0.0 {
-                let step = if self.curvature[r] > 0.0 {
-                    s * self.reach[r] / self.curvature[r] / u_scale
+                let (reach, curvature) = self.steps.of(&self.chol, &self.a[r * n..(r + 1) * n], r);
+                let step = if curvature > 0.0 {
+                    s * reach / curvature / u_scale
                 } else {
                     s / scale
                 };
