@@ -710,8 +710,13 @@ fn passes(model: &Model, ws: &mut Workspace, state: &State, sources: Sources) {
 
 /// `𝒴̇` from the accelerations in the bodies' frames `F_b` (`ws.acc`).
 fn body_accelerations(model: &Model, ws: &mut Workspace) {
-    for b in 0..model.n_bodies() {
-        ws.y_dot[b] = DualQuaternion::from_vec6(&body_acceleration(model, ws, b));
+    ws.y_dot[0] = DualQuaternion::from_vec6(&ws.acc[0]);
+    for (k, (y_dot, acc)) in model
+        .all_joint_constants()
+        .iter()
+        .zip(ws.y_dot[1..].iter_mut().zip(&ws.acc[1..]))
+    {
+        *y_dot = DualQuaternion::from_vec6(&k.child.down(acc));
     }
 }
 
