@@ -578,8 +578,8 @@ fn sigkill_loses_at_most_the_flush_budget() {
     println!("lost [s]: {lost:.2?}; worst {worst:.2} s");
     assert!(!lost.is_empty(), "every run completed before its kill");
     // At most the open chunk (≤ 1 MiB of uncompressed JSON, ≈ 1.1 s of this log at 100 Hz,
-    // every channel) and the log thread's queue (100 samples, 1 s), however the machine's load
-    // delays the writer.
+    // every channel) and the samples not yet with the log thread (its batch being filled and
+    // its queue: 100 samples, 1 s), however the machine's load delays the writer.
     assert!(worst <= 2.5, "lost {worst} s");
 }
 

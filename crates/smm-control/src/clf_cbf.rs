@@ -24,7 +24,6 @@
 //! save it. Within the bounds block the rows are `[+ũ₀, −ũ₀, +ũ₁, −ũ₁, …]`, so the bounds
 //! of the last inputs go first.
 
-use dq::cholesky::dot;
 use nalgebra::{DMatrix, DMatrixView, DVector};
 
 use crate::barrier::Barrier;
@@ -192,21 +191,22 @@ impl ClfCbfQp {
         u: &mut DVector<f64>,
     ) -> Result<(), ControlError> {
         let m = u.len();
-        // (4.49)–(4.50): H = blockdiag(EᵀE, p_δ), F = [−Eᵀ b; 0], column by column of E, each
-        // entry of the symmetric EᵀE computed once; the CLF row's ψ₁ = Eᵀ clf_weights.
-        let column = |c: usize| &e.as_slice()[c * e.nrows()..(c + 1) * e.nrows()];
+        // (4.49)–(4.50): H = blockdiag(EᵀE, p_δ), F = [−Eᵀ b; 0], by dot products of the
+        // columns of E (the numbers of nalgebra's products EᵀE, Eᵀb), each entry of the
+        // symmetric EᵀE computed once; the CLF row's ψ₁ = Eᵀ clf_weights.
         let h = &mut self.qp.h;
         for j in 0..m {
+            let e_j = e.column(j);
             for i in 0..j {
-                let v = dot(column(i), column(j));
+                let v = e.column(i).dot(&e_j);
                 h[(i, j)] = v;
                 h[(j, i)] = v;
             }
-            h[(j, j)] = dot(column(j), column(j));
+            h[(j, j)] = e_j.dot(&e_j);
             h[(m, j)] = 0.0;
             h[(j, m)] = 0.0;
-            self.qp.f[j] = -dot(column(j), b.as_slice());
-            self.psi1[j] = dot(column(j), clf_weights.as_slice());
+            self.qp.f[j] = -e_j.dot(b);
+            self.psi1[j] = e_j.dot(clf_weights);
         }
         h[(m, m)] = self.p_delta;
         self.qp.f[m] = 0.0;
