@@ -27,7 +27,7 @@ const QUEUE: usize = 4;
 
 /// A [`McapLog`] moved to a writer thread. [`Self::write`] checks a sample as
 /// [`McapLog::write`] does — a non-finite number or a wrong size is refused at once, for the
-/// sample that has it — and keeps a copy, handed to the thread in batches of [`BATCH`]; the
+/// sample that has it — and keeps a copy, handed to the thread in batches of 20; the
 /// thread writes the samples in order, so the file is the one [`McapLog`] alone would write.
 /// An error of the writer itself (a full disk) stops the thread and is returned by the
 /// [`Self::write`] that hands over the next batch or by [`Self::finish`]. Dropped unfinished,
@@ -63,7 +63,7 @@ impl LogThread {
     }
 
     /// Checks `sample` and keeps a copy for writing; a full batch, or one whose first sample is
-    /// [`BATCH_AGE`] old, is handed to the writer, waiting only if its queue is full.
+    /// 20 ms old, is handed to the writer, waiting only if its queue is full.
     pub fn write(&mut self, sample: &Sample) -> Result<(), LogError> {
         self.check.check(sample)?;
         let Some(queue) = &self.queue else {

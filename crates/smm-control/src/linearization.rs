@@ -3,8 +3,9 @@
 //! `Γ̈ = Δ(x) + H(x) u` (3.49), restricted to the actuated inputs `u = V_map ũ` (3.44)–(3.46),
 //! (3.72), (3.107).
 //!
-//! Computed from the dynamics' own factorization: one [`smm_dynamics::factorize`] and one
-//! [`smm_dynamics::solve`] per input column — never a 64×64 inverse.
+//! Computed from the dynamics' own factorization: one [`smm_dynamics::factorize`], one
+//! [`smm_dynamics::solve`] for the drift and the input columns' passes at once
+//! ([`smm_dynamics::solve_units_into`]) — never a 64×64 inverse.
 
 use dq::DualQuaternion;
 use nalgebra::{DMatrix, DVector};
