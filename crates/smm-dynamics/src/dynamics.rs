@@ -502,9 +502,10 @@ pub fn solve_unit_into(
     check_len("body accelerations", y_dot.len(), 6 * model.n_bodies())?;
     unit_passes(model, ws, state, unit)?;
     gamma_ddot.copy_from_slice(ws.gamma_ddot.as_slice());
-    for (b, out) in y_dot.chunks_exact_mut(6).enumerate() {
-        out.copy_from_slice(body_acceleration(model, ws, b).as_slice());
+    for (out, acc) in y_dot.chunks_exact_mut(6).zip(&ws.acc) {
+        out.copy_from_slice(acc.as_slice());
     }
+    to_body_axes(model, y_dot);
     Ok(())
 }
 
@@ -573,13 +574,7 @@ pub fn solve_units_into(
         }
     }
     for y in yv.chunks_exact_mut(6 * n) {
-        for (b, y_b) in y.chunks_exact_mut(6).enumerate().skip(1) {
-            let a = model
-                .joint_constants(b - 1)
-                .child
-                .down(&Vector6::from_column_slice(y_b));
-            y_b.copy_from_slice(a.as_slice());
-        }
+        to_body_axes(model, y);
     }
     Ok(())
 }
@@ -720,13 +715,17 @@ fn body_accelerations(model: &Model, ws: &mut Workspace) {
     }
 }
 
-/// Body `b`'s tilde dual acceleration `(𝒴̇̃)_b` in its own frame, from its acceleration in
-/// `F_b` (`ws.acc[b]`; the base's frame is its own).
-#[inline(always)]
-fn body_acceleration(model: &Model, ws: &Workspace, b: usize) -> Vector6 {
-    match b {
-        0 => ws.acc[0],
-        b => model.joint_constants(b - 1).child.down(&ws.acc[b]),
+/// Every body's acceleration in its frame `F_b` (6N entries, body i's at `6i..6i + 6`) turned,
+/// in place, into its tilde dual acceleration `(𝒴̇̃)_i` in its own frame: [`body_accelerations`]
+/// into a column of the caller's (the base's frame is its own).
+fn to_body_axes(model: &Model, y: &mut [f64]) {
+    for (k, y_b) in model
+        .all_joint_constants()
+        .iter()
+        .zip(y.chunks_exact_mut(6).skip(1))
+    {
+        let a = k.child.down(&Vector6::from_column_slice(y_b));
+        y_b.copy_from_slice(a.as_slice());
     }
 }
 
